@@ -1,0 +1,6 @@
+# experiments/ holds data (scenes, demonstrations, manifests) and the analysis.
+foreach(part metrics analysis)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
