@@ -5,6 +5,11 @@
 
 namespace runner {
 
+void register_run(CLI::App& app);
+void register_status(CLI::App& app);
+void register_clean(CLI::App& app);
+void register_job(CLI::App& app);
+void register_keys(CLI::App& app);
 void register_sim(CLI::App& app);
 void register_frechet(CLI::App& app);
 

@@ -1,0 +1,28 @@
+// Every manifest key the runner understands: its type, default and meaning.
+// runner/README.md's key table is printed from this list (`runner keys`), and
+// a test checks that the README names every key.
+#include "manifest.h"
+
+namespace runner {
+using nlohmann::json;
+
+const std::vector<KeySpec>& manifest_schema() {
+  using K = KeyType;
+  static const std::vector<KeySpec> schema = {
+      {"run.name", K::kString, "run", "name of the run; the run folder is runs/NAME unless --out is given"},
+      {"run.seed", K::kInt, 1, "master seed; every random stream is derived from it", 0, 4294967295.0},
+
+      {"scenes.dir", K::kString, "scenes", "folder of scene files, relative to the manifest", {}, {}, {}, true},
+      {"scenes.use", K::kStringList, json::array({"living_room"}), "scene names (file stems) this run uses"},
+
+      {"sim.episodes", K::kInt, 0, "episodes per scene and human mode with the scripted controller (0: no sim stage)",
+       0, 100000},
+      {"sim.human_modes", K::kIntList, json::array({1, 2, 3, 4}), "human behaviour modes (paper IV-C: 1-4)", 1, 4},
+      {"sim.max_steps", K::kInt, 150, "N_ep, steps per episode at most", 1, 100000},
+      {"sim.camera_hfov_deg", K::kFloat, 87.0, "horizontal field of view of the depth camera", 30.0, 170.0},
+      {"sim.depth_every", K::kInt, 1, "keep every k-th depth frame in the artifact's dataset (0: none)", 0, 1000},
+  };
+  return schema;
+}
+
+}  // namespace runner
