@@ -1,0 +1,147 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "manifest.h"
+
+namespace fs = std::filesystem;
+using runner::Manifest;
+using runner::ManifestError;
+
+namespace {
+
+class ManifestTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("pernav_manifest_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "scenes");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path write(const std::string& name, const std::string& text) {
+    fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  // The problems of loading a manifest that must fail.
+  std::vector<std::string> problems(const fs::path& file, const std::vector<std::string>& overrides = {}) {
+    try {
+      Manifest::load(file, overrides);
+    } catch (const ManifestError& e) {
+      return e.problems();
+    }
+    ADD_FAILURE() << "expected errors in " << file;
+    return {};
+  }
+
+  fs::path dir_;
+};
+
+bool contains(const std::vector<std::string>& list, const std::string& needle) {
+  for (const auto& s : list) {
+    if (s.find(needle) != std::string::npos) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_F(ManifestTest, ValidManifestHasValuesAndDefaults) {
+  auto f = write("m.toml", "[run]\nname = \"x\"\nseed = 5\n[sim]\nepisodes = 2\n");
+  Manifest m = Manifest::load(f);
+  EXPECT_EQ(m.get<std::string>("run.name"), "x");
+  EXPECT_EQ(m.get<int>("run.seed"), 5);
+  EXPECT_EQ(m.get<int>("sim.max_steps"), 150);  // the default
+  EXPECT_EQ(m.values().at("run.seed").line, 3);
+}
+
+TEST_F(ManifestTest, UnknownKeyNamesFileLineAndSuggests) {
+  auto f = write("m.toml", "[run]\nname = \"x\"\n\n[sim]\nepisodez = 2\n");
+  auto p = problems(f);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find(f.string() + ":5: sim.episodez: unknown key"), std::string::npos) << p[0];
+  EXPECT_NE(p[0].find("did you mean 'sim.episodes'"), std::string::npos) << p[0];
+}
+
+TEST_F(ManifestTest, WrongTypesAndRangesAreAllReportedTogether) {
+  auto f = write("m.toml",
+                 "[run]\nname = 3\nseed = -1\n[sim]\nepisodes = 1.5\nhuman_modes = [1, 7]\n"
+                 "camera_hfov_deg = \"wide\"\n");
+  auto p = problems(f);
+  EXPECT_EQ(p.size(), 5u);
+  EXPECT_TRUE(contains(p, ":2: run.name: expected a string"));
+  EXPECT_TRUE(contains(p, ":3: run.seed: out of range"));
+  EXPECT_TRUE(contains(p, ":5: sim.episodes: expected an integer"));
+  EXPECT_TRUE(contains(p, ":6: sim.human_modes: list element: out of range: 7 > 4"));
+  EXPECT_TRUE(contains(p, ":7: sim.camera_hfov_deg: expected a number"));
+}
+
+TEST_F(ManifestTest, SyntaxErrorNamesLine) {
+  auto f = write("m.toml", "[run]\nname = \"x\"\nseed = = 3\n");
+  auto p = problems(f);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find(f.string() + ":3:"), std::string::npos) << p[0];
+}
+
+TEST_F(ManifestTest, MissingPathIsAnError) {
+  auto f = write("m.toml", "[scenes]\ndir = \"nowhere\"\n");
+  auto p = problems(f);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find(":2: scenes.dir: no such file or folder"), std::string::npos) << p[0];
+}
+
+TEST_F(ManifestTest, IncludesMergeAndTheIncludingFileWins) {
+  write("base.toml", "[run]\nname = \"base\"\nseed = 9\n[sim]\nepisodes = 4\n");
+  auto f = write("m.toml", "include = [\"base.toml\"]\n[run]\nname = \"top\"\n");
+  Manifest m = Manifest::load(f);
+  EXPECT_EQ(m.get<std::string>("run.name"), "top");
+  EXPECT_EQ(m.get<int>("run.seed"), 9);
+  EXPECT_NE(m.values().at("run.seed").file.find("base.toml"), std::string::npos);
+}
+
+TEST_F(ManifestTest, IncludeCycleIsAnError) {
+  write("a.toml", "include = [\"b.toml\"]\n");
+  write("b.toml", "include = [\"a.toml\"]\n");
+  auto p = problems(dir_ / "a.toml");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("include: cycle: a.toml -> b.toml -> a.toml"), std::string::npos) << p[0];
+}
+
+TEST_F(ManifestTest, MissingIncludeIsAnError) {
+  auto f = write("m.toml", "include = [\"gone.toml\"]\n");
+  auto p = problems(f);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find(f.string() + ":1: include: no such file"), std::string::npos) << p[0];
+}
+
+TEST_F(ManifestTest, OverridesWinAndAreValidated) {
+  auto f = write("m.toml", "[run]\nseed = 1\n");
+  Manifest m = Manifest::load(f, {"run.seed=42", "run.name=bare_word", "sim.human_modes=[2,3]"});
+  EXPECT_EQ(m.get<int>("run.seed"), 42);
+  EXPECT_EQ(m.get<std::string>("run.name"), "bare_word");
+  EXPECT_EQ(m.get<std::vector<int>>("sim.human_modes"), (std::vector<int>{2, 3}));
+  auto p = problems(f, {"run.sed=3", "sim.episodes=x"});
+  EXPECT_EQ(p.size(), 2u);
+  EXPECT_TRUE(contains(p, "command line (--set): run.sed: unknown key"));
+  EXPECT_TRUE(contains(p, "command line (--set): sim.episodes: expected an integer"));
+}
+
+TEST_F(ManifestTest, ArraysOfTablesAreRejectedWithTheirLine) {
+  auto f = write("m.toml", "[run]\nname = \"x\"\n[sim]\nhuman_modes = [{a = 1}]\n");
+  auto p = problems(f);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find(":4: sim.human_modes: arrays of tables"), std::string::npos) << p[0];
+}
+
+TEST_F(ManifestTest, CanonicalTextChangesWithAnyValue) {
+  auto f = write("m.toml", "[run]\nseed = 1\n");
+  const std::string a = Manifest::load(f).canonical();
+  const std::string b = Manifest::load(f, {"run.seed=2"}).canonical();
+  EXPECT_NE(a, b);
+  EXPECT_EQ(a, Manifest::load(f).canonical());
+}
