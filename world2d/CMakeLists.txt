@@ -1,4 +1,12 @@
-# Placeholder until world2d's sources land: the scene contract is header-only.
-add_library(pernav_world2d INTERFACE)
-target_include_directories(pernav_world2d INTERFACE include)
+add_library(pernav_world2d STATIC
+  src/episode.cpp
+  src/geometry.cpp
+  src/grid.cpp
+  src/pedestrian.cpp
+  src/scene_loader.cpp
+  src/scripted.cpp)
+target_include_directories(pernav_world2d PUBLIC include PRIVATE src)
+target_link_libraries(pernav_world2d
+  PUBLIC pernav::common
+  PRIVATE box2d::box2d SUNDIALS::arkode SUNDIALS::nvecserial tomlplusplus::tomlplusplus)
 add_library(pernav::world2d ALIAS pernav_world2d)

@@ -39,12 +39,26 @@ struct Room {
   Polygon area;  // simple polygon, may be non-convex
 };
 
+// A gap cut into a wall; kept so that scenarios and drawings can name it.
+struct Door {
+  std::string name;
+  Vec2 center;
+  double width_m = 0.0;
+};
+
 struct Scene {
   std::string name;         // e.g. "living_room"
   std::string source_path;  // the file it was read from, for messages
   std::vector<Block> walls;      // outer and inner walls, door gaps already cut
   std::vector<Block> furniture;  // obstacles with names and heights
   std::vector<Room> rooms;
+  // The inner face of the outer walls (counter-clockwise): everything the
+  // robot and the human can reach lies inside it.
+  Polygon outline;
+  std::vector<Door> doors;
+  double wall_height_m = 2.5;     // every wall Block has this height
+  double ceiling_height_m = 2.5;  // the camera module closes the room here
+  double wall_thickness_m = 0.12;
 };
 
 // A scene file that is malformed. what() reads "FILE:LINE: KEY: problem".

@@ -1,0 +1,116 @@
+#include "pedestrian.h"
+
+#include <arkode/arkode_erkstep.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "geometry.h"
+#include "world2d/world2d.h"
+
+namespace world2d {
+
+using namespace geom;
+
+namespace {
+void check(int flag, const char* what) {
+  if (flag < 0) throw std::runtime_error(std::string("SUNDIALS ") + what + " failed with flag " + std::to_string(flag));
+}
+}  // namespace
+
+PedestrianIntegrator::PedestrianIntegrator() {
+  SUNContext ctx = nullptr;
+  check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+  ctx_ = ctx;
+  N_Vector y = N_VNew_Serial(4, ctx);
+  if (y == nullptr) throw std::runtime_error("SUNDIALS N_VNew_Serial failed");
+  N_VConst(0.0, y);
+  y_ = y;
+  auto f = [](realtype t, N_Vector yv, N_Vector ydot, void* user) -> int {
+    return rhs(t, yv, ydot, user);
+  };
+  void* mem = ERKStepCreate(f, 0.0, y, ctx);
+  if (mem == nullptr) throw std::runtime_error("SUNDIALS ERKStepCreate failed");
+  mem_ = mem;
+  check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
+  // The default 4th-order table (Zonneveld 5-3-4); fixed steps, no adaptivity.
+  check(ERKStepSetOrder(mem, 4), "ERKStepSetOrder");
+  check(ERKStepSetFixedStep(mem, 0.025), "ERKStepSetFixedStep");
+  h_s_ = 0.025;
+}
+
+PedestrianIntegrator::~PedestrianIntegrator() {
+  if (mem_ != nullptr) ERKStepFree(&mem_);
+  if (y_ != nullptr) N_VDestroy(static_cast<N_Vector>(y_));
+  if (ctx_ != nullptr) {
+    SUNContext ctx = static_cast<SUNContext>(ctx_);
+    SUNContext_Free(&ctx);
+  }
+}
+
+int PedestrianIntegrator::rhs(double /*t*/, void* yv, void* ydotv, void* user) {
+  auto* self = static_cast<PedestrianIntegrator*>(user);
+  const Inputs& in = *self->inputs_;
+  const PedestrianParams& p = self->params_;
+  const double* y = N_VGetArrayPointer(static_cast<N_Vector>(yv));
+  double* dy = N_VGetArrayPointer(static_cast<N_Vector>(ydotv));
+  const Vec2 pos{y[0], y[1]}, vel{y[2], y[3]};
+  const Vec2 to = in.target - pos;
+  const double dist = norm(to);
+  double speed = in.desired_speed_mps;
+  if (in.final_target) speed *= std::min(1.0, dist / p.arrive_distance_m);
+  const Vec2 desired = dist > 1e-9 ? (speed / dist) * to : Vec2{0.0, 0.0};
+  Vec2 acc = (1.0 / p.relaxation_s) * (desired - vel);
+  if (in.edges != nullptr) {
+    for (const Segment& s : *in.edges) {
+      const Vec2 d = pos - closest_on_segment(pos, s.a, s.b);
+      const double r = norm(d);
+      const double gap = r - kHumanRadius_m;
+      if (r < 1e-9 || gap > p.interaction_cutoff_m) continue;
+      acc = acc + (p.wall_strength_mps2 * std::exp(-gap / p.wall_range_m) / r) * d;
+    }
+  }
+  {
+    const Vec2 d = pos - in.robot;
+    const double r = norm(d);
+    const double gap = r - kHumanRadius_m - kRobotRadius_m;
+    if (r > 1e-9 && gap < p.interaction_cutoff_m) {
+      acc = acc + (p.robot_strength_mps2 * std::exp(-gap / p.robot_range_m) / r) * d;
+    }
+  }
+  dy[0] = vel.x;
+  dy[1] = vel.y;
+  dy[2] = acc.x;
+  dy[3] = acc.y;
+  return 0;
+}
+
+void PedestrianIntegrator::advance(Vec2& position, Vec2& velocity, double h_s, const Inputs& in) {
+  N_Vector y = static_cast<N_Vector>(y_);
+  double* v = N_VGetArrayPointer(y);
+  v[0] = position.x;
+  v[1] = position.y;
+  v[2] = velocity.x;
+  v[3] = velocity.y;
+  inputs_ = &in;
+  if (h_s != h_s_) {
+    check(ERKStepSetFixedStep(mem_, h_s), "ERKStepSetFixedStep");
+    h_s_ = h_s;
+  }
+  // The inputs change between steps, so the stepper restarts each time; the
+  // model is autonomous, so restarting at t = 0 keeps steps history-free.
+  check(ERKStepReset(mem_, 0.0, y), "ERKStepReset");
+  double t = 0.0;
+  check(ERKStepEvolve(mem_, h_s, y, &t, ARK_ONE_STEP), "ERKStepEvolve");
+  inputs_ = nullptr;
+  position = {v[0], v[1]};
+  velocity = {v[2], v[3]};
+  const double cap = params_.max_speed_factor * in.desired_speed_mps;
+  const double sp = norm(velocity);
+  if (sp > cap) velocity = (cap / sp) * velocity;
+}
+
+}  // namespace world2d

@@ -1,0 +1,89 @@
+#include "world2d/scripted.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "geometry.h"
+
+namespace world2d {
+
+using namespace geom;
+
+ScriptedController::ScriptedController(ScriptedParams params) : params_(params) {}
+
+void ScriptedController::replan(const Episode& ep, bool with_human) {
+  if (grid_scene_hash_ != ep.scene_hash() || grid_.width() == 0) {
+    grid_ = OccupancyGrid::build(ep.scene(), kRobotRadius_m + params_.clearance_m);
+    grid_scene_hash_ = ep.scene_hash();
+  }
+  const Pose2 p = ep.robot_pose();
+  std::vector<Vec2> plan;
+  if (with_human) {
+    OccupancyGrid g = grid_;
+    g.block_disc(ep.human_position(), kHumanRadius_m + kRobotRadius_m + params_.human_block_m);
+    plan = plan_path(g, {p.x, p.y}, ep.goal());
+  }
+  if (plan.empty()) plan = plan_path(grid_, {p.x, p.y}, ep.goal());
+  // Without any plan, head straight for the goal; the safety slow-down still acts.
+  if (plan.empty()) plan = {{p.x, p.y}, ep.goal()};
+  path_ = std::move(plan);
+  progress_ = 0;
+  last_plan_step_ = ep.step_index();
+}
+
+Action ScriptedController::act(const Episode& ep) {
+  const Pose2 pose = ep.robot_pose();
+  const Vec2 pos{pose.x, pose.y};
+  const Vec2 goal = ep.goal();
+  const bool human_near = ep.human_present() && norm(ep.human_position() - pos) < 3.0;
+  if (ep.step_index() == 0 || norm(goal - goal_) > 1e-9 || path_.empty() ||
+      ep.step_index() - last_plan_step_ >= params_.replan_every_steps) {
+    goal_ = goal;
+    replan(ep, human_near);
+  }
+  // Progress along the path: the segment nearest to the robot, never backwards.
+  size_t best = progress_;
+  double best_d = 1e300;
+  for (size_t i = progress_; i + 1 < path_.size(); ++i) {
+    const double d = distance_to_segment(pos, path_[i], path_[i + 1]);
+    if (d < best_d) {
+      best_d = d;
+      best = i;
+    }
+  }
+  progress_ = best;
+  // Look-ahead point: walk the path from the projection on segment `best`.
+  Vec2 target = path_.back();
+  if (progress_ + 1 < path_.size()) {
+    Vec2 from = closest_on_segment(pos, path_[progress_], path_[progress_ + 1]);
+    double left = params_.lookahead_m;
+    for (size_t i = progress_; i + 1 < path_.size(); ++i) {
+      const Vec2 a = i == progress_ ? from : path_[i];
+      const double len = norm(path_[i + 1] - a);
+      if (len >= left) {
+        target = a + (left / len) * (path_[i + 1] - a);
+        break;
+      }
+      left -= len;
+    }
+  }
+  const Polar rel = relative_polar(pose, target);
+  Action a;
+  a.omega_rps = params_.heading_gain * rel.bearing_rad;
+  const double err = std::abs(rel.bearing_rad);
+  a.v_mps = err > params_.turn_in_place_rad ? 0.0 : kMaxLinear_mps * std::cos(err) * std::cos(err);
+  const double clearance = distance_to_obstacles(ep.scene(), pos) - kRobotRadius_m;
+  a.v_mps *= std::clamp(clearance / params_.slow_clearance_m, 0.3, 1.0);
+  if (ep.human_present()) {
+    const Polar h = relative_polar(pose, ep.human_position());
+    const double gap = h.distance_m - kHumanRadius_m - kRobotRadius_m;
+    if (std::abs(h.bearing_rad) < 1.2 && gap < params_.human_slow_m) {
+      a.v_mps *= std::clamp((gap - 0.08) / params_.human_slow_m, 0.0, 1.0);
+    }
+  }
+  const double d_goal = norm(goal - pos);
+  a.v_mps = std::min(a.v_mps, 0.25 + d_goal);
+  return clip_action(a);
+}
+
+}  // namespace world2d
