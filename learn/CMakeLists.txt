@@ -1,0 +1,12 @@
+add_library(pernav_learn STATIC
+  src/nn.cpp
+  src/checkpoint.cpp
+  src/buffers.cpp
+  src/td3.cpp
+  src/vae.cpp
+  src/predictor.cpp)
+target_include_directories(pernav_learn PUBLIC include)
+# Eigen must stay single-threaded: results may not depend on the thread count.
+target_compile_definitions(pernav_learn PUBLIC EIGEN_DONT_PARALLELIZE)
+target_link_libraries(pernav_learn PUBLIC Eigen3::Eigen pernav::common)
+add_library(pernav::learn ALIAS pernav_learn)

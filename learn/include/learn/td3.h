@@ -1,0 +1,94 @@
+// TD3 (Fujimoto et al. 2018) with the behaviour-cloning actor loss of Nair et
+// al. 2018, as the paper's Sec. III-A and Table I use it:
+//   grad J_total = lambda_RL * grad J - lambda_BC * grad L_BC,
+//   L_BC = sum over the demo batch of ||pi(s_i) - a_i||^2.
+// J is the mean of Q1(s, pi(s)) over the union of the experience and the
+// demonstration batch; the critics also train on that union. lambda_BC = 0
+// (or an empty demonstration buffer and batch_demo = 0) is plain TD3.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <vector>
+
+#include "common/rng.h"
+#include "learn/buffers.h"
+#include "learn/nn.h"
+
+namespace learn {
+
+struct Td3Config {
+  int state_dim = 37;
+  int action_dim = 2;
+  std::vector<int> hidden{256, 256};  // actor and both critics
+  double lr_actor = 1e-4, lr_critic = 8e-4;
+  double gamma = 0.99, tau = 0.005;
+  int policy_delay = 2;
+  double target_noise = 0.05, target_noise_clip = 0.1;
+  double exploration_noise = 0.2;
+  double lambda_rl = 30.0 / 4.0, lambda_bc = 10.0 / 4.0;
+  bool q_filter = false;  // BC only where Q1(s, a_demo) > Q1(s, pi(s))
+  int batch_experience = 64, batch_demo = 64;
+  size_t replay_capacity = 200000;
+  size_t demo_capacity = 200000;
+  uint64_t seed = 1;  // network init and the update stream (sampling, target noise)
+};
+
+struct Td3UpdateStats {
+  double critic_loss = 0;   // mean over both critics
+  double q_mean = 0;        // mean Q1(s, a) over the batch
+  bool actor_updated = false;
+  double actor_loss = 0;    // -lambda_RL * J + lambda_BC * L_BC (when updated)
+  double bc_loss = 0;       // L_BC summed over the (filtered) demo rows
+  double q_filter_pass = 0; // fraction of demo rows the Q-filter kept
+};
+
+class Td3Agent {
+ public:
+  explicit Td3Agent(const Td3Config& config);
+  Td3Agent(const Td3Agent&) = delete;  // the optimizers point into the networks
+  Td3Agent& operator=(const Td3Agent&) = delete;
+
+  // pi(s) in [-1, 1]^A; with `exploration`, adds N(0, exploration_noise) per
+  // component and clips back to [-1, 1].
+  std::vector<float> act(std::span<const float> state, common::Rng* exploration = nullptr);
+  MatF act_batch(const MatF& states);  // no noise, one column per state
+  // Uniform in [-1, 1]^A: the warm-up steps before training.
+  std::vector<float> random_action(common::Rng& rng) const;
+
+  void add_experience(const Transition& t) { replay_.add(t); }
+  void add_demonstration(const Transition& t) { demos_.add(t); }
+  // One TD3 update (critics every call, actor and targets every policy_delay
+  // calls). Needs a non-empty replay buffer; the demo batch is drawn only
+  // when batch_demo > 0 and the demonstration buffer is not empty.
+  Td3UpdateStats update();
+
+  // Everything that determines the future: networks, targets, optimizers,
+  // update count, update RNG, replay and demonstration buffers.
+  void save(const std::filesystem::path& path) const;
+  void load(const std::filesystem::path& path);  // config must match
+  uint64_t weight_hash();  // actor, critics and their targets
+  uint64_t state_hash();   // weight_hash + optimizer moments + buffers + RNG
+
+  const Td3Config& config() const { return config_; }
+  const TransitionBuffer& replay() const { return replay_; }
+  const TransitionBuffer& demonstrations() const { return demos_; }
+  int64_t updates() const { return updates_; }
+  // Q1 and Q2 of (state, action) columns, for analysis and tests.
+  std::pair<MatF, MatF> q_values(const MatF& states, const MatF& actions);
+
+ private:
+  ParamList<float> all_params();
+  Td3Config config_;
+  common::Rng init_rng_;
+  Mlp<float> actor_, critic1_, critic2_;
+  Mlp<float> actor_target_, critic1_target_, critic2_target_;
+  Adam<float> actor_opt_, critic1_opt_, critic2_opt_;
+  TransitionBuffer replay_, demos_;
+  common::Rng update_rng_;
+  int64_t updates_ = 0;
+  TransitionBatch batch_;
+};
+
+}  // namespace learn
