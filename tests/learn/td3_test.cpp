@@ -1,0 +1,248 @@
+// TD3 and TD3+BC must learn: a point robot reaching a goal, a scripted policy
+// cloned from demonstrations, and an exact resume from a checkpoint.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "common/hash.h"
+#include "learn/checkpoint.h"
+#include "learn/td3.h"
+
+namespace {
+
+// A point robot in the plane; the goal is the origin. Actions are velocities
+// (0.1 m per step per unit action); reward -|p'| every step; episodes last 30
+// steps and the last one is a terminal (timeout as a true terminal, as in
+// the paper's reward).
+struct PointEnv {
+  static constexpr int kHorizon = 30;
+  float x = 0, y = 0;
+  int t = 0;
+  void reset(common::Rng& rng) {
+    x = float(rng.uniform(-1, 1));
+    y = float(rng.uniform(-1, 1));
+    t = 0;
+  }
+  std::vector<float> state() const { return {x, y}; }
+  // Returns (reward, done).
+  std::pair<float, bool> step(std::span<const float> a) {
+    x = std::clamp(x + 0.1f * std::clamp(a[0], -1.0f, 1.0f), -1.5f, 1.5f);
+    y = std::clamp(y + 0.1f * std::clamp(a[1], -1.0f, 1.0f), -1.5f, 1.5f);
+    ++t;
+    return {-std::sqrt(x * x + y * y), t >= kHorizon};
+  }
+};
+
+learn::Td3Config point_config() {
+  learn::Td3Config c;
+  c.state_dim = 2;
+  c.hidden = {64, 64};
+  c.lr_actor = 1e-3;
+  c.lr_critic = 1e-3;
+  c.gamma = 0.9;
+  c.batch_demo = 0;
+  c.lambda_bc = 0;  // plain TD3 (the VAE-ND configuration)
+  c.replay_capacity = 20000;
+  c.seed = 11;
+  return c;
+}
+
+// Runs `steps` environment steps with one update per step after `warmup`
+// random steps; env and exploration stream are the caller's.
+void train(learn::Td3Agent& agent, PointEnv& env, common::Rng& rng, int steps, int warmup, int64_t& step_count) {
+  for (int k = 0; k < steps; ++k, ++step_count) {
+    const std::vector<float> s = env.state();
+    const std::vector<float> a = step_count < warmup ? agent.random_action(rng) : agent.act(s, &rng);
+    const auto [r, done] = env.step(a);
+    const std::vector<float> s2 = env.state();
+    agent.add_experience({s, a, r, s2, done});
+    if (done) env.reset(rng);
+    if (step_count >= warmup) agent.update();
+  }
+}
+
+double evaluate(learn::Td3Agent& agent, int episodes) {
+  common::Rng rng(99, "test.td3.eval");
+  double total = 0;
+  for (int e = 0; e < episodes; ++e) {
+    PointEnv env;
+    env.reset(rng);
+    bool done = false;
+    while (!done) {
+      const auto [r, d] = env.step(agent.act(env.state()));
+      total += r;
+      done = d;
+    }
+  }
+  return total / episodes;
+}
+
+TEST(Td3, SolvesPointReaching) {
+  learn::Td3Agent agent(point_config());
+  common::Rng rng(11, "test.td3.env");
+  PointEnv env;
+  env.reset(rng);
+  const double before = evaluate(agent, 20);
+  int64_t steps = 0;
+  train(agent, env, rng, 4000, 500, steps);
+  const double after = evaluate(agent, 20);
+  // Standing still returns about -23; driving straight to the goal about -3.
+  std::printf("point reaching mean return: before %.2f, after %.2f\n", before, after);
+  EXPECT_GT(after, -5.0);
+}
+
+TEST(Td3, BehaviourCloningAloneReproducesAScriptedPolicy) {
+  learn::Td3Config c = point_config();
+  c.lambda_rl = 0;
+  c.lambda_bc = 2.5;
+  c.batch_demo = 64;
+  learn::Td3Agent agent(c);
+  auto scripted = [](float x, float y) {
+    return std::vector<float>{std::clamp(-3 * x + 0.5f * y, -1.0f, 1.0f), std::clamp(-2 * y, -1.0f, 1.0f)};
+  };
+  common::Rng rng(5, "test.td3.bc");
+  for (int k = 0; k < 2000; ++k) {
+    const std::vector<float> s{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))};
+    const std::vector<float> a = scripted(s[0], s[1]);
+    const std::vector<float> s2{s[0] + 0.1f * a[0], s[1] + 0.1f * a[1]};
+    agent.add_demonstration({s, a, 0.1f, s2, false});
+    // Experience from a random policy: it must not matter with lambda_RL = 0.
+    const std::vector<float> ar = agent.random_action(rng);
+    agent.add_experience({s, ar, -1.0f, s2, false});
+  }
+  learn::Td3UpdateStats st;
+  for (int k = 0; k < 3000; ++k) st = agent.update();
+  EXPECT_TRUE(st.actor_updated);
+  double err = 0;
+  common::Rng test_rng(6, "test.td3.bc.eval");
+  const int n = 200;
+  for (int k = 0; k < n; ++k) {
+    const float x = float(test_rng.uniform(-1, 1)), y = float(test_rng.uniform(-1, 1));
+    const std::vector<float> a = agent.act(std::vector<float>{x, y});
+    const std::vector<float> want = scripted(x, y);
+    err += std::abs(a[0] - want[0]) + std::abs(a[1] - want[1]);
+  }
+  err /= 2 * n;
+  std::printf("BC mean absolute action error: %.4f (final L_BC %.3f over 64 rows)\n", err, st.bc_loss);
+  EXPECT_LT(err, 0.05);
+}
+
+// Demonstrations that drive AWAY from the goal. Without the Q-filter the
+// agent clones them; with it, the critic's judgement drops them and the agent
+// still solves the task. (lambda_BC = 0.25 here: L_BC is a sum over 64 rows,
+// so at 2.5 the early, unfiltered cloning outweighs the RL term for long.)
+double run_with_bad_demos(bool q_filter, double* pass_rate) {
+  learn::Td3Config c = point_config();
+  c.lambda_bc = 0.25;
+  c.batch_demo = 64;
+  c.q_filter = q_filter;
+  learn::Td3Agent agent(c);
+  common::Rng rng(12, "test.td3.qfilter");
+  for (int k = 0; k < 1000; ++k) {
+    const std::vector<float> s{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))};
+    const std::vector<float> a{s[0] > 0 ? 1.0f : -1.0f, s[1] > 0 ? 1.0f : -1.0f};
+    const std::vector<float> s2{s[0] + 0.1f * a[0], s[1] + 0.1f * a[1]};
+    agent.add_demonstration({s, a, -std::sqrt(s2[0] * s2[0] + s2[1] * s2[1]), s2, false});
+  }
+  PointEnv env;
+  env.reset(rng);
+  int64_t steps = 0;
+  train(agent, env, rng, 4000, 500, steps);
+  double pass = 0;
+  for (int k = 0; k < 20; ++k) {
+    const learn::Td3UpdateStats st = agent.update();
+    if (st.actor_updated) pass += st.q_filter_pass / 10;
+  }
+  *pass_rate = pass;
+  return evaluate(agent, 20);
+}
+
+TEST(Td3, QFilterRejectsDemonstrationsWorseThanThePolicy) {
+  double pass_filtered = 0, pass_plain = 0;
+  const double filtered = run_with_bad_demos(true, &pass_filtered);
+  const double plain = run_with_bad_demos(false, &pass_plain);
+  std::printf("bad demos: with Q-filter return %.2f (pass rate %.3f); without %.2f\n", filtered, pass_filtered, plain);
+  EXPECT_LT(pass_filtered, 0.2);
+  EXPECT_GT(filtered, -5.0);
+  EXPECT_LT(plain, -20.0);  // the filter is what saves it
+}
+
+std::filesystem::path temp_path(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("pernav_learn_" + std::to_string(::getpid()) + "_" + name);
+}
+
+TEST(Td3, ResumeFromCheckpointIsBitIdentical) {
+  learn::Td3Config c = point_config();
+  c.batch_demo = 16;
+  c.lambda_bc = 1.0;
+  c.q_filter = true;
+  auto add_demos = [](learn::Td3Agent& agent) {
+    common::Rng rng(3, "test.td3.resume.demos");
+    for (int k = 0; k < 300; ++k) {
+      const std::vector<float> s{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))};
+      const std::vector<float> a{-s[0], -s[1]};
+      agent.add_demonstration({s, a, 0.1f, s, k % 30 == 29});
+    }
+  };
+  const int n = 700, m = 300, warmup = 200;
+  // Uninterrupted.
+  learn::Td3Agent full(c);
+  add_demos(full);
+  common::Rng rng_full(4, "test.td3.resume.env");
+  PointEnv env_full;
+  env_full.reset(rng_full);
+  int64_t steps_full = 0;
+  train(full, env_full, rng_full, n + m, warmup, steps_full);
+
+  // Interrupted after n steps; the runner keeps its own env and stream.
+  const std::filesystem::path path = temp_path("td3.ckpt");
+  common::Rng rng_part(4, "test.td3.resume.env");
+  PointEnv env_part;
+  env_part.reset(rng_part);
+  int64_t steps_part = 0;
+  {
+    learn::Td3Agent first(c);
+    add_demos(first);
+    train(first, env_part, rng_part, n, warmup, steps_part);
+    first.save(path);
+  }
+  learn::Td3Agent resumed(c);  // fresh, empty buffers
+  resumed.load(path);
+  train(resumed, env_part, rng_part, m, warmup, steps_part);
+  std::filesystem::remove(path);
+
+  EXPECT_EQ(resumed.updates(), full.updates());
+  EXPECT_EQ(resumed.replay().hash(), full.replay().hash());
+  EXPECT_EQ(resumed.weight_hash(), full.weight_hash());
+  EXPECT_EQ(resumed.state_hash(), full.state_hash());
+  // and the actions agree bit for bit
+  const std::vector<float> probe{0.3f, -0.7f};
+  EXPECT_EQ(resumed.act(probe), full.act(probe));
+}
+
+TEST(Td3, GoldenWeightHash) {
+  // A short seeded run at the paper's sizes (256-256, 64 + 64). Update the
+  // constant on purpose only: PERNAV_PRINT_GOLDEN=1 prints the current value.
+  learn::Td3Config c;
+  c.state_dim = 6;
+  c.seed = 2023;
+  learn::Td3Agent agent(c);
+  common::Rng rng(2023, "test.td3.golden");
+  for (int k = 0; k < 300; ++k) {
+    std::vector<float> s(6), s2(6);
+    for (float& x : s) x = float(rng.uniform(-1, 1));
+    for (float& x : s2) x = float(rng.uniform(-1, 1));
+    const std::vector<float> a = agent.random_action(rng);
+    agent.add_experience({s, a, float(rng.normal()), s2, rng.bernoulli(0.1)});
+    if (k < 100) agent.add_demonstration({s, a, 1.0f, s2, false});
+  }
+  for (int k = 0; k < 20; ++k) agent.update();
+  const uint64_t h = agent.state_hash();
+  if (std::getenv("PERNAV_PRINT_GOLDEN")) std::printf("GOLDEN td3 state hash: %s\n", common::to_hex(h).c_str());
+  EXPECT_EQ(common::to_hex(h), "64275910b81756d1");
+}
+
+}  // namespace
