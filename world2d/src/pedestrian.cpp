@@ -74,11 +74,20 @@ int PedestrianIntegrator::rhs(double /*t*/, void* yv, void* ydotv, void* user) {
     }
   }
   {
+    // Anisotropic: a robot ahead matters more than one behind. The push has a
+    // sideways part to the walker's right, so a human meeting the robot steps
+    // aside and walks on instead of stopping in front of it.
     const Vec2 d = pos - in.robot;
     const double r = norm(d);
     const double gap = r - kHumanRadius_m - kRobotRadius_m;
     if (r > 1e-9 && gap < p.interaction_cutoff_m) {
-      acc = acc + (p.robot_strength_mps2 * std::exp(-gap / p.robot_range_m) / r) * d;
+      const Vec2 n = (1.0 / r) * d;
+      const Vec2 e = dist > 1e-9 ? (1.0 / dist) * to : Vec2{0.0, 0.0};
+      const double cos_phi = -dot(e, n);
+      const double weight = p.robot_anisotropy + (1.0 - p.robot_anisotropy) * 0.5 * (1.0 + cos_phi);
+      const Vec2 right{e.y, -e.x};
+      const double f = p.robot_strength_mps2 * weight * std::exp(-gap / p.robot_range_m);
+      acc = acc + f * (n + p.robot_sidestep * right);
     }
   }
   dy[0] = vel.x;

@@ -14,8 +14,10 @@ struct PedestrianParams {
   double relaxation_s = 0.5;     // time to reach the desired velocity
   double wall_strength_mps2 = 3.0;
   double wall_range_m = 0.12;    // decay length of the wall repulsion
-  double robot_strength_mps2 = 1.5;  // the human yields a little
-  double robot_range_m = 0.3;
+  double robot_strength_mps2 = 3.0;  // the human yields a little
+  double robot_range_m = 0.4;
+  double robot_anisotropy = 0.35;  // weight of a robot behind the walker
+  double robot_sidestep = 0.8;     // sideways share of the robot push
   double interaction_cutoff_m = 1.0;  // edges farther than this are ignored
   double arrive_distance_m = 0.6;     // slows down over the last stretch
   double max_speed_factor = 1.3;      // |v| <= factor * desired speed

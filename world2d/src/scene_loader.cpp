@@ -25,7 +25,8 @@ class Parser {
   [[noreturn]] void fail(const toml::node* where, const std::string& key,
                          const std::string& problem) const {
     int line = 0;
-    if (where != nullptr) line = static_cast<int>(where->source().begin.line);
+    // The root table has no line of its own; its keys belong to the file's start.
+    if (where != nullptr) line = std::max(1, static_cast<int>(where->source().begin.line));
     fail_at(line, key, problem);
   }
   [[noreturn]] void fail_at(int line, const std::string& key, const std::string& problem) const {

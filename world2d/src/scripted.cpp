@@ -9,6 +9,14 @@ namespace world2d {
 
 using namespace geom;
 
+namespace {
+double length(const std::vector<Vec2>& path) {
+  double l = 0.0;
+  for (size_t i = 1; i < path.size(); ++i) l += norm(path[i] - path[i - 1]);
+  return l;
+}
+}  // namespace
+
 ScriptedController::ScriptedController(ScriptedParams params) : params_(params) {}
 
 void ScriptedController::replan(const Episode& ep, bool with_human) {
@@ -17,13 +25,29 @@ void ScriptedController::replan(const Episode& ep, bool with_human) {
     grid_scene_hash_ = ep.scene_hash();
   }
   const Pose2 p = ep.robot_pose();
-  std::vector<Vec2> plan;
-  if (with_human) {
-    OccupancyGrid g = grid_;
-    g.block_disc(ep.human_position(), kHumanRadius_m + kRobotRadius_m + params_.human_block_m);
-    plan = plan_path(g, {p.x, p.y}, ep.goal());
+  std::vector<Vec2> plan = plan_path(grid_, {p.x, p.y}, ep.goal());
+  if (with_human && !plan.empty()) {
+    // Keep well clear of the human if that costs little; otherwise pass closer
+    // rather than take a long detour (another door, round the house).
+    const Vec2 h = ep.human_position(), v = ep.human_velocity();
+    const double base_length = length(plan);
+    for (const double extra : {params_.human_block_m, 0.5 * params_.human_block_m, 0.06}) {
+      OccupancyGrid g = grid_;
+      for (int i = 0; i <= 4; ++i) {  // where the human is and walks to
+        const double t = params_.human_predict_s * i / 4.0;
+        g.block_disc(h + t * v, kHumanRadius_m + kRobotRadius_m + extra);
+      }
+      std::vector<Vec2> around = plan_path(g, {p.x, p.y}, ep.goal());
+      // Round a standing human the tightest pass is taken whatever its length:
+      // the straight plan runs through the human and waiting would not help.
+      const bool standing = norm(v) < 0.05;
+      if (!around.empty() &&
+          (length(around) <= base_length + params_.max_detour_m || (extra == 0.06 && standing))) {
+        plan = std::move(around);
+        break;
+      }
+    }
   }
-  if (plan.empty()) plan = plan_path(grid_, {p.x, p.y}, ep.goal());
   // Without any plan, head straight for the goal; the safety slow-down still acts.
   if (plan.empty()) plan = {{p.x, p.y}, ep.goal()};
   path_ = std::move(plan);
@@ -37,7 +61,8 @@ Action ScriptedController::act(const Episode& ep) {
   const Vec2 goal = ep.goal();
   const bool human_near = ep.human_present() && norm(ep.human_position() - pos) < 3.0;
   if (ep.step_index() == 0 || norm(goal - goal_) > 1e-9 || path_.empty() ||
-      ep.step_index() - last_plan_step_ >= params_.replan_every_steps) {
+      ep.step_index() - last_plan_step_ >=
+          (human_near ? params_.replan_near_human_steps : params_.replan_every_steps)) {
     goal_ = goal;
     replan(ep, human_near);
   }
@@ -71,13 +96,17 @@ Action ScriptedController::act(const Episode& ep) {
   Action a;
   a.omega_rps = params_.heading_gain * rel.bearing_rad;
   const double err = std::abs(rel.bearing_rad);
-  a.v_mps = err > params_.turn_in_place_rad ? 0.0 : kMaxLinear_mps * std::cos(err) * std::cos(err);
+  a.v_mps = err > params_.turn_in_place_rad ? 0.0 : kMaxLinear_mps * std::cos(err);
   const double clearance = distance_to_obstacles(ep.scene(), pos) - kRobotRadius_m;
-  a.v_mps *= std::clamp(clearance / params_.slow_clearance_m, 0.3, 1.0);
+  a.v_mps *= std::clamp(clearance / params_.slow_clearance_m, 0.5, 1.0);
   if (ep.human_present()) {
+    // Slow down only for a human in the swept lane ahead; one beside the
+    // lane is passed at speed (the plan already keeps clear of it).
     const Polar h = relative_polar(pose, ep.human_position());
-    const double gap = h.distance_m - kHumanRadius_m - kRobotRadius_m;
-    if (std::abs(h.bearing_rad) < 1.2 && gap < params_.human_slow_m) {
+    const double ahead = h.distance_m * std::cos(h.bearing_rad);
+    const double lateral = std::abs(h.distance_m * std::sin(h.bearing_rad));
+    const double gap = ahead - kHumanRadius_m - kRobotRadius_m;
+    if (ahead > 0.0 && lateral < kHumanRadius_m + kRobotRadius_m + 0.04 && gap < params_.human_slow_m) {
       a.v_mps *= std::clamp((gap - 0.08) / params_.human_slow_m, 0.0, 1.0);
     }
   }

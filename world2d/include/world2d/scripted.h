@@ -16,10 +16,13 @@ struct ScriptedParams {
   double clearance_m = 0.14;      // extra inflation beyond the robot radius
   double heading_gain = 2.5;      // omega = gain * heading error
   double turn_in_place_rad = 1.0; // rotate without driving above this error
-  double slow_clearance_m = 0.25; // slow down when obstacles are this close
+  double slow_clearance_m = 0.10; // slow down when obstacles are this close
   double human_slow_m = 0.8;      // slow down when the human is this close ahead
   double human_block_m = 0.35;    // the human's disc is grown by this for re-planning
-  int replan_every_steps = 5;
+  int replan_every_steps = 10;
+  int replan_near_human_steps = 2;  // when the human is within 3 m
+  double human_predict_s = 1.0;     // block where the human will be
+  double max_detour_m = 2.0;        // longest extra way round the human
 };
 
 class ScriptedController {
