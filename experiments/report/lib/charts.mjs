@@ -1,0 +1,160 @@
+// Fig. 6 and Fig. 7 as Vega-Lite specs, compiled to Vega and rendered to SVG
+// strings on the server (renderer 'none': no canvas, no browser). Without the
+// optional canvas package Vega estimates text widths; the layouts below leave
+// room for that estimate.
+import * as vega from 'vega';
+import * as vl from 'vega-lite';
+import { BEHAVIOUR_GROUPS } from './tables.mjs';
+
+export const FONT = 'DejaVu Sans, Liberation Sans, Arial, sans-serif';
+export const OUTCOME_COLOURS = { success: '#3a923a', collision: '#d62728', timeout: '#f2a93b' };
+// Tableau 10 without its blue and red, which the trajectory plots use for robot and human.
+const CONFIG_PALETTE = ['#4e79a7', '#59a14f', '#9c755f', '#b07aa1', '#edc948', '#76b7b2', '#ff9da7', '#bab0ac'];
+
+export function configColours(configs) {
+  return configs.map((_, k) => CONFIG_PALETTE[k % CONFIG_PALETTE.length]);
+}
+
+const baseConfig = {
+  font: FONT,
+  view: { stroke: null },
+  axis: { labelFontSize: 11, titleFontSize: 11, labelColor: '#222', titleColor: '#222' },
+  header: { labelFontSize: 12, labelColor: '#222' },
+  legend: { labelFontSize: 11 },
+  background: 'white',
+};
+
+async function toSvg(vlSpec) {
+  const { spec } = vl.compile(vlSpec);
+  const view = new vega.View(vega.parse(spec), { renderer: 'none', logLevel: vega.Warn });
+  try {
+    return await view.toSVG();
+  } finally {
+    view.finalize();
+  }
+}
+
+// Stacked success / collision / timeout bars; whiskers are the Wilson
+// intervals of success (at the success|collision boundary) and of timeout
+// (at the collision|timeout boundary). Collision intervals are in the table.
+// Every layer names the shared x axis alike, or Vega-Lite joins the field names into the title.
+const X_TITLE = 'share of evaluation episodes';
+
+export async function ratesChart(summary, configs) {
+  const values = [];
+  for (const r of summary) {
+    const group = BEHAVIOUR_GROUPS.find((g) => g.key === r.behaviour).label;
+    let start = 0;
+    for (const outcome of ['success', 'collision', 'timeout']) {
+      const end = outcome === 'timeout' ? 1 : start + r[outcome];
+      values.push({ kind: 'bar', group, config: r.config, outcome, start, end, rate: r[outcome] });
+      start = end;
+    }
+    const inside = r.success >= 0.16;
+    values.push({
+      kind: 'label', group, config: r.config, x: inside ? 0 : r.success,
+      text: `${(100 * r.success).toFixed(0)} %`, colour: inside ? 'white' : '#111',
+    });
+    values.push({ kind: 'ci', group, config: r.config, lo: r.success_ci_lo, hi: r.success_ci_hi });
+    values.push({ kind: 'ci', group, config: r.config, lo: 1 - r.timeout_ci_hi, hi: 1 - r.timeout_ci_lo });
+  }
+  // One chart per behaviour group, each with only the configurations it has:
+  // a vconcat of plain layers, since independent y scales in a filtered facet are unreliable.
+  const groups = BEHAVIOUR_GROUPS.map((g) => g.label).filter((l) => values.some((v) => v.group === l));
+  const panel = (group) => {
+    const of = (kind) => ({ values: values.filter((v) => v.group === group && v.kind === kind) });
+    const present = new Set(values.filter((v) => v.group === group).map((v) => v.config));
+    const y = { field: 'config', type: 'nominal', sort: configs.filter((c) => present.has(c)), title: null };
+    return {
+      title: { text: group, anchor: 'start', fontSize: 12, fontWeight: 'bold', offset: 6 },
+      width: 520,
+      height: { step: 20 },
+      layer: [
+        {
+          data: of('bar'),
+          mark: { type: 'bar', stroke: 'white', strokeWidth: 0.5 },
+          encoding: {
+            y,
+            x: {
+              field: 'start', type: 'quantitative', scale: { domain: [0, 1], nice: false },
+              title: X_TITLE, axis: { format: '.0%', grid: false, tickCount: 5 },
+            },
+            x2: { field: 'end' },
+            color: {
+              field: 'outcome', type: 'nominal', title: null,
+              scale: { domain: Object.keys(OUTCOME_COLOURS), range: Object.values(OUTCOME_COLOURS) },
+              legend: { orient: 'top', direction: 'horizontal', symbolType: 'square' },
+            },
+          },
+        },
+        {
+          data: of('ci'),
+          mark: { type: 'errorbar', ticks: { size: 8 }, thickness: 1.2, color: '#111' },
+          encoding: { y, x: { field: 'lo', type: 'quantitative', title: X_TITLE }, x2: { field: 'hi' } },
+        },
+        {
+          data: of('label'),
+          mark: { type: 'text', align: 'left', dx: 4, fontSize: 11, fontWeight: 'bold' },
+          encoding: {
+            y, x: { field: 'x', type: 'quantitative', title: X_TITLE }, text: { field: 'text' },
+            color: { field: 'colour', type: 'nominal', scale: null },
+          },
+        },
+      ],
+    };
+  };
+  const spec = {
+    $schema: 'https://vega.github.io/schema/vega-lite/v6.json',
+    vconcat: groups.map(panel),
+    spacing: 16,
+    resolve: { scale: { y: 'independent', color: 'shared' }, legend: { color: 'shared' } },
+    config: baseConfig,
+  };
+  return toSvg(spec);
+}
+
+// A deterministic jitter in [-1, 1] from the episode index (golden-ratio sequence).
+function jitter(k) {
+  const u = (k * 0.6180339887498949) % 1;
+  return 2 * u - 1;
+}
+
+// Box plots with the episodes drawn as points, one panel per scenario.
+export async function distributionChart(rows, { field, title, domain, scenarios, configs }) {
+  const values = rows.map((r) => ({ scenario: r.scenario, config: r.config, value: r[field], jitter: jitter(r.episode + 1) }));
+  const x = {
+    field: 'config', type: 'nominal', sort: configs, title: null,
+    axis: { labelAngle: -50, labelFontSize: 10 },
+  };
+  const yScale = domain ? { domain, nice: false } : { zero: true };
+  const spec = {
+    $schema: 'https://vega.github.io/schema/vega-lite/v6.json',
+    data: { values },
+    facet: { column: { field: 'scenario', type: 'nominal', sort: scenarios, title: null, header: { labelFontSize: 11 } } },
+    spacing: 10,
+    spec: {
+      width: { step: 24 },
+      height: 190,
+      layer: [
+        {
+          mark: { type: 'boxplot', extent: 1.5, size: 14, outliers: false, median: { color: '#111' }, rule: { color: '#555' } },
+          encoding: {
+            x,
+            y: { field: 'value', type: 'quantitative', title, scale: yScale },
+            color: { field: 'config', type: 'nominal', scale: { domain: configs, range: configColours(configs) }, legend: null },
+          },
+        },
+        {
+          mark: { type: 'circle', size: 10, opacity: 0.55, color: '#222' },
+          encoding: {
+            x,
+            xOffset: { field: 'jitter', type: 'quantitative', scale: { domain: [-3.2, 3.2] } },
+            y: { field: 'value', type: 'quantitative' },
+          },
+        },
+      ],
+    },
+    config: baseConfig,
+  };
+  return toSvg(spec);
+}

@@ -1,0 +1,350 @@
+// Reads and checks the analysis stage's JSON files (schema: ../README.md).
+// Every check runs before anything is written, so a bad input never leaves a
+// partial report behind; every error names the file and the field.
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+
+export class InputError extends Error {
+  constructor(file, where, message) {
+    super(where ? `${file}: ${where}: ${message}` : `${file}: ${message}`);
+    this.name = 'InputError';
+    this.file = file;
+    this.where = where;
+  }
+}
+
+// V8 in Node 20 omits the position for some syntax errors; this scanner finds
+// the byte offset of the first one so the message can name line and column.
+function firstSyntaxErrorOffset(text) {
+  let i = 0;
+  const ws = () => { while (i < text.length && ' \t\n\r'.includes(text[i])) i++; };
+  const fail = () => { throw i; };
+  const lit = (word) => { if (text.startsWith(word, i)) i += word.length; else fail(); };
+  const string = () => {
+    i++;
+    while (i < text.length && text[i] !== '"') {
+      if (text.charCodeAt(i) < 0x20) fail();
+      if (text[i] === '\\') {
+        i++;
+        if (text[i] === 'u') {
+          if (!/^[0-9a-fA-F]{4}$/.test(text.slice(i + 1, i + 5))) fail();
+          i += 4;
+        } else if (!'"\\/bfnrt'.includes(text[i] ?? '')) fail();
+      }
+      i++;
+    }
+    if (i >= text.length) fail();
+    i++;
+  };
+  const number = () => {
+    const m = /^-?(0|[1-9]\d*)(\.\d+)?([eE][+-]?\d+)?/.exec(text.slice(i, i + 400));
+    if (!m) fail();
+    i += m[0].length;
+  };
+  const value = () => {
+    ws();
+    const c = text[i];
+    if (c === '{') {
+      i++; ws();
+      if (text[i] === '}') { i++; return; }
+      for (;;) {
+        ws(); if (text[i] !== '"') fail(); string(); ws();
+        if (text[i] !== ':') fail(); i++; value(); ws();
+        if (text[i] === ',') { i++; continue; }
+        if (text[i] === '}') { i++; return; }
+        fail();
+      }
+    } else if (c === '[') {
+      i++; ws();
+      if (text[i] === ']') { i++; return; }
+      for (;;) {
+        value(); ws();
+        if (text[i] === ',') { i++; continue; }
+        if (text[i] === ']') { i++; return; }
+        fail();
+      }
+    } else if (c === '"') string();
+    else if (c === 't') lit('true');
+    else if (c === 'f') lit('false');
+    else if (c === 'n') lit('null');
+    else number();
+  };
+  try {
+    value(); ws();
+    return i < text.length ? i : -1;
+  } catch (offset) {
+    if (typeof offset === 'number') return offset;
+    throw offset;
+  }
+}
+
+function lineCol(text, offset) {
+  let line = 1, col = 1;
+  for (let k = 0; k < offset && k < text.length; k++) {
+    if (text[k] === '\n') { line++; col = 1; } else col++;
+  }
+  return { line, col };
+}
+
+function readJson(dir, file) {
+  let text;
+  try {
+    text = readFileSync(join(dir, file), 'utf8');
+  } catch (e) {
+    const why = e.code === 'ENOENT' ? 'file is missing' : `cannot be read (${e.code ?? e.message})`;
+    throw new InputError(file, '', `${why} in ${dir}`);
+  }
+  try {
+    return JSON.parse(text);
+  } catch (e) {
+    const offset = firstSyntaxErrorOffset(text);
+    const at = offset >= 0 ? offset : text.length;
+    const { line, col } = lineCol(text, at);
+    throw new InputError(file, `line ${line}, column ${col} (byte ${Buffer.byteLength(text.slice(0, at))})`,
+      `not valid JSON (${e.message.split('\n')[0].slice(0, 120)})`);
+  }
+}
+
+// A checker bound to one file; `p` is the JSON path of the value at hand.
+function checker(file) {
+  const err = (p, msg) => { throw new InputError(file, p || '(top level)', msg); };
+  const show = (v) => {
+    const s = JSON.stringify(v);
+    return s === undefined ? String(v) : (s.length > 60 ? s.slice(0, 57) + '...' : s);
+  };
+  const c = {
+    err,
+    object(v, p) {
+      if (v === null || typeof v !== 'object' || Array.isArray(v)) err(p, `expected an object, got ${show(v)}`);
+      return v;
+    },
+    field(o, key, p) {
+      c.object(o, p);
+      const fp = p ? `${p}.${key}` : key;
+      if (!Object.prototype.hasOwnProperty.call(o, key)) err(fp, 'field is missing');
+      return [o[key], fp];
+    },
+    array(v, p, minLength = 0) {
+      if (!Array.isArray(v)) err(p, `expected a list, got ${show(v)}`);
+      if (v.length < minLength) err(p, `expected at least ${minLength} entries, got ${v.length}`);
+      return v;
+    },
+    string(v, p, nonEmpty = true) {
+      if (typeof v !== 'string') err(p, `expected a string, got ${show(v)}`);
+      if (nonEmpty && v.length === 0) err(p, 'expected a non-empty string');
+      return v;
+    },
+    bool(v, p) {
+      if (typeof v !== 'boolean') err(p, `expected true or false, got ${show(v)}`);
+      return v;
+    },
+    number(v, p, { min = -Infinity, max = Infinity, integer = false } = {}) {
+      if (typeof v !== 'number' || !Number.isFinite(v)) err(p, `expected a finite number, got ${show(v)}`);
+      if (integer && !Number.isInteger(v)) err(p, `expected an integer, got ${show(v)}`);
+      if (v < min || v > max) err(p, `expected a value in [${min}, ${max}], got ${show(v)}`);
+      return v;
+    },
+    oneOf(v, p, allowed) {
+      if (!allowed.includes(v)) err(p, `expected one of ${allowed.map((a) => JSON.stringify(a)).join(', ')}, got ${show(v)}`);
+      return v;
+    },
+    point(v, p) {
+      if (!Array.isArray(v) || v.length !== 2) err(p, `expected a point [x, y] in metres, got ${show(v)}`);
+      c.number(v[0], `${p}[0]`);
+      c.number(v[1], `${p}[1]`);
+      return v;
+    },
+    polyline(v, p, minLength) {
+      c.array(v, p, minLength);
+      v.forEach((q, k) => c.point(q, `${p}[${k}]`));
+      return v;
+    },
+    interval01(v, p) {
+      if (!Array.isArray(v) || v.length !== 2) err(p, `expected an interval [lo, hi], got ${show(v)}`);
+      c.number(v[0], `${p}[0]`, { min: 0, max: 1 });
+      c.number(v[1], `${p}[1]`, { min: 0, max: 1 });
+      if (v[0] > v[1]) err(p, `lower bound ${v[0]} exceeds upper bound ${v[1]}`);
+      return v;
+    },
+    humanMode(v, p) {
+      if (v === 'random' || v === 'demo') return v;
+      if (Number.isInteger(v) && v >= 1 && v <= 5) return v;
+      return err(p, `expected a human mode 1..5, "random" or "demo", got ${show(v)}`);
+    },
+    nullable(v, p, f) { return v === null ? null : f(v, p); },
+  };
+  return c;
+}
+
+// Rates may be rounded by the analysis; these tolerances accept 3 decimals.
+const RATE_TOL = 1.5e-3;
+const METRE_TOL = 1e-6;
+
+function checkRun(run) {
+  const c = checker('run.json');
+  c.object(run, '');
+  const get = (k) => c.field(run, k, '');
+  c.string(...get('manifest'));
+  c.string(...get('manifest_hash'));
+  c.number(...get('seed'), { integer: true });
+  c.string(...get('code_version'));
+  c.oneOf(...get('frechet'), ['continuous', 'discrete']);
+  c.number(...get('wall_time_s'), { min: 0 });
+  const [stages, sp] = get('stages');
+  c.array(stages, sp).forEach((s, k) => {
+    const p = `${sp}[${k}]`;
+    c.string(...c.field(s, 'stage', p));
+    c.number(...c.field(s, 'jobs', p), { min: 0, integer: true });
+    c.number(...c.field(s, 'wall_s', p), { min: 0 });
+  });
+  return run;
+}
+
+function checkRates(rates) {
+  const c = checker('rates.json');
+  c.array(rates, '', 1);
+  const seen = new Set();
+  rates.forEach((r, k) => {
+    const p = `[${k}]`;
+    const config = c.string(...c.field(r, 'config', p));
+    const mode = c.humanMode(...c.field(r, 'human_mode', p));
+    const scene = c.string(...c.field(r, 'scene', p));
+    const scenario = c.nullable(...c.field(r, 'scenario', p), c.string);
+    const n = c.number(...c.field(r, 'episodes', p), { min: 1, integer: true });
+    let sum = 0;
+    for (const outcome of ['success', 'collision', 'timeout']) {
+      const rate = c.number(...c.field(r, outcome, p), { min: 0, max: 1 });
+      const [ci, cp] = c.field(r, `${outcome}_ci`, p);
+      c.interval01(ci, cp);
+      if (rate < ci[0] - RATE_TOL || rate > ci[1] + RATE_TOL) c.err(cp, `interval ${JSON.stringify(ci)} does not contain the rate ${rate}`);
+      sum += rate;
+    }
+    if (Math.abs(sum - 1) > 2 * RATE_TOL) c.err(p, `success + collision + timeout = ${sum}, expected 1`);
+    const [kinds, kp] = c.field(r, 'collisions_by_kind', p);
+    c.object(kinds, kp);
+    let collisions = 0;
+    for (const kind of ['wall', 'furniture', 'human']) c.field(kinds, kind, kp);
+    for (const [kind, count] of Object.entries(kinds)) collisions += c.number(count, `${kp}.${kind}`, { min: 0, integer: true });
+    // One kind per collision episode (the first contact ends the episode).
+    if (Math.abs(collisions - r.collision * n) > RATE_TOL * n + 0.5) {
+      c.err(kp, `counts add up to ${collisions} collisions, but collision ${r.collision} x ${n} episodes = ${r.collision * n}`);
+    }
+    const key = JSON.stringify([config, mode, scene, scenario]);
+    if (seen.has(key)) c.err(p, `duplicate row for config ${config}, human_mode ${mode}, scene ${scene}, scenario ${scenario}`);
+    seen.add(key);
+  });
+  return rates;
+}
+
+function checkFrechet(rows, frechetKind) {
+  const c = checker('frechet.json');
+  c.array(rows, '');
+  rows.forEach((r, k) => {
+    const p = `[${k}]`;
+    c.string(...c.field(r, 'scenario', p));
+    c.string(...c.field(r, 'config', p));
+    c.number(...c.field(r, 'episode', p), { min: 0, integer: true });
+    c.number(...c.field(r, 't_star', p), { min: 0, max: 1 });
+    const f = c.number(...c.field(r, 'f_t_star_m', p), { min: 0 });
+    const cont = c.number(...c.field(r, 'frechet_m', p), { min: 0 });
+    const disc = c.number(...c.field(r, 'discrete_frechet_m', p), { min: 0 });
+    c.oneOf(...c.field(r, 'direction', p), ['forward', 'reversed']);
+    // Facts of the metric: discrete >= continuous, and f(t) <= F(A, B) for every t.
+    if (cont > disc + METRE_TOL) c.err(`${p}.frechet_m`, `continuous Fréchet ${cont} exceeds the discrete one ${disc}`);
+    const full = frechetKind === 'discrete' ? disc : cont;
+    if (f > full + METRE_TOL) {
+      c.err(`${p}.f_t_star_m`, `f(t*) = ${f} exceeds the full ${frechetKind} Fréchet distance ${full}`);
+    }
+  });
+  return rows;
+}
+
+function checkSocial(rows) {
+  const c = checker('social.json');
+  c.array(rows, '');
+  rows.forEach((r, k) => {
+    const p = `[${k}]`;
+    c.string(...c.field(r, 'config', p));
+    c.nullable(...c.field(r, 'scenario', p), c.string);
+    c.humanMode(...c.field(r, 'human_mode', p));
+    c.number(...c.field(r, 'episodes', p), { min: 1, integer: true });
+    c.number(...c.field(r, 'path_length_m', p), { min: 0 });
+    c.nullable(...c.field(r, 'time_to_goal_s', p), (v, q) => c.number(v, q, { min: 0 }));
+    c.nullable(...c.field(r, 'min_human_distance_m', p), (v, q) => c.number(v, q, { min: 0 }));
+    c.number(...c.field(r, 'intimate_share', p), { min: 0, max: 1 });
+    c.number(...c.field(r, 'personal_share', p), { min: 0, max: 1 });
+    c.number(...c.field(r, 'path_irregularity', p), { min: 0 });
+    c.number(...c.field(r, 'mean_jerk', p), { min: 0 });
+  });
+  return rows;
+}
+
+function checkTrajectories(doc) {
+  const c = checker('trajectories.json');
+  const [scenarios, sp] = c.field(doc, 'scenarios', '');
+  c.array(scenarios, sp);
+  const seen = new Set();
+  scenarios.forEach((s, k) => {
+    const p = `${sp}[${k}]`;
+    const name = c.string(...c.field(s, 'scenario', p));
+    c.string(...c.field(s, 'title', p));
+    const config = c.string(...c.field(s, 'config', p));
+    const key = `${name}\u0000${config}`;
+    if (seen.has(key)) c.err(p, `second entry for scenario ${name} and config ${config}`);
+    seen.add(key);
+    const [scene, scp] = c.field(s, 'scene', p);
+    c.string(...c.field(scene, 'name', scp));
+    const [walls, wp] = c.field(scene, 'walls', scp);
+    c.array(walls, wp, 1).forEach((w, j) => c.polyline(w, `${wp}[${j}]`, 2));
+    for (const part of ['furniture', 'rooms']) {
+      const [items, ip] = c.field(scene, part, scp);
+      c.array(items, ip).forEach((f, j) => {
+        c.string(...c.field(f, 'name', `${ip}[${j}]`));
+        const [poly, pp] = c.field(f, 'polygon', `${ip}[${j}]`);
+        c.polyline(poly, pp, 3);
+      });
+    }
+    c.polyline(...c.field(s, 'demonstration', p), 2);
+    c.polyline(...c.field(s, 'human_demo', p), 0);
+    const [episodes, ep] = c.field(s, 'episodes', p);
+    c.array(episodes, ep).forEach((e, j) => {
+      const q = `${ep}[${j}]`;
+      const [robot, rp] = c.field(e, 'robot', q);
+      c.polyline(robot, rp, 1);
+      c.polyline(...c.field(e, 'human', q), 0);
+      const [inView, vp] = c.field(e, 'human_in_view', q);
+      c.array(inView, vp).forEach((b, i) => c.bool(b, `${vp}[${i}]`));
+      if (inView.length !== robot.length) c.err(vp, `has ${inView.length} entries, expected one per robot point (${robot.length})`);
+      c.point(...c.field(e, 'start', q));
+      c.point(...c.field(e, 'goal', q));
+      c.oneOf(...c.field(e, 'outcome', q), ['goal', 'collision', 'timeout']);
+    });
+  });
+  return doc;
+}
+
+function checkClaims(rows) {
+  const c = checker('claims.json');
+  c.array(rows, '');
+  rows.forEach((r, k) => {
+    const p = `[${k}]`;
+    c.string(...c.field(r, 'claim', p));
+    c.string(...c.field(r, 'paper', p));
+    c.string(...c.field(r, 'ours', p), false);
+    c.nullable(...c.field(r, 'holds', p), c.bool);
+  });
+  return rows;
+}
+
+// Loads every input; throws InputError on the first problem found.
+export function loadAnalysis(dir) {
+  const run = checkRun(readJson(dir, 'run.json'));
+  return {
+    run,
+    rates: checkRates(readJson(dir, 'rates.json')),
+    frechet: checkFrechet(readJson(dir, 'frechet.json'), run.frechet),
+    social: checkSocial(readJson(dir, 'social.json')),
+    trajectories: checkTrajectories(readJson(dir, 'trajectories.json')),
+    claims: checkClaims(readJson(dir, 'claims.json')),
+  };
+}

@@ -1,0 +1,178 @@
+// Assembles the self-contained report page: inline CSS and SVG only, no script,
+// and a Content-Security-Policy that forbids every load, so the page opens
+// offline and cannot reach the network.
+import { escapeXml as esc } from './trajectories.mjs';
+
+const pct = (v) => (v === null || v === undefined ? '–' : `${(100 * v).toFixed(1)} %`);
+const num = (v, d = 3) => (v === null || v === undefined ? '–' : v.toFixed(d));
+const ci = (lo, hi) => `<span class="ci">[${(100 * lo).toFixed(1)}, ${(100 * hi).toFixed(1)}]</span>`;
+
+function duration(s) {
+  const h = Math.floor(s / 3600), m = Math.floor((s % 3600) / 60), sec = s - 3600 * h - 60 * m;
+  return h > 0 ? `${h} h ${m} min ${sec.toFixed(0)} s` : m > 0 ? `${m} min ${sec.toFixed(0)} s` : `${sec.toFixed(1)} s`;
+}
+
+const CSS = `
+:root { color-scheme: light; }
+body { font-family: "DejaVu Sans", "Liberation Sans", Arial, sans-serif; color: #1b1b1b; margin: 0; background: #fafafa; font-size: 14px; line-height: 1.45; }
+main { max-width: 1680px; margin: 0 auto; padding: 0 24px 48px; }
+header#run-facts { background: #20303f; color: #f3f3f3; padding: 18px 24px 14px; }
+header#run-facts h1 { margin: 0 0 8px; font-size: 22px; font-weight: 600; }
+header#run-facts .sub { margin: 0 0 10px; color: #c9d3dc; }
+dl.facts { display: grid; grid-template-columns: repeat(auto-fill, minmax(240px, 1fr)); gap: 4px 24px; margin: 0; }
+dl.facts div { display: flex; gap: 8px; }
+dl.facts dt { color: #9fb2c3; min-width: 110px; }
+dl.facts dd { margin: 0; font-family: "DejaVu Sans Mono", monospace; font-size: 13px; word-break: break-all; }
+table.stages { margin-top: 10px; border-collapse: collapse; font-size: 12px; }
+table.stages td, table.stages th { padding: 1px 10px 1px 0; text-align: left; color: #dfe6ec; }
+table.stages td.n { text-align: right; }
+nav { margin: 14px 0 4px; }
+nav a { margin-right: 18px; color: #1f5fbf; }
+h2 { font-size: 18px; margin: 28px 0 6px; border-bottom: 1px solid #ddd; padding-bottom: 3px; }
+figure { margin: 8px 0 14px; background: white; border: 1px solid #e2e2e2; padding: 10px; display: table; box-sizing: border-box; }
+figcaption { display: table-caption; caption-side: bottom; font-size: 13px; color: #333; background: white; border: 1px solid #e2e2e2; border-top: none; padding: 0 10px 8px; }
+figure svg { max-width: 100%; height: auto; }
+table.grid { border-collapse: collapse; }
+table.grid th { font-size: 13px; font-weight: 600; padding: 2px 4px; }
+table.grid th.row { text-align: left; vertical-align: middle; width: 150px; font-weight: normal; font-size: 12px; }
+table.grid th.row b { display: block; font-size: 13px; }
+table.grid td { padding: 3px; vertical-align: top; }
+table.grid td.missing { color: #888; font-size: 12px; text-align: center; vertical-align: middle; }
+table.data { border-collapse: collapse; background: white; font-size: 13px; margin: 6px 0; }
+table.data th, table.data td { border: 1px solid #dcdcdc; padding: 3px 8px; text-align: right; white-space: nowrap; }
+table.data th { background: #eef1f4; }
+table.data td.t, table.data th.t { text-align: left; white-space: normal; }
+table.data tr.sep td { border-top: 2px solid #9aa; }
+.ci { color: #666; font-size: 12px; }
+.files { font-size: 13px; }
+.files a { margin-right: 12px; }
+details { margin: 6px 0 10px; }
+summary { cursor: pointer; color: #1f5fbf; }
+.verdict { display: inline-block; padding: 1px 8px; border-radius: 3px; font-weight: 600; white-space: nowrap; }
+.verdict.holds { background: #dff1dc; color: #1d5e1d; border: 1px solid #7cbf74; }
+.verdict.fails { background: #fbe0df; color: #8d1717; border: 1px solid #e08a87; }
+.verdict.unknown { background: #ececec; color: #4a4a4a; border: 1px solid #b9b9b9; }
+table.claims td { text-align: left; white-space: normal; vertical-align: top; }
+table.claims td.v { white-space: nowrap; }
+p.note { font-size: 13px; color: #444; max-width: 1100px; }
+`;
+
+function links(base, label = 'table') {
+  return `<p class="files">${esc(label)}: <a href="tables/${base}.csv">${base}.csv</a><a href="tables/${base}.json">${base}.json</a></p>`;
+}
+
+function header(run) {
+  const facts = [
+    ['manifest', run.manifest], ['manifest hash', run.manifest_hash], ['seed', String(run.seed)],
+    ['code version', run.code_version], ['Fréchet', run.frechet], ['wall time', duration(run.wall_time_s)],
+  ];
+  const stages = run.stages.length
+    ? `<table class="stages"><tr><th>stage</th><th>jobs</th><th>wall</th></tr>${run.stages.map((s) =>
+      `<tr><td>${esc(s.stage)}</td><td class="n">${s.jobs}</td><td class="n">${esc(duration(s.wall_s))}</td></tr>`).join('')}</table>`
+    : '';
+  return `<header id="run-facts"><h1>Personalized robot navigation: reproduction report</h1>
+<p class="sub">Reproduces de Heuvel et al., “Learning Depth Vision-Based Personalized Robot Navigation From Dynamic Demonstrations in Virtual Reality”, IROS 2023 (Sec. V, Fig. 5–8).</p>
+<dl class="facts">${facts.map(([k, v]) => `<div><dt>${esc(k)}</dt><dd>${esc(v)}</dd></div>`).join('')}</dl>${stages}</header>`;
+}
+
+function claimsSection(claims) {
+  const verdict = (h) => (h === true ? '<span class="verdict holds">✔ holds</span>'
+    : h === false ? '<span class="verdict fails">✘ does not hold</span>'
+      : '<span class="verdict unknown">– not evaluated</span>');
+  const counts = [claims.filter((c) => c.holds === true).length, claims.filter((c) => c.holds === false).length,
+    claims.filter((c) => c.holds === null).length];
+  return `<section id="sec-claims"><h2>Paper vs us</h2>
+<p class="note">${counts[0]} of ${claims.length} claims hold, ${counts[1]} do not, ${counts[2]} not evaluated.</p>
+<table class="data claims" id="table-claims"><tr><th class="t">claim</th><th class="t">paper</th><th class="t">ours</th><th class="t">verdict</th></tr>
+${claims.map((c) => `<tr><td>${esc(c.claim)}</td><td>${esc(c.paper)}</td><td>${esc(c.ours)}</td><td class="v">${verdict(c.holds)}</td></tr>`).join('\n')}
+</table>${links('claims')}</section>`;
+}
+
+function trajectorySection(grid, legend) {
+  const head = `<tr><th></th>${grid.configs.map((c) => `<th>${esc(c)}</th>`).join('')}</tr>`;
+  const rows = grid.rows.map((r) => `<tr><th class="row" scope="row"><b>${esc(r.scenario)}</b>${esc(r.title)}</th>${r.cells.map((cell) =>
+    (cell ? `<td>${cell}</td>` : '<td class="missing">not evaluated</td>')).join('')}</tr>`).join('\n');
+  return `<section id="sec-trajectories"><h2>Trajectories (Fig. 5 and 8)</h2>
+<figure id="fig-trajectories">${legend}<table class="grid">${head}${rows}</table>
+<figcaption>Learned navigation (blue) per showcased scenario (rows) and configuration (columns) over the floor plan, equal scale in metres (bar: 1 m).
+The demonstration is orange; the human red (circle: static, dashed line with arrow: walking, from the dot to the arrow; faint: an episode's own human where it differs from the demonstration's).
+The robot's trajectory is shaded red where the human is in the camera's field of view. Start: black dot; goal: blue star; × ends a collision, ○ a timeout.</figcaption></figure></section>`;
+}
+
+function ratesSection(svg, summary, flat) {
+  const body = summary.map((r, k) => {
+    const sep = k > 0 && summary[k - 1].config !== r.config ? ' class="sep"' : '';
+    return `<tr${sep}><td class="t">${esc(r.config)}</td><td class="t">${esc(r.behaviour_label)}</td><td>${r.episodes}</td>`
+      + `<td>${pct(r.success)} ${ci(r.success_ci_lo, r.success_ci_hi)}</td><td>${pct(r.collision)} ${ci(r.collision_ci_lo, r.collision_ci_hi)}</td>`
+      + `<td>${pct(r.timeout)} ${ci(r.timeout_ci_lo, r.timeout_ci_hi)}</td><td>${r.collisions_wall}</td><td>${r.collisions_furniture}</td><td>${r.collisions_human}</td></tr>`;
+  }).join('\n');
+  const detail = flat.map((r) => `<tr><td class="t">${esc(r.config)}</td><td>${esc(r.human_mode)}</td><td class="t">${esc(r.scene)}</td><td class="t">${esc(r.scenario ?? '–')}</td><td>${r.episodes}</td>`
+    + `<td>${pct(r.success)} ${ci(r.success_ci_lo, r.success_ci_hi)}</td><td>${pct(r.collision)} ${ci(r.collision_ci_lo, r.collision_ci_hi)}</td><td>${pct(r.timeout)} ${ci(r.timeout_ci_lo, r.timeout_ci_hi)}</td>`
+    + `<td>${r.collisions_wall}</td><td>${r.collisions_furniture}</td><td>${r.collisions_human}</td></tr>`).join('\n');
+  const cols = '<th>episodes</th><th>success [95 % CI]</th><th>collision [95 % CI]</th><th>timeout [95 % CI]</th><th>wall</th><th>furniture</th><th>human</th>';
+  return `<section id="sec-rates"><h2>Success, collision and timeout rates (Fig. 6)</h2>
+<figure id="fig-rates">${svg}<figcaption>Outcomes of the evaluation episodes per configuration, pooled over scenes, scenarios and human modes, and split by human behaviour:
+“random” is modes 1–4, “demo” is mode 5. The success rate is printed on the bars. Whiskers: Wilson 95 % intervals of the success rate (at the success|collision boundary)
+and of the timeout rate (at the collision|timeout boundary); the collision intervals are in the table.</figcaption></figure>
+<table class="data" id="table-rates"><tr><th class="t">config</th><th class="t">human behaviour</th>${cols}</tr>
+${body}</table>
+<p class="note">Pooled rows: counts are rate × episodes of each analysis row; intervals are recomputed (Wilson, 95 %) on the pooled counts. Collisions by kind: first contact.</p>
+${links('rates_summary', 'pooled table')}
+<details><summary>All ${flat.length} rate rows (per configuration, human mode, scene and scenario)</summary>
+<table class="data" id="table-rates-all"><tr><th class="t">config</th><th>mode</th><th class="t">scene</th><th class="t">scenario</th>${cols}</tr>
+${detail}</table></details>${links('rates', 'all rows')}</section>`;
+}
+
+function frechetSection(tSvg, fSvg, summary, run) {
+  const body = summary.map((r, k) => {
+    const sep = k > 0 && summary[k - 1].scenario !== r.scenario ? ' class="sep"' : '';
+    return `<tr${sep}><td class="t">${esc(r.scenario)}</td><td class="t">${esc(r.config)}</td><td>${r.episodes}</td><td>${r.reversed}</td>`
+      + `<td>${num(r.t_star_median, 2)} <span class="ci">[${num(r.t_star_q1, 2)}, ${num(r.t_star_q3, 2)}]</span></td>`
+      + `<td>${num(r.f_t_star_median_m)} <span class="ci">[${num(r.f_t_star_q1_m)}, ${num(r.f_t_star_q3_m)}]</span></td><td>${num(r.f_t_star_mean_m)}</td>`
+      + `<td>${num(r.frechet_median_m)}</td><td>${num(r.discrete_frechet_median_m)}</td></tr>`;
+  }).join('\n');
+  return `<section id="sec-frechet"><h2>Preference reflection: deviation point and deviation-aware Fréchet distance (Fig. 7)</h2>
+<figure id="fig-tstar">${tSvg}<figcaption>Deviation point t* (arc-length fraction of the robot's path up to which it follows the demonstration) per scenario and configuration; box: quartiles, whiskers: 1.5 IQR, dots: episodes.</figcaption></figure>
+<figure id="fig-ftstar">${fSvg}<figcaption>Deviation-aware Fréchet distance f(t*) in metres (${esc(run.frechet)} Fréchet), per scenario and configuration. Lower is closer to the demonstrated preference.</figcaption></figure>
+<table class="data" id="table-frechet"><tr><th class="t">scenario</th><th class="t">config</th><th>episodes</th><th>reversed</th><th>t* median [IQR]</th><th>f(t*) median [IQR] / m</th><th>f(t*) mean / m</th><th>Fréchet median / m</th><th>discrete Fréchet median / m</th></tr>
+${body}</table>
+<p class="note">“reversed”: episodes whose end points, not start points, are close, so the metric ran on the reversed curves (paper, Sec. V-D).</p>
+${links('frechet_summary', 'summary')}${links('frechet', 'per episode')}</section>`;
+}
+
+function socialSection(summary, flat) {
+  const head = '<th>episodes</th><th>path length / m</th><th>time to goal / s</th><th>min. human distance / m</th><th>intimate (&lt; 0.45 m)</th><th>personal (&lt; 1.2 m)</th><th>path irregularity</th><th>mean jerk</th>';
+  const cells = (r) => `<td>${r.episodes}</td><td>${num(r.path_length_m, 2)}</td><td>${num(r.time_to_goal_s, 1)}</td><td>${num(r.min_human_distance_m, 2)}</td>`
+    + `<td>${pct(r.intimate_share)}</td><td>${pct(r.personal_share)}</td><td>${num(r.path_irregularity, 3)}</td><td>${num(r.mean_jerk, 3)}</td>`;
+  return `<section id="sec-social"><h2>Social navigation metrics</h2>
+<table class="data" id="table-social"><tr><th class="t">config</th>${head}</tr>
+${summary.map((r) => `<tr><td class="t">${esc(r.config)}</td>${cells(r)}</tr>`).join('\n')}</table>
+<p class="note">Means per configuration; each analysis row weighted by its episode count (a metric that is undefined in a row, e.g. time to goal without success or distance without a human, is left out of that row's weight).
+Intimate and personal: share of time steps with the human closer than 0.45 m and 1.2 m.</p>
+${links('social_summary', 'pooled table')}
+<details><summary>All ${flat.length} rows (per configuration, scenario and human mode)</summary>
+<table class="data" id="table-social-all"><tr><th class="t">config</th><th class="t">scenario</th><th>mode</th>${head}</tr>
+${flat.map((r) => `<tr><td class="t">${esc(r.config)}</td><td class="t">${esc(r.scenario ?? '–')}</td><td>${esc(r.human_mode)}</td>${cells(r)}</tr>`).join('\n')}</table></details>
+${links('social', 'all rows')}</section>`;
+}
+
+export function page(parts) {
+  const { run } = parts;
+  return `<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<meta http-equiv="Content-Security-Policy" content="default-src 'none'; style-src 'unsafe-inline'">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>pernav report: ${esc(run.manifest)} (seed ${run.seed})</title>
+<style>${CSS}</style></head>
+<body>
+${header(run)}
+<main>
+<nav><a href="#sec-claims">Paper vs us</a><a href="#sec-trajectories">Trajectories</a><a href="#sec-rates">Rates</a><a href="#sec-frechet">Fréchet</a><a href="#sec-social">Social metrics</a><a href="tables/run.json">run.json</a></nav>
+${claimsSection(parts.claims)}
+${trajectorySection(parts.grid, parts.legend)}
+${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows)}
+${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run)}
+${socialSection(parts.socialSummary, parts.socialRows)}
+</main></body></html>
+`;
+}

@@ -1,0 +1,175 @@
+// Aggregates the analysis rows into the report's tables. Pure functions of the
+// input: the order of rows is fixed by sorting, never by object iteration of
+// data-dependent keys, so the same input gives byte-identical tables.
+
+// The paper's configurations in the paper's order; others follow by name.
+export const PAPER_CONFIGS = ['VAE-HA', 'VAE-HU', 'VAE-ND', 'LSTM-HP', 'VAE-FOV-120', 'VAE-NG'];
+
+export function orderConfigs(names) {
+  const unique = [...new Set(names)];
+  const known = PAPER_CONFIGS.filter((c) => unique.includes(c));
+  const other = unique.filter((c) => !PAPER_CONFIGS.includes(c)).sort();
+  return [...known, ...other];
+}
+
+// Scenarios keep the order in which the analysis lists them (first appearance).
+export function orderOf(values) {
+  return [...new Set(values)];
+}
+
+// Fig. 6 groups human modes 1-4 as "random behaviour" and mode 5 as "demo behaviour".
+export function behaviourOf(mode) {
+  if (mode === 'random' || (Number.isInteger(mode) && mode >= 1 && mode <= 4)) return 'random';
+  return 'demo';
+}
+
+export const BEHAVIOUR_GROUPS = [
+  { key: 'all', label: 'All human modes' },
+  { key: 'random', label: 'Random behaviour (modes 1-4)' },
+  { key: 'demo', label: 'Demo behaviour (mode 5)' },
+];
+
+// Wilson score interval, 95 % (z = 1.959964), for k successes of n.
+export function wilson(k, n, z = 1.959963984540054) {
+  if (n === 0) return [0, 1];
+  const p = k / n;
+  const z2 = z * z;
+  const denom = 1 + z2 / n;
+  const centre = (p + z2 / (2 * n)) / denom;
+  const half = (z * Math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))) / denom;
+  return [Math.max(0, centre - half), Math.min(1, centre + half)];
+}
+
+// Pools rate rows by configuration and behaviour group; counts are recovered
+// from rate x episodes (rounded), and the interval recomputed on the pool.
+export function rateSummary(rates) {
+  const configs = orderConfigs(rates.map((r) => r.config));
+  const out = [];
+  for (const config of configs) {
+    for (const group of BEHAVIOUR_GROUPS) {
+      const rows = rates.filter((r) => r.config === config && (group.key === 'all' || behaviourOf(r.human_mode) === group.key));
+      if (rows.length === 0) continue;
+      const n = rows.reduce((a, r) => a + r.episodes, 0);
+      const count = (f) => rows.reduce((a, r) => a + Math.round(r[f] * r.episodes), 0);
+      const kinds = {};
+      for (const r of rows) {
+        for (const kind of Object.keys(r.collisions_by_kind).sort()) kinds[kind] = (kinds[kind] ?? 0) + r.collisions_by_kind[kind];
+      }
+      const row = { config, behaviour: group.key, behaviour_label: group.label, rows: rows.length, episodes: n };
+      for (const f of ['success', 'collision', 'timeout']) {
+        const k = count(f);
+        const [lo, hi] = wilson(k, n);
+        row[`${f}_count`] = k;
+        row[f] = k / n;
+        row[`${f}_ci_lo`] = lo;
+        row[`${f}_ci_hi`] = hi;
+      }
+      row.collisions_wall = kinds.wall ?? 0;
+      row.collisions_furniture = kinds.furniture ?? 0;
+      row.collisions_human = kinds.human ?? 0;
+      row.collisions_other = Object.keys(kinds).filter((x) => !['wall', 'furniture', 'human'].includes(x))
+        .reduce((a, x) => a + kinds[x], 0);
+      out.push(row);
+    }
+  }
+  return out;
+}
+
+export function rateRowsFlat(rates) {
+  return rates.map((r) => ({
+    config: r.config, human_mode: r.human_mode, behaviour: behaviourOf(r.human_mode), scene: r.scene,
+    scenario: r.scenario, episodes: r.episodes,
+    success: r.success, success_ci_lo: r.success_ci[0], success_ci_hi: r.success_ci[1],
+    collision: r.collision, collision_ci_lo: r.collision_ci[0], collision_ci_hi: r.collision_ci[1],
+    timeout: r.timeout, timeout_ci_lo: r.timeout_ci[0], timeout_ci_hi: r.timeout_ci[1],
+    collisions_wall: r.collisions_by_kind.wall, collisions_furniture: r.collisions_by_kind.furniture,
+    collisions_human: r.collisions_by_kind.human,
+  }));
+}
+
+// Linear-interpolation quantile of sorted values (type 7, as R and numpy default).
+export function quantile(sorted, q) {
+  if (sorted.length === 0) return null;
+  const h = (sorted.length - 1) * q;
+  const lo = Math.floor(h);
+  const hi = Math.ceil(h);
+  return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
+}
+
+function describe(values) {
+  const s = [...values].sort((a, b) => a - b);
+  const mean = s.reduce((a, v) => a + v, 0) / (s.length || 1);
+  return { median: quantile(s, 0.5), q1: quantile(s, 0.25), q3: quantile(s, 0.75), mean: s.length ? mean : null };
+}
+
+export function frechetSummary(rows) {
+  const scenarios = orderOf(rows.map((r) => r.scenario));
+  const configs = orderConfigs(rows.map((r) => r.config));
+  const out = [];
+  const add = (scenario, config, sel) => {
+    if (sel.length === 0) return;
+    const t = describe(sel.map((r) => r.t_star));
+    const f = describe(sel.map((r) => r.f_t_star_m));
+    const full = describe(sel.map((r) => r.frechet_m));
+    const disc = describe(sel.map((r) => r.discrete_frechet_m));
+    out.push({
+      scenario, config, episodes: sel.length,
+      reversed: sel.filter((r) => r.direction === 'reversed').length,
+      t_star_median: t.median, t_star_q1: t.q1, t_star_q3: t.q3,
+      f_t_star_median_m: f.median, f_t_star_q1_m: f.q1, f_t_star_q3_m: f.q3, f_t_star_mean_m: f.mean,
+      frechet_median_m: full.median, discrete_frechet_median_m: disc.median,
+    });
+  };
+  for (const scenario of scenarios) {
+    for (const config of configs) add(scenario, config, rows.filter((r) => r.scenario === scenario && r.config === config));
+  }
+  for (const config of configs) add('(all scenarios)', config, rows.filter((r) => r.config === config));
+  return out;
+}
+
+// Pools social rows per configuration, each row weighted by its episode count
+// (rows carry means only, so a pooled mean of a nullable metric is weighted by
+// the episodes of the rows that have it: approximate where rows differ in success).
+export const SOCIAL_METRICS = [
+  'path_length_m', 'time_to_goal_s', 'min_human_distance_m', 'intimate_share', 'personal_share',
+  'path_irregularity', 'mean_jerk',
+];
+
+export function socialSummary(rows) {
+  const configs = orderConfigs(rows.map((r) => r.config));
+  return configs.map((config) => {
+    const sel = rows.filter((r) => r.config === config);
+    const row = { config, rows: sel.length, episodes: sel.reduce((a, r) => a + r.episodes, 0) };
+    for (const m of SOCIAL_METRICS) {
+      const have = sel.filter((r) => r[m] !== null);
+      const w = have.reduce((a, r) => a + r.episodes, 0);
+      row[m] = w > 0 ? have.reduce((a, r) => a + r[m] * r.episodes, 0) / w : null;
+    }
+    return row;
+  });
+}
+
+export function socialRowsFlat(rows) {
+  return rows.map((r) => {
+    const o = { config: r.config, scenario: r.scenario, human_mode: r.human_mode, episodes: r.episodes };
+    for (const m of SOCIAL_METRICS) o[m] = r[m];
+    return o;
+  });
+}
+
+export function claimRows(claims) {
+  return claims.map((c) => ({
+    claim: c.claim, paper: c.paper, ours: c.ours,
+    verdict: c.holds === true ? 'holds' : c.holds === false ? 'does not hold' : 'not evaluated',
+  }));
+}
+
+// RFC 4180 CSV; numbers in JavaScript's shortest round-trip form, null as empty.
+export function toCsv(rows, columns = rows.length ? Object.keys(rows[0]) : []) {
+  const cell = (v) => {
+    if (v === null || v === undefined) return '';
+    const s = String(v);
+    return /[",\r\n]/.test(s) ? `"${s.replace(/"/g, '""')}"` : s;
+  };
+  return [columns.join(','), ...rows.map((r) => columns.map((c) => cell(r[c])).join(','))].join('\r\n') + '\r\n';
+}

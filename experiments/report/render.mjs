@@ -1,0 +1,123 @@
+#!/usr/bin/env node
+// The runner's "report" stage: node experiments/report/render.mjs ANALYSIS_DIR OUT_DIR
+// Reads the analysis tables (schema in README.md), writes OUT_DIR/index.html
+// (self-contained) and OUT_DIR/tables/*.csv|*.json. Inputs are checked whole
+// before the first byte is written; each file goes to a temporary name and is
+// renamed, index.html last, so a failed run never leaves a partial page.
+import { mkdirSync, renameSync, writeFileSync, rmSync } from 'node:fs';
+import { join, resolve } from 'node:path';
+import { pathToFileURL } from 'node:url';
+import { InputError, loadAnalysis } from './lib/input.mjs';
+import {
+  claimRows, frechetSummary, orderConfigs, orderOf, rateRowsFlat, rateSummary, socialRowsFlat, socialSummary, toCsv,
+} from './lib/tables.mjs';
+import { legendSvg, rowBounds, trajectoryCell } from './lib/trajectories.mjs';
+import { page } from './lib/page.mjs';
+
+const slug = (s) => String(s).toLowerCase().replace(/[^a-z0-9]+/g, '-').replace(/^-|-$/g, '');
+
+function trajectoryGrid(doc) {
+  const entries = doc.scenarios;
+  const scenarios = orderOf(entries.map((e) => e.scenario));
+  const configs = orderConfigs(entries.map((e) => e.config));
+  const rows = scenarios.map((scenario) => {
+    const inRow = entries.filter((e) => e.scenario === scenario);
+    const b = rowBounds(inRow);
+    return {
+      scenario,
+      title: inRow[0].title,
+      cells: configs.map((config) => {
+        const e = inRow.find((x) => x.config === config);
+        return e ? trajectoryCell(e, { id: `traj-${slug(scenario)}-${slug(config)}`, bounds: b }) : null;
+      }),
+    };
+  });
+  return { configs, rows };
+}
+
+export async function renderReport(analysisDir, outDir) {
+  const a = loadAnalysis(analysisDir);
+  // Vega loads only once the input is known good: a rejected input fails fast.
+  const { distributionChart, ratesChart } = await import('./lib/charts.mjs');
+
+  const rates = rateSummary(a.rates);
+  const rateConfigs = orderConfigs(a.rates.map((r) => r.config));
+  const fScenarios = orderOf(a.frechet.map((r) => r.scenario));
+  const fConfigs = orderConfigs(a.frechet.map((r) => r.config));
+  const tables = {
+    run: { json: a.run, csv: toCsv(a.run.stages, ['stage', 'jobs', 'wall_s']) },
+    rates: rateRowsFlat(a.rates),
+    rates_summary: rates,
+    frechet: a.frechet.map((r) => ({ ...r })),
+    frechet_summary: frechetSummary(a.frechet),
+    social: socialRowsFlat(a.social),
+    social_summary: socialSummary(a.social),
+    claims: claimRows(a.claims),
+  };
+  const html = page({
+    run: a.run,
+    claims: a.claims,
+    grid: trajectoryGrid(a.trajectories),
+    legend: legendSvg(),
+    ratesSvg: await ratesChart(rates, rateConfigs),
+    rateSummary: rates,
+    rateRows: tables.rates,
+    tStarSvg: await distributionChart(a.frechet, { field: 't_star', title: 't* (fraction of path)', domain: [0, 1], scenarios: fScenarios, configs: fConfigs }),
+    fStarSvg: await distributionChart(a.frechet, { field: 'f_t_star_m', title: 'f(t*) / m', scenarios: fScenarios, configs: fConfigs }),
+    frechetSummary: tables.frechet_summary,
+    socialSummary: tables.social_summary,
+    socialRows: tables.social,
+  });
+
+  const tablesDir = join(outDir, 'tables');
+  mkdirSync(tablesDir, { recursive: true });
+  const written = [];
+  const writeAtomic = (path, text) => {
+    const tmp = `${path}.tmp-${process.pid}`;
+    try {
+      writeFileSync(tmp, text);
+      renameSync(tmp, path);
+    } catch (e) {
+      rmSync(tmp, { force: true });
+      throw e;
+    }
+    written.push(path);
+  };
+  for (const name of Object.keys(tables).sort()) {
+    const t = tables[name];
+    if (name === 'run') {
+      writeAtomic(join(tablesDir, 'run.json'), JSON.stringify(t.json, null, 2) + '\n');
+      writeAtomic(join(tablesDir, 'run_stages.csv'), t.csv);
+      continue;
+    }
+    writeAtomic(join(tablesDir, `${name}.csv`), toCsv(t));
+    writeAtomic(join(tablesDir, `${name}.json`), JSON.stringify(t, null, 1) + '\n');
+  }
+  writeAtomic(join(outDir, 'index.html'), html);
+  return written;
+}
+
+async function main(argv) {
+  if (argv.length !== 2 || argv.includes('--help') || argv.includes('-h')) {
+    process.stderr.write('usage: node experiments/report/render.mjs ANALYSIS_DIR OUT_DIR\n'
+      + '  reads run.json, rates.json, frechet.json, social.json, trajectories.json, claims.json from ANALYSIS_DIR;\n'
+      + '  writes OUT_DIR/index.html and OUT_DIR/tables/*.csv, *.json\n');
+    return 2;
+  }
+  const [analysisDir, outDir] = argv.map((p) => resolve(p));
+  try {
+    const written = await renderReport(analysisDir, outDir);
+    process.stdout.write(`report: wrote ${written.length} files, ${join(outDir, 'index.html')}\n`);
+    return 0;
+  } catch (e) {
+    if (e instanceof InputError) {
+      process.stderr.write(`report: error: ${e.message}\n`);
+      return 1;
+    }
+    throw e;
+  }
+}
+
+if (import.meta.url === pathToFileURL(process.argv[1]).href) {
+  process.exitCode = await main(process.argv.slice(2));
+}

@@ -1,0 +1,128 @@
+#!/usr/bin/env node
+// Bad analysis input must stop the renderer with exit code 1 and a message
+// naming the file and the field, and leave no index.html (nor any other file)
+// behind; an index.html from an earlier run must stay as it was.
+// node tests/report/malformed.mjs RENDER_MJS ANALYSIS_DIR WORK_DIR
+import { spawnSync } from 'node:child_process';
+import { cpSync, existsSync, mkdirSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+
+const [render, analysisDir, workDir] = process.argv.slice(2);
+if (!workDir) {
+  process.stderr.write('usage: node malformed.mjs RENDER_MJS ANALYSIS_DIR WORK_DIR\n');
+  process.exit(2);
+}
+rmSync(workDir, { recursive: true, force: true });
+mkdirSync(workDir, { recursive: true });
+
+const load = (dir, f) => JSON.parse(readFileSync(join(dir, f), 'utf8'));
+const save = (dir, f, v) => writeFileSync(join(dir, f), typeof v === 'string' ? v : JSON.stringify(v));
+
+const cases = [
+  { name: 'missing file', expect: ['social.json', 'missing'], mutate: (d) => rmSync(join(d, 'social.json')) },
+  {
+    name: 'wrong type', expect: ['rates.json', '[3].success', 'finite number'],
+    mutate: (d) => { const r = load(d, 'rates.json'); r[3].success = 'high'; save(d, 'rates.json', r); },
+  },
+  {
+    name: 'missing field', expect: ['frechet.json', '[0].t_star', 'missing'],
+    mutate: (d) => { const r = load(d, 'frechet.json'); delete r[0].t_star; save(d, 'frechet.json', r); },
+  },
+  {
+    name: 'rate outside its interval', expect: ['rates.json', '[5].collision_ci', 'does not contain'],
+    mutate: (d) => {
+      const r = load(d, 'rates.json');
+      r[5].collision_ci = [Math.min(0.99, r[5].collision + 0.2), 1];
+      save(d, 'rates.json', r);
+    },
+  },
+  {
+    name: 'in-view flags not one per robot point', expect: ['trajectories.json', 'scenarios[2].episodes[1].human_in_view', 'one per robot point'],
+    mutate: (d) => {
+      const t = load(d, 'trajectories.json');
+      t.scenarios[2].episodes[1].human_in_view.pop();
+      save(d, 'trajectories.json', t);
+    },
+  },
+  {
+    name: 'bad point', expect: ['trajectories.json', 'scenarios[0].scene.furniture[1].polygon[2]', 'point'],
+    mutate: (d) => {
+      const t = load(d, 'trajectories.json');
+      t.scenarios[0].scene.furniture[1].polygon[2] = [1.0];
+      save(d, 'trajectories.json', t);
+    },
+  },
+  {
+    name: 'unknown enum value', expect: ['run.json', 'frechet', '"hausdorff"'],
+    mutate: (d) => { const r = load(d, 'run.json'); r.frechet = 'hausdorff'; save(d, 'run.json', r); },
+  },
+  {
+    name: 'f(t*) above the full distance', expect: ['frechet.json', '[7].f_t_star_m', 'exceeds'],
+    mutate: (d) => { const r = load(d, 'frechet.json'); r[7].f_t_star_m = r[7].frechet_m + 0.5; save(d, 'frechet.json', r); },
+  },
+  {
+    name: 'bad verdict', expect: ['claims.json', '[1].holds', 'true or false'],
+    mutate: (d) => { const r = load(d, 'claims.json'); r[1].holds = 'yes'; save(d, 'claims.json', r); },
+  },
+  {
+    name: 'not JSON', expect: ['social.json', 'line 3, column', 'not valid JSON'],
+    mutate: (d) => save(d, 'social.json', '[\n {"config": "VAE-HA",\n  "episodes": 50,, "x": 1}\n]\n'),
+  },
+];
+
+const failures = [];
+const runRender = (input, out) => spawnSync(process.execPath, [render, input, out], { encoding: 'utf8' });
+const filesIn = (dir) => (existsSync(dir) ? readdirSync(dir, { recursive: true }).sort() : []);
+
+// Control: the untouched copy renders, so the failures below come from the mutations.
+{
+  const input = join(workDir, 'control', 'analysis');
+  cpSync(analysisDir, input, { recursive: true });
+  const r = runRender(input, join(workDir, 'control', 'out'));
+  if (r.status !== 0 || !existsSync(join(workDir, 'control', 'out', 'index.html'))) {
+    failures.push(`control: the unmodified fixture did not render (exit ${r.status}): ${r.stderr.trim()}`);
+  }
+}
+
+cases.forEach((c, k) => {
+  const input = join(workDir, `case${k}`, 'analysis');
+  const out = join(workDir, `case${k}`, 'out');
+  cpSync(analysisDir, input, { recursive: true });
+  c.mutate(input);
+  const r = runRender(input, out);
+  const msg = r.stderr.trim();
+  if (r.status !== 1) failures.push(`${c.name}: exit code ${r.status}, expected 1 (stderr: ${msg})`);
+  for (const e of c.expect) if (!msg.includes(e)) failures.push(`${c.name}: message lacks ${JSON.stringify(e)}: ${msg}`);
+  if (msg.split('\n').length !== 1) failures.push(`${c.name}: expected a one-line message, got: ${msg}`);
+  if (filesIn(out).length) failures.push(`${c.name}: files written despite the error: ${filesIn(out).join(', ')}`);
+  process.stdout.write(`${c.name}: ${msg}\n`);
+});
+
+// An earlier report in OUT_DIR survives a failed run byte for byte.
+{
+  const input = join(workDir, 'earlier', 'analysis');
+  const out = join(workDir, 'earlier', 'out');
+  cpSync(analysisDir, input, { recursive: true });
+  mkdirSync(out, { recursive: true });
+  const earlier = '<!DOCTYPE html><title>earlier report</title>\n';
+  writeFileSync(join(out, 'index.html'), earlier);
+  const t = load(input, 'trajectories.json');
+  t.scenarios[1].episodes[0].outcome = 'crashed';
+  save(input, 'trajectories.json', t);
+  const r = runRender(input, out);
+  if (r.status !== 1 || !r.stderr.includes('scenarios[1].episodes[0].outcome')) failures.push(`earlier report: exit ${r.status}: ${r.stderr.trim()}`);
+  if (readFileSync(join(out, 'index.html'), 'utf8') !== earlier) failures.push('earlier report: index.html was changed by a failed run');
+  if (JSON.stringify(filesIn(out)) !== JSON.stringify(['index.html'])) failures.push(`earlier report: extra files ${filesIn(out).join(', ')}`);
+}
+
+// Usage errors exit 2.
+{
+  const r = spawnSync(process.execPath, [render], { encoding: 'utf8' });
+  if (r.status !== 2 || !r.stderr.includes('usage')) failures.push(`no arguments: exit ${r.status}, stderr ${r.stderr.trim()}`);
+}
+
+if (failures.length) {
+  for (const f of failures) process.stderr.write(`malformed: FAIL ${f}\n`);
+  process.exit(1);
+}
+process.stdout.write(`malformed: ${cases.length + 2} cases rejected as expected\n`);
