@@ -56,12 +56,12 @@ void check_spec(const CameraSpec& s) {
     fail("packet_size", "1, 4, 8 or 16", s.packet_size);
 }
 
-RTCScene build_mesh_scene(RTCDevice device, const TriangleMesh& mesh) {
-  RTCScene scene = rtcNewScene(device);
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+// Attaches `mesh` to `scene` as one triangle geometry and returns it (owned
+// by the scene) with its vertex buffer, which Embree pads for its 16-byte loads.
+RTCGeometry attach_mesh(RTCDevice device, RTCScene scene, const TriangleMesh& mesh,
+                        float** vertices_out, unsigned* id_out) {
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
-  // Embree pads these buffers itself for its 16-byte loads.
+  rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
       geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertices.size()));
   auto* t = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
@@ -75,17 +75,10 @@ RTCScene build_mesh_scene(RTCDevice device, const TriangleMesh& mesh) {
   for (size_t i = 0; i < mesh.triangles.size(); ++i)
     for (int k = 0; k < 3; ++k) t[3 * i + k] = mesh.triangles[i][k];
   rtcCommitGeometry(geom);
-  rtcAttachGeometry(scene, geom);
+  *id_out = rtcAttachGeometry(scene, geom);
   rtcReleaseGeometry(geom);
-  rtcCommitScene(scene);
-  check_device(device, "building a mesh scene");
-  return scene;
-}
-
-void set_translation(RTCGeometry instance, float x, float y) {
-  // Column-major 3x4: identity rotation, then the translation column.
-  const float xfm[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, x, y, 0};
-  rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+  if (vertices_out) *vertices_out = v;
+  return geom;
 }
 
 template <int K>
@@ -125,13 +118,13 @@ struct DepthCamera::Impl {
   double tan_half_h = 0.0;
   double tan_half_v = 0.0;
   RTCDevice device = nullptr;
-  RTCScene static_scene = nullptr;
-  RTCScene human_scene = nullptr;
-  RTCScene top = nullptr;
-  RTCGeometry human_instance = nullptr;  // owned by `top`
-  unsigned human_instance_id = RTC_INVALID_GEOMETRY_ID;
+  RTCScene scene = nullptr;
+  RTCGeometry human_geometry = nullptr;  // owned by `scene`
+  unsigned human_geometry_id = RTC_INVALID_GEOMETRY_ID;
+  float* human_vertices = nullptr;       // Embree's buffer, rewritten when the human moves
+  TriangleMesh human_mesh;               // at the origin
 
-  // The human's placement as committed in `top`.
+  // The human's placement as committed in `scene`.
   bool human_enabled = false;
   float human_x = 0.0f;
   float human_y = 0.0f;
@@ -145,7 +138,7 @@ struct DepthCamera::Impl {
   std::vector<int32_t> valid;    // Embree lane mask: -1 active, 0 not
   std::vector<std::array<float, 4>> sample_rays;  // detect_human's scratch: direction, t_max
 
-  Impl(const world2d::Scene& scene, const CameraSpec& s) : spec(s) {
+  Impl(const world2d::Scene& floor_plan, const CameraSpec& s) : spec(s) {
     check_spec(spec);
     tan_half_h = std::tan(spec.hfov_deg * std::numbers::pi / 360.0);
     tan_half_v = tan_half_h * spec.height / spec.width;
@@ -155,38 +148,30 @@ struct DepthCamera::Impl {
     extrusion.ceiling_height_m = spec.ceiling_height_m;
     // The farthest floor point a ray can reach within range, plus a metre.
     extrusion.floor_margin_m = spec.max_range_m * std::sqrt(1.0 + tan_half_h * tan_half_h) + 1.0;
-    const TriangleMesh static_mesh = extrude_scene(scene, extrusion);
-    const TriangleMesh human_mesh = human_prism();
+    const TriangleMesh static_mesh = extrude_scene(floor_plan, extrusion);
+    human_mesh = human_prism();
 
     device = rtcNewDevice(kDeviceConfig);
     if (!device)
       throw std::runtime_error(std::string("raycast: rtcNewDevice(\"") + kDeviceConfig +
                                "\") failed: " + embree_error_name(rtcGetDeviceError(nullptr)));
     try {
-      static_scene = build_mesh_scene(device, static_mesh);
-      human_scene = build_mesh_scene(device, human_mesh);
-      top = rtcNewScene(device);
-      rtcSetSceneFlags(top, RTC_SCENE_FLAG_DYNAMIC);
-      rtcSetSceneBuildQuality(top, RTC_BUILD_QUALITY_LOW);
-
-      RTCGeometry static_instance = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-      rtcSetGeometryInstancedScene(static_instance, static_scene);
-      set_translation(static_instance, 0.0f, 0.0f);
-      rtcCommitGeometry(static_instance);
-      rtcAttachGeometry(top, static_instance);
-      rtcReleaseGeometry(static_instance);
-
-      human_instance = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-      rtcSetGeometryInstancedScene(human_instance, human_scene);
-      set_translation(human_instance, 0.0f, 0.0f);
-      rtcCommitGeometry(human_instance);
-      human_instance_id = rtcAttachGeometry(top, human_instance);
-      rtcReleaseGeometry(human_instance);
-      // Absent until placed: a disabled instance, not one moved far away, so
+      // One flat scene of two triangle geometries, DYNAMIC with LOW build
+      // quality: Embree keeps a BVH per geometry and rebuilds only the moved
+      // human's (about 25 us). Measured on this machine (bench/raycast), this
+      // renders about 35 % faster than a top scene of two instances, whose
+      // two-level traversal costs more per ray than the re-commit per frame.
+      scene = rtcNewScene(device);
+      rtcSetSceneFlags(scene, RTC_SCENE_FLAG_DYNAMIC);
+      rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
+      unsigned static_id = 0;
+      attach_mesh(device, scene, static_mesh, nullptr, &static_id);
+      human_geometry = attach_mesh(device, scene, human_mesh, &human_vertices, &human_geometry_id);
+      // Absent until placed: a disabled geometry, not one moved far away, so
       // an absent human cannot show up at any range.
-      rtcDisableGeometry(human_instance);
-      rtcCommitScene(top);
-      check_device(device, "building the top-level scene");
+      rtcDisableGeometry(human_geometry);
+      rtcCommitScene(scene);
+      check_device(device, "building the scene");
     } catch (...) {
       release();
       throw;
@@ -196,11 +181,9 @@ struct DepthCamera::Impl {
   ~Impl() { release(); }
 
   void release() {
-    if (top) rtcReleaseScene(top);
-    if (human_scene) rtcReleaseScene(human_scene);
-    if (static_scene) rtcReleaseScene(static_scene);
+    if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
-    top = human_scene = static_scene = nullptr;
+    scene = nullptr;
     device = nullptr;
   }
 
@@ -235,8 +218,8 @@ struct DepthCamera::Impl {
   void place_human(const HumanInView& human) {
     if (!human.present) {
       if (human_enabled) {
-        rtcDisableGeometry(human_instance);
-        rtcCommitScene(top);
+        rtcDisableGeometry(human_geometry);
+        rtcCommitScene(scene);
         human_enabled = false;
       }
       return;
@@ -244,10 +227,15 @@ struct DepthCamera::Impl {
     const float x = static_cast<float>(human.x);
     const float y = static_cast<float>(human.y);
     if (human_enabled && x == human_x && y == human_y) return;
-    set_translation(human_instance, x, y);
-    rtcCommitGeometry(human_instance);
-    if (!human_enabled) rtcEnableGeometry(human_instance);
-    rtcCommitScene(top);
+    for (size_t i = 0; i < human_mesh.vertices.size(); ++i) {
+      human_vertices[3 * i + 0] = human_mesh.vertices[i].x + x;
+      human_vertices[3 * i + 1] = human_mesh.vertices[i].y + y;
+      human_vertices[3 * i + 2] = human_mesh.vertices[i].z;
+    }
+    rtcUpdateGeometryBuffer(human_geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(human_geometry);
+    if (!human_enabled) rtcEnableGeometry(human_geometry);
+    rtcCommitScene(scene);
     human_enabled = true;
     human_x = x;
     human_y = y;
@@ -286,9 +274,8 @@ struct DepthCamera::Impl {
         rh.ray.id[i] = 0;
         rh.ray.flags[i] = 0;
         rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       }
-      P::intersect(&valid[base], top, &context, &rh);
+      P::intersect(&valid[base], scene, &context, &rh);
       // A miss leaves tfar at the range: no per-pixel branch needed.
       const int32_t* pix = &pixel[base];
       for (int i = 0; i < K; ++i)
@@ -317,8 +304,7 @@ struct DepthCamera::Impl {
       rh.ray.id = 0;
       rh.ray.flags = 0;
       rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(top, &context, &rh);
+      rtcIntersect1(scene, &context, &rh);
       out[pixel[i]] = rh.ray.tfar;
     }
   }
@@ -348,12 +334,10 @@ struct DepthCamera::Impl {
         rh.ray.id[i] = 0;
         rh.ray.flags[i] = 0;
         rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       }
-      rtcIntersect16(lane_valid, top, &context, &rh);
+      rtcIntersect16(lane_valid, scene, &context, &rh);
       for (int i = 0; i < 16; ++i)
-        if (lane_valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID &&
-            rh.hit.instID[0][i] == human_instance_id)
+        if (lane_valid[i] && rh.hit.geomID[i] == human_geometry_id)
           return true;
     }
     return false;

@@ -235,8 +235,23 @@ TEST(DepthCamera, FramesAreIdenticalAcrossCamerasAndPacketSizes) {
   }
 }
 
+TEST(DepthCamera, FrameDoesNotDependOnWhereTheHumanStoodBefore) {
+  // The human's geometry is rebuilt where it moves; a view must come out the
+  // same whatever came before it.
+  const world2d::Scene room = raycast_test::living_room();
+  DepthCamera fresh(room), used(room);
+  common::Rng rng(5, "raycast-test-history");
+  for (int i = 0; i < 30; ++i)
+    used.render({rng.uniform(0.4, 6.6), rng.uniform(0.4, 4.6), rng.uniform(-kPi, kPi)},
+                {i % 4 != 0, rng.uniform(0.4, 6.6), rng.uniform(0.4, 4.6)});
+  const Pose2 pose{1.2, 1.0, 0.6};
+  const HumanInView human{true, 3.5, 2.6};
+  EXPECT_EQ(used.render(pose, human), fresh.render(pose, human));
+  EXPECT_EQ(used.render(pose, {}), fresh.render(pose, {}));
+}
+
 TEST(DepthCamera, GoldenHashOfAFixedView) {
-  // Embree at isa=avx2, x86-64-v3, this module's mesh and ray layout. A change
+  // Embree at isa=avx2, x86-64-v3, this module's mesh, scene layout and rays. A change
   // here is a change of every depth frame: update on purpose only, with
   // PERNAV_PRINT_GOLDEN=1 (see raycast/README.md).
   DepthCamera cam(raycast_test::living_room());
@@ -244,7 +259,7 @@ TEST(DepthCamera, GoldenHashOfAFixedView) {
   const uint64_t h = common::xxh64_span(std::span<const float>(f));
   if (const char* p = std::getenv("PERNAV_PRINT_GOLDEN"); p && std::string(p) == "1")
     std::printf("raycast golden frame hash: 0x%s\n", common::to_hex(h).c_str());
-  EXPECT_EQ(common::to_hex(h), "c446393ea00913fb");
+  EXPECT_EQ(common::to_hex(h), "f668b3c43609d135");
 }
 
 TEST(Dropout, RateIsAboutFivePercentAndTheStreamDecides) {

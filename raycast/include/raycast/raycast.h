@@ -42,10 +42,12 @@ struct HumanDetection {
 };
 
 // Holds one Embree device (threads=1, isa=avx2: frames differ across ISAs)
-// and a top-level scene of two instances, the static extruded scene and the
-// human prism. The human is moved by its instance transform and removed by
-// disabling its instance. Not thread-safe (render and detect_human re-commit
-// the top scene when the human moved): one camera per thread or process.
+// and one scene of two triangle geometries, the extruded static scene and the
+// human's prism. The human moves by rewriting its vertices (Embree rebuilds
+// only its BVH) and is removed by disabling its geometry; this flat layout
+// renders faster than an instanced one (raycast/README.md). Not thread-safe
+// (render and detect_human re-commit when the human moved): one camera per
+// thread or process.
 class DepthCamera {
  public:
   // Throws std::invalid_argument for a bad spec (naming the field) or scene
