@@ -40,5 +40,7 @@ add_test(NAME report_malformed
 set_tests_properties(report_malformed PROPERTIES FIXTURES_REQUIRED report_analysis LABELS report TIMEOUT 60)
 
 add_test(NAME report_reproducible
-  COMMAND ${PERNAV_NODE} ${here}/reproducible.mjs ${here}/make-fixture.mjs ${report_src}/render.mjs ${work}/reproducible)
-set_tests_properties(report_reproducible PROPERTIES LABELS report TIMEOUT 60)
+  COMMAND ${PERNAV_NODE} ${here}/reproducible.mjs ${here}/make-fixture.mjs ${report_src}/render.mjs
+          ${work}/analysis ${work}/out ${work}/reproducible)
+set_tests_properties(report_reproducible PROPERTIES
+  FIXTURES_REQUIRED "report_analysis;report_page" LABELS report TIMEOUT 60)

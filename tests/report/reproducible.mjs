@@ -1,15 +1,16 @@
 #!/usr/bin/env node
-// Same seed, same bytes: the fixture generator and the renderer each run twice
-// into fresh folders and every file must match; a different seed must change
-// the fixture (so the comparison could fail at all).
-// node tests/report/reproducible.mjs MAKE_FIXTURE_MJS RENDER_MJS WORK_DIR
+// Same seed, same bytes: the fixture generator and the renderer run again into
+// fresh folders and every file must match the first run's (ANALYSIS_DIR, made
+// with seed 1, and REPORT_DIR); a different seed must change the fixture, so
+// the comparison could fail at all.
+// node tests/report/reproducible.mjs MAKE_FIXTURE_MJS RENDER_MJS ANALYSIS_DIR REPORT_DIR WORK_DIR
 import { spawnSync } from 'node:child_process';
 import { mkdirSync, readdirSync, readFileSync, rmSync, statSync } from 'node:fs';
 import { join } from 'node:path';
 
-const [fixture, render, workDir] = process.argv.slice(2);
+const [fixture, render, analysisDir, reportDir, workDir] = process.argv.slice(2);
 if (!workDir) {
-  process.stderr.write('usage: node reproducible.mjs MAKE_FIXTURE_MJS RENDER_MJS WORK_DIR\n');
+  process.stderr.write('usage: node reproducible.mjs MAKE_FIXTURE_MJS RENDER_MJS ANALYSIS_DIR REPORT_DIR WORK_DIR\n');
   process.exit(2);
 }
 rmSync(workDir, { recursive: true, force: true });
@@ -30,20 +31,18 @@ const same = (a, b, what) => {
   return fa.length > 0;
 };
 
-for (const k of ['a', 'b']) node(fixture, join(workDir, `fixture-${k}`), '7');
-node(fixture, join(workDir, 'fixture-other-seed'), '8');
+node(fixture, join(workDir, 'fixture'), '1');
+node(fixture, join(workDir, 'fixture-other-seed'), '2');
 if (failures.length === 0) {
-  same(join(workDir, 'fixture-a'), join(workDir, 'fixture-b'), 'fixture');
-  const t7 = readFileSync(join(workDir, 'fixture-a', 'trajectories.json'));
-  const t8 = readFileSync(join(workDir, 'fixture-other-seed', 'trajectories.json'));
-  if (t7.equals(t8)) failures.push('fixture: seeds 7 and 8 give the same trajectories');
-  for (const k of ['a', 'b']) node(render, join(workDir, 'fixture-a'), join(workDir, `report-${k}`));
-  if (failures.length === 0 && !same(join(workDir, 'report-a'), join(workDir, 'report-b'), 'report')) {
-    failures.push('report: no files compared');
-  }
+  same(analysisDir, join(workDir, 'fixture'), 'fixture');
+  const t1 = readFileSync(join(workDir, 'fixture', 'trajectories.json'));
+  const t2 = readFileSync(join(workDir, 'fixture-other-seed', 'trajectories.json'));
+  if (t1.equals(t2)) failures.push('fixture: seeds 1 and 2 give the same trajectories');
+  node(render, analysisDir, join(workDir, 'report'));
+  if (failures.length === 0 && !same(reportDir, join(workDir, 'report'), 'report')) failures.push('report: no files compared');
 }
 if (failures.length) {
   for (const f of failures) process.stderr.write(`reproducible: FAIL ${f}\n`);
   process.exit(1);
 }
-process.stdout.write(`reproducible: fixture and report are byte-identical across runs (${files(join(workDir, 'report-a')).length} report files)\n`);
+process.stdout.write(`reproducible: fixture and report are byte-identical across runs (${files(join(workDir, 'report')).length} report files)\n`);
