@@ -9,10 +9,20 @@ import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { InputError, loadAnalysis } from './lib/input.mjs';
 import {
-  claimRows, frechetSummary, orderConfigs, orderOf, rateRowsFlat, rateSummary, socialRowsFlat, socialSummary, toCsv,
+  claimRows, frechetSummary, orderConfigs, orderOf, rateRowsFlat, rateSummary, SOCIAL_METRICS, socialRowsFlat, socialSummary, toCsv,
 } from './lib/tables.mjs';
 import { legendSvg, rowBounds, trajectoryCell } from './lib/trajectories.mjs';
 import { page } from './lib/page.mjs';
+
+// Header rows for tables that came out empty, so a CSV always names its columns.
+const EMPTY_COLUMNS = {
+  frechet: ['scenario', 'config', 'episode', 't_star', 'f_t_star_m', 'frechet_m', 'discrete_frechet_m', 'direction'],
+  frechet_summary: ['scenario', 'config', 'episodes', 'reversed', 't_star_median', 't_star_q1', 't_star_q3',
+    'f_t_star_median_m', 'f_t_star_q1_m', 'f_t_star_q3_m', 'f_t_star_mean_m', 'frechet_median_m', 'discrete_frechet_median_m'],
+  social: ['config', 'scenario', 'human_mode', 'episodes', ...SOCIAL_METRICS],
+  social_summary: ['config', 'rows', 'episodes', ...SOCIAL_METRICS],
+  claims: ['claim', 'paper', 'ours', 'verdict'],
+};
 
 const slug = (s) => String(s).toLowerCase().replace(/[^a-z0-9]+/g, '-').replace(/^-|-$/g, '');
 
@@ -62,8 +72,9 @@ export async function renderReport(analysisDir, outDir) {
     ratesSvg: await ratesChart(rates, rateConfigs),
     rateSummary: rates,
     rateRows: tables.rates,
-    tStarSvg: await distributionChart(a.frechet, { field: 't_star', title: 't* (fraction of path)', domain: [0, 1], scenarios: fScenarios, configs: fConfigs }),
-    fStarSvg: await distributionChart(a.frechet, { field: 'f_t_star_m', title: 'f(t*) / m', scenarios: fScenarios, configs: fConfigs }),
+    // An analysis without Fréchet rows (no demonstration scenarios evaluated) gets a note, not an empty chart.
+    tStarSvg: a.frechet.length ? await distributionChart(a.frechet, { field: 't_star', title: 't* (fraction of path)', domain: [0, 1], scenarios: fScenarios, configs: fConfigs }) : null,
+    fStarSvg: a.frechet.length ? await distributionChart(a.frechet, { field: 'f_t_star_m', title: 'f(t*) / m', scenarios: fScenarios, configs: fConfigs }) : null,
     frechetSummary: tables.frechet_summary,
     socialSummary: tables.social_summary,
     socialRows: tables.social,
@@ -90,7 +101,7 @@ export async function renderReport(analysisDir, outDir) {
       writeAtomic(join(tablesDir, 'run_stages.csv'), t.csv);
       continue;
     }
-    writeAtomic(join(tablesDir, `${name}.csv`), toCsv(t));
+    writeAtomic(join(tablesDir, `${name}.csv`), toCsv(t, t.length ? Object.keys(t[0]) : EMPTY_COLUMNS[name]));
     writeAtomic(join(tablesDir, `${name}.json`), JSON.stringify(t, null, 1) + '\n');
   }
   writeAtomic(join(outDir, 'index.html'), html);

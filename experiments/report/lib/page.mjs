@@ -92,6 +92,9 @@ function trajectorySection(grid, legend) {
   const head = `<tr><th></th>${grid.configs.map((c) => `<th>${esc(c)}</th>`).join('')}</tr>`;
   const rows = grid.rows.map((r) => `<tr><th class="row" scope="row"><b>${esc(r.scenario)}</b>${esc(r.title)}</th>${r.cells.map((cell) =>
     (cell ? `<td>${cell}</td>` : '<td class="missing">not evaluated</td>')).join('')}</tr>`).join('\n');
+  if (grid.rows.length === 0) {
+    return '<section id="sec-trajectories"><h2>Trajectories (Fig. 5 and 8)</h2><p class="note empty">trajectories.json lists no scenarios.</p></section>';
+  }
   return `<section id="sec-trajectories"><h2>Trajectories (Fig. 5 and 8)</h2>
 <figure id="fig-trajectories">${legend}<table class="grid">${head}${rows}</table>
 <figcaption>Learned navigation (blue) per showcased scenario (rows) and configuration (columns) over the floor plan, equal scale in metres (bar: 1 m).
@@ -132,8 +135,8 @@ function frechetSection(tSvg, fSvg, summary, run) {
       + `<td>${num(r.frechet_median_m)}</td><td>${num(r.discrete_frechet_median_m)}</td></tr>`;
   }).join('\n');
   return `<section id="sec-frechet"><h2>Preference reflection: deviation point and deviation-aware Fréchet distance (Fig. 7)</h2>
-<figure id="fig-tstar">${tSvg}<figcaption>Deviation point t* (arc-length fraction of the robot's path up to which it follows the demonstration) per scenario and configuration; box: quartiles, whiskers: 1.5 IQR, dots: episodes.</figcaption></figure>
-<figure id="fig-ftstar">${fSvg}<figcaption>Deviation-aware Fréchet distance f(t*) in metres (${esc(run.frechet)} Fréchet), per scenario and configuration. Lower is closer to the demonstrated preference.</figcaption></figure>
+${tSvg === null ? '<p class="note empty" id="no-frechet">frechet.json has no rows: no deviation points to show.</p>' : `<figure id="fig-tstar">${tSvg}<figcaption>Deviation point t* (arc-length fraction of the robot's path up to which it follows the demonstration) per scenario and configuration; box: quartiles, whiskers: 1.5 IQR, dots: episodes.</figcaption></figure>
+<figure id="fig-ftstar">${fSvg}<figcaption>Deviation-aware Fréchet distance f(t*) in metres (${esc(run.frechet)} Fréchet), per scenario and configuration. Lower is closer to the demonstrated preference.</figcaption></figure>`}
 <table class="data" id="table-frechet"><tr><th class="t">scenario</th><th class="t">config</th><th>episodes</th><th>reversed</th><th>t* median [IQR]</th><th>f(t*) median [IQR] / m</th><th>f(t*) mean / m</th><th>Fréchet median / m</th><th>discrete Fréchet median / m</th></tr>
 ${body}</table>
 <p class="note">“reversed”: episodes whose end points, not start points, are close, so the metric ran on the reversed curves (paper, Sec. V-D).</p>

@@ -225,19 +225,19 @@ export function legendSvg() {
   const items = [];
   let x = 8;
   const add = (mark, label, w) => {
-    items.push(`<g transform="translate(${x},0)">${mark}<text x="26" y="16" font-size="11" fill="#222">${escapeXml(label)}</text></g>`);
+    items.push(`<g transform="translate(${x},0)">${mark}<text x="30" y="16" font-size="11" fill="#222">${escapeXml(label)}</text></g>`);
     x += w;
   };
-  add(`<path d="M2,12H22" stroke="${COLOURS.demo}" stroke-width="3.2"/>`, 'demonstration', 130);
-  add(`<path d="M2,12H22" stroke="${COLOURS.robot}" stroke-width="1.6"/>`, 'robot', 72);
-  add(`<path d="M2,12H22" stroke="${COLOURS.inView}" stroke-width="2.2" stroke-opacity="0.8"/>`, 'robot, human in view', 170);
-  add(`<circle cx="12" cy="12" r="6" fill="${COLOURS.human}" fill-opacity="0.85"/>`, 'static human', 118);
-  add(`<path d="M2,12H18" stroke="${COLOURS.human}" stroke-width="2" stroke-dasharray="5 3"/><polygon points="24,12 16,7.6 16,16.4" fill="${COLOURS.human}"/>`, 'walking human', 130);
-  add(`<circle cx="12" cy="12" r="3.2" fill="#000"/>`, 'start', 66);
-  add(`<polygon points="${star(12, 12, 7)}" fill="${COLOURS.goal}"/>`, 'goal', 62);
-  add(`<path d="M8.8,8.8L15.2,15.2M8.8,15.2L15.2,8.8" stroke="#111" stroke-width="1.4"/>`, 'collision', 90);
-  add(`<circle cx="12" cy="12" r="3" fill="white" stroke="#111" stroke-width="1.2"/>`, 'timeout', 80);
-  add(`<rect x="3" y="5" width="18" height="14" fill="${COLOURS.furniture}" fill-opacity="0.75" stroke="${COLOURS.furnitureEdge}"/>`, 'furniture', 96);
-  add(`<path d="M2,12H22" stroke="${COLOURS.wall}" stroke-width="3"/>`, 'wall', 60);
+  add(`<path d="M2,12H22" stroke="${COLOURS.demo}" stroke-width="3.2"/>`, 'demonstration', 134);
+  add(`<path d="M2,12H22" stroke="${COLOURS.robot}" stroke-width="1.6"/>`, 'robot', 76);
+  add(`<path d="M2,12H22" stroke="${COLOURS.inView}" stroke-width="2.2" stroke-opacity="0.8"/>`, 'robot, human in view', 174);
+  add(`<circle cx="12" cy="12" r="6" fill="${COLOURS.human}" fill-opacity="0.85"/>`, 'static human', 122);
+  add(`<path d="M2,12H18" stroke="${COLOURS.human}" stroke-width="2" stroke-dasharray="5 3"/><polygon points="24,12 16,7.6 16,16.4" fill="${COLOURS.human}"/>`, 'walking human', 134);
+  add(`<circle cx="12" cy="12" r="3.2" fill="#000"/>`, 'start', 70);
+  add(`<polygon points="${star(12, 12, 7)}" fill="${COLOURS.goal}"/>`, 'goal', 66);
+  add(`<path d="M8.8,8.8L15.2,15.2M8.8,15.2L15.2,8.8" stroke="#111" stroke-width="1.4"/>`, 'collision', 94);
+  add(`<circle cx="12" cy="12" r="3" fill="white" stroke="#111" stroke-width="1.2"/>`, 'timeout', 84);
+  add(`<rect x="3" y="5" width="18" height="14" fill="${COLOURS.furniture}" fill-opacity="0.75" stroke="${COLOURS.furnitureEdge}"/>`, 'furniture', 100);
+  add(`<path d="M2,12H22" stroke="${COLOURS.wall}" stroke-width="3"/>`, 'wall', 64);
   return `<svg xmlns="http://www.w3.org/2000/svg" id="fig-trajectories-legend" width="${x + 8}" height="24" viewBox="0 0 ${x + 8} 24" font-family="DejaVu Sans, Liberation Sans, Arial, sans-serif">${items.join('')}</svg>`;
 }
