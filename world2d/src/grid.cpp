@@ -89,7 +89,8 @@ std::optional<GridCell> OccupancyGrid::nearest_free(Vec2 p, double max_distance_
   return best;
 }
 
-std::vector<GridCell> astar(const OccupancyGrid& grid, GridCell from, GridCell to) {
+std::vector<GridCell> astar(const OccupancyGrid& grid, GridCell from, GridCell to,
+                            double max_length_m) {
   if (!grid.is_free(from) || !grid.is_free(to)) return {};
   const int w = grid.width();
   const size_t n = static_cast<size_t>(w) * grid.height();
@@ -108,6 +109,7 @@ std::vector<GridCell> astar(const OccupancyGrid& grid, GridCell from, GridCell t
   g[index(from)] = 0.0;
   open.emplace(h(from), index(from));
   const int goal = index(to);
+  const double max_cost = max_length_m / grid.resolution_m();
   while (!open.empty()) {
     const int cur = open.top().second;
     open.pop();
@@ -127,7 +129,7 @@ std::vector<GridCell> astar(const OccupancyGrid& grid, GridCell from, GridCell t
         const int qi = index(q);
         if (closed[qi]) continue;
         const double ng = g[cur] + ((dx != 0 && dy != 0) ? kDiag : 1.0);
-        if (ng < g[qi]) {
+        if (ng < g[qi] && ng + h(q) <= max_cost) {
           g[qi] = ng;
           parent[qi] = cur;
           open.emplace(ng + h(q), qi);
@@ -154,11 +156,11 @@ bool line_of_sight(const OccupancyGrid& grid, Vec2 a, Vec2 b) {
 }
 }  // namespace
 
-std::vector<Vec2> plan_path(const OccupancyGrid& grid, Vec2 from, Vec2 to) {
+std::vector<Vec2> plan_path(const OccupancyGrid& grid, Vec2 from, Vec2 to, double max_length_m) {
   const auto a = grid.nearest_free(from, 0.5);
   const auto b = grid.nearest_free(to, 0.5);
   if (!a || !b) return {};
-  const std::vector<GridCell> cells = astar(grid, *a, *b);
+  const std::vector<GridCell> cells = astar(grid, *a, *b, max_length_m);
   if (cells.empty()) return {};
   std::vector<Vec2> pts;
   pts.reserve(cells.size());

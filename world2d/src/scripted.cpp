@@ -25,7 +25,15 @@ void ScriptedController::replan(const Episode& ep, bool with_human) {
     grid_scene_hash_ = ep.scene_hash();
   }
   const Pose2 p = ep.robot_pose();
-  std::vector<Vec2> plan = plan_path(grid_, {p.x, p.y}, ep.goal());
+  // The plan without the human changes slowly; it is renewed at the slow rate
+  // only, so that re-planning round a near human costs one A* search.
+  if (base_plan_.empty() || ep.step_index() == 0 || ep.step_index() < base_plan_step_ ||
+      ep.step_index() - base_plan_step_ >= params_.replan_every_steps || norm(ep.goal() - base_goal_) > 1e-9) {
+    base_plan_ = plan_path(grid_, {p.x, p.y}, ep.goal());
+    base_plan_step_ = ep.step_index();
+    base_goal_ = ep.goal();
+  }
+  std::vector<Vec2> plan = base_plan_;
   if (with_human && !plan.empty()) {
     // Keep well clear of the human if that costs little; otherwise pass closer
     // rather than take a long detour (another door, round the house).
@@ -37,12 +45,14 @@ void ScriptedController::replan(const Episode& ep, bool with_human) {
         const double t = params_.human_predict_s * i / 4.0;
         g.block_disc(h + t * v, kHumanRadius_m + kRobotRadius_m + extra);
       }
-      std::vector<Vec2> around = plan_path(g, {p.x, p.y}, ep.goal());
       // Round a standing human the tightest pass is taken whatever its length:
       // the straight plan runs through the human and waiting would not help.
       const bool standing = norm(v) < 0.05;
-      if (!around.empty() &&
-          (length(around) <= base_length + params_.max_detour_m || (extra == 0.06 && standing))) {
+      const bool any_length = extra == 0.06 && standing;
+      // Grid paths run up to ~8% longer than their shortened form.
+      const double bound = any_length ? 1e300 : 1.1 * (base_length + params_.max_detour_m) + 0.5;
+      std::vector<Vec2> around = plan_path(g, {p.x, p.y}, ep.goal(), bound);
+      if (!around.empty() && (any_length || length(around) <= base_length + params_.max_detour_m)) {
         plan = std::move(around);
         break;
       }

@@ -42,6 +42,9 @@ class ScriptedController {
   size_t progress_ = 0;
   Vec2 goal_;
   int last_plan_step_ = -1000;
+  std::vector<Vec2> base_plan_;  // without the human
+  int base_plan_step_ = 0;
+  Vec2 base_goal_;
 };
 
 }  // namespace world2d

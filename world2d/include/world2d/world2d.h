@@ -94,12 +94,15 @@ class OccupancyGrid {
 
 // 8-connected A* (octile costs, no cutting of blocked corners). Returns the
 // cells from `from` to `to` inclusive, or an empty vector if either is not
-// free or they are not connected. Deterministic tie-breaking.
-std::vector<GridCell> astar(const OccupancyGrid& grid, GridCell from, GridCell to);
+// free or they are not connected. Deterministic tie-breaking. Paths longer
+// than max_length_m are not searched for (bounds the cost of a failure).
+std::vector<GridCell> astar(const OccupancyGrid& grid, GridCell from, GridCell to,
+                            double max_length_m = 1e300);
 // A* between points (snapping each to the nearest free cell within 0.5 m),
 // shortened by line-of-sight over free cells. Starts at `from`, ends at `to`;
-// empty if there is no path.
-std::vector<Vec2> plan_path(const OccupancyGrid& grid, Vec2 from, Vec2 to);
+// empty if there is no path (of grid length <= max_length_m).
+std::vector<Vec2> plan_path(const OccupancyGrid& grid, Vec2 from, Vec2 to,
+                            double max_length_m = 1e300);
 
 // ---- Actions, reward, termination -------------------------------------------
 struct Action {
