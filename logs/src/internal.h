@@ -29,9 +29,8 @@ struct Bytes {
   void u32(uint32_t x) { raw(&x, 4); }
   void u64(uint64_t x) { raw(&x, 8); }
   void raw(const void* p, size_t n) {
-    const size_t at = v.size();
-    v.resize(at + n);
-    if (n) std::memcpy(v.data() + at, p, n);
+    const auto* b = static_cast<const uint8_t*>(p);
+    v.insert(v.end(), b, b + n);  // no zero-fill before the copy
   }
   void str(std::string_view s) { u32(static_cast<uint32_t>(s.size())); raw(s.data(), s.size()); }
   void put_u64_at(size_t at, uint64_t x) { std::memcpy(v.data() + at, &x, 8); }

@@ -304,4 +304,26 @@ TEST(McapCrc, KnownValue) {
   EXPECT_EQ(crc32({p + 4, 5}, crc32({p, 4})), 0xCBF43926u);
 }
 
+TEST(McapCrc, FastPathMatchesBitwiseDefinition) {
+  auto bitwise = [](const uint8_t* d, size_t n) {
+    uint32_t c = 0xFFFFFFFFu;
+    for (size_t i = 0; i < n; ++i) {
+      c ^= d[i];
+      for (int k = 0; k < 8; ++k) c = (c & 1u) ? (c >> 1) ^ 0xEDB88320u : c >> 1;
+    }
+    return ~c;
+  };
+  std::vector<uint8_t> buf(5000);
+  uint64_t x = 88172645463325252ull;
+  for (auto& b : buf) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    b = uint8_t(x);
+  }
+  for (size_t n : {0, 1, 15, 16, 63, 64, 65, 79, 80, 127, 128, 129, 200, 1000, 4095, 4999})
+    for (size_t off : {0, 1, 3})
+      EXPECT_EQ(crc32({buf.data() + off, n}), bitwise(buf.data() + off, n)) << n << " at " << off;
+  // Chaining across the fast path's block boundary.
+  EXPECT_EQ(crc32({buf.data() + 100, 900}, crc32({buf.data(), 100})), bitwise(buf.data(), 1000));
+}
+
 }  // namespace
