@@ -2,16 +2,20 @@
 // Bad analysis input must stop the renderer with exit code 1 and a message
 // naming the file and the field, and leave no index.html (nor any other file)
 // behind; an index.html from an earlier run must stay as it was.
+// Every case runs through renderReport in this process (cheap); the cases
+// marked `cli` also run the command line, for its exit code and stderr line.
 // node tests/report/malformed.mjs RENDER_MJS ANALYSIS_DIR WORK_DIR
 import { spawnSync } from 'node:child_process';
 import { cpSync, existsSync, mkdirSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { join } from 'node:path';
+import { join, resolve } from 'node:path';
+import { pathToFileURL } from 'node:url';
 
 const [render, analysisDir, workDir] = process.argv.slice(2);
 if (!workDir) {
   process.stderr.write('usage: node malformed.mjs RENDER_MJS ANALYSIS_DIR WORK_DIR\n');
   process.exit(2);
 }
+const { renderReport } = await import(pathToFileURL(resolve(render)).href);
 rmSync(workDir, { recursive: true, force: true });
 mkdirSync(workDir, { recursive: true });
 
@@ -19,9 +23,9 @@ const load = (dir, f) => JSON.parse(readFileSync(join(dir, f), 'utf8'));
 const save = (dir, f, v) => writeFileSync(join(dir, f), typeof v === 'string' ? v : JSON.stringify(v));
 
 const cases = [
-  { name: 'missing file', expect: ['social.json', 'missing'], mutate: (d) => rmSync(join(d, 'social.json')) },
+  { name: 'missing file', cli: true, expect: ['social.json', 'missing'], mutate: (d) => rmSync(join(d, 'social.json')) },
   {
-    name: 'wrong type', expect: ['rates.json', '[3].success', 'finite number'],
+    name: 'wrong type', cli: true, expect: ['rates.json', '[3].success', 'finite number'],
     mutate: (d) => { const r = load(d, 'rates.json'); r[3].success = 'high'; save(d, 'rates.json', r); },
   },
   {
@@ -65,7 +69,7 @@ const cases = [
     mutate: (d) => { const r = load(d, 'claims.json'); r[1].holds = 'yes'; save(d, 'claims.json', r); },
   },
   {
-    name: 'not JSON', expect: ['social.json', 'line 3, column', 'not valid JSON'],
+    name: 'not JSON', cli: true, expect: ['social.json', 'line 3, column', 'not valid JSON'],
     mutate: (d) => save(d, 'social.json', '[\n {"config": "VAE-HA",\n  "episodes": 50,, "x": 1}\n]\n'),
   },
 ];
@@ -78,25 +82,39 @@ const filesIn = (dir) => (existsSync(dir) ? readdirSync(dir, { recursive: true }
 {
   const input = join(workDir, 'control', 'analysis');
   cpSync(analysisDir, input, { recursive: true });
-  const r = runRender(input, join(workDir, 'control', 'out'));
-  if (r.status !== 0 || !existsSync(join(workDir, 'control', 'out', 'index.html'))) {
-    failures.push(`control: the unmodified fixture did not render (exit ${r.status}): ${r.stderr.trim()}`);
+  try {
+    await renderReport(input, join(workDir, 'control', 'out'));
+  } catch (e) {
+    failures.push(`control: the unmodified fixture did not render: ${e.message}`);
   }
+  if (!existsSync(join(workDir, 'control', 'out', 'index.html'))) failures.push('control: no index.html');
 }
 
-cases.forEach((c, k) => {
+for (const [k, c] of cases.entries()) {
   const input = join(workDir, `case${k}`, 'analysis');
   const out = join(workDir, `case${k}`, 'out');
   cpSync(analysisDir, input, { recursive: true });
   c.mutate(input);
-  const r = runRender(input, out);
-  const msg = r.stderr.trim();
-  if (r.status !== 1) failures.push(`${c.name}: exit code ${r.status}, expected 1 (stderr: ${msg})`);
-  for (const e of c.expect) if (!msg.includes(e)) failures.push(`${c.name}: message lacks ${JSON.stringify(e)}: ${msg}`);
-  if (msg.split('\n').length !== 1) failures.push(`${c.name}: expected a one-line message, got: ${msg}`);
-  if (filesIn(out).length) failures.push(`${c.name}: files written despite the error: ${filesIn(out).join(', ')}`);
-  process.stdout.write(`${c.name}: ${msg}\n`);
-});
+  const check = (how, msg) => {
+    for (const e of c.expect) if (!msg.includes(e)) failures.push(`${c.name} (${how}): message lacks ${JSON.stringify(e)}: ${msg}`);
+    if (msg.split('\n').length !== 1) failures.push(`${c.name} (${how}): expected a one-line message, got: ${msg}`);
+    if (filesIn(out).length) failures.push(`${c.name} (${how}): files written despite the error: ${filesIn(out).join(', ')}`);
+  };
+  try {
+    await renderReport(input, out);
+    failures.push(`${c.name}: renderReport accepted the input`);
+  } catch (e) {
+    if (e.name !== 'InputError') failures.push(`${c.name}: threw ${e.name}, not InputError: ${e.message}`);
+    check('renderReport', e.message);
+  }
+  if (c.cli) {
+    const r = runRender(input, out);
+    const msg = r.stderr.trim();
+    if (r.status !== 1) failures.push(`${c.name}: exit code ${r.status}, expected 1 (stderr: ${msg})`);
+    check('command line', msg);
+    process.stdout.write(`${c.name}: ${msg}\n`);
+  }
+}
 
 // An earlier report in OUT_DIR survives a failed run byte for byte.
 {
