@@ -98,9 +98,11 @@ std::string_view json_schema(std::string_view name) {
   return schemas.at(name);
 }
 
-std::string base64(std::span<const uint8_t> in) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out((in.size() + 2) / 3 * 4, '=');
+namespace {
+
+constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+void base64_into(std::span<const uint8_t> in, char* out) {
   size_t o = 0, i = 0;
   for (; i + 3 <= in.size(); i += 3) {
     const uint32_t v = uint32_t(in[i]) << 16 | uint32_t(in[i + 1]) << 8 | in[i + 2];
@@ -113,8 +115,16 @@ std::string base64(std::span<const uint8_t> in) {
     const uint32_t v = uint32_t(in[i]) << 16 | (i + 1 < in.size() ? uint32_t(in[i + 1]) << 8 : 0);
     out[o++] = kAlphabet[v >> 18];
     out[o++] = kAlphabet[(v >> 12) & 63];
-    if (i + 1 < in.size()) out[o++] = kAlphabet[(v >> 6) & 63];
+    out[o++] = i + 1 < in.size() ? kAlphabet[(v >> 6) & 63] : '=';
+    out[o++] = '=';
   }
+}
+
+}  // namespace
+
+std::string base64(std::span<const uint8_t> in) {
+  std::string out((in.size() + 2) / 3 * 4, '=');
+  base64_into(in, out.data());
   return out;
 }
 
@@ -125,8 +135,21 @@ std::string raw_image_json(uint64_t time_ns, const DepthFrame& f, std::string_vi
   }
   // 16UC1 is little-endian uint16, which is the in-memory layout on x86-64.
   const std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(f.depth_mm.data()), f.depth_mm.size() * 2);
-  return dump({{"timestamp", stamp(time_ns)}, {"frame_id", frame_id}, {"width", f.width}, {"height", f.height},
-               {"encoding", "16UC1"}, {"step", f.width * 2}, {"data", base64(bytes)}});
+  // The 27 KB base64 string is written in place: going through a json value
+  // would copy and escape-scan it, which dominated the writer's time.
+  const json head = {{"timestamp", stamp(time_ns)}, {"frame_id", frame_id}, {"width", f.width}, {"height", f.height},
+                     {"encoding", "16UC1"}, {"step", f.width * 2}, {"data", ""}};
+  const std::string text = head.dump();
+  const std::string_view marker = R"("data":"")";
+  const size_t at = text.find(marker) + marker.size() - 1;  // between the two quotes
+  const size_t b64 = (bytes.size() + 2) / 3 * 4;
+  std::string out;
+  out.reserve(text.size() + b64);
+  out.append(text, 0, at);
+  out.resize(at + b64);
+  base64_into(bytes, out.data() + at);
+  out.append(text, at, std::string::npos);
+  return out;
 }
 
 std::string frame_transform_json(uint64_t time_ns, std::string_view parent, std::string_view child, const Pose2& p,
