@@ -199,7 +199,15 @@ const std::map<std::string, Check>& scenario_checks() {
          EXPECT_GT(min_distance_to_human(d, r), 1.0) << d.source_path;
        }},
       {"bedroom_bed_static",
-       [](const auto& d, const auto& r) { EXPECT_GT(min_distance_to_human(d, r), 1.5) << d.source_path; }},
+       [](const auto& d, const auto& r) {
+         // Round the person at the foot of the bed (y 2.4) at > 1.1 m, not along the bed.
+         EXPECT_GT(min_distance_to_human(d, r), 1.1) << d.source_path;
+         double min_y = 1e9;
+         for (const auto& st : r.steps) {
+           if (st.robot_after.x > 1.9 && st.robot_after.x < 3.1) min_y = std::min(min_y, st.robot_after.y);
+         }
+         EXPECT_LT(min_y, 1.2) << d.source_path;
+       }},
       {"flat_hall_crossing",
        [](const auto& d, const auto& r) {
          // The robot reaches the person's crossing line only after the person
