@@ -303,7 +303,9 @@ function claims(rateRows, frechetRows) {
   const worstF = CONFIGS.reduce((w, c) => (fMed[c] > fMed[w] ? c : w), CONFIGS[0]);
   const demo = pooled('VAE-HA', (r) => r.human_mode === 5);
   const random = pooled('VAE-HA', (r) => r.human_mode !== 5);
-  const col = rateRows.reduce((a, r) => a + r.collision, 0), to = rateRows.reduce((a, r) => a + r.timeout, 0);
+  const episodes = rateRows.reduce((a, r) => a + r.episodes, 0);
+  const col = rateRows.reduce((a, r) => a + r.collision * r.episodes, 0) / episodes;
+  const to = rateRows.reduce((a, r) => a + r.timeout * r.episodes, 0) / episodes;
   return [
     {
       claim: 'VAE-HA has the best success rate', paper: 'Demonstration-aware VAE architectures (VAE-HA, -HU, -NG) are most capable of avoiding collisions (Fig. 6).',
@@ -315,7 +317,7 @@ function claims(rateRows, frechetRows) {
     },
     {
       claim: 'More collisions than timeouts', paper: 'Generally, we observe more collision than timeout events.',
-      ours: `summed rates: collision ${col.toFixed(2)}, timeout ${to.toFixed(2)}`, holds: col > to,
+      ours: `all configurations: collision ${col.toFixed(3)}, timeout ${to.toFixed(3)}`, holds: col > to,
     },
     {
       claim: 'VAE-FOV-120 does not improve collision avoidance', paper: 'Increasing the field of view does not lead to better collision avoidance.',

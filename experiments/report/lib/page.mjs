@@ -19,12 +19,12 @@ main { max-width: 1680px; margin: 0 auto; padding: 0 24px 48px; }
 header#run-facts { background: #20303f; color: #f3f3f3; padding: 18px 24px 14px; }
 header#run-facts h1 { margin: 0 0 8px; font-size: 22px; font-weight: 600; }
 header#run-facts .sub { margin: 0 0 10px; color: #c9d3dc; }
-dl.facts { display: grid; grid-template-columns: repeat(auto-fill, minmax(240px, 1fr)); gap: 4px 24px; margin: 0; }
-dl.facts div { display: flex; gap: 8px; }
-dl.facts dt { color: #9fb2c3; min-width: 110px; }
-dl.facts dd { margin: 0; font-family: "DejaVu Sans Mono", monospace; font-size: 13px; word-break: break-all; }
-table.stages { margin-top: 10px; border-collapse: collapse; font-size: 12px; }
-table.stages td, table.stages th { padding: 1px 10px 1px 0; text-align: left; color: #dfe6ec; }
+div.facts-row { display: flex; flex-wrap: wrap; gap: 12px 48px; align-items: flex-start; }
+table.facts, table.stages { border-collapse: collapse; font-size: 13px; }
+table.facts th { color: #9fb2c3; font-weight: normal; text-align: left; padding: 1px 14px 1px 0; }
+table.facts td { font-family: "DejaVu Sans Mono", monospace; padding: 1px 0; }
+table.stages th { color: #9fb2c3; font-weight: normal; }
+table.stages td, table.stages th { padding: 1px 12px 1px 0; text-align: left; color: #dfe6ec; }
 table.stages td.n { text-align: right; }
 nav { margin: 14px 0 4px; }
 nav a { margin-right: 18px; color: #1f5fbf; }
@@ -67,12 +67,12 @@ function header(run) {
     ['code version', run.code_version], ['Fréchet', run.frechet], ['wall time', duration(run.wall_time_s)],
   ];
   const stages = run.stages.length
-    ? `<table class="stages"><tr><th>stage</th><th>jobs</th><th>wall</th></tr>${run.stages.map((s) =>
+    ? `<table class="stages"><tr><th>stage</th><th>jobs</th><th>wall time</th></tr>${run.stages.map((s) =>
       `<tr><td>${esc(s.stage)}</td><td class="n">${s.jobs}</td><td class="n">${esc(duration(s.wall_s))}</td></tr>`).join('')}</table>`
     : '';
   return `<header id="run-facts"><h1>Personalized robot navigation: reproduction report</h1>
 <p class="sub">Reproduces de Heuvel et al., “Learning Depth Vision-Based Personalized Robot Navigation From Dynamic Demonstrations in Virtual Reality”, IROS 2023 (Sec. V, Fig. 5–8).</p>
-<dl class="facts">${facts.map(([k, v]) => `<div><dt>${esc(k)}</dt><dd>${esc(v)}</dd></div>`).join('')}</dl>${stages}</header>`;
+<div class="facts-row"><table class="facts">${facts.map(([k, v]) => `<tr><th scope="row">${esc(k)}</th><td>${esc(v)}</td></tr>`).join('')}</table>${stages}</div></header>`;
 }
 
 function claimsSection(claims) {
