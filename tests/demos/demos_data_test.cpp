@@ -90,7 +90,8 @@ TEST(DemosData, FilesAgreeWithTheIndex) {
 }
 
 TEST(DemosData, EveryDemonstrationDrivesToItsGoalCleanly) {
-  std::printf("%-34s %5s %8s %9s %9s\n", "file", "steps", "dev_m", "min_hum_m", "length_m");
+  std::printf("%-34s %5s %8s %9s %9s %9s %9s %9s\n", "file", "steps", "dev_m", "min_hum_m", "length_m", "max_w",
+              "dv/dt", "dw/dt");
   double worst = 0.0;
   for (const Loaded& l : all()) {
     for (size_t i = 0; i < l.demos.size(); ++i) {
@@ -107,8 +108,17 @@ TEST(DemosData, EveryDemonstrationDrivesToItsGoalCleanly) {
         EXPECT_NE(st.termination, world2d::Termination::collision) << d.source_path << " step " << st.index;
       }
       worst = std::max(worst, r.max_path_deviation_m);
-      std::printf("%-34s %5zu %8.4f %9.2f %9.2f\n", fs::path(d.source_path).filename().c_str(), r.steps.size(),
-                  r.max_path_deviation_m, r.min_human_distance_m, d.path.length_m());
+      // Command changes between steps (m/s^2, rad/s^2): the lag inversion and
+      // the feedback are not acceleration limited, so these are reported.
+      double max_w = 0, dv = 0, dw = 0;
+      for (size_t k = 0; k < r.steps.size(); ++k) {
+        max_w = std::max(max_w, std::abs(r.steps[k].command.omega_rps));
+        if (k == 0) continue;
+        dv = std::max(dv, std::abs(r.steps[k].command.v_mps - r.steps[k - 1].command.v_mps) / 0.1);
+        dw = std::max(dw, std::abs(r.steps[k].command.omega_rps - r.steps[k - 1].command.omega_rps) / 0.1);
+      }
+      std::printf("%-34s %5zu %8.4f %9.2f %9.2f %9.2f %9.2f %9.2f\n", fs::path(d.source_path).filename().c_str(),
+                  r.steps.size(), r.max_path_deviation_m, r.min_human_distance_m, d.path.length_m(), max_w, dv, dw);
     }
   }
   std::printf("worst deviation from a drawn path over all files: %.4f m\n", worst);
@@ -256,6 +266,25 @@ TEST(DemosData, WritesOnePicturePerScenario) {
     EXPECT_NE(svg.find("</svg>"), std::string::npos);
   }
   std::printf("pictures in %s\n", out.c_str());
+}
+
+}  // namespace
+
+namespace {
+
+TEST(DemosData, DrivingIsDeterministic) {
+  // Driving again gives the same commands and poses, bit for bit.
+  const Loaded& l = all().at(3);
+  const auto again = demos::drive(l.demos[0], l.scene);
+  const auto& first = l.driven[0];
+  ASSERT_EQ(again.steps.size(), first.steps.size());
+  for (size_t k = 0; k < again.steps.size(); ++k) {
+    ASSERT_EQ(again.steps[k].command.v_mps, first.steps[k].command.v_mps) << k;
+    ASSERT_EQ(again.steps[k].command.omega_rps, first.steps[k].command.omega_rps) << k;
+    ASSERT_EQ(again.steps[k].robot_after.x, first.steps[k].robot_after.x) << k;
+    ASSERT_EQ(again.steps[k].robot_after.y, first.steps[k].robot_after.y) << k;
+    ASSERT_EQ(again.steps[k].human_after.x, first.steps[k].human_after.x) << k;
+  }
 }
 
 }  // namespace
