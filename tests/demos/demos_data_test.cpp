@@ -36,14 +36,12 @@ struct Loaded {
 const std::vector<Loaded>& all() {
   static const std::vector<Loaded> loaded = [] {
     std::vector<Loaded> out;
-    for (const demos::Scenario& s : demos::load_index(kDir + "/index.toml")) {
+    for (demos::ScenarioDemonstrations& s : demos::load_all(kDir + "/index.toml")) {
       Loaded l;
-      l.scenario = s;
-      l.scene = world2d::load_scene_by_name(kScenes, s.scene);
-      for (const std::string& f : s.files) {
-        l.demos.push_back(demos::load_demonstration(kDir + "/" + f));
-        l.driven.push_back(demos::drive(l.demos.back(), l.scene));
-      }
+      l.scenario = s.scenario;
+      l.scene = world2d::load_scene_by_name(kScenes, s.scenario.scene);
+      l.demos = std::move(s.demonstrations);
+      for (const auto& d : l.demos) l.driven.push_back(demos::drive(d, l.scene));
       out.push_back(std::move(l));
     }
     return out;

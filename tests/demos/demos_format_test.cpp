@@ -156,4 +156,22 @@ TEST(DemosFormat, IndexErrorsNameFileLineAndKey) {
       << index_error(replace(entry, "title = \"T\"\n", ""));
 }
 
+TEST(DemosFormat, LoadAllRefusesAFileThatDisagreesWithTheIndex) {
+  const auto dir = std::filesystem::temp_directory_path() / "pernav_demos_load_all_test";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream(dir / "index.toml") << "[[scenario]]\nname = \"couch_static\"\nscene = \"office\"\ntitle = \"T\"\n"
+                                         "description = \"D\"\nhuman = \"static\"\nshowcased = true\nfiles = [\"a.toml\"]\n";
+    std::ofstream(dir / "a.toml") << kGood;
+  }
+  try {
+    demos::load_all((dir / "index.toml").string());
+    ADD_FAILURE() << "no error";
+  } catch (const demos::DemonstrationError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("a.toml: scene 'living_room' differs from its index entry 'couch_static'"), std::string::npos) << m;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace

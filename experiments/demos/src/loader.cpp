@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -247,6 +248,30 @@ std::vector<Scenario> load_index(const std::string& path) {
       s.files.push_back(r.line_of_text(*files.get(k), p + "files[" + std::to_string(k) + "]"));
     }
     out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<ScenarioDemonstrations> load_all(const std::string& index_path) {
+  const std::filesystem::path folder = std::filesystem::path(index_path).parent_path();
+  std::vector<ScenarioDemonstrations> out;
+  for (Scenario& s : load_index(index_path)) {
+    ScenarioDemonstrations sd;
+    for (const std::string& f : s.files) {
+      Demonstration d = load_demonstration((folder / f).string());
+      auto differs = [&](const std::string& what, const std::string& file_value, const std::string& index_value) {
+        throw DemonstrationError(d.source_path + ": " + what + " '" + file_value + "' differs from its index entry '" +
+                                 s.name + "' in " + index_path + " ('" + index_value + "')");
+      };
+      if (d.scenario != s.name) differs("scenario", d.scenario, s.name);
+      if (d.scene != s.scene) differs("scene", d.scene, s.scene);
+      if (d.human_is_static() != s.human_static) {
+        differs("human", d.human_is_static() ? "static" : "dynamic", s.human_static ? "static" : "dynamic");
+      }
+      sd.demonstrations.push_back(std::move(d));
+    }
+    sd.scenario = std::move(s);
+    out.push_back(std::move(sd));
   }
   return out;
 }

@@ -239,6 +239,15 @@ struct Scenario {
 // Reads experiments/demonstrations/index.toml; errors "FILE:LINE: KEY: problem".
 std::vector<Scenario> load_index(const std::string& path);
 
+struct ScenarioDemonstrations {
+  Scenario scenario;
+  std::vector<Demonstration> demonstrations;  // in the index's order
+};
+// The index and every file it lists (paths relative to the index's folder).
+// Throws DemonstrationError naming the file when a file's scene, scenario or
+// kind of human disagrees with its index entry.
+std::vector<ScenarioDemonstrations> load_all(const std::string& index_path);
+
 // ---- Pictures ---------------------------------------------------------------------
 // An SVG of the floor plan with each demonstration's drawn path (orange, control
 // points as dots), driven trajectory (blue), start (black dot), goal (star) and
