@@ -5,8 +5,8 @@
 // before the first byte is written; each file goes to a temporary name and is
 // renamed, index.html last, so a failed run never leaves a partial page.
 import { mkdirSync, renameSync, writeFileSync, rmSync } from 'node:fs';
-import { join, resolve } from 'node:path';
-import { pathToFileURL } from 'node:url';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
 import { InputError, loadAnalysis } from './lib/input.mjs';
 import {
   claimRows, frechetSummary, orderConfigs, orderOf, rateRowsFlat, rateSummary, SOCIAL_METRICS, socialRowsFlat, socialSummary, toCsv,
@@ -23,6 +23,8 @@ const EMPTY_COLUMNS = {
   social_summary: ['config', 'rows', 'episodes', ...SOCIAL_METRICS],
   claims: ['claim', 'paper', 'ours', 'verdict'],
 };
+
+class SetupError extends Error {}
 
 const slug = (s) => String(s).toLowerCase().replace(/[^a-z0-9]+/g, '-').replace(/^-|-$/g, '');
 
@@ -48,7 +50,14 @@ function trajectoryGrid(doc) {
 export async function renderReport(analysisDir, outDir) {
   const a = loadAnalysis(analysisDir);
   // Vega loads only once the input is known good: a rejected input fails fast.
-  const { distributionChart, ratesChart } = await import('./lib/charts.mjs');
+  let charts;
+  try {
+    charts = await import('./lib/charts.mjs');
+  } catch (e) {
+    if (e.code !== 'ERR_MODULE_NOT_FOUND') throw e;
+    throw new SetupError(`${e.message.split('\n')[0]}: run \`npm ci\` in ${dirname(fileURLToPath(import.meta.url))}`);
+  }
+  const { distributionChart, ratesChart } = charts;
 
   const rates = rateSummary(a.rates);
   const rateConfigs = orderConfigs(a.rates.map((r) => r.config));
@@ -124,6 +133,10 @@ async function main(argv) {
     if (e instanceof InputError) {
       process.stderr.write(`report: error: ${e.message}\n`);
       return 1;
+    }
+    if (e instanceof SetupError) {
+      process.stderr.write(`report: error: ${e.message}\n`);
+      return 3;
     }
     throw e;
   }

@@ -44,3 +44,6 @@ add_test(NAME report_reproducible
           ${work}/analysis ${work}/out ${work}/reproducible)
 set_tests_properties(report_reproducible PROPERTIES
   FIXTURES_REQUIRED "report_analysis;report_page" LABELS report TIMEOUT 60)
+
+add_test(NAME report_units COMMAND ${PERNAV_NODE} --test ${here}/tables.test.mjs)
+set_tests_properties(report_units PROPERTIES LABELS report TIMEOUT 60)

@@ -1,18 +1,20 @@
 #!/usr/bin/env node
 // Writes a realistic synthetic ANALYSIS_DIR for the report renderer's tests:
-// node tests/report/make-fixture.mjs OUT_DIR [SEED]
+// node tests/report/make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT]
 // Six configurations, four showcased scenarios in a living-room-like floor plan
 // with a hall behind a door, seeded pseudo-random trajectories whose
 // human_in_view is computed from the camera's field of view. Same seed, same bytes.
 import { mkdirSync, renameSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 
-const [outDir, seedArg = '1'] = process.argv.slice(2);
-if (!outDir) {
-  process.stderr.write('usage: node make-fixture.mjs OUT_DIR [SEED]\n');
+const [outDir, seedArg = '1', episodesArg = '8'] = process.argv.slice(2);
+const SEED = Number(seedArg);
+// Episodes drawn per trajectory plot; the paper's manifest has 50 per combination.
+const EPISODES_SHOWN = Number(episodesArg);
+if (!outDir || !Number.isInteger(SEED) || !Number.isInteger(EPISODES_SHOWN) || EPISODES_SHOWN < 1) {
+  process.stderr.write('usage: node make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT]\n');
   process.exit(2);
 }
-const SEED = Number(seedArg);
 
 // A seeded stream per (purpose, index): FNV-1a of the name seeds xorshift-multiply (splitmix32-like).
 function stream(purpose, index = 0) {
@@ -127,7 +129,6 @@ const BEHAVIOUR = {
   'VAE-NG': { straight: 0.15, noise: 0.15, pCollision: 0.12, pTimeout: 0.07, f: 0.2 },
 };
 const FOV_DEG = { 'VAE-FOV-120': 120 };
-const EPISODES_SHOWN = 8;
 const N_POINTS = 120;
 
 function episodeFor(sc, config, k, demoPts, humanPath) {

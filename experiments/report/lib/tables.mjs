@@ -37,7 +37,8 @@ export function wilson(k, n, z = 1.959963984540054) {
   const denom = 1 + z2 / n;
   const centre = (p + z2 / (2 * n)) / denom;
   const half = (z * Math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))) / denom;
-  return [Math.max(0, centre - half), Math.min(1, centre + half)];
+  // At k = 0 and k = n the bounds are exactly 0 and 1; the formula leaves round-off there.
+  return [k === 0 ? 0 : Math.max(0, centre - half), k === n ? 1 : Math.min(1, centre + half)];
 }
 
 // Pools rate rows by configuration and behaviour group; counts are recovered
