@@ -294,7 +294,13 @@ Record parse_framed(const Framed& f, const Place& place, bool check_crcs) {
 }
 
 // A chunk record: its info and its records, decompressed, checked, parsed.
-void read_chunk(const Framed& f, const std::string& file, bool check_crcs, uint64_t max_uncompressed,
+// What a read may still decompress in total: a small file of forged
+// highly-compressed chunks must not add up to unbounded memory.
+struct Budget {
+  uint64_t per_chunk, left;
+};
+
+void read_chunk(const Framed& f, const std::string& file, bool check_crcs, Budget& budget,
                 detail::Decompressor& dec, std::vector<uint8_t>& scratch, ChunkInfo& info, std::vector<Record>& out) {
   const Place top{&file};
   Cursor c(f.content, f.offset + op::kRecordPrefix, top, "Chunk");
@@ -302,10 +308,15 @@ void read_chunk(const Framed& f, const std::string& file, bool check_crcs, uint6
   info.message_end_time_ns = c.u64();
   const uint64_t size_at = c.here();
   info.uncompressed_size = c.u64();
-  if (info.uncompressed_size > max_uncompressed) {
+  if (info.uncompressed_size > budget.per_chunk) {
     top.fail(size_at, "Chunk: declared uncompressed size " + std::to_string(info.uncompressed_size) +
-                          " exceeds the reader's limit " + std::to_string(max_uncompressed));
+                          " exceeds the reader's limit " + std::to_string(budget.per_chunk));
   }
+  if (info.uncompressed_size > budget.left) {
+    top.fail(size_at, "Chunk: declared uncompressed size " + std::to_string(info.uncompressed_size) +
+                          " exceeds what is left of the reader's total limit (" + std::to_string(budget.left) + " bytes)");
+  }
+  budget.left -= info.uncompressed_size;
   info.uncompressed_crc = c.u32();
   const uint64_t compression_at = c.here();
   info.compression = c.str("compression");
@@ -346,6 +357,7 @@ struct WalkOptions {
   bool check_crcs = true;
   bool recover = false;
   uint64_t max_chunk = 1ull << 30;
+  uint64_t max_total = 1ull << 34;
 };
 
 // Reads the file from the start. `on(record)` sees every record in file order,
@@ -358,6 +370,7 @@ void walk(std::span<const uint8_t> b, const std::string& file, const WalkOptions
   detail::Decompressor dec;
   std::vector<uint8_t> scratch;
   std::vector<Record> inner;
+  Budget budget{o.max_chunk, o.max_total};
   uint64_t pos = 8;
   bool first = true;
   for (;;) {
@@ -384,7 +397,7 @@ void walk(std::span<const uint8_t> b, const std::string& file, const WalkOptions
       if (f.opcode == op::kChunk) {
         ChunkInfo info;
         inner.clear();
-        read_chunk(f, file, o.check_crcs, o.max_chunk, dec, scratch, info, inner);
+        read_chunk(f, file, o.check_crcs, budget, dec, scratch, info, inner);
         on(std::move(info));
         for (auto& r : inner) on(std::move(r));
         if (report) ++report->chunks_read;
@@ -544,6 +557,7 @@ ReadResult read_indexed(std::span<const uint8_t> b, const std::string& file, con
   detail::Decompressor dec;
   std::vector<uint8_t> scratch;
   std::vector<Record> inner;
+  Budget budget{o.max_chunk_uncompressed_bytes, o.max_total_uncompressed_bytes};
   for (const auto& ci : chunks) {
     if (ci.message_end_time_ns < o.start_time_ns || ci.message_start_time_ns > o.end_time_ns) continue;
     // Skip a chunk only when its index names channels the summary knows and none is wanted.
@@ -555,7 +569,7 @@ ReadResult read_indexed(std::span<const uint8_t> b, const std::string& file, con
     const Framed f = at(ci.chunk_start_offset, ci.chunk_length, op::kChunk, "ChunkIndex");
     ChunkInfo info;
     inner.clear();
-    read_chunk(f, file, o.check_crcs, o.max_chunk_uncompressed_bytes, dec, scratch, info, inner);
+    read_chunk(f, file, o.check_crcs, budget, dec, scratch, info, inner);
     col.at = ci.chunk_start_offset;
     for (auto& r : inner) col.add(std::move(r));
     ++result.chunks_read;
@@ -603,6 +617,7 @@ ReadResult Reader::read(ReadMode mode, const ReadOptions& options) const {
   o.check_crcs = options.check_crcs;
   o.recover = mode == ReadMode::recover;
   o.max_chunk = options.max_chunk_uncompressed_bytes;
+  o.max_total = options.max_total_uncompressed_bytes;
   Collector col(options, result, name_, o.recover);
   walk(bytes_, name_, o, &result, [&](Record&& r, uint64_t offset) {
     col.at = offset;

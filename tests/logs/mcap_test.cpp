@@ -253,12 +253,25 @@ TEST(McapErrors, NameWhatAndWhere) {
   expect_error(b, ReadMode::streamed, "exceeds the reader's limit", chunk + 9 + 16);
   ReadOptions generous;
   generous.max_chunk_uncompressed_bytes = UINT64_MAX;
+  generous.max_total_uncompressed_bytes = UINT64_MAX;
   try {
     Reader(b, "bad.mcap").read(ReadMode::streamed, generous);
     ADD_FAILURE() << "expected a size mismatch";
   } catch (const McapError& e) {
     EXPECT_NE(std::string(e.what()).find("the chunk declares"), std::string::npos) << e.what();
     EXPECT_EQ(e.offset(), chunk);
+  }
+
+  // The total limit counts what every chunk declares.
+  {
+    ReadOptions tight;
+    tight.max_total_uncompressed_bytes = 500;
+    try {
+      Reader(good, "bad.mcap").read(ReadMode::streamed, tight);
+      ADD_FAILURE() << "expected the total limit to stop the read";
+    } catch (const McapError& e) {
+      EXPECT_NE(std::string(e.what()).find("total limit"), std::string::npos) << e.what();
+    }
   }
 
   // Bad data-section CRC.

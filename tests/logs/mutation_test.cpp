@@ -134,6 +134,7 @@ TEST(McapMutation, EveryMutantReadsOrThrowsMcapError) {
   int thrown = 0, returned = 0;
   ReadOptions options;
   options.max_chunk_uncompressed_bytes = 64u << 20;
+  options.max_total_uncompressed_bytes = 256u << 20;
   for (int i = 0; i < kMutants; ++i) {
     std::string how;
     const Reader r(mutate(corpus, rng, how), "mutant");

@@ -173,8 +173,10 @@ struct ReadOptions {
   uint64_t start_time_ns = 0;                // inclusive
   uint64_t end_time_ns = UINT64_MAX;         // inclusive
   bool check_crcs = true;
-  // A chunk declaring more than this uncompressed is refused (memory bound).
+  // Memory bounds: a chunk declaring more than this uncompressed is refused,
+  // and so is a chunk once the chunks read so far declare more than the total.
   uint64_t max_chunk_uncompressed_bytes = 1ull << 30;
+  uint64_t max_total_uncompressed_bytes = 1ull << 34;
 };
 
 struct ReadResult {
