@@ -143,7 +143,10 @@ try {
   for (const id of ['fig-tstar', 'fig-ftstar']) {
     const m = await vegaMarks(id);
     if (!m) { fail(`missing figure #${id}`); continue; }
-    expect(m.symbol === frechet.length, `#${id}: ${m.symbol} episode dots, expected ${frechet.length}`);
+    // Every episode once in its scenario's panel and once in the all-scenarios panel.
+    const scenarioCount = new Set(frechet.map((r) => r.scenario)).size;
+    const dots = scenarioCount > 1 ? 2 * frechet.length : frechet.length;
+    expect(m.symbol === dots, `#${id}: ${m.symbol} episode dots, expected ${dots}`);
     const cells = new Set(frechet.map((r) => `${r.scenario}/${r.config}`)).size;
     expect(m.rect >= cells, `#${id}: ${m.rect} boxes, expected at least ${cells}`);
   }

@@ -119,9 +119,13 @@ function jitter(k) {
   return 2 * u - 1;
 }
 
-// Box plots with the episodes drawn as points, one panel per scenario.
+// Box plots with the episodes drawn as points, one panel per scenario and one for all.
 export async function distributionChart(rows, { field, title, domain, scenarios, configs }) {
   const values = rows.map((r) => ({ scenario: r.scenario, config: r.config, value: r[field], jitter: jitter(r.episode + 1) }));
+  // Fig. 7d pools all scenarios per configuration: a last panel does the same.
+  const ALL = 'all scenarios';
+  const panels = scenarios.length > 1 ? [...scenarios, ALL] : scenarios;
+  if (scenarios.length > 1) values.push(...values.map((v) => ({ ...v, scenario: ALL })));
   const x = {
     field: 'config', type: 'nominal', sort: configs, title: null,
     axis: { labelAngle: -50, labelFontSize: 10 },
@@ -130,7 +134,7 @@ export async function distributionChart(rows, { field, title, domain, scenarios,
   const spec = {
     $schema: 'https://vega.github.io/schema/vega-lite/v6.json',
     data: { values },
-    facet: { column: { field: 'scenario', type: 'nominal', sort: scenarios, title: null, header: { labelFontSize: 11 } } },
+    facet: { column: { field: 'scenario', type: 'nominal', sort: panels, title: null, header: { labelFontSize: 11 } } },
     spacing: 10,
     spec: {
       width: { step: 24 },

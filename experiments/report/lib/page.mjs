@@ -135,8 +135,8 @@ function frechetSection(tSvg, fSvg, summary, run) {
       + `<td>${num(r.frechet_median_m)}</td><td>${num(r.discrete_frechet_median_m)}</td></tr>`;
   }).join('\n');
   return `<section id="sec-frechet"><h2>Preference reflection: deviation point and deviation-aware Fréchet distance (Fig. 7)</h2>
-${tSvg === null ? '<p class="note empty" id="no-frechet">frechet.json has no rows: no deviation points to show.</p>' : `<figure id="fig-tstar">${tSvg}<figcaption>Deviation point t* (arc-length fraction of the robot's path up to which it follows the demonstration) per scenario and configuration; box: quartiles, whiskers: 1.5 IQR, dots: episodes.</figcaption></figure>
-<figure id="fig-ftstar">${fSvg}<figcaption>Deviation-aware Fréchet distance f(t*) in metres (${esc(run.frechet)} Fréchet), per scenario and configuration. Lower is closer to the demonstrated preference.</figcaption></figure>`}
+${tSvg === null ? '<p class="note empty" id="no-frechet">frechet.json has no rows: no deviation points to show.</p>' : `<figure id="fig-tstar">${tSvg}<figcaption>Deviation point t* (arc-length fraction of the robot's path up to which it follows the demonstration) per scenario and configuration, and over all scenarios (last panel); box: quartiles, whiskers: 1.5 IQR, dots: episodes.</figcaption></figure>
+<figure id="fig-ftstar">${fSvg}<figcaption>Deviation-aware Fréchet distance f(t*) in metres (${esc(run.frechet)} Fréchet), per scenario and configuration, and over all scenarios (last panel, as the paper's Fig. 7d). Lower is closer to the demonstrated preference.</figcaption></figure>`}
 <table class="data" id="table-frechet"><tr><th class="t">scenario</th><th class="t">config</th><th>episodes</th><th>reversed</th><th>t* median [IQR]</th><th>f(t*) median [IQR] / m</th><th>f(t*) mean / m</th><th>Fréchet median / m</th><th>discrete Fréchet median / m</th></tr>
 ${body}</table>
 <p class="note">“reversed”: episodes whose end points, not start points, are close, so the metric ran on the reversed curves (paper, Sec. V-D).</p>
