@@ -166,18 +166,13 @@ DrivenDemonstration drive(const Demonstration& demo, const world2d::Scene& scene
   } catch (const std::runtime_error& e) {
     throw DemonstrationError(demo.source_path + ": t=0.00 s (step 0): cannot start: " + e.what());
   }
-  // One step of world2d's lag (kPhysicsSubsteps exact sub-steps of time
-  // constant kVelocityLag_s): the distance covered is u*dt + (v0 - u)*c and
-  // the speed at the end u + (v0 - u)*q. Inverting it for u makes the mean
-  // speed over the step the wanted one.
-  const double alpha = 1.0 - std::exp(-kDt_s / world2d::kPhysicsSubsteps / world2d::kVelocityLag_s);
-  double c = 0.0, q = 1.0;
-  for (int j = 0; j < world2d::kPhysicsSubsteps; ++j) {
-    q *= 1.0 - alpha;
-    c += q * kDt_s / world2d::kPhysicsSubsteps;
-  }
-  auto invert_lag = [&](double mean, double now) { return (mean * kDt_s - c * now) / (kDt_s - c); };
-
+  // world2d tracks commands with a first-order lag of time constant
+  // kVelocityLag_s = one control step, which delays a smooth signal by about
+  // that much (u = y + tau y' ~ y(t + tau)). So each step commands the
+  // analytic value of the step ahead. (Inverting the lag exactly from the
+  // measured speed is deadbeat and rings at the curvature jumps of the
+  // spline's knots: commands alternating in sign, poor data for cloning.)
+  static_assert(world2d::kVelocityLag_s == kDt_s, "the one-step lead assumes a lag of one control step");
   out.min_human_distance_m = 1e300;
   while (!ep.done()) {
     DrivenStep st;
@@ -198,13 +193,13 @@ DrivenDemonstration drive(const Demonstration& demo, const world2d::Scene& scene
     const double cy = std::cos(st.robot.yaw), sy = std::sin(st.robot.yaw);
     const double e_x = cy * d.x + sy * d.y, e_y = -sy * d.x + cy * d.y;
     const double e_th = world2d::wrap_angle(th_r - st.robot.yaw);
-    double v = st.analytic.v_mps, w = st.analytic.omega_rps;
+    const Action lead = k + 1 < analytic.size() ? analytic[k + 1] : Action{0.0, 0.0};
+    double v = lead.v_mps, w = lead.omega_rps;
     if (o.feedback) {
-      v = st.analytic.v_mps * std::cos(e_th) + o.k_x_per_s * e_x;
-      w = st.analytic.omega_rps + st.analytic.v_mps * (o.k_y_per_m2 * e_y + o.k_theta_per_m * std::sin(e_th));
+      v = lead.v_mps * std::cos(e_th) + o.k_x_per_s * e_x;
+      w = lead.omega_rps + lead.v_mps * (o.k_y_per_m2 * e_y + o.k_theta_per_m * std::sin(e_th));
     }
-    const Action now = ep.robot_speed();
-    const Action wanted = world2d::clip_action({invert_lag(v, now.v_mps), invert_lag(w, now.omega_rps)});
+    const Action wanted = world2d::clip_action({v, w});
     st.normalized[0] = std::clamp(2.0 * wanted.v_mps / world2d::kMaxLinear_mps - 1.0, -1.0, 1.0);
     st.normalized[1] = std::clamp(wanted.omega_rps / world2d::kMaxAngular_rps, -1.0, 1.0);
     st.command = world2d::from_normalized(st.normalized[0], st.normalized[1]);

@@ -159,9 +159,11 @@ std::vector<Pose2> integrate_commands(Pose2 start, const std::vector<Action>& co
 // ---- Driving in the simulator -----------------------------------------------------
 struct DriveOptions {
   int max_steps = world2d::kMaxEpisodeSteps;
-  // Tracking feedback (Kanayama form) on the error to the timed reference:
+  // Tracking feedback (Kanayama form) on the error (e_x, e_y, e_th), in the
+  // robot frame, to the timed reference at the start of the step:
   // v = v_r cos(e_th) + k_x e_x, omega = omega_r + v_r (k_y e_y + k_th sin(e_th)),
-  // then the first-order lag of world2d inverted exactly for one step.
+  // where (v_r, omega_r) is the analytic command of the NEXT step: world2d's
+  // first-order lag (tau = one step) delays what is commanded by about a step.
   double k_x_per_s = 1.0;
   double k_y_per_m2 = 16.0;
   double k_theta_per_m = 8.0;
