@@ -10,3 +10,9 @@ pernav_add_test(metrics_social_test
 pernav_add_test(metrics_deviation_trajectory_test
   SOURCES deviation_trajectory_test.cpp
   LIBS pernav::metrics pernav::common)
+# The runner's sub-command, compiled here on its own so that it is tested
+# without the rest of the runner.
+pernav_add_test(metrics_cmd_frechet_test
+  SOURCES cmd_frechet_test.cpp ${PROJECT_SOURCE_DIR}/runner/src/cmd_frechet.cpp
+  LIBS pernav::metrics CLI11::CLI11)
+target_include_directories(metrics_cmd_frechet_test PRIVATE ${PROJECT_SOURCE_DIR}/runner/src)
