@@ -184,6 +184,23 @@ try {
       `font check ${selector}: ${JSON.stringify(fonts)}`);
   }
 
+  // Tofu: every character the page shows must draw differently from the
+  // missing-glyph box. Canvas uses the same font fallback as the page's text;
+  // an Egyptian hieroglyph (no font here has one) proves the probe can fail.
+  const tofu = await page.evaluate(() => {
+    const chars = [...new Set([...document.body.textContent].filter((c) => c.trim()))];
+    const canvas = document.createElement('canvas');
+    canvas.width = 48; canvas.height = 48;
+    const ctx = canvas.getContext('2d', { willReadFrequently: true });
+    ctx.font = '28px "DejaVu Sans", "Liberation Sans", Arial, sans-serif';
+    const draw = (c) => { ctx.clearRect(0, 0, 48, 48); ctx.fillText(c, 6, 34); return ctx.getImageData(0, 0, 48, 48).data.join(','); };
+    const box = new Set(['\u{10FFFD}', '\u{E000}'].map(draw));
+    return { chars: chars.length, missing: chars.filter((c) => box.has(draw(c))), probe: box.has(draw('\u{13000}')) };
+  });
+  expect(tofu.probe, 'tofu probe: a character without a font did not draw as the missing-glyph box; the check is blind');
+  expect(tofu.missing.length === 0, `characters drawn as missing-glyph boxes: ${tofu.missing.map((c) => `U+${c.codePointAt(0).toString(16).toUpperCase()}`).join(' ')}`);
+  expect(tofu.chars > 40, `only ${tofu.chars} distinct characters on the page`);
+
   await page.screenshot({ path: screenshot, fullPage: true });
 } finally {
   await browser.close();
