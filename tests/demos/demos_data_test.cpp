@@ -115,6 +115,10 @@ TEST(DemosData, EveryDemonstrationDrivesToItsGoalCleanly) {
         dv = std::max(dv, std::abs(r.steps[k].command.v_mps - r.steps[k - 1].command.v_mps) / 0.1);
         dw = std::max(dw, std::abs(r.steps[k].command.omega_rps - r.steps[k - 1].command.omega_rps) / 0.1);
       }
+      // Smooth enough to clone: within the profile's acceleration limit (plus
+      // the feedback's share) and no ringing in omega.
+      EXPECT_LE(dv, 1.2 * demos::kMaxAccel_mps2) << d.source_path;
+      EXPECT_LE(dw, 8.0) << d.source_path;
       std::printf("%-34s %5zu %8.4f %9.2f %9.2f %9.2f %9.2f %9.2f\n", fs::path(d.source_path).filename().c_str(),
                   r.steps.size(), r.max_path_deviation_m, r.min_human_distance_m, d.path.length_m(), max_w, dv, dw);
     }
