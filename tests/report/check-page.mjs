@@ -180,7 +180,8 @@ try {
     if (!nodeId) { fail(`font check: no node ${selector}`); continue; }
     const { fonts } = await cdp.send('CSS.getPlatformFontsForNode', { nodeId });
     const glyphs = fonts.reduce((a, f) => a + f.glyphCount, 0);
-    expect(glyphs > 0 && fonts.every((f) => f.familyName && !/last ?resort/i.test(f.familyName)),
+    // The page asks for DejaVu Sans, then Liberation Sans, then Arial: one of them must draw the text.
+    expect(glyphs > 0 && fonts.every((f) => /^(DejaVu Sans|Liberation Sans|Arial)/.test(f.familyName)),
       `font check ${selector}: ${JSON.stringify(fonts)}`);
   }
 
