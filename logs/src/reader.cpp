@@ -590,14 +590,16 @@ ReadResult read_indexed(std::span<const uint8_t> b, const std::string& file, con
 }  // namespace
 
 Reader::Reader(const std::filesystem::path& path) : name_(path.string()) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw McapError(name_, 0, "not a regular file (or missing)");
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw McapError(name_, 0, "cannot determine the file size: " + ec.message());
   std::ifstream in(path, std::ios::binary);
   if (!in) throw McapError(name_, 0, "cannot open the file");
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  if (size < 0) throw McapError(name_, 0, "cannot determine the file size");
-  in.seekg(0);
   bytes_.resize(static_cast<size_t>(size));
-  if (!in.read(reinterpret_cast<char*>(bytes_.data()), size)) throw McapError(name_, 0, "cannot read the file");
+  if (!in.read(reinterpret_cast<char*>(bytes_.data()), static_cast<std::streamsize>(size))) {
+    throw McapError(name_, 0, "cannot read the file");
+  }
 }
 
 Reader::Reader(std::vector<uint8_t> bytes, std::string name) : bytes_(std::move(bytes)), name_(std::move(name)) {}

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -174,7 +176,7 @@ fs::path write_variant(const Variant& v, const fs::path& dir) {
 TEST(McapConformance, EveryVariantReadsBackToItsExpectation) {
   const auto all = variants();
   ASSERT_EQ(all.size(), 416u) << "the conformance folder should hold 416 expectation files";
-  const fs::path dir = fs::temp_directory_path() / "pernav-logs-conformance";
+  const fs::path dir = fs::temp_directory_path() / ("pernav-logs-conformance-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   size_t passed = 0, pad_passed = 0, pad_total = 0;
   std::vector<std::string> failures;
@@ -223,6 +225,7 @@ TEST(McapConformance, EveryVariantReadsBackToItsExpectation) {
       failures.push_back(v.path.filename().string() + ": " + why);
     }
   }
+  fs::remove_all(dir);
   std::printf("MCAP conformance: %zu of %zu variants pass (%zu of %zu with pad)\n", passed, all.size(), pad_passed, pad_total);
   for (size_t i = 0; i < std::min<size_t>(failures.size(), 10); ++i) ADD_FAILURE() << failures[i];
   EXPECT_EQ(passed, all.size());

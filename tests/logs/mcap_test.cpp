@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -14,11 +16,20 @@ using namespace logs;
 
 namespace {
 
-fs::path tmp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "pernav-logs-tests";
-  fs::create_directories(dir);
-  return dir / name;
+const fs::path& tmp_dir() {
+  // Removed when the test program ends.
+  static const struct Dir {
+    fs::path path = fs::temp_directory_path() / ("pernav-logs-tests-" + std::to_string(::getpid()));
+    Dir() { fs::create_directories(path); }
+    ~Dir() {
+      std::error_code ec;
+      fs::remove_all(path, ec);
+    }
+  } dir;
+  return dir.path;
 }
+
+fs::path tmp(const std::string& name) { return tmp_dir() / name; }
 
 std::vector<uint8_t> slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -307,6 +318,12 @@ TEST(McapWriter, RefusesInconsistentRecords) {
   EXPECT_THROW(w.write(Schema{s, "other", "b", {}}), McapError);
   w.close();
   EXPECT_THROW(w.add_channel(0, "/late", "json"), std::logic_error);
+}
+
+TEST(McapRead, MissingFileOrDirectoryIsAnError) {
+  EXPECT_THROW(Reader(tmp("does-not-exist.mcap")), McapError);
+  EXPECT_THROW(Reader(fs::temp_directory_path()), McapError);
+  EXPECT_THROW(Reader(std::vector<uint8_t>{}, "empty").read(ReadMode::recover), McapError);
 }
 
 TEST(McapCrc, KnownValue) {

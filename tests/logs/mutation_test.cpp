@@ -6,6 +6,8 @@
 
 #include <chrono>
 #include <cstring>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -23,7 +25,7 @@ std::vector<uint8_t> slurp(const fs::path& p) {
 }
 
 std::vector<std::vector<uint8_t>> seeds() {
-  const fs::path dir = fs::temp_directory_path() / "pernav-logs-mutation";
+  const fs::path dir = fs::temp_directory_path() / ("pernav-logs-mutation-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::vector<std::vector<uint8_t>> out;
   int k = 0;
@@ -47,6 +49,7 @@ std::vector<std::vector<uint8_t>> seeds() {
       w.close();
       out.push_back(slurp(p));
     }
+  fs::remove_all(dir);
   return out;
 }
 
