@@ -151,7 +151,7 @@ function socialSection(summary, flat) {
 <table class="data" id="table-social"><tr><th class="t">config</th>${head}</tr>
 ${summary.map((r) => `<tr><td class="t">${esc(r.config)}</td>${cells(r)}</tr>`).join('\n')}</table>
 <p class="note">Means per configuration; each analysis row weighted by its episode count (a metric that is undefined in a row, e.g. time to goal without success or distance without a human, is left out of that row's weight).
-Intimate and personal: share of time steps with the human closer than 0.45 m and 1.2 m.</p>
+Intimate and personal: share of time steps with the human closer than 0.45 m and 1.2 m (personal includes intimate).</p>
 ${links('social_summary', 'pooled table')}
 <details><summary>All ${flat.length} rows (per configuration, scenario and human mode)</summary>
 <table class="data" id="table-social-all"><tr><th class="t">config</th><th class="t">scenario</th><th>mode</th>${head}</tr>
