@@ -48,10 +48,8 @@ void check_spec(const CameraSpec& s) {
   if (!(s.hfov_deg > 0.0 && s.hfov_deg < 180.0)) fail("hfov_deg", "in (0, 180)", s.hfov_deg);
   if (!(s.max_range_m > 0.0) || !std::isfinite(s.max_range_m))
     fail("max_range_m", "> 0 and finite", s.max_range_m);
-  if (!(s.ceiling_height_m > 0.0) || !std::isfinite(s.ceiling_height_m))
-    fail("ceiling_height_m", "> 0 and finite", s.ceiling_height_m);
-  if (!(s.mount_height_m > 0.0 && s.mount_height_m < s.ceiling_height_m))
-    fail("mount_height_m", "between the floor and ceiling_height_m", s.mount_height_m);
+  if (!(s.mount_height_m > 0.0) || !std::isfinite(s.mount_height_m))
+    fail("mount_height_m", "> 0", s.mount_height_m);
   if (s.packet_size != 1 && s.packet_size != 4 && s.packet_size != 8 && s.packet_size != 16)
     fail("packet_size", "1, 4, 8 or 16", s.packet_size);
 }
@@ -144,8 +142,13 @@ struct DepthCamera::Impl {
     tan_half_v = tan_half_h * spec.height / spec.width;
     build_rays();
 
+    if (!(spec.mount_height_m < floor_plan.ceiling_height_m))
+      throw std::invalid_argument(
+          "CameraSpec.mount_height_m " + std::to_string(spec.mount_height_m) +
+          " is not below the ceiling_height_m " + std::to_string(floor_plan.ceiling_height_m) +
+          " of " + (floor_plan.source_path.empty() ? "scene '" + floor_plan.name + "'"
+                                                   : floor_plan.source_path));
     ExtrusionSpec extrusion;
-    extrusion.ceiling_height_m = spec.ceiling_height_m;
     // The farthest floor point a ray can reach within range, plus a metre.
     extrusion.floor_margin_m = spec.max_range_m * std::sqrt(1.0 + tan_half_h * tan_half_h) + 1.0;
     const TriangleMesh static_mesh = extrude_scene(floor_plan, extrusion);

@@ -77,8 +77,11 @@ void add_prism(TriangleMesh& mesh, const world2d::Polygon& footprint, double z0,
 }  // namespace
 
 TriangleMesh extrude_scene(const world2d::Scene& scene, const ExtrusionSpec& spec) {
-  if (!(spec.ceiling_height_m > 0.0) || !std::isfinite(spec.ceiling_height_m))
-    throw std::invalid_argument("ExtrusionSpec.ceiling_height_m must be > 0");
+  const double ceiling_m = scene.ceiling_height_m;
+  if (!(ceiling_m > 0.0) || !std::isfinite(ceiling_m))
+    throw std::invalid_argument(
+        (scene.source_path.empty() ? "scene '" + scene.name + "'" : scene.source_path) +
+        ": ceiling_height_m must be > 0, is " + std::to_string(ceiling_m));
   if (!(spec.floor_margin_m >= 0.0) || !std::isfinite(spec.floor_margin_m))
     throw std::invalid_argument("ExtrusionSpec.floor_margin_m must be >= 0");
 
@@ -98,20 +101,21 @@ TriangleMesh extrude_scene(const world2d::Scene& scene, const ExtrusionSpec& spe
       const world2d::Block& block = blocks[i];
       check_block(scene, list, i, block);
       grow(block.footprint);
-      const double top_m = std::min(block.height_m, spec.ceiling_height_m);
-      add_prism(mesh, block.footprint, 0.0, top_m, false, block.height_m < spec.ceiling_height_m);
+      const double top_m = std::min(block.height_m, ceiling_m);
+      add_prism(mesh, block.footprint, 0.0, top_m, false, block.height_m < ceiling_m);
     }
   };
   add_blocks(scene.walls, "walls");
   add_blocks(scene.furniture, "furniture");
   for (const world2d::Room& room : scene.rooms) grow(room.area);
+  grow(scene.outline);
   if (!(min_x <= max_x)) min_x = max_x = min_y = max_y = 0.0;  // nothing to bound
   min_x -= spec.floor_margin_m;
   min_y -= spec.floor_margin_m;
   max_x += spec.floor_margin_m;
   max_y += spec.floor_margin_m;
 
-  for (const double z : {0.0, spec.ceiling_height_m}) {
+  for (const double z : {0.0, ceiling_m}) {
     const uint32_t a = add_vertex(mesh, min_x, min_y, z);
     const uint32_t b = add_vertex(mesh, max_x, min_y, z);
     const uint32_t c = add_vertex(mesh, max_x, max_y, z);

@@ -25,7 +25,8 @@ std::string error_of(const world2d::Scene& s) {
 TEST(Extrusion, BoxGetsSidesTopFloorAndCeiling) {
   world2d::Scene s;
   s.furniture.push_back(box("desk", 0, 0, 1, 1, 0.7));
-  const raycast::TriangleMesh m = raycast::extrude_scene(s, {2.5, 3.0});
+  s.ceiling_height_m = 2.5;
+  const raycast::TriangleMesh m = raycast::extrude_scene(s, {3.0});
   // 4 sides x 2 + top fan 2 + floor 2 + ceiling 2.
   EXPECT_EQ(m.triangles.size(), 14u);
   int at_top = 0, at_ceiling = 0;
@@ -45,7 +46,8 @@ TEST(Extrusion, BoxGetsSidesTopFloorAndCeiling) {
 TEST(Extrusion, BlocksTallerThanTheCeilingAreCutAndHaveNoTop) {
   world2d::Scene s;
   s.walls.push_back(box("wall", 0, 0, 5, 0.1, 3.0));
-  const raycast::TriangleMesh m = raycast::extrude_scene(s, {2.5, 1.0});
+  s.ceiling_height_m = 2.5;
+  const raycast::TriangleMesh m = raycast::extrude_scene(s, {1.0});
   EXPECT_EQ(m.triangles.size(), 8u + 4u);
   for (const raycast::Vec3f& v : m.vertices) EXPECT_LE(v.z, 2.5f);
 }
@@ -70,6 +72,9 @@ TEST(Extrusion, BadBlocksAreNamedWithTheFileAndIndex) {
   s.furniture.pop_back();
   s.walls.push_back(box("wall", 0, 0, 1, 1, std::nan("")));
   EXPECT_NE(error_of(s).find("walls[0] 'wall'"), std::string::npos);
+  s.walls.clear();
+  s.ceiling_height_m = 0.0;
+  EXPECT_NE(error_of(s).find("experiments/scenes/x.toml: ceiling_height_m"), std::string::npos);
 }
 
 TEST(Extrusion, LivingRoomExtrudes) {

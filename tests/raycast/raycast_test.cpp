@@ -13,6 +13,7 @@
 #include "common/rng.h"
 #include "raycast/raycast.h"
 #include "test_scenes.h"
+#include "world2d/world2d.h"
 
 namespace {
 
@@ -154,6 +155,45 @@ TEST(DepthCamera, FloorCeilingAndRangeClipInAnEmptyRoom) {
     EXPECT_GT(clipped_rows, 0);
     EXPECT_GT(floor_rows, 0);
     EXPECT_GT(ceiling_rows, 0);
+  }
+}
+
+TEST(DepthCamera, TheCeilingIsTheScenes) {
+  world2d::Scene s = empty_scene();
+  s.ceiling_height_m = 3.0;
+  DepthCamera cam(s);
+  const std::vector<float> f = cam.render({0, 0, 0}, {});
+  const int r = 0;  // the top row looks up most steeply
+  const double expected = (3.0 - 0.45) / up_slope(r);
+  ASSERT_LT(expected, 6.0);
+  EXPECT_NEAR(f[r * kW + 64], expected, 1e-5 * expected);
+}
+
+TEST(DepthCamera, SceneFilesRenderInRange) {
+  // Every scene of experiments/scenes extrudes and renders: depth in (0, 6]
+  // from the centre of each room, looking four ways.
+  const std::string dir = PERNAV_SOURCE_DIR "/experiments/scenes";
+  const std::vector<std::string> names = world2d::list_scene_names(dir);
+  ASSERT_GE(names.size(), 6u);
+  for (const std::string& name : names) {
+    const world2d::Scene scene = world2d::load_scene_by_name(dir, name);
+    DepthCamera cam(scene);
+    for (const world2d::Room& room : scene.rooms) {
+      double cx = 0, cy = 0;
+      for (const world2d::Vec2& v : room.area) cx += v.x / room.area.size(), cy += v.y / room.area.size();
+      if (world2d::distance_to_obstacles(scene, {cx, cy}) < 0.2) continue;
+      for (int k = 0; k < 4; ++k) {
+        const std::vector<float> f = cam.render({cx, cy, k * kPi / 2}, {});
+        for (float d : f) {
+          ASSERT_GT(d, 0.0f) << name << " " << room.name;
+          ASSERT_LE(d, 6.0f) << name << " " << room.name;
+        }
+        // Indoors, walls and ceiling close most of the view.
+        int closed = 0;
+        for (float d : f) closed += d < 6.0f;
+        EXPECT_GT(closed, kW * kH / 2) << name << " " << room.name << " heading " << k;
+      }
+    }
   }
 }
 
@@ -436,7 +476,7 @@ TEST(DepthCamera, BadSpecsAndBuffersAreRejected) {
   s.packet_size = 2;
   EXPECT_NE(error_of(s).find("CameraSpec.packet_size"), std::string::npos);
   s = {};
-  s.mount_height_m = 3.0;
+  s.mount_height_m = 3.0;  // above the 2.5 m ceiling
   EXPECT_NE(error_of(s).find("CameraSpec.mount_height_m"), std::string::npos);
   s = {};
   s.width = 0;

@@ -35,6 +35,8 @@ inline world2d::Scene living_room() {
   s.furniture.push_back(box("cupboard", 6.4, 0.2, 6.9, 1.6, 1.9));
   s.furniture.push_back({"plant", {{2.9, 0.3}, {3.2, 0.2}, {3.4, 0.45}, {3.2, 0.7}, {2.9, 0.6}}, 1.2});
   s.rooms.push_back({"living_room", {{0.0, 0.0}, {7.0, 0.0}, {7.0, 5.0}, {0.0, 5.0}}});
+  s.outline = s.rooms.back().area;
+  s.ceiling_height_m = 2.5;
   return s;
 }
 

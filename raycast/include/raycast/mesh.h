@@ -29,20 +29,20 @@ struct TriangleMesh {
 };
 
 struct ExtrusionSpec {
-  // Indoor rooms have ceilings; without one the upper rays would read "far"
-  // over the walls. Blocks taller than this are cut at the ceiling.
-  double ceiling_height_m = 2.5;
   // Floor and ceiling are one rectangle each, the bounding box of all walls,
-  // furniture and rooms grown by this margin, so that every ray of a camera
+  // furniture, rooms and the outline grown by this margin, so that every ray of a camera
   // inside the box meets floor or ceiling before its range runs out.
   double floor_margin_m = 20.0;
 };
 
 // Walls and furniture become prisms (side faces and, where lower than the
 // ceiling, a top face; no bottom face, it lies on the floor), plus the floor
-// at z = 0 and the ceiling. Throws std::invalid_argument naming the scene's
+// at z = 0 and the ceiling at scene.ceiling_height_m: indoor rooms have
+// ceilings, without one the upper rays would read "far" over the walls.
+// Blocks taller than the ceiling are cut there. Throws std::invalid_argument naming the scene's
 // source_path and the block ("walls[3] 'wall'") when a footprint has fewer
-// than 3 vertices, is not convex and counter-clockwise, or height_m <= 0.
+// than 3 vertices, is not convex and counter-clockwise, or height_m <= 0,
+// and naming ceiling_height_m when it is not > 0.
 TriangleMesh extrude_scene(const world2d::Scene& scene, const ExtrusionSpec& spec = {});
 
 // The human's closed prism centred on the origin, standing on z = 0.

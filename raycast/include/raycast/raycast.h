@@ -19,7 +19,7 @@ struct CameraSpec {
   double hfov_deg = 87.0;  // 120 for VAE-FOV-120; vertical FOV follows from the aspect ratio
   double mount_height_m = 0.45;  // optical centre above the robot centre
   double max_range_m = 6.0;      // z-depth clip: no hit or farther reads this
-  double ceiling_height_m = 2.5;
+  // The ceiling is the scene's (world2d::Scene::ceiling_height_m).
   // Rays per Embree call: 1, 4 (2x2 tiles), 8 (4x2) or 16 (4x4). Frames are
   // bit-identical for every value (tested); only the speed differs.
   int packet_size = 16;
@@ -51,7 +51,8 @@ struct HumanDetection {
 class DepthCamera {
  public:
   // Throws std::invalid_argument for a bad spec (naming the field) or scene
-  // (see extrude_scene), std::runtime_error when Embree fails.
+  // (see extrude_scene; also a camera not below the scene's ceiling),
+  // std::runtime_error when Embree fails.
   explicit DepthCamera(const world2d::Scene& scene, const CameraSpec& spec = {});
   ~DepthCamera();
   DepthCamera(const DepthCamera&) = delete;
