@@ -213,8 +213,10 @@ export function trajectoryCell(entry, { id, widthPx = 205, padM = 0.15, bounds: 
 
 // The extent shared by every cell of one scenario row, so cells compare directly.
 export function rowBounds(entries) {
+  // Cells of a row may show different scenes (the ablations remove furniture): take them all.
   const extra = [];
   for (const e of entries) {
+    extra.push(...e.scene.walls, ...e.scene.rooms.map((r) => r.polygon), ...e.scene.furniture.map((f) => f.polygon));
     extra.push(e.demonstration, e.human_demo);
     for (const ep of e.episodes) extra.push(ep.robot, ep.human, [ep.start, ep.goal]);
   }
