@@ -11,6 +11,7 @@ void register_clean(CLI::App& app);
 void register_job(CLI::App& app);
 void register_keys(CLI::App& app);
 void register_sim(CLI::App& app);
+void register_replay(CLI::App& app);
 void register_frechet(CLI::App& app);
 
 }  // namespace runner

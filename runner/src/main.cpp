@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   runner::register_job(app);
   runner::register_keys(app);
   runner::register_sim(app);
+  runner::register_replay(app);
   runner::register_frechet(app);
   try {
     app.parse(argc, argv);

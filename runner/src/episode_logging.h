@@ -1,0 +1,40 @@
+// Episodes into MCAP (logs/README.md lists the topics). One log per job;
+// episode k's times are offset so that log_time rises through the file while
+// each step's time is still simulation time.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "logs/episode.h"
+#include "logs/mcap.h"
+#include "rollout.h"
+
+namespace runner {
+
+class EpisodeLogger {
+ public:
+  // Opens `path` (written to a temporary name, renamed on close()). The job
+  // description is attached as "job.json": replay rebuilds episodes from it.
+  EpisodeLogger(const std::filesystem::path& path, const nlohmann::json& job, const std::string& configuration);
+  void begin(const EpisodeRecord& start, const world2d::Scene& scene, const std::string& stage);
+  void step(const StepRecord& step, const Observation& obs, bool with_depth);
+  void end(const EpisodeRecord& rec);
+  void close();
+  const std::map<std::string, uint64_t>& message_counts() const { return log_.message_counts(); }
+
+ private:
+  uint64_t time_ns(double t_s) const;
+  logs::Writer writer_;
+  logs::episode::EpisodeLog log_;
+  std::string configuration_;
+  double offset_s_ = 0.0;
+  int index_ = 0;
+};
+
+const char* outcome_name(world2d::Termination t);  // "success", "collision", "timeout"
+
+}  // namespace runner

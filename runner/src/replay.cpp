@@ -1,0 +1,158 @@
+#include "replay.h"
+
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "common/hash.h"
+#include "episode_logging.h"
+#include "graph.h"
+#include "logs/mcap.h"
+#include "sim.h"
+
+namespace runner {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// What the log says about one step.
+struct LoggedStep {
+  std::optional<std::string> observation;
+  std::optional<std::pair<double, double>> robot, human, action;
+  std::optional<double> reward;
+};
+
+json parse(const logs::Message& m) { return json::parse(m.data.begin(), m.data.end()); }
+
+fs::path find_manifest_dir(const fs::path& log, const json& job) {
+  // RUN/artifacts/STAGE/KEY16/episodes.mcap -> RUN/jobs/KEY16.json holds it.
+  const fs::path artifact = fs::absolute(log).parent_path();
+  const fs::path job_file = artifact.parent_path().parent_path().parent_path() / "jobs" /
+                            (artifact.filename().string() + ".json");
+  if (fs::is_regular_file(job_file)) {
+    const json spec = json::parse(read_file(job_file));
+    if (spec.value("key", "") == job.value("key", "")) return spec.at("manifest_dir").get<std::string>();
+  }
+  return fs::current_path();
+}
+
+std::string pair_text(const std::pair<double, double>& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.17g, %.17g)", p.first, p.second);
+  return buf;
+}
+
+}  // namespace
+
+ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& manifest_dir_in,
+                            const fs::path& detail_log) {
+  const logs::Reader reader(log);
+  const logs::ReadResult all = reader.read(logs::ReadMode::indexed);
+  json job;
+  for (const auto& a : all.attachments) {
+    if (a.name == "job.json") job = json::parse(a.data.begin(), a.data.end());
+  }
+  if (job.is_null()) throw std::runtime_error(log.string() + ": no job.json attachment: not a runner job log");
+  const std::string stage = job.at("stage").get<std::string>();
+
+  // The episode's time window: from its start message to the next one.
+  std::map<uint16_t, std::string> topic;
+  for (const auto& [id, ch] : all.channels) topic[id] = ch.topic;
+  uint64_t t0 = UINT64_MAX, t1 = UINT64_MAX;
+  int episodes_in_log = 0;
+  for (const auto& m : all.messages) {
+    if (topic[m.channel_id] != logs::episode::kEpisodeStart.topic) continue;
+    const int k = parse(m).at("episode_index").get<int>();
+    ++episodes_in_log;
+    if (k == episode) t0 = m.log_time_ns;
+    else if (k == episode + 1) t1 = m.log_time_ns;
+  }
+  if (t0 == UINT64_MAX) {
+    throw std::runtime_error(log.string() + ": no episode " + std::to_string(episode) + " (the log has " +
+                             std::to_string(episodes_in_log) + ")");
+  }
+  std::map<int, LoggedStep> logged;
+  for (const auto& m : all.messages) {
+    if (m.log_time_ns < t0 || m.log_time_ns >= t1) continue;
+    const std::string& t = topic[m.channel_id];
+    if (t == logs::episode::kObservationHash.topic) {
+      const json j = parse(m);
+      logged[j.at("step").get<int>()].observation = j.at("xxh64").get<std::string>();
+    } else if (t == logs::episode::kAction.topic) {
+      const json j = parse(m);
+      logged[j.at("step").get<int>()].action = {j.at("v_mps").get<double>(), j.at("omega_radps").get<double>()};
+    } else if (t == logs::episode::kReward.topic) {
+      const json j = parse(m);
+      logged[j.at("step").get<int>()].reward = j.at("reward").get<double>();
+    }
+  }
+  // Poses carry no step number: their times do (step k at t0 + k dt + 1 ns).
+  for (const auto& m : all.messages) {
+    if (m.log_time_ns < t0 || m.log_time_ns >= t1) continue;
+    const std::string& t = topic[m.channel_id];
+    const bool robot = t == logs::episode::kRobotTf.topic, human = t == logs::episode::kHumanTf.topic;
+    if (!robot && !human) continue;
+    const json j = parse(m);
+    const int k = int(std::llround(double(m.log_time_ns - t0 - 1) * 1e-9 / world2d::kControlDt_s));
+    const std::pair<double, double> xy{j.at("translation").at("x").get<double>(),
+                                       j.at("translation").at("y").get<double>()};
+    (robot ? logged[k].robot : logged[k].human) = xy;
+  }
+
+  const fs::path manifest_dir = manifest_dir_in.empty() ? find_manifest_dir(log, job) : manifest_dir_in;
+  ReplayResult result;
+  std::vector<std::pair<StepRecord, Observation>> replayed;
+  if (stage == "sim") {
+    const SimSpec spec = sim_spec_from_params(job.at("params"), manifest_dir);
+    EpisodeRecord rec = simulate_one(spec, episode, [&](const StepRecord& s, const Observation& obs) {
+      replayed.emplace_back(s, obs);
+    });
+    if (!detail_log.empty()) {
+      EpisodeLogger d(detail_log, job, "replay of " + log.filename().string());
+      d.begin(rec, spec.scene, stage);
+      for (const auto& [s, obs] : replayed) d.step(s, obs, true);
+      d.end(rec);
+      d.close();
+    }
+  } else {
+    throw std::runtime_error(log.string() + ": replay of stage '" + stage + "' is not supported");
+  }
+
+  if (replayed.size() != logged.size()) {
+    result.first_differing_step = int(std::min(replayed.size(), logged.size()));
+    result.field = "episode length";
+    result.detail = "logged " + std::to_string(logged.size()) + " steps, replayed " + std::to_string(replayed.size());
+  }
+  for (size_t k = 0; k < replayed.size() && k < logged.size(); ++k) {
+    const StepRecord& s = replayed[k].first;
+    const LoggedStep& l = logged[int(k)];
+    auto differ = [&](const std::string& field, const std::string& a, const std::string& b) {
+      if (result.field.empty() || int(k) < result.first_differing_step) {
+        result.first_differing_step = int(k);
+        result.field = field;
+        result.detail = "logged " + a + ", replayed " + b;
+      }
+      return true;
+    };
+    ++result.steps_compared;
+    const std::string obs = common::to_hex(s.observation_hash);
+    const std::pair<double, double> robot{s.robot.x, s.robot.y}, human{s.human.x, s.human.y},
+        action{s.action.v_mps, s.action.omega_rps};
+    if (l.observation != obs && differ("observation", l.observation.value_or("none"), obs)) break;
+    if (l.robot != robot && differ("robot position", l.robot ? pair_text(*l.robot) : "none", pair_text(robot))) break;
+    if (s.human_present && l.human != human &&
+        differ("human position", l.human ? pair_text(*l.human) : "none", pair_text(human)))
+      break;
+    if (l.action != action && differ("action", l.action ? pair_text(*l.action) : "none", pair_text(action))) break;
+    if (l.reward != s.reward &&
+        differ("reward", l.reward ? std::to_string(*l.reward) : "none", std::to_string(s.reward)))
+      break;
+  }
+  result.bit_exact = result.field.empty();
+  return result;
+}
+
+}  // namespace runner

@@ -1,0 +1,56 @@
+#include "rollout.h"
+
+#include "common/hash.h"
+
+namespace runner {
+
+uint64_t observation_hash(const Observation& obs) {
+  uint64_t h = common::xxh64(obs.depth_m.data(), obs.depth_m.size() * sizeof(float), 0);
+  const double det[3] = {double(obs.human.k_H), obs.human.d_H_m, obs.human.delta_alpha_H_rad};
+  h = common::xxh64(det, sizeof det, h);
+  const double goal[2] = {obs.goal.distance_m, obs.goal.bearing_rad};
+  return common::xxh64(goal, sizeof goal, h);
+}
+
+EpisodeRecord rollout(world2d::Episode& episode, raycast::DepthCamera& camera, const world2d::Scene& scene,
+                      uint64_t rng_key, const world2d::EpisodeSpec& spec, const Controller& controller,
+                      const StepHook& hook) {
+  episode.reset(scene, common::Rng(rng_key), spec);
+  EpisodeRecord rec;
+  rec.rng_key = rng_key;
+  rec.human_mode = spec.human_mode;
+  rec.start = episode.start();
+  rec.goal = episode.goal();
+  Observation obs;
+  obs.depth_m.resize(size_t(camera.pixel_count()));
+  while (!episode.done()) {
+    const world2d::Pose2 pose = episode.robot_pose();
+    const raycast::HumanInView human{episode.human_present(), episode.human_position().x,
+                                     episode.human_position().y};
+    camera.render(pose, human, obs.depth_m);
+    obs.human = camera.detect_human(pose, human);
+    obs.goal = episode.relative_goal();
+
+    StepRecord step;
+    step.t_s = episode.time_s();
+    step.robot = pose;
+    step.human_present = human.present;
+    step.human = episode.human_position();
+    step.detection = obs.human;
+    step.goal = obs.goal;
+    step.observation_hash = observation_hash(obs);
+    step.action = controller(episode, obs);
+    const world2d::StepResult result = episode.step(step.action);
+    step.reward = result.reward;
+    rec.return_sum += result.reward;
+    if (result.done()) rec.collided_with = result.collided_with;
+    if (hook) hook(step, obs);
+    rec.steps.push_back(step);
+  }
+  rec.final_robot = episode.robot_pose();
+  rec.final_human = episode.human_position();
+  rec.outcome = episode.termination();
+  return rec;
+}
+
+}  // namespace runner

@@ -1,0 +1,62 @@
+// Rolling out one episode: world2d steps, the depth camera renders and
+// detects, a controller picks the action. Every job kind that runs episodes
+// (sim, dataset, training, evaluation, replay) goes through here, so a
+// replayed episode re-creates exactly what the job did.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "raycast/raycast.h"
+#include "world2d/world2d.h"
+
+namespace runner {
+
+// What the robot perceives at one step (before it acts).
+struct Observation {
+  std::vector<float> depth_m;  // clean frame
+  raycast::HumanDetection human;
+  world2d::Polar goal;
+};
+
+// The hash of an observation: depth bytes, then detection, then goal.
+uint64_t observation_hash(const Observation& obs);
+
+struct StepRecord {
+  double t_s = 0.0;  // time of the observation
+  world2d::Pose2 robot;
+  bool human_present = false;
+  world2d::Vec2 human;
+  raycast::HumanDetection detection;
+  world2d::Polar goal;
+  world2d::Action action;  // what the controller chose after this observation
+  double reward = 0.0;     // for that action
+  uint64_t observation_hash = 0;
+};
+
+struct EpisodeRecord {
+  int index = 0;
+  uint64_t rng_key = 0;
+  world2d::HumanMode human_mode = world2d::HumanMode::absent;
+  world2d::Pose2 start;
+  world2d::Vec2 goal;
+  std::vector<StepRecord> steps;
+  world2d::Pose2 final_robot;
+  world2d::Vec2 final_human;
+  world2d::Termination outcome = world2d::Termination::none;
+  world2d::Collision collided_with;
+  double return_sum = 0.0;
+};
+
+using Controller = std::function<world2d::Action(const world2d::Episode&, const Observation&)>;
+// Called after each step with the observation that led to it (e.g. to keep depth frames).
+using StepHook = std::function<void(const StepRecord&, const Observation&)>;
+
+// Resets `episode` with (scene, rng key, spec) and runs it to its end.
+EpisodeRecord rollout(world2d::Episode& episode, raycast::DepthCamera& camera, const world2d::Scene& scene,
+                      uint64_t rng_key, const world2d::EpisodeSpec& spec, const Controller& controller,
+                      const StepHook& hook = {});
+
+}  // namespace runner

@@ -1,0 +1,188 @@
+#include "sim.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "common/hash.h"
+#include "episode_logging.h"
+#include "graph.h"
+#include "images.h"
+#include "world2d/scripted.h"
+
+namespace runner {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+constexpr int kDepthStripEpisodes = 3;  // PNG strips for the first episodes only
+constexpr int kDepthStripFrames = 10;
+
+raycast::CameraSpec camera_spec(const SimSpec& s) {
+  raycast::CameraSpec c;
+  c.hfov_deg = s.camera_hfov_deg;
+  return c;
+}
+
+world2d::EpisodeSpec episode_spec(const SimSpec& s) {
+  world2d::EpisodeSpec e;
+  e.human_mode = world2d::HumanMode(s.human_mode);
+  e.max_steps = s.max_steps;
+  return e;
+}
+
+double path_length(const EpisodeRecord& r) {
+  double len = 0;
+  for (size_t i = 1; i < r.steps.size(); ++i) {
+    len += std::hypot(r.steps[i].robot.x - r.steps[i - 1].robot.x, r.steps[i].robot.y - r.steps[i - 1].robot.y);
+  }
+  if (!r.steps.empty()) len += std::hypot(r.final_robot.x - r.steps.back().robot.x, r.final_robot.y - r.steps.back().robot.y);
+  return len;
+}
+
+double min_human_distance(const EpisodeRecord& r) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& s : r.steps) {
+    if (s.human_present) d = std::min(d, std::hypot(s.robot.x - s.human.x, s.robot.y - s.human.y));
+  }
+  return d;
+}
+
+Controller scripted_controller() {
+  auto ctrl = std::make_shared<world2d::ScriptedController>();
+  return [ctrl](const world2d::Episode& ep, const Observation&) { return ctrl->act(ep); };
+}
+}  // namespace
+
+SimSpec sim_spec_from_params(const json& p, const fs::path& manifest_dir) {
+  SimSpec s;
+  const fs::path file = manifest_dir / p.at("scene").at("file").get<std::string>();
+  if (sha256_file(file) != p.at("scene").at("sha256").get<std::string>()) {
+    throw std::runtime_error(file.string() + ": scene file changed since the job was planned");
+  }
+  s.scene = world2d::load_scene(file.string());
+  s.seed = p.at("seed").get<uint64_t>();
+  s.human_mode = p.at("human_mode").get<int>();
+  s.episodes = p.at("episodes").get<int>();
+  s.max_steps = p.at("max_steps").get<int>();
+  s.camera_hfov_deg = p.at("camera_hfov_deg").get<double>();
+  s.depth_every = p.at("depth_every").get<int>();
+  return s;
+}
+
+uint64_t sim_episode_key(const SimSpec& spec, int k) {
+  return common::stream_key(spec.seed, "sim/" + spec.scene.name + "/mode" + std::to_string(spec.human_mode),
+                            uint64_t(k));
+}
+
+std::string describe(const EpisodeRecord& r) {
+  char buf[256];
+  const double t = double(r.steps.size()) * world2d::kControlDt_s;
+  const double dh = min_human_distance(r);
+  std::string human = std::isfinite(dh) ? ([&] {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.2f m", dh);
+    return std::string(b);
+  })()
+                                        : std::string("no human");
+  std::string outcome = outcome_name(r.outcome);
+  if (r.outcome == world2d::Termination::collision) {
+    outcome += std::string(" with ") + world2d::to_string(r.collided_with.kind);
+    if (!r.collided_with.furniture_name.empty()) outcome += " (" + r.collided_with.furniture_name + ")";
+  }
+  std::snprintf(buf, sizeof buf, "episode %d: %s after %zu steps (%.1f s), path %.2f m, min distance to human %s, return %.2f",
+                r.index, outcome.c_str(), r.steps.size(), t, path_length(r), human.c_str(), r.return_sum);
+  return buf;
+}
+
+EpisodeRecord simulate_one(const SimSpec& spec, int k, const StepHook& hook) {
+  world2d::Episode episode;
+  raycast::DepthCamera camera(spec.scene, camera_spec(spec));
+  EpisodeRecord r = rollout(episode, camera, spec.scene, sim_episode_key(spec, k), episode_spec(spec),
+                            scripted_controller(), hook);
+  r.index = k;
+  return r;
+}
+
+std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir, const json& job,
+                                    Progress* progress, std::FILE* lines) {
+  fs::create_directories(out_dir);
+  world2d::Episode episode;
+  raycast::DepthCamera camera(spec.scene, camera_spec(spec));
+  EpisodeLogger logger(out_dir / "episodes.mcap", job, "scripted");
+  if (progress) progress->start("episodes", spec.episodes);
+
+  std::vector<EpisodeRecord> records;
+  std::string csv =
+      "episode,rng_key,human_mode,start_x,start_y,start_yaw,goal_x,goal_y,outcome,collided_with,steps,time_s,"
+      "path_length_m,min_human_distance_m,return\n";
+  for (int k = 0; k < spec.episodes; ++k) {
+    std::vector<std::vector<float>> strip;
+    bool begun = false;
+    EpisodeRecord r = rollout(
+        episode, camera, spec.scene, sim_episode_key(spec, k), episode_spec(spec), scripted_controller(),
+        [&](const StepRecord& s, const Observation& obs) {
+          if (!begun) {
+            EpisodeRecord head;
+            head.index = k;
+            head.rng_key = sim_episode_key(spec, k);
+            head.human_mode = world2d::HumanMode(spec.human_mode);
+            head.start = episode.start();
+            head.goal = episode.goal();
+            logger.begin(head, spec.scene, "sim");
+            begun = true;
+          }
+          const int step = int(std::lround(s.t_s / world2d::kControlDt_s));
+          logger.step(s, obs, spec.depth_every > 0 && step % spec.depth_every == 0);
+          if (k < kDepthStripEpisodes && step % 10 == 0 && int(strip.size()) < kDepthStripFrames) {
+            strip.push_back(obs.depth_m);
+          }
+        });
+    r.index = k;
+    logger.end(r);
+    if (lines) std::fprintf(lines, "%s\n", describe(r).c_str());
+    char row[512];
+    const double dh = min_human_distance(r);
+    std::snprintf(row, sizeof row, "%d,%s,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%s,%s,%zu,%.1f,%.6f,%s,%.6f\n", k,
+                  common::to_hex(r.rng_key).c_str(), spec.human_mode, r.start.x, r.start.y, r.start.yaw, r.goal.x,
+                  r.goal.y, outcome_name(r.outcome), world2d::to_string(r.collided_with.kind), r.steps.size(),
+                  double(r.steps.size()) * world2d::kControlDt_s, path_length(r),
+                  std::isfinite(dh) ? std::to_string(dh).c_str() : "", r.return_sum);
+    csv += row;
+    if (!strip.empty()) {
+      const auto& cs = camera.spec();
+      write_file_atomic(out_dir / ("depth_episode_" + std::to_string(k) + ".png"),
+                        encode_png(depth_mosaic(strip, cs.width, cs.height, float(cs.max_range_m), 5)));
+    }
+    records.push_back(std::move(r));
+    if (progress) progress->update(k + 1);
+  }
+  logger.close();
+  write_file_atomic(out_dir / "episodes.csv", csv);
+
+  std::vector<TrajectoryPlot> plots;
+  for (const auto& r : records) {
+    TrajectoryPlot p;
+    for (const auto& s : r.steps) {
+      p.robot.push_back({s.robot.x, s.robot.y});
+      p.human_in_view.push_back(s.detection.k_H == 1);
+      if (s.human_present && spec.human_mode != 3) p.human.push_back(s.human);
+    }
+    p.robot.push_back({r.final_robot.x, r.final_robot.y});
+    p.human_in_view.push_back(false);
+    if (spec.human_mode == 3 && !r.steps.empty()) p.human.push_back(r.steps.front().human);
+    p.start = {r.start.x, r.start.y};
+    p.goal = r.goal;
+    p.label = std::to_string(r.index);
+    plots.push_back(std::move(p));
+  }
+  const std::string title = spec.scene.name + ", human mode " + std::to_string(spec.human_mode) + " (" +
+                            world2d::to_string(world2d::HumanMode(spec.human_mode)) + "), " +
+                            std::to_string(spec.episodes) + " episodes, seed " + std::to_string(spec.seed);
+  write_file_atomic(out_dir / "trajectories.svg", floorplan_svg(spec.scene, plots, title));
+  if (progress) progress->finish();
+  return records;
+}
+
+}  // namespace runner

@@ -1,0 +1,46 @@
+// Simulation episodes with the scripted controller: the `sim` stage and the
+// `runner sim` command. Outputs in the given folder: episodes.mcap (every
+// episode, replayable), episodes.csv (one line an episode), trajectories.svg
+// (the floor plan with every trajectory) and depth_episode_K.png (a strip of
+// depth frames of the first episodes).
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rollout.h"
+#include "stages.h"
+
+namespace runner {
+
+struct SimSpec {
+  world2d::Scene scene;
+  uint64_t seed = 1;
+  int human_mode = 1;
+  int episodes = 1;
+  int max_steps = world2d::kMaxEpisodeSteps;
+  double camera_hfov_deg = 87.0;
+  int depth_every = 1;  // depth frames in the log: every k-th step (0: none)
+};
+
+// Reads a SimSpec from a sim job's parameters (scene file relative to manifest_dir).
+SimSpec sim_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
+
+// Episode k's random stream: the same for the stage, the command and replay.
+uint64_t sim_episode_key(const SimSpec& spec, int k);
+
+// Runs the spec's episodes into out_dir. `lines` (may be null) gets one line
+// an episode for a person.
+std::vector<EpisodeRecord> simulate(const SimSpec& spec, const std::filesystem::path& out_dir,
+                                    const nlohmann::json& job, Progress* progress, std::FILE* lines);
+
+// Re-runs episode k exactly as simulate() did (for replay).
+EpisodeRecord simulate_one(const SimSpec& spec, int k, const StepHook& hook = {});
+
+std::string describe(const EpisodeRecord& rec);
+
+}  // namespace runner
