@@ -1,7 +1,7 @@
 // Speed of the deviation-aware metric and the distances. Prints figures;
 // never fails on a slow machine. Run it 3 times and quote the median.
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -44,27 +44,34 @@ Curve episode(const Curve& demo, uint64_t k) {
 
 Curve random_walk(std::size_t n, uint64_t k) {
   common::Rng rng(11, "bench-walk", k);
-  Curve c{{0, 0}};
+  Curve c{{rng.uniform(-1, 1), rng.uniform(-1, 1)}};
   for (std::size_t i = 1; i < n; ++i) {
     c.push_back({c.back().x + rng.uniform(-1, 1), c.back().y + rng.uniform(-1, 1)});
   }
   return c;
 }
 
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
 // Median of the per-call times of 5 rounds, each round long enough to time.
+// Thread CPU time, so that other processes on a loaded machine count less
+// (caches and frequency are still shared).
 double time_ms(const std::function<void()>& fn) {
-  using clock = std::chrono::steady_clock;
   fn();  // warm-up
   std::vector<double> rounds;
   for (int r = 0; r < 5; ++r) {
     int calls = 0;
-    const auto start = clock::now();
+    const double start = cpu_ms();
     double elapsed = 0;
     do {
       fn();
       ++calls;
-      elapsed = std::chrono::duration<double, std::milli>(clock::now() - start).count();
-    } while (elapsed < 60.0);
+      elapsed = cpu_ms() - start;
+    } while (elapsed < 50.0);
     rounds.push_back(elapsed / calls);
   }
   std::sort(rounds.begin(), rounds.end());
@@ -88,7 +95,7 @@ void report(const char* name, const Curve& a, const Curve& b) {
 }  // namespace
 
 int main() {
-  std::printf("metrics benchmark (one core; times are medians of 5 rounds per call)\n");
+  std::printf("metrics benchmark (one thread; CPU ms per call, median of 5 rounds)\n");
   for (std::size_t n : {150u, 1000u}) {
     const Curve demo = demonstration(n);
     report("episode vs demo", episode(demo, n), demo);

@@ -16,3 +16,6 @@ pernav_add_test(metrics_cmd_frechet_test
   SOURCES cmd_frechet_test.cpp ${PROJECT_SOURCE_DIR}/runner/src/cmd_frechet.cpp
   LIBS pernav::metrics CLI11::CLI11)
 target_include_directories(metrics_cmd_frechet_test PRIVATE ${PROJECT_SOURCE_DIR}/runner/src)
+pernav_add_test(metrics_plot_csv_test
+  SOURCES plot_csv_test.cpp
+  LIBS pernav::metrics)

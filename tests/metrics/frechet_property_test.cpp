@@ -173,14 +173,14 @@ TEST(PrefixProperty, MonotoneLipschitzEndsAndGraphPoints) {
 }
 
 TEST(PrefixProperty, AgreesWithBruteForce) {
-  for (uint64_t k = 0; k < 4; ++k) {
+  for (uint64_t k = 0; k < 12; ++k) {
     common::Rng rng(kSeed, "prefix-brute", k);
     const Curve a = random_walk(rng, 4 + rng.below(4));
     const Curve b = random_walk(rng, 4 + rng.below(4));
     const metrics::PrefixFrechet f(a, b);
     // The grid over t' misses the optimum by at most L_B / (30 * 300).
     const double tol = length(b) / 9000.0 + 1e-8;
-    for (double t : {0.1, 0.35, 0.6, 0.85}) {
+    for (double t : {0.05, 0.1, 0.2, 0.35, 0.5, 0.6, 0.75, 0.85, 0.95}) {
       const double brute = brute_best_prefix(prefix(a, t), b);
       EXPECT_LE(f(t), brute + 1e-8) << k << " t " << t;
       EXPECT_GE(f(t), brute - tol) << k << " t " << t;
