@@ -47,9 +47,13 @@ const rect = (x0, y0, x1, y1) => [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
 // Living room 8 x 6 m with a 2 m hall on the right behind a 1 m door.
 const SCENE = {
   name: 'living_room',
+  // Outer walls as centre lines, the wall between room and hall as footprints
+  // (world2d's wall blocks, the door gap cut): the renderer takes both.
   walls: [
-    [[8, 2], [8, 0], [0, 0], [0, 6], [8, 6], [8, 3]],
+    [[8, 0], [0, 0], [0, 6], [8, 6]],
     [[8, 0], [10, 0], [10, 6], [8, 6]],
+    { name: 'wall', polygon: rect(7.94, 0, 8.06, 2) },
+    { name: 'wall', polygon: rect(7.94, 3, 8.06, 6) },
   ],
   furniture: [
     { name: 'couch', polygon: rect(0.9, 0.15, 3.1, 1.05) },

@@ -295,7 +295,11 @@ function checkTrajectories(doc) {
     const [scene, scp] = c.field(s, 'scene', p);
     c.string(...c.field(scene, 'name', scp));
     const [walls, wp] = c.field(scene, 'walls', scp);
-    c.array(walls, wp, 1).forEach((w, j) => c.polyline(w, `${wp}[${j}]`, 2));
+    // A wall is a centre line (list of points) or a footprint ({"polygon": [...]}, as world2d's Block).
+    c.array(walls, wp, 1).forEach((w, j) => {
+      if (Array.isArray(w)) c.polyline(w, `${wp}[${j}]`, 2);
+      else c.polyline(...c.field(w, 'polygon', `${wp}[${j}]`), 3);
+    });
     for (const part of ['furniture', 'rooms']) {
       const [items, ip] = c.field(scene, part, scp);
       c.array(items, ip).forEach((f, j) => {

@@ -18,6 +18,8 @@ const f2 = (v) => {
   return s === '-0.00' ? '0.00' : s;
 };
 
+const wallPoints = (w) => (Array.isArray(w) ? w : w.polygon);
+
 function bounds(scene, extra) {
   let xmin = Infinity, ymin = Infinity, xmax = -Infinity, ymax = -Infinity;
   const eat = (pts) => {
@@ -26,7 +28,7 @@ function bounds(scene, extra) {
       ymin = Math.min(ymin, y); ymax = Math.max(ymax, y);
     }
   };
-  scene.walls.forEach(eat);
+  scene.walls.forEach((w) => eat(wallPoints(w)));
   scene.rooms.forEach((r) => eat(r.polygon));
   scene.furniture.forEach((f) => eat(f.polygon));
   extra.forEach(eat);
@@ -148,7 +150,11 @@ export function trajectoryCell(entry, { id, widthPx = 205, padM = 0.15, bounds: 
   }
   const wallPx = Math.max(2, 0.08 * P.s);
   for (const w of scene.walls) {
-    out.push(`<path class="wall" d="${pathOf(w, P)}" fill="none" stroke="${COLOURS.wall}" stroke-width="${f2(wallPx)}" stroke-linecap="square" stroke-linejoin="miter"/>`);
+    if (Array.isArray(w)) {
+      out.push(`<path class="wall" d="${pathOf(w, P)}" fill="none" stroke="${COLOURS.wall}" stroke-width="${f2(wallPx)}" stroke-linecap="square" stroke-linejoin="miter"/>`);
+    } else {
+      out.push(`<path class="wall" d="${pathOf(w.polygon, P, true)}" fill="${COLOURS.wall}" stroke="${COLOURS.wall}" stroke-width="0.6"/>`);
+    }
   }
   out.push(`<path class="demonstration" d="${pathOf(entry.demonstration, P)}" fill="none" stroke="${COLOURS.demo}" stroke-width="3.2" stroke-linecap="round" stroke-linejoin="round" opacity="0.95"/>`);
   // Episode humans that replay the demonstration's human (or a prefix of it, when
@@ -216,7 +222,7 @@ export function rowBounds(entries) {
   // Cells of a row may show different scenes (the ablations remove furniture): take them all.
   const extra = [];
   for (const e of entries) {
-    extra.push(...e.scene.walls, ...e.scene.rooms.map((r) => r.polygon), ...e.scene.furniture.map((f) => f.polygon));
+    extra.push(...e.scene.walls.map(wallPoints), ...e.scene.rooms.map((r) => r.polygon), ...e.scene.furniture.map((f) => f.polygon));
     extra.push(e.demonstration, e.human_demo);
     for (const ep of e.episodes) extra.push(ep.robot, ep.human, [ep.start, ep.goal]);
   }
