@@ -204,9 +204,19 @@ const std::map<std::string, Check>& scenario_checks() {
        }},
       {"kitchen_counter_static",
        [](const auto& d, const auto& r) {
-         // Never in the gap between the island (y <= 2.55) and the person at the counter.
+         // Never in the gap between the island and the person at the counter:
+         // beside the island the robot is always below it.
+         const world2d::Scene scene = world2d::load_scene_by_name(kScenes, "kitchen");
+         const auto island = std::find_if(scene.furniture.begin(), scene.furniture.end(),
+                                          [](const world2d::Block& b) { return b.name == "island"; });
+         ASSERT_NE(island, scene.furniture.end());
+         double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+         for (const Vec2& p : island->footprint) {
+           x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+         }
+         ASSERT_GT(d.static_human->y, y1);  // the person is on the counter side
          for (const auto& st : r.steps) {
-           if (st.robot_after.x > 1.5 && st.robot_after.x < 3.1) { EXPECT_LT(st.robot_after.y, 1.65) << d.source_path; }
+           if (st.robot_after.x > x0 && st.robot_after.x < x1) { EXPECT_LT(st.robot_after.y, y0) << d.source_path; }
          }
          EXPECT_GT(min_distance_to_human(d, r), 1.0) << d.source_path;
        }},
@@ -257,7 +267,7 @@ TEST(DemosData, EachScenarioShowsItsPreference) {
 }
 
 TEST(DemosData, WritesOnePicturePerScenario) {
-  const fs::path out = fs::current_path() / "demos_svg";
+  const fs::path out = PERNAV_DEMOS_SVG_DIR;
   fs::create_directories(out);
   for (const Loaded& l : all()) {
     const std::string svg = demos::scenario_svg(l.scene, l.scenario.name + ": " + l.scenario.title, l.demos, l.driven);
