@@ -135,6 +135,23 @@ Mat<S> activation_backward(Activation a, const Mat<S>& y, const Mat<S>& dy) {
   return dy;
 }
 
+template <class S>
+void activation_backward_inplace(Activation a, const Mat<S>& y, Mat<S>& dy) {
+  switch (a) {
+    case Activation::Identity:
+      return;
+    case Activation::Relu:
+      dy = (y.array() > S(0)).select(dy, S(0));
+      return;
+    case Activation::Tanh:
+      dy.array() *= S(1) - y.array().square();
+      return;
+    case Activation::Sigmoid:
+      dy.array() *= y.array() * (S(1) - y.array());
+      return;
+  }
+}
+
 // ---------------------------------------------------------------- Linear
 template <class S>
 Linear<S>::Linear(int in, int out, Init init, common::Rng& rng, const std::string& name)
@@ -319,19 +336,20 @@ const Mat<S>& Conv2d<S>::forward(const Mat<S>& x) {
 }
 
 template <class S>
-Mat<S> Conv2d<S>::backward(const Mat<S>& dy, bool need_dx) {
+const Mat<S>& Conv2d<S>::backward(const Mat<S>& dy, bool need_dx) {
   if (dy.rows() != g_.out_size() || dy.cols() != batch_)
     shape_error(weight.name, "gradient columns", dy.cols(), batch_);
   Eigen::Map<const Mat<S>> d(dy.data(), g_.out_channels, cols_.cols());
   weight.grad.noalias() += d * cols_.transpose();
   bias.grad += d.rowwise().sum();
-  Mat<S> dx;
   if (need_dx) {
-    Mat<S> dcols(cols_.rows(), cols_.cols());
-    dcols.noalias() = weight.value.transpose() * d;
-    col2im(g_, dcols, batch_, dx);
+    dcols_.resize(cols_.rows(), cols_.cols());
+    dcols_.noalias() = weight.value.transpose() * d;
+    col2im(g_, dcols_, batch_, dx_);
+  } else {
+    dx_.resize(0, 0);
   }
-  return dx;
+  return dx_;
 }
 
 template <class S>
@@ -364,7 +382,7 @@ const Mat<S>& ConvTranspose2d<S>::forward(const Mat<S>& x) {
 }
 
 template <class S>
-Mat<S> ConvTranspose2d<S>::backward(const Mat<S>& dy, bool need_dx) {
+const Mat<S>& ConvTranspose2d<S>::backward(const Mat<S>& dy, bool need_dx) {
   if (dy.rows() != g_.in_size() || dy.cols() != batch_)
     shape_error(weight.name, "gradient columns", dy.cols(), batch_);
   Eigen::Map<const Mat<S>> d(dy.data(), g_.in_channels, Eigen::Index(g_.in_height) * g_.in_width * batch_);
@@ -372,13 +390,14 @@ Mat<S> ConvTranspose2d<S>::backward(const Mat<S>& dy, bool need_dx) {
   im2col(g_, dy, cols_);  // reuse the buffer: the forward's cols are not needed any more
   Eigen::Map<const Mat<S>> xm(x_.data(), g_.out_channels, cols_.cols());
   weight.grad.noalias() += xm * cols_.transpose();
-  Mat<S> dx;
   if (need_dx) {
-    dx.resize(g_.out_size(), batch_);
-    Eigen::Map<Mat<S>> dxm(dx.data(), g_.out_channels, cols_.cols());
+    dx_.resize(g_.out_size(), batch_);
+    Eigen::Map<Mat<S>> dxm(dx_.data(), g_.out_channels, cols_.cols());
     dxm.noalias() = weight.value * cols_;
+  } else {
+    dx_.resize(0, 0);
   }
-  return dx;
+  return dx_;
 }
 
 // ------------------------------------------------------------------ LSTM
@@ -682,6 +701,7 @@ uint64_t Adam<S>::hash(uint64_t seed) const {
   template void init_orthogonal<S>(Mat<S>&, common::Rng&);                                    \
   template void activate<S>(Activation, Mat<S>&);                                             \
   template Mat<S> activation_backward<S>(Activation, const Mat<S>&, const Mat<S>&);           \
+  template void activation_backward_inplace<S>(Activation, const Mat<S>&, Mat<S>&);           \
   template class Linear<S>;                                                                   \
   template class Mlp<S>;                                                                      \
   template void im2col<S>(const ConvGeometry&, const Mat<S>&, Mat<S>&);                       \

@@ -17,7 +17,7 @@ const PredictorConfig& checked(const PredictorConfig& c) {
 Predictor::Predictor(const PredictorConfig& config)
     : config_(checked(config)),
       init_rng_(config.seed, "learn.predictor.init"),
-      lstm_(config.step_size(), config.hidden, config.layers, init_rng_, "predictor.lstm"),
+      lstm_(config.lstm_input_size(), config.hidden, config.layers, init_rng_, "predictor.lstm"),
       latent_head_(config.hidden, 2 * config.latent, Init::Xavier, init_rng_, "predictor.latent_head"),
       pose_head_(config.hidden, {config.pose_hidden}, 2, Activation::Identity, init_rng_, "predictor.pose_head") {
   Adam<float>::Options o;
@@ -37,10 +37,24 @@ std::vector<MatF> Predictor::split_steps(const MatF& inputs) const {
   if (inputs.rows() != config_.input_size())
     throw std::invalid_argument("Predictor: inputs have " + std::to_string(inputs.rows()) + " rows, expected " +
                                 std::to_string(config_.input_size()) + " (history x step size)");
+  const int n = config_.step_size();
   std::vector<MatF> steps(size_t(config_.history));
-  for (int t = 0; t < config_.history; ++t)
-    steps[size_t(t)] = inputs.middleRows(Eigen::Index(t) * config_.step_size(), config_.step_size());
+  for (int t = 0; t < config_.history; ++t) {
+    MatF& s = steps[size_t(t)];
+    s.resize(config_.lstm_input_size(), inputs.cols());
+    s.topRows(n) = inputs.middleRows(Eigen::Index(t) * n, n);
+    if (config_.pose_deltas) {
+      if (t == 0)
+        s.bottomRows(2).setZero();
+      else
+        s.bottomRows(2) = inputs.middleRows(Eigen::Index(t) * n, 2) - inputs.middleRows(Eigen::Index(t - 1) * n, 2);
+    }
+  }
   return steps;
+}
+
+MatF Predictor::last_pose(const MatF& inputs) const {
+  return inputs.middleRows(Eigen::Index(config_.history - 1) * config_.step_size(), 2);
 }
 
 PredictorStats Predictor::train_step(const PredictorBatch& b) {
@@ -50,7 +64,8 @@ PredictorStats Predictor::train_step(const PredictorBatch& b) {
   const MatF& h = hs.back();
   const MatF& stats = latent_head_.forward(h);
   const MatF mu = stats.topRows(config_.latent), lv = stats.bottomRows(config_.latent);
-  const MatF& pose = pose_head_.forward(h);
+  MatF pose = pose_head_.forward(h);
+  if (config_.pose_residual) pose += last_pose(b.inputs);
   MatF dmu, dlv, dpose;
   PredictorStats s;
   s.latent_nll = gaussian_nll<float>(mu, lv, b.next_latent, &dmu, &dlv);
@@ -71,7 +86,9 @@ PredictorStats Predictor::train_step(const PredictorBatch& b) {
 Prediction Predictor::predict(const MatF& inputs) const {
   const std::vector<MatF> hs = lstm_.infer(split_steps(inputs));
   const MatF stats = latent_head_.infer(hs.back());
-  return {stats.topRows(config_.latent), stats.bottomRows(config_.latent), pose_head_.infer(hs.back())};
+  MatF pose = pose_head_.infer(hs.back());
+  if (config_.pose_residual) pose += last_pose(inputs);
+  return {stats.topRows(config_.latent), stats.bottomRows(config_.latent), pose};
 }
 
 PredictorStats Predictor::evaluate(const PredictorBatch& b) const {
@@ -85,7 +102,8 @@ PredictorStats Predictor::evaluate(const PredictorBatch& b) const {
 
 namespace {
 std::vector<uint64_t> shape_record(const PredictorConfig& c) {
-  return {uint64_t(c.latent), uint64_t(c.history), uint64_t(c.hidden), uint64_t(c.layers), uint64_t(c.pose_hidden)};
+  return {uint64_t(c.latent), uint64_t(c.history), uint64_t(c.hidden), uint64_t(c.layers), uint64_t(c.pose_hidden),
+          uint64_t(c.pose_residual), uint64_t(c.pose_deltas)};
 }
 }  // namespace
 

@@ -61,6 +61,8 @@ BetaVae::BetaVae(const VaeConfig& config)
   opt_ = &opt_storage_.front();
   enc_out_.resize(encoder_.size());
   dec_out_.resize(decoder_.size());
+  enc_grad_.resize(encoder_.size());
+  dec_grad_.resize(decoder_.size());
 }
 
 ParamList<float> BetaVae::params() {
@@ -108,28 +110,35 @@ VaeTrainStats BetaVae::train_step(const MatF& noisy, const MatF& clean) {
   const MatF z = reparameterize<float>(mu_, logvar_, eps);
   const MatF& out = decoder_forward(z);
 
-  MatF dout, dmu_kl, dlv_kl;
+  MatF& dout = out_grad_;
+  MatF dmu_kl, dlv_kl;
   VaeTrainStats s;
   s.reconstruction = sse_loss<float>(out, clean, &dout);
   s.kl = gaussian_kl<float>(mu_, logvar_, &dmu_kl, &dlv_kl);
   s.loss = s.reconstruction + config_.beta * s.kl;
 
-  MatF g = activation_backward(Activation::Sigmoid, out, dout);
+  // Gradients flow through per-layer buffers that keep their size between
+  // steps: the frames' gradients are megabytes, and reallocating them each
+  // step costs more in page faults than the arithmetic saved.
+  activation_backward_inplace(Activation::Sigmoid, out, dout);
+  const MatF* g = &dout;
   for (size_t k = decoder_.size(); k-- > 0;) {
-    g = decoder_[k].backward(g, true);
-    g = activation_backward(Activation::Relu, k > 0 ? dec_out_[k - 1] : dec_in_, g);
+    dec_grad_[k] = decoder_[k].backward(*g, true);
+    activation_backward_inplace(Activation::Relu, k > 0 ? dec_out_[k - 1] : dec_in_, dec_grad_[k]);
+    g = &dec_grad_[k];
   }
-  const MatF dz = decoder_input_.backward(g, true);
+  const MatF dz = decoder_input_.backward(*g, true);
   MatF dmu, dlv;
   reparameterize_backward<float>(logvar_, eps, dz, dmu, dlv);
   const float beta = float(config_.beta);
   MatF dstats(2 * config_.latent, noisy.cols());
   dstats.topRows(config_.latent) = dmu + beta * dmu_kl;
   dstats.bottomRows(config_.latent) = dlv + beta * dlv_kl;
-  g = head_.backward(dstats, true);
+  enc_grad_.back() = head_.backward(dstats, true);
   for (size_t k = encoder_.size(); k-- > 0;) {
-    g = activation_backward(Activation::Relu, enc_out_[k], g);
-    g = encoder_[k].backward(g, k > 0);
+    activation_backward_inplace(Activation::Relu, enc_out_[k], enc_grad_[k]);
+    const MatF& dx = encoder_[k].backward(enc_grad_[k], k > 0);
+    if (k > 0) enc_grad_[k - 1] = dx;
   }
   opt_->step();
   return s;

@@ -67,6 +67,9 @@ template <class S>
 void activate(Activation a, Mat<S>& x);  // in place
 template <class S>
 Mat<S> activation_backward(Activation a, const Mat<S>& y, const Mat<S>& dy);
+// The same, overwriting dy (no allocation: the VAE's large gradients).
+template <class S>
+void activation_backward_inplace(Activation a, const Mat<S>& y, Mat<S>& dy);
 
 // ---- Linear: y = W x + b ----
 template <class S>
@@ -134,7 +137,8 @@ class Conv2d {
  public:
   Conv2d(const ConvGeometry& g, Init init, common::Rng& rng, const std::string& name);
   const Mat<S>& forward(const Mat<S>& x);
-  Mat<S> backward(const Mat<S>& dy, bool need_dx = true);
+  // The returned dL/dx lives in the layer until its next backward.
+  const Mat<S>& backward(const Mat<S>& dy, bool need_dx = true);
   ParamList<S> params() { return {&weight, &bias}; }
   const ConvGeometry& geometry() const { return g_; }
 
@@ -143,7 +147,7 @@ class Conv2d {
 
  private:
   ConvGeometry g_;
-  Mat<S> cols_, y_;
+  Mat<S> cols_, dcols_, y_, dx_;  // kept: large, and the same size every step
   int batch_ = 0;
 };
 
@@ -156,7 +160,8 @@ class ConvTranspose2d {
  public:
   ConvTranspose2d(const ConvGeometry& g, Init init, common::Rng& rng, const std::string& name);
   const Mat<S>& forward(const Mat<S>& x);
-  Mat<S> backward(const Mat<S>& dy, bool need_dx = true);
+  // The returned dL/dx lives in the layer until its next backward.
+  const Mat<S>& backward(const Mat<S>& dy, bool need_dx = true);
   ParamList<S> params() { return {&weight, &bias}; }
   const ConvGeometry& geometry() const { return g_; }
 
@@ -165,7 +170,7 @@ class ConvTranspose2d {
 
  private:
   ConvGeometry g_;
-  Mat<S> x_, y_, cols_;
+  Mat<S> x_, y_, cols_, dx_;
   int batch_ = 0;
 };
 

@@ -24,10 +24,24 @@ struct PredictorConfig {
   int hidden = 64, layers = 2;
   int pose_hidden = 64;
   double lr = 1e-3;
-  double pose_weight = 1.0;
+  // The latent NLL's gradients grow as 1/sigma^2 while the predictor grows
+  // confident; with weight 1 they swamp the pose error in the shared LSTM and
+  // the pose is never learnt (tests/learn/predictor_test.cpp). 100 balances them.
+  double pose_weight = 100.0;
+  // The pose head predicts the change from the last observed pose (a skip
+  // connection): the LSTM then only has to model the motion, not reproduce
+  // absolute distances through its bounded hidden state. false: the paper's
+  // literal head, which predicts the absolute pose.
+  bool pose_residual = true;
+  // Each step's LSTM input also gets the pose change since the step before
+  // (0 for the oldest): a function of the inputs, not new information, but
+  // the LSTM otherwise has to resolve centimetre motions on metre-sized
+  // distances and learns them slowly. false: the paper's inputs only.
+  bool pose_deltas = true;
   uint64_t seed = 1;
   int step_size() const { return 4 + latent; }
   int input_size() const { return history * step_size(); }
+  int lstm_input_size() const { return step_size() + (pose_deltas ? 2 : 0); }
 };
 
 struct PredictorBatch {
@@ -64,6 +78,7 @@ class Predictor {
 
  private:
   std::vector<MatF> split_steps(const MatF& inputs) const;
+  MatF last_pose(const MatF& inputs) const;
   PredictorConfig config_;
   common::Rng init_rng_;
   Lstm<float> lstm_;

@@ -71,6 +71,8 @@ class BetaVae {
   Adam<float>* opt_ = nullptr;
   std::vector<Adam<float>> opt_storage_;  // one element; built after the layers
   std::vector<MatF> enc_out_, dec_out_;   // post-activation outputs
+  std::vector<MatF> enc_grad_, dec_grad_;  // dL/d(output) of each layer
+  MatF out_grad_;
   MatF mu_, logvar_, dec_in_;
 };
 
