@@ -69,22 +69,25 @@ try {
   }
 
   // Fig. 5/8: one cell per (scenario, config), each with its parts drawn, at equal aspect.
-  for (const e of traj.scenarios) {
-    const id = `traj-${slug(e.scenario)}-${slug(e.config)}`;
-    const cell = await page.evaluate((id) => {
-      const svg = document.getElementById(id);
-      if (!svg) return null;
-      const n = (sel) => svg.querySelectorAll(sel).length;
-      const box = svg.getBoundingClientRect();
-      return {
-        robot: n('path.robot'), inView: n('.in-view'), walls: n('path.wall'), furniture: n('path.furniture'),
-        furnitureNames: [...svg.querySelectorAll('text.furniture-name')].map((t) => t.textContent),
-        demo: n('path.demonstration'), start: n('circle.start'), goal: n('polygon.goal'),
-        humanStatic: n('circle.human-static'), humanWalking: n('g.human-walking'),
-        collisions: n('.end-collision'), timeouts: n('.end-timeout'),
-        extent: svg.getAttribute('data-extent-m'), w: box.width, h: box.height,
-      };
-    }, id);
+  // One round trip for every cell: under load each evaluate costs a scheduling slice.
+  const cellIds = traj.scenarios.map((e) => `traj-${slug(e.scenario)}-${slug(e.config)}`);
+  const cellData = await page.evaluate((ids) => ids.map((id) => {
+    const svg = document.getElementById(id);
+    if (!svg) return null;
+    const n = (sel) => svg.querySelectorAll(sel).length;
+    const box = svg.getBoundingClientRect();
+    return {
+      robot: n('path.robot'), inView: n('.in-view'), walls: n('path.wall'), furniture: n('path.furniture'),
+      furnitureNames: [...svg.querySelectorAll('text.furniture-name')].map((t) => t.textContent),
+      demo: n('path.demonstration'), start: n('circle.start'), goal: n('polygon.goal'),
+      humanStatic: n('circle.human-static'), humanWalking: n('g.human-walking'),
+      collisions: n('.end-collision'), timeouts: n('.end-timeout'),
+      extent: svg.getAttribute('data-extent-m'), w: box.width, h: box.height,
+    };
+  }), cellIds);
+  for (const [k, e] of traj.scenarios.entries()) {
+    const id = cellIds[k];
+    const cell = cellData[k];
     if (!cell) { fail(`missing trajectory plot #${id}`); continue; }
     const longEnough = e.episodes.filter((ep) => ep.robot.length >= 2).length;
     expect(cell.robot === longEnough, `#${id}: ${cell.robot} robot paths drawn, expected ${longEnough}`);
@@ -152,13 +155,15 @@ try {
   }
 
   // Tables.
-  const rowsOf = (id) => page.evaluate((id) => document.querySelectorAll(`#${id} tr`).length, id);
-  expect(await rowsOf('table-rates') === pooled.size + 1, 'table-rates: wrong number of rows');
-  expect(await rowsOf('table-rates-all') === rates.length + 1, 'table-rates-all: wrong number of rows');
-  expect(await rowsOf('table-social-all') === social.length + 1, 'table-social-all: wrong number of rows');
-  expect(await rowsOf('table-claims') === claims.length + 1, 'table-claims: wrong number of rows');
+  const rows = await page.evaluate(() => Object.fromEntries(
+    ['table-rates', 'table-rates-all', 'table-social-all', 'table-claims', 'table-frechet']
+      .map((id) => [id, document.querySelectorAll(`#${id} tr`).length])));
+  expect(rows['table-rates'] === pooled.size + 1, `table-rates: ${rows['table-rates']} rows`);
+  expect(rows['table-rates-all'] === rates.length + 1, `table-rates-all: ${rows['table-rates-all']} rows`);
+  expect(rows['table-social-all'] === social.length + 1, `table-social-all: ${rows['table-social-all']} rows`);
+  expect(rows['table-claims'] === claims.length + 1, `table-claims: ${rows['table-claims']} rows`);
   const fCells = new Set(frechet.map((r) => `${r.scenario}/${r.config}`)).size + new Set(frechet.map((r) => r.config)).size;
-  expect(await rowsOf('table-frechet') === fCells + 1, 'table-frechet: wrong number of rows');
+  expect(rows['table-frechet'] === fCells + 1, `table-frechet: ${rows['table-frechet']} rows`);
   const verdicts = await page.evaluate(() => [...document.querySelectorAll('#table-claims .verdict')].map((v) => `${v.className}|${v.textContent}`));
   const want = claims.map((c) => (c.holds === true ? 'verdict holds|✔ holds' : c.holds === false ? 'verdict fails|✘ does not hold' : 'verdict unknown|– not evaluated'));
   expect(JSON.stringify(verdicts) === JSON.stringify(want), `claims verdicts ${JSON.stringify(verdicts)}`);
