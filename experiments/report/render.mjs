@@ -14,7 +14,7 @@ import {
 import { legendSvg, rowBounds, trajectoryCell } from './lib/trajectories.mjs';
 import { page } from './lib/page.mjs';
 
-// Header rows for tables that came out empty, so a CSV always names its columns.
+// Columns of the tables, for those that came out empty: a CSV always names its columns.
 const EMPTY_COLUMNS = {
   frechet: ['scenario', 'config', 'episode', 't_star', 'f_t_star_m', 'frechet_m', 'discrete_frechet_m', 'direction'],
   frechet_summary: ['scenario', 'config', 'episodes', 'reversed', 't_star_median', 't_star_q1', 't_star_q3',
@@ -67,7 +67,8 @@ export async function renderReport(analysisDir, outDir) {
     run: { json: a.run, csv: toCsv(a.run.stages, ['stage', 'jobs', 'wall_s']) },
     rates: rateRowsFlat(a.rates),
     rates_summary: rates,
-    frechet: a.frechet.map((r) => ({ ...r })),
+    // Projected on the schema's columns: extra fields of the analysis would make rows ragged.
+    frechet: a.frechet.map((r) => Object.fromEntries(EMPTY_COLUMNS.frechet.map((c) => [c, r[c]]))),
     frechet_summary: frechetSummary(a.frechet),
     social: socialRowsFlat(a.social),
     social_summary: socialSummary(a.social),
