@@ -86,20 +86,22 @@ std::vector<View> sample_views(const world2d::Scene& scene, int n, uint64_t seed
 }
 
 // The bare loop: the camera's Embree scene built the same way (one DYNAMIC
-// scene of two triangle geometries, build quality LOW) and the same rays,
-// rtcIntersect16 into a buffer, nothing else per pixel. `instanced` builds
-// the layout first planned instead (a top scene of two instances), to show
-// what it would cost.
+// scene of two triangle geometries, build quality LOW, floor and ceiling as
+// exact planes in each ray's start tfar) and the same rays, rtcIntersect16
+// into a buffer, nothing else per pixel. `instanced` builds a top scene of
+// two instances instead, `planes = false` puts floor and ceiling into the
+// mesh as triangles: the layouts not chosen, to show what they would cost.
 class BareLoop {
  public:
   BareLoop(const world2d::Scene& scene, const raycast::CameraSpec& spec, const raycast::HumanInView& human,
-           bool instanced)
-      : spec_(spec) {
+           bool instanced, bool planes)
+      : planes_(planes), spec_(spec) {
     device_ = rtcNewDevice("threads=1,isa=avx2");
     if (!device_) throw std::runtime_error("rtcNewDevice failed");
     tan_h_ = std::tan(spec.hfov_deg * std::numbers::pi / 360.0);
     tan_v_ = tan_h_ * spec.height / spec.width;
     raycast::ExtrusionSpec ex;
+    ex.floor_and_ceiling = !planes;
     ex.floor_margin_m = spec.max_range_m * std::sqrt(1.0 + tan_h_ * tan_h_) + 1.0;
     const raycast::TriangleMesh room = raycast::extrude_scene(scene, ex);
     raycast::TriangleMesh person = raycast::human_prism();
@@ -143,8 +145,9 @@ class BareLoop {
     rtcReleaseDevice(device_);
   }
 
-  // World rays of one pose in 4x4-tile packet order: per packet 16 dx, 16 dy, 16 dz.
-  std::vector<float> rays_for(const world2d::Pose2& pose) const {
+  // World rays of one pose in 4x4-tile packet order: per packet 16 dx, 16 dy,
+  // 16 dz and 16 floor-or-ceiling depths.
+  std::vector<float> rays_for(const world2d::Pose2& pose, double ceiling_height_m) const {
     const int tiles_x = spec_.width / 4, tiles_y = spec_.height / 4;
     std::vector<float> rays;
     const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
@@ -157,10 +160,14 @@ class BareLoop {
             const float u = static_cast<float>((1.0 - 2.0 * (row + 0.5) / spec_.height) * tan_v_);
             const float cf = static_cast<float>(c), sf = static_cast<float>(s);
             const size_t packet = static_cast<size_t>(ty * tiles_x + tx), lane = dy * 4 + dx;
-            rays.resize(std::max(rays.size(), (packet + 1) * 48));
-            rays[packet * 48 + lane] = cf + r * sf;
-            rays[packet * 48 + 16 + lane] = sf - r * cf;
-            rays[packet * 48 + 32 + lane] = u;
+            rays.resize(std::max(rays.size(), (packet + 1) * 64));
+            rays[packet * 64 + lane] = cf + r * sf;
+            rays[packet * 64 + 16 + lane] = sf - r * cf;
+            rays[packet * 64 + 32 + lane] = u;
+            double d = spec_.max_range_m;
+            if (u < 0) d = spec_.mount_height_m / -u;
+            if (u > 0) d = (ceiling_height_m - spec_.mount_height_m) / u;
+            rays[packet * 64 + 48 + lane] = static_cast<float>(std::min(d, spec_.max_range_m));
           }
     return rays;
   }
@@ -174,9 +181,9 @@ class BareLoop {
     const float ox = static_cast<float>(pose.x), oy = static_cast<float>(pose.y);
     const float oz = static_cast<float>(spec_.mount_height_m);
     const float range = static_cast<float>(spec_.max_range_m);
-    const size_t packets = rays.size() / 48;
+    const size_t packets = rays.size() / 64;
     for (size_t p = 0; p < packets; ++p) {
-      const float* d = &rays[p * 48];
+      const float* d = &rays[p * 64];
       for (int i = 0; i < 16; ++i) {
         rh.ray.org_x[i] = ox;
         rh.ray.org_y[i] = oy;
@@ -185,7 +192,7 @@ class BareLoop {
         rh.ray.dir_y[i] = d[16 + i];
         rh.ray.dir_z[i] = d[32 + i];
         rh.ray.tnear[i] = 0.0f;
-        rh.ray.tfar[i] = range;
+        rh.ray.tfar[i] = planes_ ? d[48 + i] : range;
         rh.ray.time[i] = 0.0f;
         rh.ray.mask[i] = 0xFFFFFFFFu;
         rh.ray.id[i] = 0;
@@ -242,6 +249,7 @@ class BareLoop {
   RTCScene top_ = nullptr;
   std::vector<RTCScene> children_;
   bool instanced_ = false;
+  bool planes_ = true;
   RTCGeometry human_ = nullptr;  // owned by top_
   float* human_vertices_ = nullptr;
   raycast::TriangleMesh person_;
@@ -311,22 +319,27 @@ int main(int argc, char** argv) {
   for (size_t si = 0; si < scenes.size(); ++si) {
     const world2d::Scene& room = scenes[si];
     const bool full = si == 0;
-    std::printf("scene %s (%s): %zu triangles + human prism %zu\n", room.name.c_str(),
+    std::printf("scene %s (%s): %zu triangles with floor and ceiling + human prism %zu\n", room.name.c_str(),
                 room.source_path.c_str(), raycast::extrude_scene(room).triangles.size(),
                 raycast::human_prism().triangles.size());
     const std::vector<View> views = sample_views(room, kViews, 1);
     const raycast::HumanInView still = views[0].human;  // fixed for the like-for-like comparison
     std::vector<Contender> contenders;
-    BareLoop bare(room, {}, still, false), bare_instanced(room, {}, still, true);
+    BareLoop bare(room, {}, still, false, true), bare_instanced(room, {}, still, true, true);
+    BareLoop bare_triangles(room, {}, still, false, false);
     std::vector<std::vector<float>> rays;
-    for (const View& v : views) rays.push_back(bare.rays_for(v.robot));
+    for (const View& v : views) rays.push_back(bare.rays_for(v.robot, room.ceiling_height_m));
     contenders.push_back({"bare rtcIntersect16 loop, 4x4 tiles", frames, [&](int n) {
       for (int f = 0; f < n; ++f) bare.frame(views[f % kViews].robot, rays[f % kViews], out.data());
     }});
-    if (full)
+    if (full) {
       contenders.push_back({"bare loop, two-instance layout (not used)", frames, [&](int n) {
         for (int f = 0; f < n; ++f) bare_instanced.frame(views[f % kViews].robot, rays[f % kViews], out.data());
       }});
+      contenders.push_back({"bare loop, floor+ceiling as triangles (not used)", frames, [&](int n) {
+        for (int f = 0; f < n; ++f) bare_triangles.frame(views[f % kViews].robot, rays[f % kViews], out.data());
+      }});
+    }
     // The layout decision: both with the human moving every frame, as in an episode.
     auto moving = [&](BareLoop& loop) {
       return [&](int n) {

@@ -115,6 +115,7 @@ TriangleMesh extrude_scene(const world2d::Scene& scene, const ExtrusionSpec& spe
   max_x += spec.floor_margin_m;
   max_y += spec.floor_margin_m;
 
+  if (!spec.floor_and_ceiling) return mesh;
   for (const double z : {0.0, ceiling_m}) {
     const uint32_t a = add_vertex(mesh, min_x, min_y, z);
     const uint32_t b = add_vertex(mesh, max_x, min_y, z);

@@ -26,7 +26,7 @@ TEST(Extrusion, BoxGetsSidesTopFloorAndCeiling) {
   world2d::Scene s;
   s.furniture.push_back(box("desk", 0, 0, 1, 1, 0.7));
   s.ceiling_height_m = 2.5;
-  const raycast::TriangleMesh m = raycast::extrude_scene(s, {3.0});
+  const raycast::TriangleMesh m = raycast::extrude_scene(s, {true, 3.0});
   // 4 sides x 2 + top fan 2 + floor 2 + ceiling 2.
   EXPECT_EQ(m.triangles.size(), 14u);
   int at_top = 0, at_ceiling = 0;
@@ -47,9 +47,19 @@ TEST(Extrusion, BlocksTallerThanTheCeilingAreCutAndHaveNoTop) {
   world2d::Scene s;
   s.walls.push_back(box("wall", 0, 0, 5, 0.1, 3.0));
   s.ceiling_height_m = 2.5;
-  const raycast::TriangleMesh m = raycast::extrude_scene(s, {1.0});
+  const raycast::TriangleMesh m = raycast::extrude_scene(s, {true, 1.0});
   EXPECT_EQ(m.triangles.size(), 8u + 4u);
   for (const raycast::Vec3f& v : m.vertices) EXPECT_LE(v.z, 2.5f);
+}
+
+TEST(Extrusion, FloorAndCeilingCanBeLeftOut) {
+  world2d::Scene s;
+  s.furniture.push_back(box("desk", 0, 0, 1, 1, 0.7));
+  raycast::ExtrusionSpec spec;
+  spec.floor_and_ceiling = false;
+  const raycast::TriangleMesh m = raycast::extrude_scene(s, spec);
+  EXPECT_EQ(m.triangles.size(), 10u);
+  for (const raycast::Vec3f& v : m.vertices) EXPECT_TRUE(v.z == 0.0f || v.z == 0.7f);
 }
 
 TEST(Extrusion, BadBlocksAreNamedWithTheFileAndIndex) {

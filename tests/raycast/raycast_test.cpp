@@ -299,7 +299,7 @@ TEST(DepthCamera, GoldenHashOfAFixedView) {
   const uint64_t h = common::xxh64_span(std::span<const float>(f));
   if (const char* p = std::getenv("PERNAV_PRINT_GOLDEN"); p && std::string(p) == "1")
     std::printf("raycast golden frame hash: 0x%s\n", common::to_hex(h).c_str());
-  EXPECT_EQ(common::to_hex(h), "f668b3c43609d135");
+  EXPECT_EQ(common::to_hex(h), "72830d3bff299abb");
 }
 
 TEST(Dropout, RateIsAboutFivePercentAndTheStreamDecides) {

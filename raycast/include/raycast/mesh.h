@@ -29,6 +29,9 @@ struct TriangleMesh {
 };
 
 struct ExtrusionSpec {
+  // The depth camera leaves them out and treats floor and ceiling as exact
+  // planes instead (raycast.h); drawings and exports want them in the mesh.
+  bool floor_and_ceiling = true;
   // Floor and ceiling are one rectangle each, the bounding box of all walls,
   // furniture, rooms and the outline grown by this margin, so that every ray of a camera
   // inside the box meets floor or ceiling before its range runs out.
