@@ -103,6 +103,15 @@ struct Packet<16> {
   }
 };
 
+// A NaN pose would make every ray miss and read as open floor: fail loudly.
+void check_view(const char* what, const world2d::Pose2& robot, const HumanInView& human) {
+  if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !std::isfinite(robot.yaw))
+    throw std::invalid_argument(std::string("DepthCamera::") + what + ": robot pose is not finite");
+  if (human.present && (!std::isfinite(human.x) || !std::isfinite(human.y)))
+    throw std::invalid_argument(std::string("DepthCamera::") + what +
+                                ": human position is not finite");
+}
+
 double wrap_angle(double a) {
   double w = std::remainder(a, 2.0 * std::numbers::pi);  // [-pi, pi]
   if (w <= -std::numbers::pi) w += 2.0 * std::numbers::pi;
@@ -166,9 +175,10 @@ struct DepthCamera::Impl {
     try {
       // One flat scene of two triangle geometries, DYNAMIC with LOW build
       // quality: Embree keeps a BVH per geometry and rebuilds only the moved
-      // human's (about 25 us). Measured on this machine (bench/raycast), this
-      // renders about 35 % faster than a top scene of two instances, whose
-      // two-level traversal costs more per ray than the re-commit per frame.
+      // human's (about 25 us). Measured with bench/raycast on all six scene
+      // files, with the human moving every frame, this is 2 to 43 % faster
+      // than a top scene of two instances: two-level traversal costs every
+      // ray more than the re-commit costs the frame.
       scene = rtcNewScene(device);
       rtcSetSceneFlags(scene, RTC_SCENE_FLAG_DYNAMIC);
       rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
@@ -436,6 +446,7 @@ void DepthCamera::render(const world2d::Pose2& robot, const HumanInView& human,
     throw std::invalid_argument("DepthCamera::render: output has " +
                                 std::to_string(out_m.size()) + " floats, the frame " +
                                 std::to_string(pixel_count()));
+  check_view("render", robot, human);
   impl_->place_human(human);
   switch (impl_->spec.packet_size) {
     case 16: impl_->render_packets<16>(robot, out_m); break;
@@ -452,6 +463,7 @@ std::vector<float> DepthCamera::render(const world2d::Pose2& robot, const HumanI
 }
 
 HumanDetection DepthCamera::detect_human(const world2d::Pose2& robot, const HumanInView& human) {
+  check_view("detect_human", robot, human);
   return impl_->detect(robot, human);
 }
 

@@ -484,6 +484,11 @@ TEST(DepthCamera, BadSpecsAndBuffersAreRejected) {
   DepthCamera cam(empty_scene());
   std::vector<float> small(100);
   EXPECT_THROW(cam.render({}, {}, small), std::invalid_argument);
+  EXPECT_THROW(cam.render({std::nan(""), 0, 0}, {}), std::invalid_argument);
+  EXPECT_THROW(cam.render({0, 0, 0}, {true, 1.0, std::nan("")}), std::invalid_argument);
+  EXPECT_THROW(cam.detect_human({0, 0, std::nan("")}, {true, 1.0, 0.0}), std::invalid_argument);
+  // An absent human's position is not looked at.
+  EXPECT_NO_THROW(cam.render({0, 0, 0}, {false, std::nan(""), 0.0}));
   world2d::Scene bad = empty_scene();
   bad.source_path = "experiments/scenes/bad.toml";
   bad.furniture.push_back(box("desk", 0, 0, 1, 1, -1.0));
