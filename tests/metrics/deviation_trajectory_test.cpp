@@ -48,6 +48,8 @@ TEST(DeviationTrajectory, FollowedDemonstration) {
     const auto r = metrics::deviation_aware_frechet(a, demo);
     EXPECT_GT(r.t_star, 0.97) << k;
     EXPECT_LT(r.f_star_m, 0.05) << k;
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT(r.passes, 200u);
     const auto d = metrics::deviation_aware_frechet(a, demo, {.discrete = true});
     EXPECT_GT(d.t_star, 0.97) << k;
     EXPECT_LT(d.f_star_m, 0.06) << k;

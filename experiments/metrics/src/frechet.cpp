@@ -321,7 +321,12 @@ DeviationResult knee_continuous(const Curve& a, const Curve& b, double phi) {
   } else {
     best.offer(1.0, f0);
   }
+  bool converged = true;
   while (!open.empty()) {
+    if (pf.passes() >= kMaxDeviationPasses) {
+      converged = false;
+      break;
+    }
     const Bracket k = open.top();
     open.pop();
     // A bracket that cannot beat the best by more than tol is done, except
@@ -354,6 +359,7 @@ DeviationResult knee_continuous(const Curve& a, const Curve& b, double phi) {
   r.f_star_m = best.f;
   r.cost = ca * best.f + cb * best.t;
   r.passes = pf.passes();
+  r.converged = converged;
   return r;
 }
 

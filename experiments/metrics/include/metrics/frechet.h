@@ -152,7 +152,12 @@ struct DeviationResult {
   Direction direction = Direction::forward;
   bool discrete = false;
   std::size_t passes = 0;   // reachability passes (continuous only)
+  // False if the continuous search stopped at kMaxDeviationPasses before
+  // meeting its tolerance (not seen on any test or benchmark curve); the
+  // result is then the best graph point found.
+  bool converged = true;
 };
+inline constexpr std::size_t kMaxDeviationPasses = 5000;
 
 // Reversed-curve rule: if |A_end - B_end| < |A_start - B_start| (end points
 // strictly closer than start points), the metric is applied to reversed A
