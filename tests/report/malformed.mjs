@@ -78,18 +78,8 @@ const failures = [];
 const runRender = (input, out) => spawnSync(process.execPath, [render, input, out], { encoding: 'utf8' });
 const filesIn = (dir) => (existsSync(dir) ? readdirSync(dir, { recursive: true }).sort() : []);
 
-// Control: the untouched copy renders, so the failures below come from the mutations.
-{
-  const input = join(workDir, 'control', 'analysis');
-  cpSync(analysisDir, input, { recursive: true });
-  try {
-    await renderReport(input, join(workDir, 'control', 'out'));
-  } catch (e) {
-    failures.push(`control: the unmodified fixture did not render: ${e.message}`);
-  }
-  if (!existsSync(join(workDir, 'control', 'out', 'index.html'))) failures.push('control: no index.html');
-}
-
+// No control render here: report_render renders the same fixture, and each case
+// expects its own message, which a copy broken in another way would not give.
 for (const [k, c] of cases.entries()) {
   const input = join(workDir, `case${k}`, 'analysis');
   const out = join(workDir, `case${k}`, 'out');
