@@ -113,6 +113,17 @@ TEST(Episode, CollisionWithHuman) {
   EXPECT_NEAR(ep.robot_pose().x, 3.5 - kHumanRadius_m - kRobotRadius_m, 0.03);
 }
 
+TEST(Episode, InvalidGivenPlacementsAreRejected) {
+  const Scene s = test::scene("office");
+  Episode ep;
+  EXPECT_THROW(ep.reset(s, common::Rng(1, "t"), fixed({0.8, 4.6, 0.0}, {3.0, 3.0})), std::runtime_error);  // in the desk
+  EXPECT_THROW(ep.reset(s, common::Rng(1, "t"), fixed({3.0, 0.1, 0.0}, {3.0, 3.0})), std::runtime_error);  // in the wall
+  EpisodeSpec spec = fixed({3.0, 3.0, 0.0}, {5.0, 1.0}, HumanMode::static_human);
+  spec.static_human = Vec2{3.2, 3.1};
+  EXPECT_THROW(ep.reset(s, common::Rng(1, "t"), spec), std::runtime_error);  // on the robot
+  EXPECT_THROW(ep.step({0.1, 0.0}), std::logic_error);  // no valid reset yet
+}
+
 TEST(Episode, HumanAbsentMeansFreePassage) {
   const Scene s = test::scene("office");
   Episode ep;

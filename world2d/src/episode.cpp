@@ -400,6 +400,7 @@ struct Episode::Impl {
   }
 
   Pose2 robot_pose() const {
+    if (robot == nullptr) throw std::logic_error("Episode: no episode (reset not called or failed)");
     const b2Vec2 p = robot->GetPosition();
     return {p.x, p.y, wrap_angle(robot->GetAngle())};
   }
@@ -414,10 +415,19 @@ void Episode::reset(const Scene& scene, common::Rng rng, const EpisodeSpec& spec
   Impl& m = *impl_;
   if (scene.rooms.empty()) throw std::runtime_error("Episode: scene '" + scene.name + "' has no rooms");
   if (spec.max_steps <= 0) throw std::runtime_error("Episode: max_steps must be positive");
+  // A failed reset leaves no half-built episode behind.
+  m.world.reset();
+  m.robot = m.human = nullptr;
   m.set_scene(scene);
   m.spec = spec;
   // Separate streams, so that giving the start does not shift the human's draws.
   m.place_robot_and_goal(rng.fork(1));
+  // Box2D finds contacts only during a step, so a given start is checked here.
+  const double clearance = distance_to_obstacles(m.scene, {m.start.x, m.start.y});
+  if (clearance <= kRobotRadius_m || !point_in_polygon(m.scene.outline, {m.start.x, m.start.y})) {
+    throw std::runtime_error("Episode: the robot's start (" + std::to_string(m.start.x) + ", " +
+                             std::to_string(m.start.y) + ") overlaps a wall or furniture or is outside '" + m.scene.name + "'");
+  }
   m.place_human(rng.fork(2));
   m.build_world();
   m.v_mps = m.omega_rps = 0.0;
@@ -428,8 +438,6 @@ void Episode::reset(const Scene& scene, common::Rng rng, const EpisodeSpec& spec
     const Vec2 d = m.hpath[1] - m.hpath[0];
     m.hyaw = std::atan2(d.y, d.x);
   }
-  const Collision c = m.robot_contacts();
-  if (c.kind != CollisionKind::none) throw std::runtime_error(std::string("Episode: the robot starts in contact with ") + to_string(c.kind));
 }
 
 StepResult Episode::step(Action command) {
@@ -487,6 +495,7 @@ Pose2 Episode::start() const { return impl_->start; }
 Vec2 Episode::goal() const { return impl_->goal; }
 Pose2 Episode::robot_pose() const { return impl_->robot_pose(); }
 Vec2 Episode::robot_velocity() const {
+  if (impl_->robot == nullptr) throw std::logic_error("Episode: no episode (reset not called or failed)");
   const b2Vec2 v = impl_->robot->GetLinearVelocity();
   return {v.x, v.y};
 }
