@@ -1,7 +1,9 @@
 // Prints world2d speed figures (median of repeats): environment steps per
 // second (Box2D physics + human) for each human mode, the same with the
 // scripted controller choosing the actions, and resets per second.
-// Usage: world2d_bench [repeats=5] [steps=20000]
+// With --success N it instead prints how often the scripted controller
+// reaches the goal: N episodes per scene and human mode 1-4.
+// Usage: world2d_bench [repeats=5] [steps=20000] | world2d_bench --success N
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -59,9 +61,43 @@ double reset_rate(const Scene& scene, HumanMode mode, int resets, uint64_t seed)
   return resets / seconds_since(t0);
 }
 
+int success_table(int per_cell) {
+  const std::string dir = std::string(PERNAV_SOURCE_DIR) + "/experiments/scenes";
+  int all = 0, all_goals = 0, all_collisions = 0;
+  std::printf("scripted controller, %d episodes per scene and mode (goal / collision / timeout)\n", per_cell);
+  for (const std::string& name : list_scene_names(dir)) {
+    const Scene scene = load_scene_by_name(dir, name);
+    Episode ep;
+    std::printf("  %-12s", name.c_str());
+    for (int m = 1; m <= 4; ++m) {
+      int goals = 0, collisions = 0, timeouts = 0;
+      for (int k = 0; k < per_cell; ++k) {
+        EpisodeSpec spec;
+        spec.human_mode = static_cast<HumanMode>(m);
+        ep.reset(scene, common::Rng(77, "success", static_cast<uint64_t>(k * 10 + m)), spec);
+        ScriptedController ctl;
+        StepResult r;
+        while (!r.done()) r = ep.step(ctl.act(ep));
+        goals += r.termination == Termination::goal;
+        collisions += r.termination == Termination::collision;
+        timeouts += r.termination == Termination::timeout;
+      }
+      std::printf("  mode %d: %2d/%2d/%2d", m, goals, collisions, timeouts);
+      all += per_cell;
+      all_goals += goals;
+      all_collisions += collisions;
+    }
+    std::printf("\n");
+  }
+  std::printf("  total: %d of %d reach the goal (%.1f %%), %d collisions\n", all_goals, all,
+              100.0 * all_goals / all, all_collisions);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 2 && std::string(argv[1]) == "--success") return success_table(std::atoi(argv[2]));
   const int repeats = argc > 1 ? std::atoi(argv[1]) : 5;
   const int steps = argc > 2 ? std::atoi(argv[2]) : 20000;
   const std::string dir = std::string(PERNAV_SOURCE_DIR) + "/experiments/scenes";
