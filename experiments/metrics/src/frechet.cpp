@@ -94,7 +94,15 @@ double frechet_distance(const Curve& a, const Curve& b) {
   const auto decide = [&](double d) { return space.pass(d, false).end_reached; };
   double lo = std::max(dist(a.front(), b.front()), dist(a.back(), b.back()));
   if (decide(lo)) return lo;
+  // The end pairs are tested on squared distances; hypot's value can sit an
+  // ulp below them. F is the end distance more often than not for a robot
+  // against a demonstration, so try just above it before bisecting.
+  const double lo_up = lo * (1.0 + 1e-13);
+  if (decide(lo_up)) return lo_up;
   double hi = grow_until(discrete_frechet_distance(a, b), decide);
+  // The discrete bound is often attained (a vertex pair is the bottleneck):
+  // one pass just below it settles that case to the same precision.
+  if (!decide(hi * (1.0 - 1e-12))) return hi;
   while (hi - lo > 1e-12 * hi) {
     const double mid = 0.5 * (lo + hi);
     if (mid <= lo || mid >= hi) break;
@@ -149,7 +157,11 @@ PrefixFrechet::PrefixFrechet(const Curve& a, const Curve& b) {
   validate(a, "A");
   validate(b, "B");
   space_ = std::make_unique<FreeSpace>(simplify(a), simplify(b));
+  // The pass tests the start pair on its squared distance; hypot can be an
+  // ulp below that, and f(0) must be a delta at which the start is free.
+  const double sx = a.front().x - b.front().x, sy = a.front().y - b.front().y;
   f0_ = dist(a.front(), b.front());
+  while (sx * sx + sy * sy > f0_ * f0_) f0_ = std::nextafter(f0_, INFINITY);
   top_ = grow_until(std::max(f0_, discrete_prefix_end(a, b)), [&](double d) {
     return space_->pass(d, true).x_param >= static_cast<double>(space_->a().size() - 1);
   });
