@@ -87,7 +87,12 @@ __attribute__((target("pclmul,sse4.1"))) uint32_t fold_update(uint32_t crc, cons
   return table_update(c, p, n);
 }
 
-const bool kHavePclmul = __builtin_cpu_supports("pclmul") && __builtin_cpu_supports("sse4.1");
+// Evaluated during static initialization, hence the explicit cpu_init. A
+// call before it runs sees false and takes the (equal) table path.
+const bool kHavePclmul = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("pclmul") && __builtin_cpu_supports("sse4.1");
+}();
 
 }  // namespace
 
