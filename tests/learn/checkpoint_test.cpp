@@ -1,6 +1,7 @@
 // The checkpoint format: exact round trips, and every kind of bad file is an
 // error that names the file and what is wrong.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>

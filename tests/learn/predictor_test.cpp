@@ -1,6 +1,7 @@
 // The LSTM predictor must learn: a human moving at constant velocity is
 // predicted better than by its last pose; it resumes exactly; its hash is golden.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>

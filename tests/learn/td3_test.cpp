@@ -1,6 +1,7 @@
 // TD3 and TD3+BC must learn: a point robot reaching a goal, a scripted policy
 // cloned from demonstrations, and an exact resume from a checkpoint.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>

@@ -1,6 +1,7 @@
 // The beta-VAE must learn: it reconstructs synthetic depth frames it has not
 // seen and removes dropout noise; it resumes exactly; its hash is golden.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
