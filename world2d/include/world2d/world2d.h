@@ -38,7 +38,8 @@ Scene load_scene(const std::string& path);
 Scene load_scene_by_name(const std::string& scenes_dir, const std::string& name);
 // The names of the *.toml files of a folder, sorted.
 std::vector<std::string> list_scene_names(const std::string& scenes_dir);
-// The same scene with every piece of furniture removed (ablation).
+// The same scene with every piece of furniture removed (ablation); its name
+// gets the suffix "/without_furniture" so that logs and caches tell them apart.
 Scene without_furniture(const Scene& scene);
 // A stable content hash of the geometry (names, vertices, heights).
 uint64_t scene_hash(const Scene& scene);
