@@ -131,6 +131,32 @@ TEST(Td3, BehaviourCloningAloneReproducesAScriptedPolicy) {
   EXPECT_LT(err, 0.05);
 }
 
+TEST(Td3, BehaviourCloningWithTableOneWeightsLearnsFromGoodDemonstrations) {
+  // The paper's combination (lambda_RL 30/4, lambda_BC 10/4, lr 1e-4 / 8e-4,
+  // batches 64 + 64) with a good demonstrator solves the task in 1,000 updates.
+  learn::Td3Config c = point_config();
+  c.lambda_rl = 30.0 / 4.0;
+  c.lambda_bc = 10.0 / 4.0;
+  c.lr_actor = 1e-4;
+  c.lr_critic = 8e-4;
+  c.batch_demo = 64;
+  learn::Td3Agent agent(c);
+  common::Rng rng(21, "test.td3.tableone");
+  for (int k = 0; k < 1000; ++k) {
+    const std::vector<float> s{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))};
+    const std::vector<float> a{std::clamp(-10 * s[0], -1.0f, 1.0f), std::clamp(-10 * s[1], -1.0f, 1.0f)};
+    const std::vector<float> s2{s[0] + 0.1f * a[0], s[1] + 0.1f * a[1]};
+    agent.add_demonstration({s, a, -std::sqrt(s2[0] * s2[0] + s2[1] * s2[1]), s2, false});
+  }
+  PointEnv env;
+  env.reset(rng);
+  int64_t steps = 0;
+  train(agent, env, rng, 1500, 500, steps);
+  const double after = evaluate(agent, 20);
+  std::printf("TD3+BC (Table I weights), 1000 updates: return %.2f\n", after);
+  EXPECT_GT(after, -5.0);
+}
+
 // Demonstrations that drive AWAY from the goal. Without the Q-filter the
 // agent clones them; with it, the critic's judgement drops them and the agent
 // still solves the task. (lambda_BC = 0.25 here: L_BC is a sum over 64 rows,
