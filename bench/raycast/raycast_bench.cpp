@@ -86,9 +86,9 @@ std::vector<View> sample_views(const world2d::Scene& scene, int n, uint64_t seed
 }
 
 // The bare loop: the camera's Embree scene built the same way (one DYNAMIC
-// scene of two triangle geometries, build quality LOW, floor and ceiling as
-// exact planes in each ray's start tfar) and the same rays, rtcIntersect16
-// into a buffer, nothing else per pixel. `instanced` builds a top scene of
+// scene of two triangle geometries, build quality LOW, REFIT for the human;
+// floor and ceiling as exact planes in each ray's start tfar) and the same
+// rays, rtcIntersect16 into a buffer, nothing else per pixel. `instanced` builds a top scene of
 // two instances instead, `planes = false` puts floor and ceiling into the
 // mesh as triangles: the layouts not chosen, to show what they would cost.
 class BareLoop {
@@ -116,7 +116,7 @@ class BareLoop {
       human_ = attach_instance(children_[1], static_cast<float>(human.x), static_cast<float>(human.y));
     } else {
       attach_mesh(top_, room, RTC_BUILD_QUALITY_LOW);
-      human_ = attach_mesh(top_, person, RTC_BUILD_QUALITY_LOW, &human_vertices_);
+      human_ = attach_mesh(top_, person, RTC_BUILD_QUALITY_REFIT, &human_vertices_);
     }
     instanced_ = instanced;
     move_human(static_cast<float>(human.x), static_cast<float>(human.y));
