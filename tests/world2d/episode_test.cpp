@@ -264,6 +264,31 @@ TEST(Human, Mode1WalksFromGoalTowardsStart) {
   }
 }
 
+TEST(Human, Mode1YieldsToAParkedRobot) {
+  // The human walks to the robot's start while the robot stays there: it must
+  // slow down and stop short (or pass by) rather than walk into the robot.
+  int episodes = 0;
+  double min_gap = 1e9;
+  for (const char* name : {"kitchen", "corridor", "living_room"}) {
+    const Scene s = test::scene(name);
+    EpisodeSpec spec;
+    spec.human_mode = HumanMode::towards_robot;
+    Episode ep;
+    for (uint64_t k = 0; k < 10; ++k) {
+      ep.reset(s, common::Rng(5, "yield", k), spec);
+      StepResult r;
+      while (!r.done()) {
+        r = ep.step({0.0, 0.0});
+        min_gap = std::min(min_gap, dist(ep.human_position(), xy(ep.robot_pose())) - kHumanRadius_m - kRobotRadius_m);
+      }
+      EXPECT_EQ(r.termination, Termination::timeout) << name << " " << k;
+      ++episodes;
+    }
+  }
+  EXPECT_EQ(episodes, 30);
+  EXPECT_GT(min_gap, 0.0);
+}
+
 TEST(Human, Mode2RandomWalkReachesItsGoalAndStaysClear) {
   const Scene s = test::scene("flat");
   EpisodeSpec spec;

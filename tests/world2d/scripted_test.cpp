@@ -78,7 +78,7 @@ TEST(Scripted, GoldenEpisodeHash) {
     std::cout << "world2d golden episode hash: " << common::to_hex(h) << " (" << ep.step_index()
               << " steps, " << to_string(r.termination) << ")\n";
   }
-  EXPECT_EQ(common::to_hex(h), "b3468f9ad2c7ea04");
+  EXPECT_EQ(common::to_hex(h), "f11b7dbb418a194e");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -60,9 +61,19 @@ int PedestrianIntegrator::rhs(double /*t*/, void* yv, void* ydotv, void* user) {
   const Vec2 pos{y[0], y[1]}, vel{y[2], y[3]};
   const Vec2 to = in.target - pos;
   const double dist = norm(to);
+  const Vec2 e = dist > 1e-9 ? (1.0 / dist) * to : Vec2{0.0, 0.0};
+  // The robot: n points from it to the walker, cos_phi > 0 when it is ahead.
+  const Vec2 d_robot = pos - in.robot;
+  const double r_robot = norm(d_robot);
+  const double gap_robot = r_robot - kHumanRadius_m - kRobotRadius_m;
+  const Vec2 n = r_robot > 1e-9 ? (1.0 / r_robot) * d_robot : Vec2{0.0, 0.0};
+  const double cos_phi = -dot(e, n);
   double speed = in.desired_speed_mps;
   if (in.final_target) speed *= std::min(1.0, dist / p.arrive_distance_m);
-  const Vec2 desired = dist > 1e-9 ? (speed / dist) * to : Vec2{0.0, 0.0};
+  // Yielding: a robot close ahead slows the walker down.
+  const double near = std::clamp((gap_robot - p.yield_gap_m) / p.yield_range_m, 0.0, 1.0);
+  speed *= 1.0 - std::max(0.0, cos_phi) * (1.0 - near);
+  const Vec2 desired = speed * e;
   Vec2 acc = (1.0 / p.relaxation_s) * (desired - vel);
   if (in.edges != nullptr) {
     for (const Segment& s : *in.edges) {
@@ -73,22 +84,14 @@ int PedestrianIntegrator::rhs(double /*t*/, void* yv, void* ydotv, void* user) {
       acc = acc + (p.wall_strength_mps2 * std::exp(-gap / p.wall_range_m) / r) * d;
     }
   }
-  {
+  if (r_robot > 1e-9 && gap_robot < p.interaction_cutoff_m) {
     // Anisotropic: a robot ahead matters more than one behind. The push has a
     // sideways part to the walker's right, so a human meeting the robot steps
     // aside and walks on instead of stopping in front of it.
-    const Vec2 d = pos - in.robot;
-    const double r = norm(d);
-    const double gap = r - kHumanRadius_m - kRobotRadius_m;
-    if (r > 1e-9 && gap < p.interaction_cutoff_m) {
-      const Vec2 n = (1.0 / r) * d;
-      const Vec2 e = dist > 1e-9 ? (1.0 / dist) * to : Vec2{0.0, 0.0};
-      const double cos_phi = -dot(e, n);
-      const double weight = p.robot_anisotropy + (1.0 - p.robot_anisotropy) * 0.5 * (1.0 + cos_phi);
-      const Vec2 right{e.y, -e.x};
-      const double f = p.robot_strength_mps2 * weight * std::exp(-gap / p.robot_range_m);
-      acc = acc + f * (n + p.robot_sidestep * right);
-    }
+    const double weight = p.robot_anisotropy + (1.0 - p.robot_anisotropy) * 0.5 * (1.0 + cos_phi);
+    const Vec2 right{e.y, -e.x};
+    const double f = p.robot_strength_mps2 * weight * std::exp(-gap_robot / p.robot_range_m);
+    acc = acc + f * (n + (p.robot_sidestep * std::max(0.0, cos_phi)) * right);
   }
   dy[0] = vel.x;
   dy[1] = vel.y;

@@ -17,7 +17,9 @@ struct PedestrianParams {
   double robot_strength_mps2 = 3.0;  // the human yields a little
   double robot_range_m = 0.4;
   double robot_anisotropy = 0.35;  // weight of a robot behind the walker
-  double robot_sidestep = 0.8;     // sideways share of the robot push
+  double robot_sidestep = 0.8;     // sideways share of the robot push (robot ahead)
+  double yield_gap_m = 0.05;       // desired speed is 0 at this gap to a robot ahead
+  double yield_range_m = 0.6;      // ...and full beyond yield_gap + yield_range
   double interaction_cutoff_m = 1.0;  // edges farther than this are ignored
   double arrive_distance_m = 0.6;     // slows down over the last stretch
   double max_speed_factor = 1.3;      // |v| <= factor * desired speed
