@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -52,6 +54,20 @@ fs::path write_job_file(const Graph& graph, const Job& job, const ArtifactStore&
   return file;
 }
 
+namespace {
+// A zombie (dead, not yet reaped: an orphan in a container whose init does
+// not reap) counts as dead.
+bool process_alive(int pid) {
+  if (::kill(pid, 0) != 0) return false;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const auto paren = text.rfind(')');
+  if (paren == std::string::npos || paren + 2 >= text.size()) return true;
+  const char state = text[paren + 2];
+  return state != 'Z' && state != 'X';
+}
+}  // namespace
+
 void remove_stale_temporaries(const ArtifactStore& store) {
   const fs::path root = store.run_dir() / "artifacts";
   if (!fs::exists(root)) return;
@@ -62,7 +78,7 @@ void remove_stale_temporaries(const ArtifactStore& store) {
       if (name.rfind(".tmp-", 0) != 0) continue;
       const auto dash = name.rfind('-');
       const int pid = std::atoi(name.c_str() + dash + 1);
-      if (pid > 0 && ::kill(pid, 0) == 0) continue;  // still being written
+      if (pid > 0 && process_alive(pid)) continue;  // still being written
       fs::remove_all(entry.path());
     }
   }
@@ -184,13 +200,14 @@ class Display {
 Running spawn_job(const fs::path& job_file, const fs::path& log_file, const Job& job) {
   fs::create_directories(log_file.parent_path());
   int pipe_fds[2];
-  if (::pipe(pipe_fds) != 0) throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
+  // Close-on-exec: no child inherits another job's pipe; dup2 onto fd 3
+  // clears the flag for the one end this child needs.
+  if (::pipe2(pipe_fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 3);
-  posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
 
   std::vector<std::string> env_strings;
   for (char** e = environ; *e; ++e) {

@@ -1,8 +1,10 @@
 #include "episode_logging.h"
 
 #include <cmath>
+#include <tuple>
 
 #include "common/hash.h"
+#include "dataset.h"
 
 namespace runner {
 using nlohmann::json;
@@ -73,16 +75,12 @@ void EpisodeLogger::step(const StepRecord& s, const Observation& obs, bool with_
   if (s.human_present) out.human = logs::episode::Pose2{s.human.x, s.human.y, 0.0};
   logs::episode::DepthFrame frame;
   if (with_depth) {
-    frame.depth_mm.resize(obs.depth_m.size());
-    for (size_t i = 0; i < obs.depth_m.size(); ++i) {
-      frame.depth_mm[i] = uint16_t(std::lround(std::clamp(obs.depth_m[i], 0.0f, 65.0f) * 1000.0f));
-    }
+    frame.depth_mm = depth_to_mm(obs.depth_m);
     out.depth = &frame;
   }
   out.action.v_mps = s.action.v_mps;
   out.action.omega_radps = s.action.omega_rps;
-  out.action.linear = s.action.v_mps / world2d::kMaxLinear_mps * 2.0 - 1.0;
-  out.action.angular = s.action.omega_rps / world2d::kMaxAngular_rps;
+  std::tie(out.action.linear, out.action.angular) = to_normalized(s.action);
   out.reward = s.reward;
   out.observation_hash = s.observation_hash;
   log_.step(out);

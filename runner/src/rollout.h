@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "raycast/raycast.h"
@@ -20,6 +21,12 @@ struct Observation {
   raycast::HumanDetection human;
   world2d::Polar goal;
 };
+
+// The policy's normalized action in [-1, 1]^2 for a command: the inverse of
+// world2d::from_normalized.
+inline std::pair<double, double> to_normalized(const world2d::Action& a) {
+  return {a.v_mps / world2d::kMaxLinear_mps * 2.0 - 1.0, a.omega_rps / world2d::kMaxAngular_rps};
+}
 
 // The hash of an observation: depth bytes, then detection, then goal.
 uint64_t observation_hash(const Observation& obs);

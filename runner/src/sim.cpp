@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "common/hash.h"
+#include "dataset.h"
 #include "episode_logging.h"
 #include "graph.h"
 #include "images.h"
@@ -68,6 +69,7 @@ SimSpec sim_spec_from_params(const json& p, const fs::path& manifest_dir) {
   s.max_steps = p.at("max_steps").get<int>();
   s.camera_hfov_deg = p.at("camera_hfov_deg").get<double>();
   s.depth_every = p.at("depth_every").get<int>();
+  s.dataset_every = p.value("dataset_every", 0);
   return s;
 }
 
@@ -114,6 +116,9 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
   if (progress) progress->start("episodes", spec.episodes);
 
   std::vector<EpisodeRecord> records;
+  Dataset dataset;
+  dataset.width = uint32_t(camera.spec().width);
+  dataset.height = uint32_t(camera.spec().height);
   std::string csv =
       "episode,rng_key,human_mode,start_x,start_y,start_yaw,goal_x,goal_y,outcome,collided_with,steps,time_s,"
       "path_length_m,min_human_distance_m,return\n";
@@ -135,6 +140,19 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
           }
           const int step = int(std::lround(s.t_s / world2d::kControlDt_s));
           logger.step(s, obs, spec.depth_every > 0 && step % spec.depth_every == 0);
+          if (spec.dataset_every > 0 && step % spec.dataset_every == 0) {
+            DatasetFrame f;
+            f.episode = uint32_t(k);
+            f.step = uint32_t(step);
+            f.k_H = float(s.detection.k_H);
+            f.d_H_m = float(s.detection.d_H_m);
+            f.delta_alpha_H_rad = float(s.detection.delta_alpha_H_rad);
+            const auto [a0, a1] = to_normalized(s.action);
+            f.a0 = float(a0);
+            f.a1 = float(a1);
+            f.depth_mm = depth_to_mm(obs.depth_m);
+            dataset.frames.push_back(std::move(f));
+          }
           if (k < kDepthStripEpisodes && step % 10 == 0 && int(strip.size()) < kDepthStripFrames) {
             strip.push_back(obs.depth_m);
           }
@@ -160,6 +178,7 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
   }
   logger.close();
   write_file_atomic(out_dir / "episodes.csv", csv);
+  if (spec.dataset_every > 0) write_dataset(out_dir / "dataset.bin", dataset);
 
   std::vector<TrajectoryPlot> plots;
   for (const auto& r : records) {

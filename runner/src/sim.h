@@ -1,8 +1,8 @@
 // Simulation episodes with the scripted controller: the `sim` stage and the
 // `runner sim` command. Outputs in the given folder: episodes.mcap (every
 // episode, replayable), episodes.csv (one line an episode), trajectories.svg
-// (the floor plan with every trajectory) and depth_episode_K.png (a strip of
-// depth frames of the first episodes).
+// (the floor plan with every trajectory), depth_episode_K.png (a strip of
+// depth frames of the first episodes) and, if asked, dataset.bin (dataset.h).
 #pragma once
 
 #include <cstdio>
@@ -24,7 +24,8 @@ struct SimSpec {
   int episodes = 1;
   int max_steps = world2d::kMaxEpisodeSteps;
   double camera_hfov_deg = 87.0;
-  int depth_every = 1;  // depth frames in the log: every k-th step (0: none)
+  int depth_every = 1;    // depth frames in the log: every k-th step (0: none)
+  int dataset_every = 0;  // frames in dataset.bin: every k-th step (0: no dataset)
 };
 
 // Reads a SimSpec from a sim job's parameters (scene file relative to manifest_dir).

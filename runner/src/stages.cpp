@@ -13,11 +13,13 @@ using nlohmann::json;
 
 // Each stage kind's function lives in its stage_*.cpp.
 void run_sim_stage(StageContext& ctx);
+void run_vae_stage(StageContext& ctx);
 
 const std::vector<StageKind>& stage_kinds() {
   static const std::vector<StageKind> kinds = {
       {"sim", 1, "simulation episodes with the scripted controller: MCAP log, episode table, depth frames",
        &run_sim_stage},
+      {"vae", 1, "the beta-VAE trained on the depth frames of its input jobs", &run_vae_stage},
   };
   return kinds;
 }

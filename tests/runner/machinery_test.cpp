@@ -1,0 +1,266 @@
+// The runner's machinery on real stages (scripted episodes, a beta-VAE):
+// graph expansion, cache reuse, --jobs independence, damaged artifacts,
+// kill -9 and resume, failing jobs, replay. Runs the real `runner` binary.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "graph.h"
+#include "logs/mcap.h"
+#include "manifest.h"
+#include "plan.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kRunner = PERNAV_RUNNER_EXE;
+const fs::path kManifest = PERNAV_TEST_MANIFEST;
+
+struct Result {
+  int exit_code;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = kRunner.string() + " " + args + " 2>&1";
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+// Job name -> content hash of every complete artifact of a run folder.
+std::map<std::string, std::string> content_hashes(const fs::path& run_dir) {
+  std::map<std::string, std::string> out;
+  if (!fs::exists(run_dir / "artifacts")) return out;
+  for (const auto& e : fs::recursive_directory_iterator(run_dir / "artifacts")) {
+    if (e.path().filename() != "meta.json" || e.path().string().find("/.tmp-") != std::string::npos) continue;
+    const json meta = json::parse(runner::read_file(e.path()));
+    out[meta.at("name").get<std::string>()] = meta.at("content_hash").get<std::string>();
+  }
+  return out;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("pernav_machinery_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+// The uninterrupted reference run, made once.
+const std::map<std::string, std::string>& reference() {
+  static const std::map<std::string, std::string> hashes = [] {
+    const fs::path dir = fresh_dir("reference");
+    const Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --quiet -j 2");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return content_hashes(dir);
+  }();
+  return hashes;
+}
+
+fs::path artifact_of(const fs::path& run_dir, const std::string& stage, const std::string& file) {
+  for (const auto& e : fs::directory_iterator(run_dir / "artifacts" / stage)) {
+    if (e.path().filename().string().rfind(".tmp-", 0) == 0) continue;
+    if (fs::exists(e.path() / file)) return e.path() / file;
+  }
+  return {};
+}
+
+}  // namespace
+
+TEST(Machinery, GraphExpansionAndKeys) {
+  const runner::Manifest m = runner::Manifest::load(kManifest);
+  const runner::Graph g = runner::plan(m);
+  ASSERT_EQ(g.jobs().size(), 3u);
+  EXPECT_EQ(g.jobs()[0].name, "sim/office/mode1");
+  EXPECT_EQ(g.jobs()[1].name, "sim/office/mode3");
+  const runner::Job& vae = g.jobs()[2];
+  EXPECT_EQ(vae.stage, "vae");
+  EXPECT_EQ(vae.inputs, (std::vector<std::string>{"sim/office/mode1", "sim/office/mode3"}));
+
+  // A parameter of the sim stage changes its keys and, through them, the VAE's.
+  const runner::Graph more = runner::plan(runner::Manifest::load(kManifest, {"sim.episodes=3"}));
+  EXPECT_NE(more.jobs()[0].key, g.jobs()[0].key);
+  EXPECT_NE(more.jobs()[2].key, vae.key);
+  // A VAE parameter leaves the sim keys alone.
+  const runner::Graph lr = runner::plan(runner::Manifest::load(kManifest, {"vae.lr=0.002"}));
+  EXPECT_EQ(lr.jobs()[0].key, g.jobs()[0].key);
+  EXPECT_NE(lr.jobs()[2].key, vae.key);
+  // The run's name is not a result.
+  const runner::Graph renamed = runner::plan(runner::Manifest::load(kManifest, {"run.name=other"}));
+  EXPECT_EQ(renamed.jobs()[2].key, vae.key);
+}
+
+TEST(Machinery, RerunReusesEverything) {
+  const fs::path dir = fresh_dir("rerun");
+  Result first = run("run " + kManifest.string() + " --out " + dir.string() + " --plain");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("3 jobs ran, 0 reused"), std::string::npos) << first.output;
+  Result second = run("run " + kManifest.string() + " --out " + dir.string() + " --plain");
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_NE(second.output.find("0 jobs ran, 3 reused"), std::string::npos) << second.output;
+  EXPECT_EQ(content_hashes(dir), reference());
+  Result status = run("status " + kManifest.string() + " --out " + dir.string());
+  EXPECT_NE(status.output.find("sim                 2        0        0        0"), std::string::npos) << status.output;
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, ResultsDoNotDependOnJobCount) {
+  const fs::path dir = fresh_dir("jobs1");
+  Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --quiet -j 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(content_hashes(dir), reference());  // the reference ran with -j 2
+  EXPECT_EQ(content_hashes(dir).size(), 3u);
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, DamagedArtifactIsReportedAndRebuilt) {
+  const fs::path dir = fresh_dir("damaged");
+  ASSERT_EQ(run("run " + kManifest.string() + " --out " + dir.string() + " --quiet").exit_code, 0);
+  const fs::path data = artifact_of(dir, "sim", "dataset.bin");
+  ASSERT_FALSE(data.empty());
+  {
+    std::fstream f(data, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x5a');
+  }
+  Result status = run("status " + kManifest.string() + " --out " + dir.string());
+  EXPECT_NE(status.output.find("sim                 1        0        0        1"), std::string::npos) << status.output;
+  Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --plain");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("dataset.bin does not match its hash; rebuilding"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 jobs ran, 2 reused"), std::string::npos) << r.output;
+  EXPECT_EQ(content_hashes(dir), reference());
+  fs::remove_all(dir);
+}
+
+// Starts a run, kills it with SIGKILL once a job of `stage` is being written,
+// resumes it, and compares with the uninterrupted run.
+void kill_and_resume(const std::string& stage) {
+  const fs::path dir = fresh_dir("kill_" + stage);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::freopen("/dev/null", "w", stderr);
+    ::execl(kRunner.c_str(), kRunner.c_str(), "run", kManifest.c_str(), "--out", dir.c_str(), "--quiet", "-j", "1",
+            nullptr);
+    ::_exit(127);
+  }
+  bool killed = false;
+  for (int i = 0; i < 6000 && !killed; ++i) {  // up to 10 minutes on a slow machine
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const fs::path stage_dir = dir / "artifacts" / stage;
+    std::error_code ec;
+    if (!fs::exists(stage_dir, ec)) continue;
+    for (const auto& e : fs::directory_iterator(stage_dir, ec)) {
+      // A temporary folder with some output in it: the job is mid-way.
+      if (e.path().filename().string().rfind(".tmp-", 0) == 0 && !fs::is_empty(e.path(), ec)) {
+        ::kill(pid, SIGKILL);
+        killed = true;
+        break;
+      }
+    }
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(killed) << "the " << stage << " job was never seen running";
+  ASSERT_TRUE(WIFSIGNALED(status));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the job dies with its runner
+  EXPECT_LT(content_hashes(dir).size(), 3u);
+  Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --plain");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(content_hashes(dir), reference());
+  // No temporary folder is left behind.
+  for (const auto& e : fs::recursive_directory_iterator(dir / "artifacts")) {
+    EXPECT_EQ(e.path().filename().string().rfind(".tmp-", 0), std::string::npos) << e.path();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, KillNineDuringEpisodesResumesToTheSameResults) { kill_and_resume("sim"); }
+TEST(Machinery, KillNineDuringTrainingResumesToTheSameResults) { kill_and_resume("vae"); }
+
+TEST(Machinery, FailingJobIsNamedWithItsLogAndOthersFinish) {
+  const fs::path dir = fresh_dir("failing");
+  // One dataset frame per episode is too few for the VAE.
+  Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --plain --set sim.dataset_every=1000");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("2 jobs ran, 0 reused, 1 failed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("FAILED vae/fov87.0: exit code 1; log: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("too few frames for the VAE"), std::string::npos) << r.output;
+  Result status = run("status " + kManifest.string() + " --out " + dir.string() + " --set sim.dataset_every=1000");
+  EXPECT_NE(status.output.find("vae                 0        0        1        0"), std::string::npos) << status.output;
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, BadManifestWritesNothing) {
+  const fs::path dir = fresh_dir("bad");
+  Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --set sim.episodes=-1 --set vae.lr=x");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("sim.episodes: out of range"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("vae.lr: expected a number"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST(Machinery, ReplayIsBitExactAndFindsTheFirstDifference) {
+  const fs::path dir = fresh_dir("replay");
+  ASSERT_EQ(run("run " + kManifest.string() + " --out " + dir.string() + " --quiet").exit_code, 0);
+  const fs::path log = artifact_of(dir, "sim", "episodes.mcap");
+  ASSERT_FALSE(log.empty());
+  for (int k : {0, 1}) {
+    Result r = run("replay " + log.string() + " --episode " + std::to_string(k));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("bit-exact"), std::string::npos) << r.output;
+  }
+
+  // A copy of the log whose observation hash at step 5 of episode 1 is altered.
+  const logs::Reader reader(log);
+  const logs::ReadResult all = reader.read(logs::ReadMode::indexed);
+  const fs::path modified = dir / "modified.mcap";
+  {
+    logs::Writer w(modified);
+    for (const auto& [id, s] : all.schemas) w.write(s);
+    for (const auto& [id, c] : all.channels) w.write(c);
+    for (const auto& a : all.attachments) w.write(a);
+    uint16_t obs_channel = 0, start_channel = 0;
+    for (const auto& [id, c] : all.channels) {
+      if (c.topic == "/observation_hash") obs_channel = id;
+      if (c.topic == "/episode/start") start_channel = id;
+    }
+    int episode = -1;
+    for (logs::Message m : all.messages) {
+      if (m.channel_id == start_channel) ++episode;
+      if (m.channel_id == obs_channel && episode == 1) {
+        json j = json::parse(m.data.begin(), m.data.end());
+        if (j.at("step").get<int>() == 5) {
+          j["xxh64"] = "0123456789abcdef";
+          const std::string text = j.dump();
+          m.data.assign(text.begin(), text.end());
+        }
+      }
+      w.write(m);
+    }
+    w.close();
+  }
+  Result r = run("replay " + modified.string() + " --episode 1 --manifest-dir " + kManifest.parent_path().string());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("differs at step 5 in observation: logged 0123456789abcdef"), std::string::npos) << r.output;
+  Result other = run("replay " + modified.string() + " --episode 0 --manifest-dir " + kManifest.parent_path().string());
+  EXPECT_EQ(other.exit_code, 0) << other.output;
+  fs::remove_all(dir);
+}
