@@ -230,3 +230,13 @@ TEST(GradCheck, OrthogonalInit) {
 }
 
 }  // namespace
+
+namespace {
+TEST(Determinism, EigenCacheSizesAreFixedByTheFirstLayer) {
+  common::Rng rng(1, "test.cache");
+  learn::Linear<float> layer(2, 2, learn::Init::Xavier, rng, "lin");
+  EXPECT_EQ(Eigen::l1CacheSize(), 32 * 1024);
+  EXPECT_EQ(Eigen::l2CacheSize(), 512 * 1024);
+  EXPECT_EQ(Eigen::l3CacheSize(), 8 * 1024 * 1024);
+}
+}  // namespace
