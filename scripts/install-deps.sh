@@ -8,10 +8,11 @@ packages=(
   libbox2d-dev libembree-dev libeigen3-dev libnlopt-cxx-dev libsundials-dev
   libzstd-dev liblz4-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  nodejs npm
 )
-# Tests only: the official MCAP check (Node.js) and the report's headless render.
+# Tests only: the report's headless render (and its fonts).
 if [ "${1:-}" = "--tests" ]; then
-  packages+=(nodejs npm chromium)
+  packages+=(chromium fonts-dejavu-core)
 fi
 
 missing=()

@@ -3,6 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
+bash scripts/npm-ci.sh
 bash scripts/build.sh
 if [ $# -gt 0 ]; then
   exec ./build/runner/runner "$@"

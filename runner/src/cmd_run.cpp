@@ -162,10 +162,14 @@ void register_keys(CLI::App& app) {
   cmd->callback([] {
     std::printf("| key | type | default | meaning |\n| --- | --- | --- | --- |\n");
     for (const KeySpec& k : manifest_schema()) {
+      auto number = [](double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.10g", v);
+        return std::string(buf);
+      };
       std::string range;
       if (k.min || k.max) {
-        range = " Range [" + (k.min ? nlohmann::json(*k.min).dump() : "") + ", " +
-                (k.max ? nlohmann::json(*k.max).dump() : "") + "].";
+        range = " Range [" + (k.min ? number(*k.min) : "") + ", " + (k.max ? number(*k.max) : "") + "].";
       }
       if (!k.choices.empty()) {
         range = " One of:";

@@ -264,3 +264,14 @@ TEST(Machinery, ReplayIsBitExactAndFindsTheFirstDifference) {
   EXPECT_EQ(other.exit_code, 0) << other.output;
   fs::remove_all(dir);
 }
+
+TEST(Machinery, ReadmeDocumentsEveryKey) {
+  const Result keys = run("keys");
+  ASSERT_EQ(keys.exit_code, 0);
+  const std::string readme = runner::read_file(fs::path(PERNAV_SOURCE_DIR) / "runner" / "README.md");
+  EXPECT_NE(readme.find(keys.output), std::string::npos)
+      << "runner/README.md's key table is out of date: run scripts/update-docs.sh";
+  for (const runner::KeySpec& k : runner::manifest_schema()) {
+    EXPECT_NE(readme.find("`" + k.path + "`"), std::string::npos) << k.path;
+  }
+}
