@@ -177,7 +177,7 @@ struct DepthCamera::Impl {
       // quality: Embree keeps a BVH per geometry and only refits the moved
       // human's (REFIT: a translated prism keeps its tree; about 8 us a move
       // against 16 us for a LOW rebuild). Measured with bench/raycast on all six scene
-      // files, with the human moving every frame, this is 2 to 43 % faster
+      // files, with the human moving every frame, this is 5 to 59 % faster
       // than a top scene of two instances: two-level traversal costs every
       // ray more than the re-commit costs the frame.
       scene = rtcNewScene(device);
