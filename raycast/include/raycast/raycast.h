@@ -43,7 +43,7 @@ struct HumanDetection {
 
 // Holds one Embree device (threads=1, isa=avx2: frames differ across ISAs)
 // and one scene of two triangle geometries, the extruded static scene and the
-// human's prism. The human moves by rewriting its vertices (Embree rebuilds
+// human's prism. The human moves by rewriting its vertices (Embree refits
 // only its BVH) and is removed by disabling its geometry; this flat layout
 // renders faster than an instanced one (raycast/README.md). Not thread-safe
 // (render and detect_human re-commit when the human moved): one camera per
