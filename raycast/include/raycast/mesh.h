@@ -8,13 +8,14 @@
 #include <vector>
 
 #include "world2d/scene.h"
+#include "world2d/world2d.h"
 
 namespace raycast {
 
 // The human as the camera sees it (DESIGN.md section 3): a closed 32-sided
-// prism whose vertices lie on the cylinder of radius 0.25 m, 1.75 m tall.
-inline constexpr double kHumanRadius_m = 0.25;
-inline constexpr double kHumanHeight_m = 1.75;
+// prism whose vertices lie on world2d's cylinder (0.25 m radius, 1.75 m tall).
+inline constexpr double kHumanRadius_m = world2d::kHumanRadius_m;
+inline constexpr double kHumanHeight_m = world2d::kHumanHeight_m;
 inline constexpr int kHumanSides = 32;
 
 struct Vec3f {
