@@ -84,6 +84,7 @@ void EpisodeLogger::step(const StepRecord& s, const Observation& obs, bool with_
   out.reward = s.reward;
   out.observation_hash = s.observation_hash;
   log_.step(out);
+  last_time_ns_ = out.time_ns;
 }
 
 void EpisodeLogger::end(const EpisodeRecord& rec) {
@@ -97,6 +98,11 @@ void EpisodeLogger::end(const EpisodeRecord& rec) {
   // The next episode starts a second after this one ended.
   offset_s_ += duration_s + 1.0;
   ++index_;
+}
+
+void EpisodeLogger::training(const logs::episode::TrainingPoint& point) {
+  training_time_ns_ = std::max(training_time_ns_ + 1, last_time_ns_);
+  log_.training(training_time_ns_, point);
 }
 
 void EpisodeLogger::close() { writer_.close(); }

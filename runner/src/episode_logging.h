@@ -23,6 +23,8 @@ class EpisodeLogger {
   void begin(const EpisodeRecord& start, const world2d::Scene& scene, const std::string& stage);
   void step(const StepRecord& step, const Observation& obs, bool with_depth);
   void end(const EpisodeRecord& rec);
+  // A training-curve point, stamped just after the last logged step.
+  void training(const logs::episode::TrainingPoint& point);
   void close();
   const std::map<std::string, uint64_t>& message_counts() const { return log_.message_counts(); }
 
@@ -32,6 +34,7 @@ class EpisodeLogger {
   logs::episode::EpisodeLog log_;
   std::string configuration_;
   double offset_s_ = 0.0;
+  uint64_t last_time_ns_ = 0, training_time_ns_ = 0;
   int index_ = 0;
 };
 

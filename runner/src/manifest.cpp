@@ -78,6 +78,8 @@ struct Reader {
       if (prefix.empty() && key == "include") continue;
       const int line = int(node.source().begin.line);
       if (const toml::table* sub = node.as_table()) {
+        // Kept so that an empty [controllers.X] still names a controller.
+        tables[key] = ManifestValue{nullptr, file.string(), line};
         flatten(*sub, key, file);
         continue;
       }
@@ -116,6 +118,7 @@ struct Reader {
   }
 
   std::map<std::string, fs::path> path_base;  // folder a key's relative path is read from
+  std::map<std::string, ManifestValue> tables;  // every table's dotted path
 };
 
 std::vector<std::string> split(const std::string& path) {
@@ -294,6 +297,24 @@ Manifest Manifest::load(const fs::path& file, const std::vector<std::string>& ov
       if (parts[i] == "*") instances.insert(prefix + "|" + spec->path.substr(0, spec->path.find('*') + 1));
     }
     m.values_[key] = mv;
+  }
+
+  // Tables: each must be a prefix of some key; an empty one under a wildcard
+  // (e.g. [controllers.VAE-HA]) is an instance with every default.
+  for (const auto& [path, mv] : reader.tables) {
+    bool known = false;
+    for (const KeySpec& spec : schema) {
+      auto parts = split(spec.path), tparts = split(path);
+      if (tparts.size() >= parts.size()) continue;
+      bool ok = true;
+      for (size_t i = 0; i < tparts.size() && ok; ++i) ok = parts[i] == "*" || parts[i] == tparts[i];
+      if (!ok) continue;
+      known = true;
+      if (parts[tparts.size() - 1] == "*") {
+        instances.insert(path + "|" + spec.path.substr(0, spec.path.find('*') + 1));
+      }
+    }
+    if (!known) problems.push_back(where(mv, path) + ": unknown table" + suggestion(path + ".x"));
   }
 
   // Defaults and required keys: plain keys always; wildcard keys for each

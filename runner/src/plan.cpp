@@ -1,6 +1,9 @@
 #include "plan.h"
 
+#include <algorithm>
 #include <stdexcept>
+
+#include "common/rng.h"
 
 namespace runner {
 namespace fs = std::filesystem;
@@ -25,6 +28,7 @@ Graph plan(const Manifest& m) {
   const int64_t seed = m.get<int64_t>("run.seed");
   const auto scenes = m.get<std::vector<std::string>>("scenes.use");
   std::vector<std::string> sim_jobs;
+  std::string vae_job;
 
   if (m.get<int>("sim.episodes") > 0) {
     for (const std::string& scene : scenes) {
@@ -55,7 +59,71 @@ Graph plan(const Manifest& m) {
     job.params = m.subtree("vae");
     job.params["seed"] = seed;
     job.inputs = sim_jobs;
-    g.add(std::move(job));
+    vae_job = g.add(std::move(job)).name;
+  }
+
+  // Controllers: one training per controller and seed (unless it evaluates
+  // another's training), one evaluation per controller and seed.
+  const auto controllers = m.tables("controllers");
+  if (!controllers.empty() && vae_job.empty()) {
+    throw ManifestError({m.file().string() + ": controllers: controllers need the vae stage (vae.steps > 0)"});
+  }
+  json scene_refs = json::array();
+  for (const std::string& scene : scenes) scene_refs.push_back(scene_ref(m, scene));
+  auto nav_params = [&](const std::string& name, const std::string& trained, uint64_t job_seed) {
+    const std::string c = "controllers." + trained + ".";
+    return json{{"seed", job_seed},
+                {"controller", trained},
+                {"scenes", scene_refs},
+                {"goal_distance", m.get<bool>(c + "goal_distance")},
+                {"human_detection", m.get<bool>("controllers." + name + ".human_detection")},
+                {"latent", m.get<int>("vae.latent")},
+                {"camera_hfov_deg", m.get<double>("sim.camera_hfov_deg")},
+                {"max_steps", m.get<int>("train.max_steps")}};
+  };
+  const int seeds = m.get<int>("train.seeds");
+  for (const std::string& name : controllers) {
+    const std::string trained = m.get<std::string>("controllers." + name + ".train_as");
+    if (!trained.empty() && std::find(controllers.begin(), controllers.end(), trained) == controllers.end()) {
+      const auto& v = m.values().at("controllers." + name + ".train_as");
+      throw ManifestError({v.file + ":" + std::to_string(v.line) + ": controllers." + name +
+                           ".train_as: no controller named '" + trained + "'"});
+    }
+    if (!trained.empty()) continue;
+    for (int i = 0; i < seeds; ++i) {
+      Job job;
+      job.stage = "train";
+      job.name = "train/" + name + "/seed" + std::to_string(i);
+      job.params = nav_params(name, name, common::stream_key(uint64_t(seed), "train-seed", uint64_t(i)));
+      job.params["human_modes"] = m.at("train.human_modes");
+      json td3 = m.subtree("train");
+      // Keys that are not the agent's, or (seeds) not this job's at all.
+      for (const char* k : {"seeds", "steps", "warmup_steps", "scene_change_every", "human_modes", "max_steps"}) {
+        td3.erase(k);
+      }
+      job.params["td3"] = td3;
+      for (const char* k : {"steps", "warmup_steps", "scene_change_every"}) job.params[k] = m.at(std::string("train.") + k);
+      job.inputs = {vae_job};
+      g.add(std::move(job));
+    }
+  }
+  if (m.get<int>("eval.episodes") > 0) {
+    for (const std::string& name : controllers) {
+      std::string trained = m.get<std::string>("controllers." + name + ".train_as");
+      if (trained.empty()) trained = name;
+      for (int i = 0; i < seeds; ++i) {
+        Job job;
+        job.stage = "eval";
+        job.name = "eval/" + name + "/seed" + std::to_string(i);
+        // The master seed, not the training seed: every controller meets the same episodes.
+        job.params = nav_params(name, trained, uint64_t(seed));
+        job.params["evaluated_as"] = name;
+        job.params["human_modes"] = m.at("eval.human_modes");
+        job.params["episodes"] = m.at("eval.episodes");
+        job.inputs = {vae_job, "train/" + trained + "/seed" + std::to_string(i)};
+        g.add(std::move(job));
+      }
+    }
   }
   return g;
 }

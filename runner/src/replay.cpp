@@ -10,6 +10,7 @@
 #include "episode_logging.h"
 #include "graph.h"
 #include "logs/mcap.h"
+#include "nav.h"
 #include "sim.h"
 
 namespace runner {
@@ -27,16 +28,17 @@ struct LoggedStep {
 
 json parse(const logs::Message& m) { return json::parse(m.data.begin(), m.data.end()); }
 
-fs::path find_manifest_dir(const fs::path& log, const json& job) {
-  // RUN/artifacts/STAGE/KEY16/episodes.mcap -> RUN/jobs/KEY16.json holds it.
+// The job file of a log inside a run folder: RUN/artifacts/STAGE/KEY16/x.mcap
+// -> RUN/jobs/KEY16.json (it holds the manifest folder and the input paths).
+json find_job_file(const fs::path& log, const json& job) {
   const fs::path artifact = fs::absolute(log).parent_path();
   const fs::path job_file = artifact.parent_path().parent_path().parent_path() / "jobs" /
                             (artifact.filename().string() + ".json");
   if (fs::is_regular_file(job_file)) {
-    const json spec = json::parse(read_file(job_file));
-    if (spec.value("key", "") == job.value("key", "")) return spec.at("manifest_dir").get<std::string>();
+    json spec = json::parse(read_file(job_file));
+    if (spec.value("key", "") == job.value("key", "")) return spec;
   }
-  return fs::current_path();
+  return json();
 }
 
 std::string pair_text(const std::pair<double, double>& p) {
@@ -102,23 +104,72 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
     (robot ? logged[k].robot : logged[k].human) = xy;
   }
 
-  const fs::path manifest_dir = manifest_dir_in.empty() ? find_manifest_dir(log, job) : manifest_dir_in;
+  const json job_file = find_job_file(log, job);
+  const fs::path manifest_dir = !manifest_dir_in.empty()   ? manifest_dir_in
+                                : job_file.is_null() ? fs::current_path()
+                                                     : fs::path(job_file.at("manifest_dir").get<std::string>());
+  auto input_dir = [&](const std::string& stage_name) -> fs::path {
+    if (job_file.is_null()) {
+      throw std::runtime_error(log.string() + ": replaying a " + stage + " episode needs the job's inputs; keep the "
+                               "log inside its run folder");
+    }
+    for (const auto& [name, dir] : job_file.at("input_dirs").items()) {
+      if (name.rfind(stage_name + "/", 0) == 0) return dir.get<std::string>();
+    }
+    throw std::runtime_error(log.string() + ": the job has no " + stage_name + " input");
+  };
+
   ReplayResult result;
   std::vector<std::pair<StepRecord, Observation>> replayed;
+  const StepHook keep = [&](const StepRecord& s, const Observation& obs) { replayed.emplace_back(s, obs); };
+  EpisodeRecord rec;
+  const world2d::Scene* scene = nullptr;
+  std::unique_ptr<SimSpec> sim;
+  std::unique_ptr<TrainSpec> train;
+  std::unique_ptr<EvalSpec> eval;
   if (stage == "sim") {
-    const SimSpec spec = sim_spec_from_params(job.at("params"), manifest_dir);
-    EpisodeRecord rec = simulate_one(spec, episode, [&](const StepRecord& s, const Observation& obs) {
-      replayed.emplace_back(s, obs);
-    });
-    if (!detail_log.empty()) {
-      EpisodeLogger d(detail_log, job, "replay of " + log.filename().string());
-      d.begin(rec, spec.scene, stage);
-      for (const auto& [s, obs] : replayed) d.step(s, obs, true);
-      d.end(rec);
-      d.close();
-    }
+    sim = std::make_unique<SimSpec>(sim_spec_from_params(job.at("params"), manifest_dir));
+    rec = simulate_one(*sim, episode, keep);
+    scene = &sim->scene;
+  } else if (stage == "train") {
+    // The policy changed while it trained: drive with the logged actions and
+    // check that the world, the camera and the detection reproduce.
+    train = std::make_unique<TrainSpec>(train_spec_from_params(job.at("params"), manifest_dir));
+    const PlannedEpisode pe = train_episode(*train, episode);
+    scene = &train->nav.scenes[size_t(pe.scene)];
+    world2d::Episode ep;
+    raycast::DepthCamera camera(*scene, camera_spec(train->nav));
+    int k = 0;
+    const Controller logged_actions = [&](const world2d::Episode&, const Observation&) {
+      auto it = logged.find(k++);
+      if (it == logged.end() || !it->second.action) return world2d::Action{};
+      return world2d::Action{it->second.action->first, it->second.action->second};
+    };
+    rec = rollout(ep, camera, *scene, pe.key, episode_spec(train->nav, pe), logged_actions, keep);
+  } else if (stage == "eval") {
+    eval = std::make_unique<EvalSpec>(eval_spec_from_params(job.at("params"), manifest_dir));
+    const PlannedEpisode pe = eval_episode(*eval, episode);
+    scene = &eval->nav.scenes[size_t(pe.scene)];
+    const fs::path vae_dir = input_dir("vae"), train_dir = input_dir("train");
+    auto vae = load_vae(vae_dir, json::parse(read_file(vae_dir / "meta.json")).at("params"));
+    const TrainSpec trained =
+        train_spec_from_params(json::parse(read_file(train_dir / "meta.json")).at("params"), manifest_dir);
+    learn::Td3Agent agent(trained.td3);
+    agent.load(train_dir / "agent.ckpt");
+    world2d::Episode ep;
+    raycast::DepthCamera camera(*scene, camera_spec(eval->nav));
+    rec = rollout(ep, camera, *scene, pe.key, episode_spec(eval->nav, pe),
+                  policy_controller(agent, *vae, eval->nav.state), keep);
   } else {
     throw std::runtime_error(log.string() + ": replay of stage '" + stage + "' is not supported");
+  }
+  rec.index = episode;
+  if (!detail_log.empty()) {
+    EpisodeLogger d(detail_log, job, "replay of " + log.filename().string());
+    d.begin(rec, *scene, stage);
+    for (const auto& [s, obs] : replayed) d.step(s, obs, true);
+    d.end(rec);
+    d.close();
   }
 
   if (replayed.size() != logged.size()) {

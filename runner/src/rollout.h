@@ -60,10 +60,12 @@ struct EpisodeRecord {
 using Controller = std::function<world2d::Action(const world2d::Episode&, const Observation&)>;
 // Called after each step with the observation that led to it (e.g. to keep depth frames).
 using StepHook = std::function<void(const StepRecord&, const Observation&)>;
+// Called once after the reset, with the episode's start, goal, mode and key.
+using StartHook = std::function<void(const EpisodeRecord&)>;
 
 // Resets `episode` with (scene, rng key, spec) and runs it to its end.
 EpisodeRecord rollout(world2d::Episode& episode, raycast::DepthCamera& camera, const world2d::Scene& scene,
                       uint64_t rng_key, const world2d::EpisodeSpec& spec, const Controller& controller,
-                      const StepHook& hook = {});
+                      const StepHook& hook = {}, const StartHook& on_start = {});
 
 }  // namespace runner

@@ -31,6 +31,35 @@ const std::vector<KeySpec>& manifest_schema() {
       {"vae.latent", K::kInt, 32, "latent size (paper: 32)", 1, 1024},
       {"vae.dropout", K::kFloat, 0.05, "pixel dropout of the noisy training input (paper: 5 %)", 0.0, 1.0},
       {"vae.range_m", K::kFloat, 6.0, "depth normalization range (paper: 6 m)", 0.1, 100.0},
+
+      {"controllers.*.goal_distance", K::kBool, true, "d_G in the state (false: the VAE-NG ablation)"},
+      {"controllers.*.human_detection", K::kBool, true,
+       "k_H, d_H, delta-alpha_H at evaluation (false: VAE-HU, human detection off)"},
+      {"controllers.*.train_as", K::kString, "",
+       "evaluate the controller trained under this other name instead of training one (VAE-HU: VAE-HA)"},
+
+      {"train.steps", K::kInt, 1000, "environment steps per controller training", 1, 100000000},
+      {"train.warmup_steps", K::kInt, 5000, "random-action steps before the first update (paper: 5e3)", 0, 100000000},
+      {"train.seeds", K::kInt, 1, "training seeds per controller", 1, 1000},
+      {"train.human_modes", K::kIntList, json::array({1, 2, 3, 4}), "human modes sampled in training", 1, 4},
+      {"train.scene_change_every", K::kInt, 50, "episodes between scene changes (paper: 50)", 1, 1000000},
+      {"train.max_steps", K::kInt, 150, "N_ep in training and evaluation", 1, 100000},
+      {"train.hidden", K::kIntList, json::array({256, 256}), "hidden layer sizes of actor and critics", 1, 4096},
+      {"train.lr_actor", K::kFloat, 1e-4, "actor learning rate (paper Table I)", 1e-8, 1.0},
+      {"train.lr_critic", K::kFloat, 8e-4, "critic learning rate (paper Table I)", 1e-8, 1.0},
+      {"train.gamma", K::kFloat, 0.99, "discount (paper Table I)", 0.0, 1.0},
+      {"train.tau", K::kFloat, 0.005, "Polyak factor of the target networks", 0.0, 1.0},
+      {"train.policy_delay", K::kInt, 2, "critic updates per actor update", 1, 100},
+      {"train.target_noise", K::kFloat, 0.05, "target policy noise (paper Table I)", 0.0, 2.0},
+      {"train.exploration_noise", K::kFloat, 0.2, "exploration noise (paper Table I)", 0.0, 2.0},
+      {"train.lambda_rl", K::kFloat, 7.5, "weight of the RL gradient on the actor (paper: 30/4)", 0.0, 1000.0},
+      {"train.lambda_bc", K::kFloat, 2.5, "weight of the BC loss on the actor (paper: 10/4)", 0.0, 1000.0},
+      {"train.batch_experience", K::kInt, 64, "experience batch (paper: 64)", 1, 100000},
+      {"train.batch_demo", K::kInt, 64, "demonstration batch (paper: 64)", 0, 100000},
+      {"train.replay_capacity", K::kInt, 200000, "experience buffer size (paper: 2e5)", 1, 100000000},
+
+      {"eval.episodes", K::kInt, 0, "evaluation episodes per scene and human mode (0: no evaluation)", 0, 1000000},
+      {"eval.human_modes", K::kIntList, json::array({1, 2, 3, 4}), "human modes of the evaluation", 1, 4},
   };
   return schema;
 }

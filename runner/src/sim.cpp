@@ -124,20 +124,9 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
       "path_length_m,min_human_distance_m,return\n";
   for (int k = 0; k < spec.episodes; ++k) {
     std::vector<std::vector<float>> strip;
-    bool begun = false;
     EpisodeRecord r = rollout(
         episode, camera, spec.scene, sim_episode_key(spec, k), episode_spec(spec), scripted_controller(),
         [&](const StepRecord& s, const Observation& obs) {
-          if (!begun) {
-            EpisodeRecord head;
-            head.index = k;
-            head.rng_key = sim_episode_key(spec, k);
-            head.human_mode = world2d::HumanMode(spec.human_mode);
-            head.start = episode.start();
-            head.goal = episode.goal();
-            logger.begin(head, spec.scene, "sim");
-            begun = true;
-          }
           const int step = int(std::lround(s.t_s / world2d::kControlDt_s));
           logger.step(s, obs, spec.depth_every > 0 && step % spec.depth_every == 0);
           if (spec.dataset_every > 0 && step % spec.dataset_every == 0) {
@@ -156,6 +145,11 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
           if (k < kDepthStripEpisodes && step % 10 == 0 && int(strip.size()) < kDepthStripFrames) {
             strip.push_back(obs.depth_m);
           }
+        },
+        [&](const EpisodeRecord& head) {
+          EpisodeRecord h = head;
+          h.index = k;
+          logger.begin(h, spec.scene, "sim");
         });
     r.index = k;
     logger.end(r);

@@ -28,6 +28,7 @@ namespace {
 
 const fs::path kRunner = PERNAV_RUNNER_EXE;
 const fs::path kManifest = PERNAV_TEST_MANIFEST;
+const fs::path kControllers = fs::path(PERNAV_TEST_MANIFEST).parent_path() / "controllers.toml";
 
 struct Result {
   int exit_code;
@@ -63,15 +64,19 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-// The uninterrupted reference run, made once.
-const std::map<std::string, std::string>& reference() {
-  static const std::map<std::string, std::string> hashes = [] {
-    const fs::path dir = fresh_dir("reference");
-    const Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --quiet -j 2");
+// An uninterrupted reference run of a manifest (with overrides), made once.
+const std::map<std::string, std::string>& reference(const fs::path& manifest = kManifest,
+                                                    const std::string& overrides = "") {
+  static std::map<std::string, std::map<std::string, std::string>> cache;
+  const std::string id = manifest.string() + overrides;
+  if (!cache.count(id)) {
+    const fs::path dir = fresh_dir("reference" + std::to_string(cache.size()));
+    const Result r = run("run " + manifest.string() + " " + overrides + " --out " + dir.string() + " --quiet -j 2");
     EXPECT_EQ(r.exit_code, 0) << r.output;
-    return content_hashes(dir);
-  }();
-  return hashes;
+    cache[id] = content_hashes(dir);
+    fs::remove_all(dir);
+  }
+  return cache[id];
 }
 
 fs::path artifact_of(const fs::path& run_dir, const std::string& stage, const std::string& file) {
@@ -152,13 +157,19 @@ TEST(Machinery, DamagedArtifactIsReportedAndRebuilt) {
 
 // Starts a run, kills it with SIGKILL once a job of `stage` is being written,
 // resumes it, and compares with the uninterrupted run.
-void kill_and_resume(const std::string& stage) {
+void kill_and_resume(const std::string& stage, const fs::path& manifest = kManifest,
+                     const std::string& override_text = "", const std::vector<std::string>& overrides = {}) {
   const fs::path dir = fresh_dir("kill_" + stage);
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::freopen("/dev/null", "w", stderr);
-    ::execl(kRunner.c_str(), kRunner.c_str(), "run", kManifest.c_str(), "--out", dir.c_str(), "--quiet", "-j", "1",
-            nullptr);
+    std::vector<std::string> args = {kRunner.string(), "run", manifest.string(), "--out", dir.string(), "--quiet",
+                                     "-j", "1"};
+    for (const auto& o : overrides) args.insert(args.end(), {"--set", o});
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(kRunner.c_str(), argv.data());
     ::_exit(127);
   }
   bool killed = false;
@@ -181,10 +192,11 @@ void kill_and_resume(const std::string& stage) {
   ASSERT_TRUE(killed) << "the " << stage << " job was never seen running";
   ASSERT_TRUE(WIFSIGNALED(status));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the job dies with its runner
-  EXPECT_LT(content_hashes(dir).size(), 3u);
-  Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --plain");
+  const auto& expected = reference(manifest, override_text);
+  EXPECT_LT(content_hashes(dir).size(), expected.size());
+  Result r = run("run " + manifest.string() + " " + override_text + " --out " + dir.string() + " --plain");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(content_hashes(dir), reference());
+  EXPECT_EQ(content_hashes(dir), expected);
   // No temporary folder is left behind.
   for (const auto& e : fs::recursive_directory_iterator(dir / "artifacts")) {
     EXPECT_EQ(e.path().filename().string().rfind(".tmp-", 0), std::string::npos) << e.path();
@@ -193,7 +205,38 @@ void kill_and_resume(const std::string& stage) {
 }
 
 TEST(Machinery, KillNineDuringEpisodesResumesToTheSameResults) { kill_and_resume("sim"); }
-TEST(Machinery, KillNineDuringTrainingResumesToTheSameResults) { kill_and_resume("vae"); }
+TEST(Machinery, KillNineDuringVaeTrainingResumesToTheSameResults) { kill_and_resume("vae"); }
+// Longer training and evaluation than the default, so that the kill lands mid-job.
+TEST(Machinery, KillNineDuringControllerTrainingResumesToTheSameResults) {
+  kill_and_resume("train", kControllers, "--set train.steps=2500", {"train.steps=2500"});
+}
+TEST(Machinery, KillNineDuringEvaluationResumesToTheSameResults) {
+  kill_and_resume("eval", kControllers, "--set eval.episodes=12", {"eval.episodes=12"});
+}
+
+TEST(Machinery, ControllersTrainEvaluateAndReplayBitExact) {
+  const fs::path dir = fresh_dir("controllers");
+  Result r = run("run " + kControllers.string() + " --out " + dir.string() + " --plain");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("8 jobs ran"), std::string::npos) << r.output;  // 2 sim, vae, 2 train, 3 eval
+  // VAE-HU evaluates VAE-HA's training with detection off.
+  const runner::Graph g = runner::plan(runner::Manifest::load(kControllers));
+  EXPECT_EQ(g.at("eval/VAE-HU/seed0").inputs[1], "train/VAE-HA/seed0");
+  EXPECT_EQ(g.find("train/VAE-HU/seed0"), nullptr);
+  for (const char* stage : {"train", "eval"}) {
+    for (const auto& e : fs::directory_iterator(dir / "artifacts" / stage)) {
+      for (int k : {0, 1}) {
+        Result rr = run("replay " + (e.path() / "episodes.mcap").string() + " --episode " + std::to_string(k));
+        EXPECT_EQ(rr.exit_code, 0) << e.path() << ": " << rr.output;
+        EXPECT_NE(rr.output.find("bit-exact"), std::string::npos) << rr.output;
+      }
+    }
+  }
+  // Detection off changes what VAE-HU sees, so its episodes differ from VAE-HA's.
+  const auto hashes = content_hashes(dir);
+  EXPECT_NE(hashes.at("eval/VAE-HU/seed0"), hashes.at("eval/VAE-HA/seed0"));
+  fs::remove_all(dir);
+}
 
 TEST(Machinery, FailingJobIsNamedWithItsLogAndOthersFinish) {
   const fs::path dir = fresh_dir("failing");

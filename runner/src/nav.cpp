@@ -1,0 +1,295 @@
+#include "nav.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "common/hash.h"
+#include "episode_logging.h"
+#include "graph.h"
+
+namespace runner {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+NavSpec nav_spec_from_params(const json& p, const fs::path& manifest_dir) {
+  NavSpec n;
+  for (const json& ref : p.at("scenes")) {
+    const fs::path file = manifest_dir / ref.at("file").get<std::string>();
+    if (sha256_file(file) != ref.at("sha256").get<std::string>()) {
+      throw std::runtime_error(file.string() + ": scene file changed since the job was planned");
+    }
+    n.scenes.push_back(world2d::load_scene(file.string()));
+  }
+  n.human_modes = p.at("human_modes").get<std::vector<int>>();
+  n.seed = p.at("seed").get<uint64_t>();
+  n.controller = p.at("controller").get<std::string>();
+  n.state.goal_distance = p.at("goal_distance").get<bool>();
+  n.state.human_detection = p.at("human_detection").get<bool>();
+  n.state.latent = p.at("latent").get<int>();
+  n.camera_hfov_deg = p.at("camera_hfov_deg").get<double>();
+  n.max_steps = p.at("max_steps").get<int>();
+  return n;
+}
+
+// The streams of one controller's training: named by controller and seed index.
+std::string train_purpose(const TrainSpec& s, const char* what) {
+  return "train/" + s.nav.controller + "/" + what;
+}
+
+}  // namespace
+
+raycast::CameraSpec camera_spec(const NavSpec& nav) {
+  raycast::CameraSpec c;
+  c.hfov_deg = nav.camera_hfov_deg;
+  return c;
+}
+
+world2d::EpisodeSpec episode_spec(const NavSpec& nav, const PlannedEpisode& e) {
+  world2d::EpisodeSpec spec;
+  spec.human_mode = world2d::HumanMode(e.human_mode);
+  spec.max_steps = nav.max_steps;
+  return spec;
+}
+
+TrainSpec train_spec_from_params(const json& p, const fs::path& manifest_dir) {
+  TrainSpec s;
+  s.nav = nav_spec_from_params(p, manifest_dir);
+  const json& t = p.at("td3");
+  learn::Td3Config& c = s.td3;
+  c.state_dim = s.nav.state.dim();
+  c.hidden = t.at("hidden").get<std::vector<int>>();
+  c.lr_actor = t.at("lr_actor").get<double>();
+  c.lr_critic = t.at("lr_critic").get<double>();
+  c.gamma = t.at("gamma").get<double>();
+  c.tau = t.at("tau").get<double>();
+  c.policy_delay = t.at("policy_delay").get<int>();
+  c.target_noise = t.at("target_noise").get<double>();
+  c.exploration_noise = t.at("exploration_noise").get<double>();
+  c.lambda_rl = t.at("lambda_rl").get<double>();
+  c.lambda_bc = t.at("lambda_bc").get<double>();
+  c.batch_experience = t.at("batch_experience").get<int>();
+  c.batch_demo = t.at("batch_demo").get<int>();
+  c.replay_capacity = t.at("replay_capacity").get<size_t>();
+  c.seed = common::stream_key(s.nav.seed, "train/" + s.nav.controller + "/agent");
+  s.steps = p.at("steps").get<int>();
+  s.warmup_steps = p.at("warmup_steps").get<int>();
+  s.scene_change_every = p.at("scene_change_every").get<int>();
+  return s;
+}
+
+PlannedEpisode train_episode(const TrainSpec& s, int k) {
+  PlannedEpisode e;
+  e.scene = int((k / s.scene_change_every) % int(s.nav.scenes.size()));
+  common::Rng mode_rng(s.nav.seed, train_purpose(s, "mode"), uint64_t(k));
+  e.human_mode = s.nav.human_modes[mode_rng.below(s.nav.human_modes.size())];
+  e.key = common::stream_key(s.nav.seed, train_purpose(s, "episode"), uint64_t(k));
+  return e;
+}
+
+EvalSpec eval_spec_from_params(const json& p, const fs::path& manifest_dir) {
+  EvalSpec s;
+  s.nav = nav_spec_from_params(p, manifest_dir);
+  s.episodes = p.at("episodes").get<int>();
+  return s;
+}
+
+int eval_episode_count(const EvalSpec& s) {
+  return int(s.nav.scenes.size() * s.nav.human_modes.size()) * s.episodes;
+}
+
+PlannedEpisode eval_episode(const EvalSpec& s, int k) {
+  PlannedEpisode e;
+  const int per_scene = int(s.nav.human_modes.size()) * s.episodes;
+  e.scene = k / per_scene;
+  e.human_mode = s.nav.human_modes[size_t((k % per_scene) / s.episodes)];
+  const int i = k % s.episodes;
+  e.key = common::stream_key(s.nav.seed, "eval/" + s.nav.scenes[size_t(e.scene)].name + "/mode" +
+                                             std::to_string(e.human_mode),
+                             uint64_t(i));
+  return e;
+}
+
+std::unique_ptr<learn::BetaVae> load_vae(const fs::path& vae_dir, const json& vae_params) {
+  learn::VaeConfig config;
+  config.seed = vae_params.at("seed").get<uint64_t>();
+  config.beta = vae_params.at("beta").get<double>();
+  config.lr = vae_params.at("lr").get<double>();
+  config.latent = vae_params.at("latent").get<int>();
+  auto vae = std::make_unique<learn::BetaVae>(config);
+  vae->load(vae_dir / "vae.ckpt");
+  return vae;
+}
+
+namespace {
+std::unique_ptr<learn::BetaVae> load_input_vae(const StageContext& ctx) {
+  const fs::path dir = ctx.input_of("vae");
+  const json meta = json::parse(read_file(dir / "meta.json"));
+  return load_vae(dir, meta.at("params"));
+}
+
+world2d::Action to_action(const std::vector<float>& a) { return world2d::from_normalized(a[0], a[1]); }
+
+json episode_summary(const EpisodeRecord& r, const NavSpec& nav, const PlannedEpisode& e) {
+  json robot = json::array(), human = json::array(), in_view = json::array();
+  for (const auto& s : r.steps) {
+    robot.push_back({s.robot.x, s.robot.y});
+    if (s.human_present) human.push_back({s.human.x, s.human.y});
+    in_view.push_back(s.detection.k_H == 1);
+  }
+  robot.push_back({r.final_robot.x, r.final_robot.y});
+  in_view.push_back(false);
+  return {{"episode", r.index},
+          {"scene", nav.scenes[size_t(e.scene)].name},
+          {"human_mode", e.human_mode},
+          {"rng_key", common::to_hex(r.rng_key)},
+          {"start", {r.start.x, r.start.y, r.start.yaw}},
+          {"goal", {r.goal.x, r.goal.y}},
+          {"outcome", outcome_name(r.outcome)},
+          {"collided_with", world2d::to_string(r.collided_with.kind)},
+          {"steps", r.steps.size()},
+          {"return", r.return_sum},
+          {"robot", robot},
+          {"human", human},
+          {"human_in_view", in_view}};
+}
+
+json job_description(const StageContext& ctx) {
+  return {{"stage", ctx.job.stage}, {"name", ctx.job.name}, {"key", ctx.job.key}, {"params", ctx.job.params}};
+}
+}  // namespace
+
+Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state) {
+  return [&agent, &vae, state](const world2d::Episode&, const Observation& obs) {
+    const std::vector<float> s = make_state(obs, vae, state);
+    return to_action(agent.act(s, nullptr));
+  };
+}
+
+void run_train_stage(StageContext& ctx) {
+  const TrainSpec spec = train_spec_from_params(ctx.job.params, ctx.manifest_dir);
+  std::unique_ptr<learn::BetaVae> vae = load_input_vae(ctx);
+  learn::Td3Agent agent(spec.td3);
+  std::vector<std::unique_ptr<raycast::DepthCamera>> cameras;
+  for (const auto& scene : spec.nav.scenes) {
+    cameras.push_back(std::make_unique<raycast::DepthCamera>(scene, camera_spec(spec.nav)));
+  }
+  world2d::Episode episode;
+  EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
+  common::Rng explore(spec.nav.seed, train_purpose(spec, "exploration"));
+  common::Rng warmup(spec.nav.seed, train_purpose(spec, "warmup"));
+
+  std::string curve = "step,episode,critic_loss,actor_loss,bc_loss,q_mean,return_mean_20\n";
+  std::string episodes_csv = "episode,scene,human_mode,outcome,collided_with,steps,return,total_steps\n";
+  std::vector<double> returns;
+  int total = 0;
+  learn::Td3UpdateStats last;
+  ctx.progress.start("steps", spec.steps);
+  for (int k = 0; total < spec.steps; ++k) {
+    const PlannedEpisode pe = train_episode(spec, k);
+    const world2d::Scene& scene = spec.nav.scenes[size_t(pe.scene)];
+    // The transition of the last step waits for its next state (the next
+    // observation) unless the step ended the episode.
+    std::vector<float> state, action;
+    float reward = 0.0f;
+    auto controller = [&](const world2d::Episode&, const Observation& obs) {
+      std::vector<float> next = make_state(obs, *vae, spec.nav.state);
+      if (!state.empty()) agent.add_experience({state, action, reward, next, false});
+      action = total < spec.warmup_steps ? agent.random_action(warmup) : agent.act(next, &explore);
+      state = std::move(next);
+      return to_action(action);
+    };
+    EpisodeRecord r = rollout(
+        episode, *cameras[size_t(pe.scene)], scene, pe.key, episode_spec(spec.nav, pe), controller,
+        [&](const StepRecord& step, const Observation& obs) {
+          logger.step(step, obs, false);
+          reward = float(step.reward);
+          if (episode.done()) agent.add_experience({state, action, float(step.reward), state, true});
+          ++total;
+          if (total > spec.warmup_steps) {
+            last = agent.update();
+            if (agent.updates() % 100 == 0) {
+              char row[200];
+              const double mean20 = returns.empty() ? NAN : [&] {
+                double sum = 0;
+                const size_t n = std::min<size_t>(20, returns.size());
+                for (size_t i = returns.size() - n; i < returns.size(); ++i) sum += returns[i];
+                return sum / double(n);
+              }();
+              std::snprintf(row, sizeof row, "%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", total, k, last.critic_loss,
+                            last.actor_loss, last.bc_loss, last.q_mean, mean20);
+              curve += row;
+              logger.training({"td3", "critic_loss", uint64_t(agent.updates()), last.critic_loss});
+              if (last.actor_updated) logger.training({"td3", "actor_loss", uint64_t(agent.updates()), last.actor_loss});
+            }
+          }
+          ctx.progress.update(std::min(total, spec.steps));
+        },
+        [&](const EpisodeRecord& head) {
+          EpisodeRecord h = head;
+          h.index = k;
+          logger.begin(h, scene, "train");
+        });
+    r.index = k;
+    logger.end(r);
+    returns.push_back(r.return_sum);
+    char row[200];
+    std::snprintf(row, sizeof row, "%d,%s,%d,%s,%s,%zu,%.6f,%d\n", k, scene.name.c_str(), pe.human_mode,
+                  outcome_name(r.outcome), world2d::to_string(r.collided_with.kind), r.steps.size(), r.return_sum,
+                  total);
+    episodes_csv += row;
+  }
+  logger.close();
+  agent.save(ctx.out_dir / "agent.ckpt");
+  write_file_atomic(ctx.out_dir / "training.csv", curve);
+  write_file_atomic(ctx.out_dir / "episodes.csv", episodes_csv);
+  std::printf("train %s: %d steps, %zu episodes, %lld updates, weight hash %s\n", spec.nav.controller.c_str(), total,
+              returns.size(), (long long)agent.updates(), common::to_hex(agent.weight_hash()).c_str());
+  ctx.progress.finish();
+}
+
+void run_eval_stage(StageContext& ctx) {
+  const EvalSpec spec = eval_spec_from_params(ctx.job.params, ctx.manifest_dir);
+  std::unique_ptr<learn::BetaVae> vae = load_input_vae(ctx);
+  const fs::path train_dir = ctx.input_of("train");
+  const json train_meta = json::parse(read_file(train_dir / "meta.json"));
+  const TrainSpec trained = train_spec_from_params(train_meta.at("params"), ctx.manifest_dir);
+  learn::Td3Agent agent(trained.td3);
+  agent.load(train_dir / "agent.ckpt");
+  std::vector<std::unique_ptr<raycast::DepthCamera>> cameras;
+  for (const auto& scene : spec.nav.scenes) {
+    cameras.push_back(std::make_unique<raycast::DepthCamera>(scene, camera_spec(spec.nav)));
+  }
+  world2d::Episode episode;
+  EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
+  const Controller policy = policy_controller(agent, *vae, spec.nav.state);
+  const int n = eval_episode_count(spec);
+  json summaries = json::array();
+  ctx.progress.start("episodes", n);
+  for (int k = 0; k < n; ++k) {
+    const PlannedEpisode pe = eval_episode(spec, k);
+    const world2d::Scene& scene = spec.nav.scenes[size_t(pe.scene)];
+    EpisodeRecord r = rollout(
+        episode, *cameras[size_t(pe.scene)], scene, pe.key, episode_spec(spec.nav, pe), policy,
+        [&](const StepRecord& step, const Observation& obs) { logger.step(step, obs, false); },
+        [&](const EpisodeRecord& head) {
+          EpisodeRecord h = head;
+          h.index = k;
+          logger.begin(h, scene, "eval");
+        });
+    r.index = k;
+    logger.end(r);
+    summaries.push_back(episode_summary(r, spec.nav, pe));
+    ctx.progress.update(k + 1);
+  }
+  logger.close();
+  write_file_atomic(ctx.out_dir / "episodes.json", summaries.dump() + "\n");
+  int goals = 0;
+  for (const auto& e : summaries) goals += e.at("outcome") == "success";
+  std::printf("eval %s (trained as %s): %d episodes, %d reached the goal\n",
+              ctx.job.params.value("evaluated_as", spec.nav.controller).c_str(), spec.nav.controller.c_str(), n, goals);
+  ctx.progress.finish();
+}
+
+}  // namespace runner

@@ -1,0 +1,75 @@
+// Learned navigation controllers: the `train` stage (TD3, with behaviour
+// cloning when demonstrations are given) and the `eval` stage (fixed policy
+// episodes). Both roll episodes through rollout(), log them to MCAP, and can
+// re-create any episode alone for replay.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "learn/td3.h"
+#include "learn/vae.h"
+#include "navstate.h"
+#include "rollout.h"
+#include "stages.h"
+
+namespace runner {
+
+// What the train and eval stages share: the scenes, the camera, the state.
+struct NavSpec {
+  std::vector<world2d::Scene> scenes;
+  std::vector<int> human_modes;
+  uint64_t seed = 1;
+  std::string controller;  // e.g. "VAE-HA"
+  StateSpec state;
+  double camera_hfov_deg = 87.0;
+  int max_steps = world2d::kMaxEpisodeSteps;
+};
+
+// Training episode k: which scene (changing every `scene_change_every`
+// episodes), which human mode, and its random stream.
+struct PlannedEpisode {
+  int scene = 0;
+  int human_mode = 1;
+  uint64_t key = 0;
+};
+
+struct TrainSpec {
+  NavSpec nav;
+  learn::Td3Config td3;
+  int steps = 1000;
+  int warmup_steps = 100;
+  int scene_change_every = 50;
+};
+TrainSpec train_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
+PlannedEpisode train_episode(const TrainSpec& spec, int k);
+
+struct EvalSpec {
+  NavSpec nav;
+  int episodes = 10;  // per scene and human mode
+};
+EvalSpec eval_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
+// Evaluation episode k: scenes x modes x episodes in that order. The stream
+// depends on (seed, scene, mode, index) only, so every controller meets the
+// same starts, goals and humans.
+PlannedEpisode eval_episode(const EvalSpec& spec, int k);
+int eval_episode_count(const EvalSpec& spec);
+
+world2d::EpisodeSpec episode_spec(const NavSpec& nav, const PlannedEpisode& e);
+raycast::CameraSpec camera_spec(const NavSpec& nav);
+
+// A deterministic policy from an actor checkpoint and a VAE.
+Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state);
+
+void run_train_stage(StageContext& ctx);
+void run_eval_stage(StageContext& ctx);
+
+// The artifacts of an eval or train job name their inputs' checkpoints in
+// job.json; replay reloads them from these files.
+std::unique_ptr<learn::BetaVae> load_vae(const std::filesystem::path& vae_dir, const nlohmann::json& vae_params);
+
+}  // namespace runner
