@@ -20,3 +20,5 @@ if(PERNAV_NODE)
   set_tests_properties(runner_sim_log_official_check PROPERTIES
     FIXTURES_REQUIRED runner_sim_log LABELS runner TIMEOUT 120)
 endif()
+
+pernav_add_test(runner_episode_golden_tests SOURCES episode_golden_test.cpp LIBS pernav::runner_core)

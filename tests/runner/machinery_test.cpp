@@ -318,3 +318,41 @@ TEST(Machinery, ReadmeDocumentsEveryKey) {
     EXPECT_NE(readme.find("`" + k.path + "`"), std::string::npos) << k.path;
   }
 }
+
+TEST(Machinery, CleanRemovesWhatTheManifestNoLongerReferences) {
+  const fs::path dir = fresh_dir("clean");
+  ASSERT_EQ(run("run " + kManifest.string() + " --out " + dir.string() + " --quiet").exit_code, 0);
+  // With one human mode fewer, the mode-3 episodes and the old VAE are unreferenced.
+  const std::string fewer = " --set sim.human_modes=[1]";
+  Result dry = run("clean " + kManifest.string() + fewer + " --out " + dir.string() + " -n");
+  ASSERT_EQ(dry.exit_code, 0) << dry.output;
+  EXPECT_NE(dry.output.find("6 entries would be removed"), std::string::npos) << dry.output;  // 2 artifacts, 2 jobs, 2 logs
+  EXPECT_EQ(content_hashes(dir).size(), 3u);  // a dry run removes nothing
+  Result clean = run("clean " + kManifest.string() + fewer + " --out " + dir.string());
+  EXPECT_NE(clean.output.find("6 entries removed"), std::string::npos) << clean.output;
+  const auto left = content_hashes(dir);
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left.begin()->first, "sim/office/mode1");
+  // What is left is still reused.
+  Result again = run("run " + kManifest.string() + fewer + " --out " + dir.string() + " --plain");
+  EXPECT_NE(again.output.find("1 jobs ran, 1 reused"), std::string::npos) << again.output;
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, ReplayWritesAFullDetailLogOfOneEpisode) {
+  const fs::path dir = fresh_dir("detail");
+  ASSERT_EQ(run("run " + kManifest.string() + " --out " + dir.string() + " --quiet").exit_code, 0);
+  const fs::path log = artifact_of(dir, "sim", "episodes.mcap");
+  const fs::path detail = dir / "detail.mcap";
+  Result r = run("replay " + log.string() + " --episode 1 --detail " + detail.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const logs::ReadResult d = logs::Reader(detail).read(logs::ReadMode::indexed);
+  std::map<std::string, int> per_topic;
+  for (const auto& m : d.messages) ++per_topic[d.channels.at(m.channel_id).topic];
+  EXPECT_EQ(per_topic["/episode/start"], 1);
+  EXPECT_GT(per_topic["/tf/robot"], 0);
+  // Every step has its depth frame, although the job logged every third only.
+  EXPECT_EQ(per_topic["/camera/depth"], per_topic["/tf/robot"]);
+  EXPECT_EQ(per_topic["/scene"], 1);
+  fs::remove_all(dir);
+}
