@@ -6,6 +6,7 @@
 #include "common/hash.h"
 #include "episode_logging.h"
 #include "graph.h"
+#include "plan.h"
 
 namespace runner {
 namespace fs = std::filesystem;
@@ -15,13 +16,7 @@ namespace {
 
 NavSpec nav_spec_from_params(const json& p, const fs::path& manifest_dir) {
   NavSpec n;
-  for (const json& ref : p.at("scenes")) {
-    const fs::path file = manifest_dir / ref.at("file").get<std::string>();
-    if (sha256_file(file) != ref.at("sha256").get<std::string>()) {
-      throw std::runtime_error(file.string() + ": scene file changed since the job was planned");
-    }
-    n.scenes.push_back(world2d::load_scene(file.string()));
-  }
+  for (const json& ref : p.at("scenes")) n.scenes.push_back(load_scene_ref(ref, manifest_dir));
   n.human_modes = p.at("human_modes").get<std::vector<int>>();
   n.seed = p.at("seed").get<uint64_t>();
   n.controller = p.at("controller").get<std::string>();
@@ -155,6 +150,13 @@ json episode_summary(const EpisodeRecord& r, const NavSpec& nav, const PlannedEp
           {"human_in_view", in_view}};
 }
 
+// One camera per scene, built once per job (each holds its Embree scene).
+std::vector<std::unique_ptr<raycast::DepthCamera>> make_cameras(const NavSpec& nav) {
+  std::vector<std::unique_ptr<raycast::DepthCamera>> cameras;
+  for (const auto& scene : nav.scenes) cameras.push_back(std::make_unique<raycast::DepthCamera>(scene, camera_spec(nav)));
+  return cameras;
+}
+
 json job_description(const StageContext& ctx) {
   return {{"stage", ctx.job.stage}, {"name", ctx.job.name}, {"key", ctx.job.key}, {"params", ctx.job.params}};
 }
@@ -171,10 +173,7 @@ void run_train_stage(StageContext& ctx) {
   const TrainSpec spec = train_spec_from_params(ctx.job.params, ctx.manifest_dir);
   std::unique_ptr<learn::BetaVae> vae = load_input_vae(ctx);
   learn::Td3Agent agent(spec.td3);
-  std::vector<std::unique_ptr<raycast::DepthCamera>> cameras;
-  for (const auto& scene : spec.nav.scenes) {
-    cameras.push_back(std::make_unique<raycast::DepthCamera>(scene, camera_spec(spec.nav)));
-  }
+  const auto cameras = make_cameras(spec.nav);
   world2d::Episode episode;
   EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
   common::Rng explore(spec.nav.seed, train_purpose(spec, "exploration"));
@@ -257,10 +256,7 @@ void run_eval_stage(StageContext& ctx) {
   const TrainSpec trained = train_spec_from_params(train_meta.at("params"), ctx.manifest_dir);
   learn::Td3Agent agent(trained.td3);
   agent.load(train_dir / "agent.ckpt");
-  std::vector<std::unique_ptr<raycast::DepthCamera>> cameras;
-  for (const auto& scene : spec.nav.scenes) {
-    cameras.push_back(std::make_unique<raycast::DepthCamera>(scene, camera_spec(spec.nav)));
-  }
+  const auto cameras = make_cameras(spec.nav);
   world2d::Episode episode;
   EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
   const Controller policy = policy_controller(agent, *vae, spec.nav.state);

@@ -23,6 +23,14 @@ json scene_ref(const Manifest& m, const std::string& name) {
 
 }  // namespace
 
+world2d::Scene load_scene_ref(const json& ref, const fs::path& manifest_dir) {
+  const fs::path file = manifest_dir / ref.at("file").get<std::string>();
+  if (sha256_file(file) != ref.at("sha256").get<std::string>()) {
+    throw std::runtime_error(file.string() + ": scene file changed since the job was planned");
+  }
+  return world2d::load_scene(file.string());
+}
+
 Graph plan(const Manifest& m) {
   Graph g;
   const int64_t seed = m.get<int64_t>("run.seed");

@@ -5,9 +5,14 @@
 
 #include "graph.h"
 #include "manifest.h"
+#include "world2d/world2d.h"
 
 namespace runner {
 
 Graph plan(const Manifest& manifest);
+
+// Loads a scene named in job parameters as {name, file, sha256}, the file
+// relative to manifest_dir; throws if the file changed since planning.
+world2d::Scene load_scene_ref(const nlohmann::json& ref, const std::filesystem::path& manifest_dir);
 
 }  // namespace runner

@@ -10,6 +10,7 @@
 #include "episode_logging.h"
 #include "graph.h"
 #include "images.h"
+#include "plan.h"
 #include "world2d/scripted.h"
 
 namespace runner {
@@ -58,11 +59,7 @@ Controller scripted_controller() {
 
 SimSpec sim_spec_from_params(const json& p, const fs::path& manifest_dir) {
   SimSpec s;
-  const fs::path file = manifest_dir / p.at("scene").at("file").get<std::string>();
-  if (sha256_file(file) != p.at("scene").at("sha256").get<std::string>()) {
-    throw std::runtime_error(file.string() + ": scene file changed since the job was planned");
-  }
-  s.scene = world2d::load_scene(file.string());
+  s.scene = load_scene_ref(p.at("scene"), manifest_dir);
   s.seed = p.at("seed").get<uint64_t>();
   s.human_mode = p.at("human_mode").get<int>();
   s.episodes = p.at("episodes").get<int>();
