@@ -6,7 +6,7 @@ add_library(pernav_runner_core STATIC ${runner_sources})
 target_include_directories(pernav_runner_core PUBLIC src)
 target_link_libraries(pernav_runner_core PUBLIC
   pernav::common tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json)
-foreach(module world2d raycast logs learn metrics)
+foreach(module world2d raycast logs learn metrics demos)
   if(TARGET pernav_${module})
     target_link_libraries(pernav_runner_core PUBLIC pernav::${module})
   endif()

@@ -173,6 +173,22 @@ void run_train_stage(StageContext& ctx) {
   const TrainSpec spec = train_spec_from_params(ctx.job.params, ctx.manifest_dir);
   std::unique_ptr<learn::BetaVae> vae = load_input_vae(ctx);
   learn::Td3Agent agent(spec.td3);
+  // The static demonstration buffer, when the controller learns from demonstrations.
+  for (const auto& [name, dir] : ctx.inputs) {
+    if (name.rfind("demos/", 0) != 0) continue;
+    const DemoBuffer demos = read_demo_buffer(dir / "demos.bin");
+    if (demos.state_dim != spec.td3.state_dim) {
+      throw std::runtime_error(dir.string() + "/demos.bin: state size " + std::to_string(demos.state_dim) +
+                               ", the controller's is " + std::to_string(spec.td3.state_dim));
+    }
+    const size_t d = size_t(demos.state_dim);
+    for (size_t i = 0; i < demos.rewards.size(); ++i) {
+      agent.add_demonstration({std::span<const float>(&demos.states[i * d], d),
+                               std::span<const float>(&demos.actions[i * 2], 2), demos.rewards[i],
+                               std::span<const float>(&demos.next_states[i * d], d), demos.dones[i] != 0});
+    }
+    std::printf("train %s: %zu demonstration transitions\n", spec.nav.controller.c_str(), demos.rewards.size());
+  }
   const auto cameras = make_cameras(spec.nav);
   world2d::Episode episode;
   EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);

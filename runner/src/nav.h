@@ -65,6 +65,15 @@ raycast::CameraSpec camera_spec(const NavSpec& nav);
 // A deterministic policy from an actor checkpoint and a VAE.
 Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state);
 
+// The demonstration buffer's transitions, row by row (stage_demos.cpp).
+struct DemoBuffer {
+  int state_dim = 0;
+  std::vector<float> states, actions, rewards, next_states;
+  std::vector<uint8_t> dones;
+};
+void write_demo_buffer(const std::filesystem::path& path, const DemoBuffer& buffer);
+DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws naming the file and byte
+
 void run_train_stage(StageContext& ctx);
 void run_eval_stage(StageContext& ctx);
 

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "common/rng.h"
+#include "demos/demos.h"
 
 namespace runner {
 namespace fs = std::filesystem;
@@ -89,6 +90,51 @@ Graph plan(const Manifest& m) {
                 {"camera_hfov_deg", m.get<double>("sim.camera_hfov_deg")},
                 {"max_steps", m.get<int>("train.max_steps")}};
   };
+  // Demonstration buffers, one per state space that a controller learning
+  // from demonstrations uses (with or without d_G).
+  json demo_files = json::array();
+  if (!m.get<std::string>("demos.index").empty()) {
+    const fs::path index = m.path("demos.index");
+    const auto wanted = m.get<std::vector<std::string>>("demos.use");
+    std::vector<demos::Scenario> scenarios;
+    try {
+      scenarios = demos::load_index(index.string());
+    } catch (const std::exception& e) {
+      throw ManifestError({m.file().string() + ": demos.index: " + e.what()});
+    }
+    for (const std::string& w : wanted) {
+      if (std::none_of(scenarios.begin(), scenarios.end(), [&](const auto& s) { return s.name == w; })) {
+        const auto& v = m.values().at("demos.use");
+        throw ManifestError({v.file + ":" + std::to_string(v.line) + ": demos.use: no scenario named '" + w +
+                             "' in " + index.string()});
+      }
+    }
+    for (const demos::Scenario& sc : scenarios) {
+      if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), sc.name) == wanted.end()) continue;
+      for (const std::string& f : sc.files) {
+        const fs::path file = index.parent_path() / f;
+        demo_files.push_back({{"file", fs::relative(file, m.dir()).lexically_normal().string()},
+                              {"sha256", sha256_file(file)},
+                              {"scenario", sc.name},
+                              {"scene", scene_ref(m, sc.scene)}});
+      }
+    }
+  }
+  auto demos_job = [&](bool goal_distance) -> std::string {
+    const std::string name = std::string("demos/") + (goal_distance ? "with_goal_distance" : "without_goal_distance");
+    if (g.find(name)) return name;
+    Job job;
+    job.stage = "demos";
+    job.name = name;
+    job.params = {{"files", demo_files},
+                  {"goal_distance", goal_distance},
+                  {"latent", m.get<int>("vae.latent")},
+                  {"camera_hfov_deg", m.get<double>("sim.camera_hfov_deg")},
+                  {"max_steps", m.get<int>("train.max_steps")}};
+    job.inputs = {vae_job};
+    return g.add(std::move(job)).name;
+  };
+
   const int seeds = m.get<int>("train.seeds");
   for (const std::string& name : controllers) {
     const std::string trained = m.get<std::string>("controllers." + name + ".train_as");
@@ -109,9 +155,17 @@ Graph plan(const Manifest& m) {
       for (const char* k : {"seeds", "steps", "warmup_steps", "scene_change_every", "human_modes", "max_steps"}) {
         td3.erase(k);
       }
+      const bool learns_from_demos = m.get<bool>("controllers." + name + ".demonstrations");
+      if (!learns_from_demos) {
+        td3["lambda_bc"] = 0.0;  // plain TD3 (VAE-ND): no BC loss, no demonstration batch
+        td3["batch_demo"] = 0;
+      }
       job.params["td3"] = td3;
       for (const char* k : {"steps", "warmup_steps", "scene_change_every"}) job.params[k] = m.at(std::string("train.") + k);
       job.inputs = {vae_job};
+      if (learns_from_demos && !demo_files.empty()) {
+        job.inputs.push_back(demos_job(m.get<bool>("controllers." + name + ".goal_distance")));
+      }
       g.add(std::move(job));
     }
   }

@@ -32,6 +32,12 @@ const std::vector<KeySpec>& manifest_schema() {
       {"vae.dropout", K::kFloat, 0.05, "pixel dropout of the noisy training input (paper: 5 %)", 0.0, 1.0},
       {"vae.range_m", K::kFloat, 6.0, "depth normalization range (paper: 6 m)", 0.1, 100.0},
 
+      {"demos.index", K::kString, "", "index of the demonstration scenarios (e.g. demonstrations/index.toml); "
+       "empty: no demonstrations", {}, {}, {}, true},
+      {"demos.use", K::kStringList, json::array(), "scenario names to use (empty: every scenario of the index)"},
+
+      {"controllers.*.demonstrations", K::kBool, true,
+       "learn from the demonstration buffer with the BC loss (false: plain TD3, the VAE-ND configuration)"},
       {"controllers.*.goal_distance", K::kBool, true, "d_G in the state (false: the VAE-NG ablation)"},
       {"controllers.*.human_detection", K::kBool, true,
        "k_H, d_H, delta-alpha_H at evaluation (false: VAE-HU, human detection off)"},

@@ -15,6 +15,7 @@ using nlohmann::json;
 void run_sim_stage(StageContext& ctx);
 void run_vae_stage(StageContext& ctx);
 void run_train_stage(StageContext& ctx);
+void run_demos_stage(StageContext& ctx);
 void run_eval_stage(StageContext& ctx);
 
 const std::vector<StageKind>& stage_kinds() {
@@ -22,6 +23,8 @@ const std::vector<StageKind>& stage_kinds() {
       {"sim", 1, "simulation episodes with the scripted controller: MCAP log, episode table, depth frames",
        &run_sim_stage},
       {"vae", 1, "the beta-VAE trained on the depth frames of its input jobs", &run_vae_stage},
+      {"demos", 1, "the demonstration buffer: demonstrations replayed through the perception pipeline",
+       &run_demos_stage},
       {"train", 1, "a navigation controller trained with TD3 (+BC) on VAE states", &run_train_stage},
       {"eval", 1, "episodes of a trained controller with a fixed policy", &run_eval_stage},
   };

@@ -356,3 +356,55 @@ TEST(Machinery, ReplayWritesAFullDetailLogOfOneEpisode) {
   EXPECT_EQ(per_topic["/scene"], 1);
   fs::remove_all(dir);
 }
+
+namespace {
+// A manifest with demonstrations: the controllers test manifest plus an index
+// of the given demonstration files (all in the desk_static scenario, office).
+fs::path demos_manifest(const fs::path& dir, const std::vector<std::string>& files) {
+  fs::create_directories(dir);
+  std::string list;
+  for (const auto& f : files) list += (list.empty() ? "\"" : ", \"") + f + "\"";
+  std::ofstream(dir / "index.toml") << "[[scenario]]\nname = \"desk_static\"\nscene = \"office\"\n"
+                                       "title = \"t\"\ndescription = \"d\"\nhuman = \"static\"\nshowcased = false\nfiles = [" +
+                                           list + "]\n";
+  std::ofstream(dir / "m.toml") << "include = [\"" + kControllers.string() + "\"]\n[demos]\nindex = \"index.toml\"\n"
+                                   "[train]\nbatch_demo = 16\n[controllers.VAE-ND]\ndemonstrations = false\n";
+  return dir / "m.toml";
+}
+}  // namespace
+
+TEST(Machinery, DemonstrationBufferFeedsBehaviourCloning) {
+  const fs::path dir = fresh_dir("demos");
+  fs::create_directories(dir);
+  fs::copy_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml", dir / "good.toml");
+  const fs::path manifest = demos_manifest(dir, {"good.toml"});
+  const runner::Graph g = runner::plan(runner::Manifest::load(manifest));
+  // VAE-HA and VAE-HU share one training that reads the buffer; VAE-ND is plain TD3.
+  EXPECT_EQ(g.at("train/VAE-HA/seed0").inputs.back(), "demos/with_goal_distance");
+  EXPECT_EQ(g.at("train/VAE-NG/seed0").inputs.back(), "demos/without_goal_distance");
+  EXPECT_EQ(g.at("train/VAE-ND/seed0").inputs.size(), 1u);
+  EXPECT_EQ(g.at("train/VAE-ND/seed0").params.at("td3").at("lambda_bc"), 0.0);
+  Result r = run("run " + manifest.string() + " --out " + (dir / "run").string() + " --plain");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string log = runner::read_file(dir / "run" / "logs" / (g.at("train/VAE-HA/seed0").key.substr(0, 16) + ".log"));
+  EXPECT_NE(log.find("demonstration transitions"), std::string::npos) << log;
+  const std::string table = runner::read_file(artifact_of(dir / "run", "demos", "demos.csv"));
+  EXPECT_NE(table.find("good.toml,desk_static,office,"), std::string::npos) << table;
+  EXPECT_NE(table.find(",success,"), std::string::npos) << table;
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, ACollidingDemonstrationFailsItsJobWithFileAndTime) {
+  const fs::path dir = fresh_dir("bad_demo");
+  fs::create_directories(dir);
+  std::string text = runner::read_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml");
+  // The person now stands on the drawn path.
+  text.replace(text.find("position = [1.1, 3.7]"), 21, "position = [2.95, 3.0]");
+  std::ofstream(dir / "bad.toml") << text;
+  const fs::path manifest = demos_manifest(dir, {"bad.toml"});
+  Result r = run("run " + manifest.string() + " --out " + (dir / "run").string() + " --plain");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("FAILED demos/with_goal_distance"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.toml: t="), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
