@@ -6,6 +6,7 @@
 #include "common/hash.h"
 #include "episode_logging.h"
 #include "graph.h"
+#include "demos/demos.h"
 #include "plan.h"
 
 namespace runner {
@@ -87,11 +88,66 @@ EvalSpec eval_spec_from_params(const json& p, const fs::path& manifest_dir) {
   EvalSpec s;
   s.nav = nav_spec_from_params(p, manifest_dir);
   s.episodes = p.at("episodes").get<int>();
+  if (p.contains("scenario_demos")) {
+    s.episodes_per_demo = p.at("episodes_per_demo").get<int>();
+    for (const json& d : p.at("scenario_demos")) {
+      const fs::path file = manifest_dir / d.at("file").get<std::string>();
+      if (sha256_file(file) != d.at("sha256").get<std::string>()) {
+        throw std::runtime_error(file.string() + ": demonstration file changed since the job was planned");
+      }
+      const demos::Demonstration demo = demos::load_demonstration(file.string());
+      ScenarioDemo sd;
+      sd.scenario = d.at("scenario").get<std::string>();
+      sd.file = d.at("file").get<std::string>();
+      for (size_t i = 0; i < s.nav.scenes.size(); ++i) {
+        if (s.nav.scenes[i].name == demo.scene) sd.scene = int(i);
+      }
+      sd.spec = demos::episode_spec(demo, s.nav.max_steps);
+      sd.spec.reward = world2d::RewardParams::training();
+      sd.drawn_path = demo.path.sampled(0.05);
+      if (demo.static_human) sd.human_path = {*demo.static_human};
+      if (sd.spec.human_trajectory) {
+        for (const auto& tp : sd.spec.human_trajectory->points) sd.human_path.push_back({tp.x, tp.y});
+      }
+      s.demos.push_back(std::move(sd));
+    }
+  }
   return s;
 }
 
 int eval_episode_count(const EvalSpec& s) {
+  if (!s.demos.empty()) return int(s.demos.size()) * s.episodes_per_demo;
   return int(s.nav.scenes.size() * s.nav.human_modes.size()) * s.episodes;
+}
+
+world2d::EpisodeSpec eval_episode_spec(const EvalSpec& s, int k, PlannedEpisode& e) {
+  if (s.demos.empty()) {
+    e = eval_episode(s, k);
+    return episode_spec(s.nav, e);
+  }
+  const ScenarioDemo& d = s.demos[size_t(k / s.episodes_per_demo)];
+  const int j = k % s.episodes_per_demo;
+  e.scene = d.scene;
+  e.human_mode = int(d.spec.human_mode);
+  e.key = common::stream_key(s.nav.seed, "eval-scenario/" + d.file, uint64_t(j));
+  world2d::EpisodeSpec spec = d.spec;
+  if (j > 0) {
+    // Starts around the demonstrated one, clear of obstacles (the paper
+    // randomizes the start and keeps the goal).
+    common::Rng rng(e.key);
+    const world2d::Scene& scene = s.nav.scenes[size_t(d.scene)];
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      world2d::Pose2 p = *d.spec.start;
+      p.x += rng.uniform(-s.start_jitter_m, s.start_jitter_m);
+      p.y += rng.uniform(-s.start_jitter_m, s.start_jitter_m);
+      p.yaw = world2d::wrap_angle(p.yaw + rng.uniform(-s.start_jitter_rad, s.start_jitter_rad));
+      if (world2d::distance_to_obstacles(scene, {p.x, p.y}) > world2d::kRobotRadius_m + world2d::kSampleMargin_m) {
+        spec.start = p;
+        break;
+      }
+    }
+  }
+  return spec;
 }
 
 PlannedEpisode eval_episode(const EvalSpec& s, int k) {
@@ -127,13 +183,15 @@ std::unique_ptr<learn::BetaVae> load_input_vae(const StageContext& ctx) {
 world2d::Action to_action(const std::vector<float>& a) { return world2d::from_normalized(a[0], a[1]); }
 
 json episode_summary(const EpisodeRecord& r, const NavSpec& nav, const PlannedEpisode& e) {
-  json robot = json::array(), human = json::array(), in_view = json::array();
+  json robot = json::array(), yaw = json::array(), human = json::array(), in_view = json::array();
   for (const auto& s : r.steps) {
     robot.push_back({s.robot.x, s.robot.y});
+    yaw.push_back(s.robot.yaw);
     if (s.human_present) human.push_back({s.human.x, s.human.y});
     in_view.push_back(s.detection.k_H == 1);
   }
   robot.push_back({r.final_robot.x, r.final_robot.y});
+  yaw.push_back(r.final_robot.yaw);
   in_view.push_back(false);
   return {{"episode", r.index},
           {"scene", nav.scenes[size_t(e.scene)].name},
@@ -146,6 +204,7 @@ json episode_summary(const EpisodeRecord& r, const NavSpec& nav, const PlannedEp
           {"steps", r.steps.size()},
           {"return", r.return_sum},
           {"robot", robot},
+          {"robot_yaw", yaw},
           {"human", human},
           {"human_in_view", in_view}};
 }
@@ -280,10 +339,11 @@ void run_eval_stage(StageContext& ctx) {
   json summaries = json::array();
   ctx.progress.start("episodes", n);
   for (int k = 0; k < n; ++k) {
-    const PlannedEpisode pe = eval_episode(spec, k);
+    PlannedEpisode pe;
+    const world2d::EpisodeSpec ep_spec = eval_episode_spec(spec, k, pe);
     const world2d::Scene& scene = spec.nav.scenes[size_t(pe.scene)];
     EpisodeRecord r = rollout(
-        episode, *cameras[size_t(pe.scene)], scene, pe.key, episode_spec(spec.nav, pe), policy,
+        episode, *cameras[size_t(pe.scene)], scene, pe.key, ep_spec, policy,
         [&](const StepRecord& step, const Observation& obs) { logger.step(step, obs, false); },
         [&](const EpisodeRecord& head) {
           EpisodeRecord h = head;
@@ -292,7 +352,13 @@ void run_eval_stage(StageContext& ctx) {
         });
     r.index = k;
     logger.end(r);
-    summaries.push_back(episode_summary(r, spec.nav, pe));
+    json summary = episode_summary(r, spec.nav, pe);
+    if (!spec.demos.empty()) {
+      const ScenarioDemo& d = spec.demos[size_t(k / spec.episodes_per_demo)];
+      summary["scenario"] = d.scenario;
+      summary["demonstration"] = d.file;
+    }
+    summaries.push_back(std::move(summary));
     ctx.progress.update(k + 1);
   }
   logger.close();

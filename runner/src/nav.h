@@ -48,9 +48,24 @@ struct TrainSpec {
 TrainSpec train_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
 PlannedEpisode train_episode(const TrainSpec& spec, int k);
 
+// A demonstration scenario evaluated as the paper's Fig. 5 and 8 do: the
+// demonstration's goal and human (static, or replaying the demonstrated
+// walk), the start taken from the demonstration and randomized around it.
+struct ScenarioDemo {
+  std::string scenario;
+  std::string file;    // relative to the manifest, as planned
+  int scene = 0;       // index into NavSpec::scenes
+  world2d::EpisodeSpec spec;  // from demos::episode_spec, training reward
+  std::vector<world2d::Vec2> drawn_path;  // the demonstrated preference
+  std::vector<world2d::Vec2> human_path;  // one point: static
+};
+
 struct EvalSpec {
   NavSpec nav;
-  int episodes = 10;  // per scene and human mode
+  int episodes = 10;  // per scene and human mode (random episodes)
+  std::vector<ScenarioDemo> demos;  // when set, scenario episodes instead
+  int episodes_per_demo = 0;
+  double start_jitter_m = 0.25, start_jitter_rad = 0.3;
 };
 EvalSpec eval_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
 // Evaluation episode k: scenes x modes x episodes in that order. The stream
@@ -58,6 +73,8 @@ EvalSpec eval_spec_from_params(const nlohmann::json& params, const std::filesyst
 // same starts, goals and humans.
 PlannedEpisode eval_episode(const EvalSpec& spec, int k);
 int eval_episode_count(const EvalSpec& spec);
+// The episode spec of evaluation episode k (random or scenario episode).
+world2d::EpisodeSpec eval_episode_spec(const EvalSpec& spec, int k, PlannedEpisode& planned);
 
 world2d::EpisodeSpec episode_spec(const NavSpec& nav, const PlannedEpisode& e);
 raycast::CameraSpec camera_spec(const NavSpec& nav);

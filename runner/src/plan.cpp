@@ -187,6 +187,33 @@ Graph plan(const Manifest& m) {
       }
     }
   }
+  const int per_demo = m.get<int>("eval.episodes_per_demo");
+  if (per_demo > 0 && !demo_files.empty()) {
+    for (const json& d : demo_files) {
+      const std::string scene = d.at("scene").at("name").get<std::string>();
+      if (std::find(scenes.begin(), scenes.end(), scene) == scenes.end()) {
+        throw ManifestError({m.file().string() + ": scenes.use: the demonstration " + d.at("file").get<std::string>() +
+                             " is in scene '" + scene + "', which scenes.use does not list"});
+      }
+    }
+    for (const std::string& name : controllers) {
+      std::string trained = m.get<std::string>("controllers." + name + ".train_as");
+      if (trained.empty()) trained = name;
+      for (int i = 0; i < seeds; ++i) {
+        Job job;
+        job.stage = "eval";
+        job.name = "eval/" + name + "/seed" + std::to_string(i) + "/scenarios";
+        job.params = nav_params(name, trained, uint64_t(seed));
+        job.params["evaluated_as"] = name;
+        job.params["human_modes"] = json::array();
+        job.params["episodes"] = 0;
+        job.params["scenario_demos"] = demo_files;
+        job.params["episodes_per_demo"] = per_demo;
+        job.inputs = {vae_job, "train/" + trained + "/seed" + std::to_string(i)};
+        g.add(std::move(job));
+      }
+    }
+  }
   return g;
 }
 

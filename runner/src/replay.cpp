@@ -148,7 +148,8 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
     rec = rollout(ep, camera, *scene, pe.key, episode_spec(train->nav, pe), logged_actions, keep);
   } else if (stage == "eval") {
     eval = std::make_unique<EvalSpec>(eval_spec_from_params(job.at("params"), manifest_dir));
-    const PlannedEpisode pe = eval_episode(*eval, episode);
+    PlannedEpisode pe;
+    const world2d::EpisodeSpec ep_spec = eval_episode_spec(*eval, episode, pe);
     scene = &eval->nav.scenes[size_t(pe.scene)];
     const fs::path vae_dir = input_dir("vae"), train_dir = input_dir("train");
     auto vae = load_vae(vae_dir, json::parse(read_file(vae_dir / "meta.json")).at("params"));
@@ -158,8 +159,7 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
     agent.load(train_dir / "agent.ckpt");
     world2d::Episode ep;
     raycast::DepthCamera camera(*scene, camera_spec(eval->nav));
-    rec = rollout(ep, camera, *scene, pe.key, episode_spec(eval->nav, pe),
-                  policy_controller(agent, *vae, eval->nav.state), keep);
+    rec = rollout(ep, camera, *scene, pe.key, ep_spec, policy_controller(agent, *vae, eval->nav.state), keep);
   } else {
     throw std::runtime_error(log.string() + ": replay of stage '" + stage + "' is not supported");
   }

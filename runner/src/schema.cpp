@@ -66,6 +66,9 @@ const std::vector<KeySpec>& manifest_schema() {
 
       {"eval.episodes", K::kInt, 0, "evaluation episodes per scene and human mode (0: no evaluation)", 0, 1000000},
       {"eval.human_modes", K::kIntList, json::array({1, 2, 3, 4}), "human modes of the evaluation", 1, 4},
+      {"eval.episodes_per_demo", K::kInt, 0,
+       "episodes per demonstration of demos.index, from its start (randomized after the first), goal and human "
+       "(paper Fig. 5, 8; 0: none)", 0, 1000000},
   };
   return schema;
 }
