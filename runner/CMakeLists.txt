@@ -15,3 +15,6 @@ add_library(pernav::runner_core ALIAS pernav_runner_core)
 
 add_executable(runner src/main.cpp)
 target_link_libraries(runner PRIVATE pernav_runner_core)
+# The report stage runs the renderer from the source tree.
+target_compile_definitions(pernav_runner_core PRIVATE
+  PERNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PERNAV_VERSION="${PROJECT_VERSION}")

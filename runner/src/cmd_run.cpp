@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "manifest.h"
 #include "plan.h"
+#include "report.h"
 #include "stages.h"
 
 namespace runner {
@@ -72,6 +73,14 @@ void register_run(CLI::App& app) {
     RunSummary summary = run_local(l.graph, store, options);
     print_summary(summary, store, options.output == OutputMode::kAuto ? OutputMode::kPlain : options.output);
     if (!summary.ok()) std::exit(1);
+    if (l.graph.find("analysis")) {
+      const fs::path index = write_report(l.manifest, l.graph, store, summary);
+      if (options.output == OutputMode::kJson) {
+        std::printf("%s\n", nlohmann::json({{"event", "report"}, {"path", index.string()}}).dump().c_str());
+      } else {
+        std::fprintf(stderr, "report: %s\n", index.c_str());
+      }
+    }
   });
 }
 

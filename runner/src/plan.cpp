@@ -214,6 +214,19 @@ Graph plan(const Manifest& m) {
       }
     }
   }
+  // The analysis reads every evaluation.
+  std::vector<std::string> evals;
+  for (const Job& j : g.jobs()) {
+    if (j.stage == "eval") evals.push_back(j.name);
+  }
+  if (!evals.empty()) {
+    Job job;
+    job.stage = "analysis";
+    job.name = "analysis";
+    job.params = {{"frechet", "continuous"}};
+    job.inputs = evals;
+    g.add(std::move(job));
+  }
   return g;
 }
 

@@ -408,3 +408,42 @@ TEST(Machinery, ACollidingDemonstrationFailsItsJobWithFileAndTime) {
   EXPECT_NE(r.output.find("bad.toml: t="), std::string::npos) << r.output;
   fs::remove_all(dir);
 }
+
+TEST(Machinery, RunEndsWithAReportFromTheAnalysis) {
+  const fs::path dir = fresh_dir("report");
+  fs::create_directories(dir);
+  fs::copy_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml", dir / "good.toml");
+  const fs::path manifest = demos_manifest(dir, {"good.toml"});
+  Result r = run("run " + manifest.string() + " --out " + (dir / "run").string() +
+                 " --plain --set eval.episodes_per_demo=2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("report: " + (dir / "run" / "report" / "index.html").string()), std::string::npos)
+      << r.output;
+  const std::string html = runner::read_file(dir / "run" / "report" / "index.html");
+  EXPECT_NE(html.find("Paper vs us"), std::string::npos);
+  // Scenario episodes are the paper's demonstration behaviour (mode 5), per controller.
+  const json rates = json::parse(runner::read_file(dir / "run" / "report" / "tables" / "rates.json"));
+  int scenario_rows = 0;
+  for (const json& row : rates) {
+    if (row.at("scenario").is_string()) {
+      ++scenario_rows;
+      EXPECT_EQ(row.at("human_mode"), 5) << row.dump();
+      EXPECT_EQ(row.at("episodes"), 2) << row.dump();
+    }
+  }
+  EXPECT_EQ(scenario_rows, 4);  // VAE-HA, VAE-HU, VAE-ND, VAE-NG in desk_static
+  const json frechet = json::parse(runner::read_file(dir / "run" / "report-input" / "frechet.json"));
+  EXPECT_EQ(frechet.size(), 8u);
+  for (const json& f : frechet) {
+    EXPECT_GE(f.at("t_star").get<double>(), 0.0);
+    EXPECT_LE(f.at("t_star").get<double>(), 1.0);
+    EXPECT_LE(f.at("f_t_star_m").get<double>(), f.at("frechet_m").get<double>());
+  }
+  // A rerun reuses every job and renders the same tables.
+  const std::string before = runner::read_file(dir / "run" / "report" / "tables" / "frechet.json");
+  Result again = run("run " + manifest.string() + " --out " + (dir / "run").string() +
+                     " --plain --set eval.episodes_per_demo=2");
+  EXPECT_NE(again.output.find("0 jobs ran"), std::string::npos) << again.output;
+  EXPECT_EQ(runner::read_file(dir / "run" / "report" / "tables" / "frechet.json"), before);
+  fs::remove_all(dir);
+}
