@@ -97,7 +97,6 @@ void EpisodeLogger::end(const EpisodeRecord& rec) {
   log_.end(time_ns(duration_s) + 2, e);
   // The next episode starts a second after this one ended.
   offset_s_ += duration_s + 1.0;
-  ++index_;
 }
 
 void EpisodeLogger::training(const logs::episode::TrainingPoint& point) {

@@ -35,7 +35,6 @@ class EpisodeLogger {
   std::string configuration_;
   double offset_s_ = 0.0;
   uint64_t last_time_ns_ = 0, training_time_ns_ = 0;
-  int index_ = 0;
 };
 
 const char* outcome_name(world2d::Termination t);  // "success", "collision", "timeout"

@@ -275,7 +275,7 @@ void run_train_stage(StageContext& ctx) {
       return to_action(action);
     };
     EpisodeRecord r = rollout(
-        episode, *cameras[size_t(pe.scene)], scene, pe.key, episode_spec(spec.nav, pe), controller,
+        episode, *cameras[size_t(pe.scene)], scene, k, pe.key, episode_spec(spec.nav, pe), controller,
         [&](const StepRecord& step, const Observation& obs) {
           logger.step(step, obs, false);
           reward = float(step.reward);
@@ -300,12 +300,7 @@ void run_train_stage(StageContext& ctx) {
           }
           ctx.progress.update(std::min(total, spec.steps));
         },
-        [&](const EpisodeRecord& head) {
-          EpisodeRecord h = head;
-          h.index = k;
-          logger.begin(h, scene, "train");
-        });
-    r.index = k;
+        [&](const EpisodeRecord& head) { logger.begin(head, scene, "train"); });
     logger.end(r);
     returns.push_back(r.return_sum);
     char row[200];
@@ -343,14 +338,9 @@ void run_eval_stage(StageContext& ctx) {
     const world2d::EpisodeSpec ep_spec = eval_episode_spec(spec, k, pe);
     const world2d::Scene& scene = spec.nav.scenes[size_t(pe.scene)];
     EpisodeRecord r = rollout(
-        episode, *cameras[size_t(pe.scene)], scene, pe.key, ep_spec, policy,
+        episode, *cameras[size_t(pe.scene)], scene, k, pe.key, ep_spec, policy,
         [&](const StepRecord& step, const Observation& obs) { logger.step(step, obs, false); },
-        [&](const EpisodeRecord& head) {
-          EpisodeRecord h = head;
-          h.index = k;
-          logger.begin(h, scene, "eval");
-        });
-    r.index = k;
+        [&](const EpisodeRecord& head) { logger.begin(head, scene, "eval"); });
     logger.end(r);
     json summary = episode_summary(r, spec.nav, pe);
     if (!spec.demos.empty()) {

@@ -145,7 +145,7 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
       if (it == logged.end() || !it->second.action) return world2d::Action{};
       return world2d::Action{it->second.action->first, it->second.action->second};
     };
-    rec = rollout(ep, camera, *scene, pe.key, episode_spec(train->nav, pe), logged_actions, keep);
+    rec = rollout(ep, camera, *scene, episode, pe.key, episode_spec(train->nav, pe), logged_actions, keep);
   } else if (stage == "eval") {
     eval = std::make_unique<EvalSpec>(eval_spec_from_params(job.at("params"), manifest_dir));
     PlannedEpisode pe;
@@ -159,11 +159,11 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
     agent.load(train_dir / "agent.ckpt");
     world2d::Episode ep;
     raycast::DepthCamera camera(*scene, camera_spec(eval->nav));
-    rec = rollout(ep, camera, *scene, pe.key, ep_spec, policy_controller(agent, *vae, eval->nav.state), keep);
+    rec = rollout(ep, camera, *scene, episode, pe.key, ep_spec, policy_controller(agent, *vae, eval->nav.state),
+                  keep);
   } else {
     throw std::runtime_error(log.string() + ": replay of stage '" + stage + "' is not supported");
   }
-  rec.index = episode;
   if (!detail_log.empty()) {
     EpisodeLogger d(detail_log, job, "replay of " + log.filename().string());
     d.begin(rec, *scene, stage);

@@ -13,10 +13,11 @@ uint64_t observation_hash(const Observation& obs) {
 }
 
 EpisodeRecord rollout(world2d::Episode& episode, raycast::DepthCamera& camera, const world2d::Scene& scene,
-                      uint64_t rng_key, const world2d::EpisodeSpec& spec, const Controller& controller,
+                      int index, uint64_t rng_key, const world2d::EpisodeSpec& spec, const Controller& controller,
                       const StepHook& hook, const StartHook& on_start) {
   episode.reset(scene, common::Rng(rng_key), spec);
   EpisodeRecord rec;
+  rec.index = index;
   rec.rng_key = rng_key;
   rec.human_mode = spec.human_mode;
   rec.start = episode.start();

@@ -63,9 +63,10 @@ using StepHook = std::function<void(const StepRecord&, const Observation&)>;
 // Called once after the reset, with the episode's start, goal, mode and key.
 using StartHook = std::function<void(const EpisodeRecord&)>;
 
-// Resets `episode` with (scene, rng key, spec) and runs it to its end.
+// Resets `episode` with (scene, rng key, spec) and runs it to its end; the
+// record (and what the start hook sees) carries the episode's index in its job.
 EpisodeRecord rollout(world2d::Episode& episode, raycast::DepthCamera& camera, const world2d::Scene& scene,
-                      uint64_t rng_key, const world2d::EpisodeSpec& spec, const Controller& controller,
+                      int index, uint64_t rng_key, const world2d::EpisodeSpec& spec, const Controller& controller,
                       const StepHook& hook = {}, const StartHook& on_start = {});
 
 }  // namespace runner

@@ -98,10 +98,8 @@ std::string describe(const EpisodeRecord& r) {
 EpisodeRecord simulate_one(const SimSpec& spec, int k, const StepHook& hook) {
   world2d::Episode episode;
   raycast::DepthCamera camera(spec.scene, camera_spec(spec));
-  EpisodeRecord r = rollout(episode, camera, spec.scene, sim_episode_key(spec, k), episode_spec(spec),
-                            scripted_controller(), hook);
-  r.index = k;
-  return r;
+  return rollout(episode, camera, spec.scene, k, sim_episode_key(spec, k), episode_spec(spec), scripted_controller(),
+                 hook);
 }
 
 std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir, const json& job,
@@ -122,7 +120,7 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
   for (int k = 0; k < spec.episodes; ++k) {
     std::vector<std::vector<float>> strip;
     EpisodeRecord r = rollout(
-        episode, camera, spec.scene, sim_episode_key(spec, k), episode_spec(spec), scripted_controller(),
+        episode, camera, spec.scene, k, sim_episode_key(spec, k), episode_spec(spec), scripted_controller(),
         [&](const StepRecord& s, const Observation& obs) {
           const int step = int(std::lround(s.t_s / world2d::kControlDt_s));
           logger.step(s, obs, spec.depth_every > 0 && step % spec.depth_every == 0);
@@ -143,12 +141,7 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
             strip.push_back(obs.depth_m);
           }
         },
-        [&](const EpisodeRecord& head) {
-          EpisodeRecord h = head;
-          h.index = k;
-          logger.begin(h, spec.scene, "sim");
-        });
-    r.index = k;
+        [&](const EpisodeRecord& head) { logger.begin(head, spec.scene, "sim"); });
     logger.end(r);
     if (lines) std::fprintf(lines, "%s\n", describe(r).c_str());
     char row[512];

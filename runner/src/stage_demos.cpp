@@ -116,18 +116,13 @@ void run_demos_stage(StageContext& ctx) {
     };
     const uint64_t key = common::stream_key(0, "demonstration", common::xxh64(file.filename().string()));
     EpisodeRecord r = rollout(
-        episode, camera, scene, key, demos::episode_spec(demo, max_steps), commands,
+        episode, camera, scene, int(i), key, demos::episode_spec(demo, max_steps), commands,
         [&](const StepRecord& step, const Observation& obs) {
           logger.step(step, obs, false);
           reward = float(step.reward);
           if (episode.done()) add(prev, driven.steps[k - 1].normalized, reward, prev, true);
         },
-        [&](const EpisodeRecord& head) {
-          EpisodeRecord h = head;
-          h.index = int(i);
-          logger.begin(h, scene, "demos");
-        });
-    r.index = int(i);
+        [&](const EpisodeRecord& head) { logger.begin(head, scene, "demos"); });
     logger.end(r);
     if (r.outcome != world2d::Termination::goal) {
       throw std::runtime_error(file.string() + ": replayed through the perception pipeline it ended in " +

@@ -218,7 +218,7 @@ TEST(Machinery, ControllersTrainEvaluateAndReplayBitExact) {
   const fs::path dir = fresh_dir("controllers");
   Result r = run("run " + kControllers.string() + " --out " + dir.string() + " --plain");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("8 jobs ran"), std::string::npos) << r.output;  // 2 sim, vae, 2 train, 3 eval
+  EXPECT_NE(r.output.find("9 jobs ran"), std::string::npos) << r.output;  // 2 sim, vae, 2 train, 3 eval, analysis
   // VAE-HU evaluates VAE-HA's training with detection off.
   const runner::Graph g = runner::plan(runner::Manifest::load(kControllers));
   EXPECT_EQ(g.at("eval/VAE-HU/seed0").inputs[1], "train/VAE-HA/seed0");
