@@ -88,6 +88,8 @@ struct DemoBuffer {
   std::vector<float> states, actions, rewards, next_states;
   std::vector<uint8_t> dones;
 };
+// The random stream of demonstration file's replay (nothing is sampled; fixed for replay).
+uint64_t demonstration_key(const std::filesystem::path& file);
 void write_demo_buffer(const std::filesystem::path& path, const DemoBuffer& buffer);
 DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws naming the file and byte
 

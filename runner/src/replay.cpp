@@ -10,7 +10,9 @@
 #include "episode_logging.h"
 #include "graph.h"
 #include "logs/mcap.h"
+#include "demos/demos.h"
 #include "nav.h"
+#include "plan.h"
 #include "sim.h"
 
 namespace runner {
@@ -127,6 +129,7 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
   std::unique_ptr<SimSpec> sim;
   std::unique_ptr<TrainSpec> train;
   std::unique_ptr<EvalSpec> eval;
+  std::unique_ptr<world2d::Scene> owned_scene;
   if (stage == "sim") {
     sim = std::make_unique<SimSpec>(sim_spec_from_params(job.at("params"), manifest_dir));
     rec = simulate_one(*sim, episode, keep);
@@ -146,6 +149,23 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
       return world2d::Action{it->second.action->first, it->second.action->second};
     };
     rec = rollout(ep, camera, *scene, episode, pe.key, episode_spec(train->nav, pe), logged_actions, keep);
+  } else if (stage == "demos") {
+    // A demonstration replays its own analytic commands.
+    const json& files = job.at("params").at("files");
+    if (episode >= int(files.size())) throw std::runtime_error(log.string() + ": no demonstration " + std::to_string(episode));
+    const fs::path file = manifest_dir / files[size_t(episode)].at("file").get<std::string>();
+    const demos::Demonstration demo = demos::load_demonstration(file.string());
+    owned_scene = std::make_unique<world2d::Scene>(load_scene_ref(files[size_t(episode)].at("scene"), manifest_dir));
+    scene = owned_scene.get();
+    const demos::DrivenDemonstration driven = demos::drive(demo, *scene);
+    raycast::CameraSpec cs;
+    cs.hfov_deg = job.at("params").at("camera_hfov_deg").get<double>();
+    raycast::DepthCamera camera(*scene, cs);
+    world2d::Episode ep;
+    size_t k = 0;
+    const Controller commands = [&](const world2d::Episode&, const Observation&) { return driven.steps.at(k++).command; };
+    rec = rollout(ep, camera, *scene, episode, demonstration_key(file),
+                  demos::episode_spec(demo, job.at("params").at("max_steps").get<int>()), commands, keep);
   } else if (stage == "eval") {
     eval = std::make_unique<EvalSpec>(eval_spec_from_params(job.at("params"), manifest_dir));
     PlannedEpisode pe;

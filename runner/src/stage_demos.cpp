@@ -26,6 +26,10 @@ void put(std::string& s, T v) {
 }
 }  // namespace
 
+uint64_t demonstration_key(const fs::path& file) {
+  return common::stream_key(0, "demonstration", common::xxh64(file.filename().string()));
+}
+
 void write_demo_buffer(const fs::path& path, const DemoBuffer& b) {
   std::string s(kMagic, 8);
   put(s, uint32_t(b.state_dim));
@@ -114,7 +118,7 @@ void run_demos_stage(StageContext& ctx) {
       prev = std::move(s);
       return driven.steps.at(k++).command;
     };
-    const uint64_t key = common::stream_key(0, "demonstration", common::xxh64(file.filename().string()));
+    const uint64_t key = demonstration_key(file);
     EpisodeRecord r = rollout(
         episode, camera, scene, int(i), key, demos::episode_spec(demo, max_steps), commands,
         [&](const StepRecord& step, const Observation& obs) {

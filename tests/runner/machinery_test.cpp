@@ -391,6 +391,10 @@ TEST(Machinery, DemonstrationBufferFeedsBehaviourCloning) {
   const std::string table = runner::read_file(artifact_of(dir / "run", "demos", "demos.csv"));
   EXPECT_NE(table.find("good.toml,desk_static,office,"), std::string::npos) << table;
   EXPECT_NE(table.find(",success,"), std::string::npos) << table;
+  // The buffer's episodes replay bit for bit from the demonstration's commands.
+  Result replay = run("replay " + artifact_of(dir / "run", "demos", "episodes.mcap").string() + " --episode 0");
+  EXPECT_EQ(replay.exit_code, 0) << replay.output;
+  EXPECT_NE(replay.output.find("bit-exact"), std::string::npos) << replay.output;
   fs::remove_all(dir);
 }
 
