@@ -61,6 +61,12 @@ double Rng::normal(double mean, double stddev) {
   return mean + stddev * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
+Rng Rng::from_state(const State& state) {
+  Rng r(0);
+  for (int i = 0; i < 4; ++i) r.s_[i] = state[size_t(i)];
+  return r;
+}
+
 Rng Rng::fork(uint64_t index) {
   uint64_t base = next_u64();
   return Rng(xxh64(&index, sizeof index, base));

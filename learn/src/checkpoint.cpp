@@ -32,10 +32,8 @@ void append(std::string& out, const T& v) {
   out.append(reinterpret_cast<const char*>(&v), sizeof v);
 }
 
-// The RNG's state is its 32 bytes; common::Rng has no accessor, and copying
-// the object representation of a trivially copyable type is well defined.
-static_assert(std::is_trivially_copyable_v<common::Rng> && sizeof(common::Rng) == 32,
-              "checkpoint stores common::Rng as its 32-byte state");
+// An RNG record is its four 64-bit state words, little-endian.
+static_assert(sizeof(common::Rng::State) == 32, "an RNG state is 32 bytes");
 
 template <class S>
 constexpr uint8_t type_of() {
@@ -76,8 +74,9 @@ void CheckpointWriter::put_bytes(const std::string& name, std::span<const uint8_
 }
 
 void CheckpointWriter::put_rng(const std::string& name, const common::Rng& rng) {
-  uint8_t raw[sizeof(common::Rng)];
-  std::memcpy(raw, &rng, sizeof raw);
+  const common::Rng::State state = rng.state();
+  uint8_t raw[sizeof state];
+  std::memcpy(raw, state.data(), sizeof raw);
   put_bytes(name, raw);
 }
 
@@ -232,9 +231,11 @@ std::vector<uint8_t> CheckpointReader::get_bytes(const std::string& name) const 
 
 void CheckpointReader::get_rng(const std::string& name, common::Rng& rng) const {
   const std::vector<uint8_t> raw = get_bytes(name);
-  if (raw.size() != sizeof(common::Rng))
+  common::Rng::State state;
+  if (raw.size() != sizeof state)
     fail("record '" + name + "' has " + std::to_string(raw.size()) + " bytes, an RNG state has 32");
-  std::memcpy(static_cast<void*>(&rng), raw.data(), raw.size());
+  std::memcpy(state.data(), raw.data(), raw.size());
+  rng = common::Rng::from_state(state);
 }
 
 void CheckpointReader::get_params(const std::string& prefix, const ParamList<float>& params) const {

@@ -41,6 +41,14 @@ TEST(Rng, GoldenFirstValues) {
   EXPECT_EQ(common::to_hex(r.next_u64()), "c96683a5f2c6b39b");
 }
 
+TEST(Rng, StateRoundTripContinuesTheSequence) {
+  common::Rng a(3, "state");
+  for (int i = 0; i < 5; ++i) a.next_u64();
+  common::Rng b = common::Rng::from_state(a.state());
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(a.next_u64(), b.next_u64()) << i;
+  EXPECT_NE(common::Rng::from_state({1, 2, 3, 4}).next_u64(), common::Rng(3, "state").next_u64());
+}
+
 TEST(Rng, DistributionsHaveTheirMoments) {
   common::Rng r(1, "moments");
   const int n = 200000;

@@ -3,6 +3,7 @@
 // re-created alone, in any order, on any machine. There is no global RNG.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string_view>
 
@@ -28,6 +29,12 @@ class Rng {
   bool bernoulli(double p) { return uniform() < p; }
   // A new independent stream named by this one and `index` (for sub-tasks).
   Rng fork(uint64_t index);
+
+  // The generator's whole state, for checkpoints: from_state(state())
+  // continues the same sequence.
+  using State = std::array<uint64_t, 4>;
+  State state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  static Rng from_state(const State& state);
 
  private:
   uint64_t s_[4];
