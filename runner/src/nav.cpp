@@ -91,10 +91,7 @@ EvalSpec eval_spec_from_params(const json& p, const fs::path& manifest_dir) {
   if (p.contains("scenario_demos")) {
     s.episodes_per_demo = p.at("episodes_per_demo").get<int>();
     for (const json& d : p.at("scenario_demos")) {
-      const fs::path file = manifest_dir / d.at("file").get<std::string>();
-      if (sha256_file(file) != d.at("sha256").get<std::string>()) {
-        throw std::runtime_error(file.string() + ": demonstration file changed since the job was planned");
-      }
+      const fs::path file = planned_file(d, manifest_dir);
       const demos::Demonstration demo = demos::load_demonstration(file.string());
       ScenarioDemo sd;
       sd.scenario = d.at("scenario").get<std::string>();
@@ -162,7 +159,8 @@ PlannedEpisode eval_episode(const EvalSpec& s, int k) {
   return e;
 }
 
-std::unique_ptr<learn::BetaVae> load_vae(const fs::path& vae_dir, const json& vae_params) {
+std::unique_ptr<learn::BetaVae> load_vae(const fs::path& vae_dir) {
+  const json vae_params = json::parse(read_file(vae_dir / "meta.json")).at("params");
   learn::VaeConfig config;
   config.seed = vae_params.at("seed").get<uint64_t>();
   config.beta = vae_params.at("beta").get<double>();
@@ -174,11 +172,6 @@ std::unique_ptr<learn::BetaVae> load_vae(const fs::path& vae_dir, const json& va
 }
 
 namespace {
-std::unique_ptr<learn::BetaVae> load_input_vae(const StageContext& ctx) {
-  const fs::path dir = ctx.input_of("vae");
-  const json meta = json::parse(read_file(dir / "meta.json"));
-  return load_vae(dir, meta.at("params"));
-}
 
 world2d::Action to_action(const std::vector<float>& a) { return world2d::from_normalized(a[0], a[1]); }
 
@@ -221,6 +214,14 @@ json job_description(const StageContext& ctx) {
 }
 }  // namespace
 
+std::unique_ptr<learn::Td3Agent> load_agent(const fs::path& train_dir, const fs::path& manifest_dir) {
+  const TrainSpec trained =
+      train_spec_from_params(json::parse(read_file(train_dir / "meta.json")).at("params"), manifest_dir);
+  auto agent = std::make_unique<learn::Td3Agent>(trained.td3);
+  agent->load(train_dir / "agent.ckpt");
+  return agent;
+}
+
 Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state) {
   return [&agent, &vae, state](const world2d::Episode&, const Observation& obs) {
     const std::vector<float> s = make_state(obs, vae, state);
@@ -230,7 +231,7 @@ Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const 
 
 void run_train_stage(StageContext& ctx) {
   const TrainSpec spec = train_spec_from_params(ctx.job.params, ctx.manifest_dir);
-  std::unique_ptr<learn::BetaVae> vae = load_input_vae(ctx);
+  std::unique_ptr<learn::BetaVae> vae = load_vae(ctx.input_of("vae"));
   learn::Td3Agent agent(spec.td3);
   // The static demonstration buffer, when the controller learns from demonstrations.
   for (const auto& [name, dir] : ctx.inputs) {
@@ -320,16 +321,12 @@ void run_train_stage(StageContext& ctx) {
 
 void run_eval_stage(StageContext& ctx) {
   const EvalSpec spec = eval_spec_from_params(ctx.job.params, ctx.manifest_dir);
-  std::unique_ptr<learn::BetaVae> vae = load_input_vae(ctx);
-  const fs::path train_dir = ctx.input_of("train");
-  const json train_meta = json::parse(read_file(train_dir / "meta.json"));
-  const TrainSpec trained = train_spec_from_params(train_meta.at("params"), ctx.manifest_dir);
-  learn::Td3Agent agent(trained.td3);
-  agent.load(train_dir / "agent.ckpt");
+  std::unique_ptr<learn::BetaVae> vae = load_vae(ctx.input_of("vae"));
+  const std::unique_ptr<learn::Td3Agent> agent = load_agent(ctx.input_of("train"), ctx.manifest_dir);
   const auto cameras = make_cameras(spec.nav);
   world2d::Episode episode;
   EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
-  const Controller policy = policy_controller(agent, *vae, spec.nav.state);
+  const Controller policy = policy_controller(*agent, *vae, spec.nav.state);
   const int n = eval_episode_count(spec);
   json summaries = json::array();
   ctx.progress.start("episodes", n);

@@ -96,8 +96,10 @@ DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws namin
 void run_train_stage(StageContext& ctx);
 void run_eval_stage(StageContext& ctx);
 
-// The artifacts of an eval or train job name their inputs' checkpoints in
-// job.json; replay reloads them from these files.
-std::unique_ptr<learn::BetaVae> load_vae(const std::filesystem::path& vae_dir, const nlohmann::json& vae_params);
+// The β-VAE of a vae artifact and the agent of a train artifact (their
+// configurations come from the artifacts' meta.json).
+std::unique_ptr<learn::BetaVae> load_vae(const std::filesystem::path& vae_dir);
+std::unique_ptr<learn::Td3Agent> load_agent(const std::filesystem::path& train_dir,
+                                            const std::filesystem::path& manifest_dir);
 
 }  // namespace runner

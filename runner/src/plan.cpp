@@ -24,12 +24,16 @@ json scene_ref(const Manifest& m, const std::string& name) {
 
 }  // namespace
 
-world2d::Scene load_scene_ref(const json& ref, const fs::path& manifest_dir) {
+fs::path planned_file(const json& ref, const fs::path& manifest_dir) {
   const fs::path file = manifest_dir / ref.at("file").get<std::string>();
   if (sha256_file(file) != ref.at("sha256").get<std::string>()) {
-    throw std::runtime_error(file.string() + ": scene file changed since the job was planned");
+    throw std::runtime_error(file.string() + ": file changed since the job was planned (its hash is in the job key)");
   }
-  return world2d::load_scene(file.string());
+  return file;
+}
+
+world2d::Scene load_scene_ref(const json& ref, const fs::path& manifest_dir) {
+  return world2d::load_scene(planned_file(ref, manifest_dir).string());
 }
 
 Graph plan(const Manifest& m) {

@@ -11,6 +11,10 @@ namespace runner {
 
 Graph plan(const Manifest& manifest);
 
+// The file a job parameter names as {file, sha256} (relative to
+// manifest_dir), after checking that it did not change since planning.
+std::filesystem::path planned_file(const nlohmann::json& ref, const std::filesystem::path& manifest_dir);
+
 // Loads a scene named in job parameters as {name, file, sha256}, the file
 // relative to manifest_dir; throws if the file changed since planning.
 world2d::Scene load_scene_ref(const nlohmann::json& ref, const std::filesystem::path& manifest_dir);

@@ -172,14 +172,11 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
     const world2d::EpisodeSpec ep_spec = eval_episode_spec(*eval, episode, pe);
     scene = &eval->nav.scenes[size_t(pe.scene)];
     const fs::path vae_dir = input_dir("vae"), train_dir = input_dir("train");
-    auto vae = load_vae(vae_dir, json::parse(read_file(vae_dir / "meta.json")).at("params"));
-    const TrainSpec trained =
-        train_spec_from_params(json::parse(read_file(train_dir / "meta.json")).at("params"), manifest_dir);
-    learn::Td3Agent agent(trained.td3);
-    agent.load(train_dir / "agent.ckpt");
+    auto vae = load_vae(vae_dir);
+    const auto agent = load_agent(train_dir, manifest_dir);
     world2d::Episode ep;
     raycast::DepthCamera camera(*scene, camera_spec(eval->nav));
-    rec = rollout(ep, camera, *scene, episode, pe.key, ep_spec, policy_controller(agent, *vae, eval->nav.state),
+    rec = rollout(ep, camera, *scene, episode, pe.key, ep_spec, policy_controller(*agent, *vae, eval->nav.state),
                   keep);
   } else {
     throw std::runtime_error(log.string() + ": replay of stage '" + stage + "' is not supported");

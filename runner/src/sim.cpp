@@ -79,19 +79,15 @@ std::string describe(const EpisodeRecord& r) {
   char buf[256];
   const double t = double(r.steps.size()) * world2d::kControlDt_s;
   const double dh = min_human_distance(r);
-  std::string human = std::isfinite(dh) ? ([&] {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.2f m", dh);
-    return std::string(b);
-  })()
-                                        : std::string("no human");
+  char human[32] = "no human";
+  if (std::isfinite(dh)) std::snprintf(human, sizeof human, "%.2f m", dh);
   std::string outcome = outcome_name(r.outcome);
   if (r.outcome == world2d::Termination::collision) {
     outcome += std::string(" with ") + world2d::to_string(r.collided_with.kind);
     if (!r.collided_with.furniture_name.empty()) outcome += " (" + r.collided_with.furniture_name + ")";
   }
   std::snprintf(buf, sizeof buf, "episode %d: %s after %zu steps (%.1f s), path %.2f m, min distance to human %s, return %.2f",
-                r.index, outcome.c_str(), r.steps.size(), t, path_length(r), human.c_str(), r.return_sum);
+                r.index, outcome.c_str(), r.steps.size(), t, path_length(r), human, r.return_sum);
   return buf;
 }
 

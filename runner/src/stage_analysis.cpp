@@ -259,11 +259,10 @@ void run_analysis_stage(StageContext& ctx) {
   {
     std::string ours;
     double best = -1;
-    std::string best_config;
     for (const auto& [c, n] : success_by_config) {
       const double s = double(n.first) / double(std::max<size_t>(1, n.second));
       ours += (ours.empty() ? "" : ", ") + c + " " + fmt(s);
-      if (s > best) best = s, best_config = c;
+      best = std::max(best, s);
     }
     const auto ha = success("VAE-HA");
     claim("VAE-HA has the highest success rate (random human modes)",

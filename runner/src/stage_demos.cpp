@@ -74,7 +74,7 @@ DemoBuffer read_demo_buffer(const fs::path& path) {
 void run_demos_stage(StageContext& ctx) {
   const json& p = ctx.job.params;
   const auto vae_dir = ctx.input_of("vae");
-  auto vae = load_vae(vae_dir, json::parse(read_file(vae_dir / "meta.json")).at("params"));
+  auto vae = load_vae(vae_dir);
   StateSpec state;
   state.goal_distance = p.at("goal_distance").get<bool>();
   state.latent = p.at("latent").get<int>();
@@ -92,10 +92,7 @@ void run_demos_stage(StageContext& ctx) {
   const auto& files = p.at("files");
   ctx.progress.start("demonstrations", int64_t(files.size()));
   for (size_t i = 0; i < files.size(); ++i) {
-    const fs::path file = ctx.manifest_dir / files[i].at("file").get<std::string>();
-    if (sha256_file(file) != files[i].at("sha256").get<std::string>()) {
-      throw std::runtime_error(file.string() + ": demonstration file changed since the job was planned");
-    }
+    const fs::path file = planned_file(files[i], ctx.manifest_dir);
     const demos::Demonstration demo = demos::load_demonstration(file.string());
     const world2d::Scene scene = load_scene_ref(files[i].at("scene"), ctx.manifest_dir);
     const demos::DrivenDemonstration driven = demos::drive(demo, scene);

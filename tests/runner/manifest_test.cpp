@@ -5,6 +5,7 @@
 #include <string>
 
 #include "manifest.h"
+#include "plan.h"
 
 namespace fs = std::filesystem;
 using runner::Manifest;
@@ -144,4 +145,18 @@ TEST_F(ManifestTest, CanonicalTextChangesWithAnyValue) {
   const std::string b = Manifest::load(f, {"run.seed=2"}).canonical();
   EXPECT_NE(a, b);
   EXPECT_EQ(a, Manifest::load(f).canonical());
+}
+
+TEST_F(ManifestTest, PlannedFileRefusesAFileChangedSincePlanning) {
+  write("s.toml", "name = \"x\"\n");
+  const nlohmann::json ref = {{"file", "s.toml"}, {"sha256", runner::sha256_file(dir_ / "s.toml")}};
+  EXPECT_EQ(runner::planned_file(ref, dir_), dir_ / "s.toml");
+  write("s.toml", "name = \"y\"\n");
+  try {
+    runner::planned_file(ref, dir_);
+    ADD_FAILURE() << "a changed file was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("s.toml: file changed since the job was planned"), std::string::npos)
+        << e.what();
+  }
 }
