@@ -26,6 +26,7 @@ NavSpec nav_spec_from_params(const json& p, const fs::path& manifest_dir) {
   n.state.latent = p.at("latent").get<int>();
   n.camera_hfov_deg = p.at("camera_hfov_deg").get<double>();
   n.max_steps = p.at("max_steps").get<int>();
+  n.reward = reward_from_params(p.at("reward"));
   return n;
 }
 
@@ -35,6 +36,11 @@ std::string train_purpose(const TrainSpec& s, const char* what) {
 }
 
 }  // namespace
+
+world2d::RewardParams reward_from_params(const json& r) {
+  return {r.at("collision").get<double>(), r.at("goal").get<double>(), r.at("timeout").get<double>(),
+          r.at("demonstration_state_bonus").get<double>()};
+}
 
 raycast::CameraSpec camera_spec(const NavSpec& nav) {
   raycast::CameraSpec c;
@@ -46,6 +52,7 @@ world2d::EpisodeSpec episode_spec(const NavSpec& nav, const PlannedEpisode& e) {
   world2d::EpisodeSpec spec;
   spec.human_mode = world2d::HumanMode(e.human_mode);
   spec.max_steps = nav.max_steps;
+  spec.reward = nav.reward;
   return spec;
 }
 
@@ -100,7 +107,7 @@ EvalSpec eval_spec_from_params(const json& p, const fs::path& manifest_dir) {
         if (s.nav.scenes[i].name == demo.scene) sd.scene = int(i);
       }
       sd.spec = demos::episode_spec(demo, s.nav.max_steps);
-      sd.spec.reward = world2d::RewardParams::training();
+      sd.spec.reward = s.nav.reward;
       sd.drawn_path = demo.path.sampled(0.05);
       if (demo.static_human) sd.human_path = {*demo.static_human};
       if (sd.spec.human_trajectory) {

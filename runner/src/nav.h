@@ -17,6 +17,10 @@
 #include "rollout.h"
 #include "stages.h"
 
+namespace demos {
+struct Demonstration;
+}
+
 namespace runner {
 
 // What the train and eval stages share: the scenes, the camera, the state.
@@ -28,7 +32,11 @@ struct NavSpec {
   StateSpec state;
   double camera_hfov_deg = 87.0;
   int max_steps = world2d::kMaxEpisodeSteps;
+  world2d::RewardParams reward = world2d::RewardParams::training();
 };
+
+// The reward terms of job parameters ({collision, goal, timeout, demonstration_state_bonus}).
+world2d::RewardParams reward_from_params(const nlohmann::json& reward);
 
 // Training episode k: which scene (changing every `scene_change_every`
 // episodes), which human mode, and its random stream.
@@ -90,6 +98,8 @@ struct DemoBuffer {
 };
 // The random stream of demonstration file's replay (nothing is sampled; fixed for replay).
 uint64_t demonstration_key(const std::filesystem::path& file);
+// The episode a demos job replays a demonstration in (its max_steps and demonstration reward).
+world2d::EpisodeSpec demonstration_episode_spec(const demos::Demonstration& demo, const nlohmann::json& params);
 void write_demo_buffer(const std::filesystem::path& path, const DemoBuffer& buffer);
 DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws naming the file and byte
 

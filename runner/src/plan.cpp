@@ -22,6 +22,20 @@ json scene_ref(const Manifest& m, const std::string& name) {
   return {{"name", name}, {"file", rel.lexically_normal().string()}, {"sha256", sha256_file(file)}};
 }
 
+// The reward terms (paper Sec. III-D) as the episodes of each kind see them.
+json training_reward(const Manifest& m) {
+  return {{"collision", m.get<double>("reward.collision")},
+          {"goal", m.get<double>("reward.goal")},
+          {"timeout", m.get<double>("reward.timeout")},
+          {"demonstration_state_bonus", 0.0}};
+}
+json demonstration_reward(const Manifest& m) {
+  return {{"collision", m.get<double>("reward.collision")},
+          {"goal", m.get<double>("reward.goal_demonstration")},
+          {"timeout", m.get<double>("reward.timeout")},
+          {"demonstration_state_bonus", m.get<double>("reward.demonstration_state_bonus")}};
+}
+
 }  // namespace
 
 fs::path planned_file(const json& ref, const fs::path& manifest_dir) {
@@ -92,7 +106,8 @@ Graph plan(const Manifest& m) {
                 {"human_detection", m.get<bool>("controllers." + name + ".human_detection")},
                 {"latent", m.get<int>("vae.latent")},
                 {"camera_hfov_deg", m.get<double>("sim.camera_hfov_deg")},
-                {"max_steps", m.get<int>("train.max_steps")}};
+                {"max_steps", m.get<int>("train.max_steps")},
+                {"reward", training_reward(m)}};
   };
   // Demonstration buffers, one per state space that a controller learning
   // from demonstrations uses (with or without d_G).
@@ -134,7 +149,8 @@ Graph plan(const Manifest& m) {
                   {"goal_distance", goal_distance},
                   {"latent", m.get<int>("vae.latent")},
                   {"camera_hfov_deg", m.get<double>("sim.camera_hfov_deg")},
-                  {"max_steps", m.get<int>("train.max_steps")}};
+                  {"max_steps", m.get<int>("train.max_steps")},
+                  {"reward", demonstration_reward(m)}};
     job.inputs = {vae_job};
     return g.add(std::move(job)).name;
   };

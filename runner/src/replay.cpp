@@ -165,7 +165,7 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
     size_t k = 0;
     const Controller commands = [&](const world2d::Episode&, const Observation&) { return driven.steps.at(k++).command; };
     rec = rollout(ep, camera, *scene, episode, demonstration_key(file),
-                  demos::episode_spec(demo, job.at("params").at("max_steps").get<int>()), commands, keep);
+                  demonstration_episode_spec(demo, job.at("params")), commands, keep);
   } else if (stage == "eval") {
     eval = std::make_unique<EvalSpec>(eval_spec_from_params(job.at("params"), manifest_dir));
     PlannedEpisode pe;

@@ -64,6 +64,16 @@ const std::vector<KeySpec>& manifest_schema() {
       {"train.batch_demo", K::kInt, 64, "demonstration batch (paper: 64)", 0, 100000},
       {"train.replay_capacity", K::kInt, 200000, "experience buffer size (paper: 2e5)", 1, 100000000},
 
+      {"reward.collision", K::kFloat, -5.0, "reward on a collision, in training and demonstrations (paper: -c/2, c = 10)",
+       -1000.0, 0.0},
+      {"reward.goal", K::kFloat, 5.0, "reward on reaching the goal in training (paper: +c/2)", 0.0, 1000.0},
+      {"reward.goal_demonstration", K::kFloat, 10.0,
+       "reward on reaching the goal in the demonstration buffer (paper: +c, higher than in training)", 0.0, 1000.0},
+      {"reward.demonstration_state_bonus", K::kFloat, 0.1,
+       "reward on every demonstration state (paper: +c/100)", 0.0, 1000.0},
+      {"reward.timeout", K::kFloat, -2.5, "reward on a timeout, in training and demonstrations (paper: -c/4)", -1000.0,
+       0.0},
+
       {"eval.episodes", K::kInt, 0, "evaluation episodes per scene and human mode (0: no evaluation)", 0, 1000000},
       {"eval.human_modes", K::kIntList, json::array({1, 2, 3, 4}), "human modes of the evaluation", 1, 4},
       {"eval.episodes_per_demo", K::kInt, 0,

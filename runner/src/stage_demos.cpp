@@ -26,6 +26,12 @@ void put(std::string& s, T v) {
 }
 }  // namespace
 
+world2d::EpisodeSpec demonstration_episode_spec(const demos::Demonstration& demo, const json& params) {
+  world2d::EpisodeSpec spec = demos::episode_spec(demo, params.at("max_steps").get<int>());
+  spec.reward = reward_from_params(params.at("reward"));
+  return spec;
+}
+
 uint64_t demonstration_key(const fs::path& file) {
   return common::stream_key(0, "demonstration", common::xxh64(file.filename().string()));
 }
@@ -80,7 +86,6 @@ void run_demos_stage(StageContext& ctx) {
   state.latent = p.at("latent").get<int>();
   raycast::CameraSpec camera_spec;
   camera_spec.hfov_deg = p.at("camera_hfov_deg").get<double>();
-  const int max_steps = p.at("max_steps").get<int>();
 
   DemoBuffer buffer;
   buffer.state_dim = state.dim();
@@ -116,8 +121,9 @@ void run_demos_stage(StageContext& ctx) {
       return driven.steps.at(k++).command;
     };
     const uint64_t key = demonstration_key(file);
+    const world2d::EpisodeSpec spec = demonstration_episode_spec(demo, p);
     EpisodeRecord r = rollout(
-        episode, camera, scene, int(i), key, demos::episode_spec(demo, max_steps), commands,
+        episode, camera, scene, int(i), key, spec, commands,
         [&](const StepRecord& step, const Observation& obs) {
           logger.step(step, obs, false);
           reward = float(step.reward);
