@@ -30,6 +30,47 @@ NavSpec nav_spec_from_params(const json& p, const fs::path& manifest_dir) {
   return n;
 }
 
+std::vector<ScenarioDemo> scenario_demos_from_params(const json& refs, const NavSpec& nav, const fs::path& manifest_dir) {
+  std::vector<ScenarioDemo> out;
+  for (const json& d : refs) {
+    const fs::path file = planned_file(d, manifest_dir);
+    const demos::Demonstration demo = demos::load_demonstration(file.string());
+    ScenarioDemo sd;
+    sd.scenario = d.at("scenario").get<std::string>();
+    sd.file = d.at("file").get<std::string>();
+    for (size_t i = 0; i < nav.scenes.size(); ++i) {
+      if (nav.scenes[i].name == demo.scene) sd.scene = int(i);
+    }
+    sd.spec = demos::episode_spec(demo, nav.max_steps);
+    sd.spec.reward = nav.reward;
+    sd.drawn_path = demo.path.sampled(0.05);
+    if (demo.static_human) sd.human_path = {*demo.static_human};
+    if (sd.spec.human_trajectory) {
+      for (const auto& tp : sd.spec.human_trajectory->points) sd.human_path.push_back({tp.x, tp.y});
+    }
+    out.push_back(std::move(sd));
+  }
+  return out;
+}
+
+// A start around the demonstrated one, clear of obstacles (the paper
+// randomizes the start and keeps the goal); the demonstrated start if 50
+// draws find none.
+world2d::Pose2 jittered_start(const world2d::Scene& scene, const world2d::Pose2& demo_start, uint64_t key) {
+  constexpr double kJitter_m = 0.25, kJitter_rad = 0.3;
+  common::Rng rng(key);
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    world2d::Pose2 p = demo_start;
+    p.x += rng.uniform(-kJitter_m, kJitter_m);
+    p.y += rng.uniform(-kJitter_m, kJitter_m);
+    p.yaw = world2d::wrap_angle(p.yaw + rng.uniform(-kJitter_rad, kJitter_rad));
+    if (world2d::distance_to_obstacles(scene, {p.x, p.y}) > world2d::kRobotRadius_m + world2d::kSampleMargin_m) {
+      return p;
+    }
+  }
+  return demo_start;
+}
+
 // The streams of one controller's training: named by controller and seed index.
 std::string train_purpose(const TrainSpec& s, const char* what) {
   return "train/" + s.nav.controller + "/" + what;
@@ -79,6 +120,7 @@ TrainSpec train_spec_from_params(const json& p, const fs::path& manifest_dir) {
   s.steps = p.at("steps").get<int>();
   s.warmup_steps = p.at("warmup_steps").get<int>();
   s.scene_change_every = p.at("scene_change_every").get<int>();
+  if (p.contains("replay_demos")) s.replay_demos = scenario_demos_from_params(p.at("replay_demos"), s.nav, manifest_dir);
   return s;
 }
 
@@ -88,7 +130,19 @@ PlannedEpisode train_episode(const TrainSpec& s, int k) {
   common::Rng mode_rng(s.nav.seed, train_purpose(s, "mode"), uint64_t(k));
   e.human_mode = s.nav.human_modes[mode_rng.below(s.nav.human_modes.size())];
   e.key = common::stream_key(s.nav.seed, train_purpose(s, "episode"), uint64_t(k));
+  if (e.human_mode == int(world2d::HumanMode::replay)) {
+    e.demo = int(mode_rng.below(s.replay_demos.size()));
+    e.scene = s.replay_demos[size_t(e.demo)].scene;
+  }
   return e;
+}
+
+world2d::EpisodeSpec train_episode_spec(const TrainSpec& s, const PlannedEpisode& e) {
+  if (e.demo < 0) return episode_spec(s.nav, e);
+  const ScenarioDemo& d = s.replay_demos[size_t(e.demo)];
+  world2d::EpisodeSpec spec = d.spec;
+  spec.start = jittered_start(s.nav.scenes[size_t(d.scene)], *d.spec.start, e.key);
+  return spec;
 }
 
 EvalSpec eval_spec_from_params(const json& p, const fs::path& manifest_dir) {
@@ -97,24 +151,11 @@ EvalSpec eval_spec_from_params(const json& p, const fs::path& manifest_dir) {
   s.episodes = p.at("episodes").get<int>();
   if (p.contains("scenario_demos")) {
     s.episodes_per_demo = p.at("episodes_per_demo").get<int>();
-    for (const json& d : p.at("scenario_demos")) {
-      const fs::path file = planned_file(d, manifest_dir);
-      const demos::Demonstration demo = demos::load_demonstration(file.string());
-      ScenarioDemo sd;
-      sd.scenario = d.at("scenario").get<std::string>();
-      sd.file = d.at("file").get<std::string>();
-      for (size_t i = 0; i < s.nav.scenes.size(); ++i) {
-        if (s.nav.scenes[i].name == demo.scene) sd.scene = int(i);
-      }
-      sd.spec = demos::episode_spec(demo, s.nav.max_steps);
-      sd.spec.reward = s.nav.reward;
-      sd.drawn_path = demo.path.sampled(0.05);
-      if (demo.static_human) sd.human_path = {*demo.static_human};
-      if (sd.spec.human_trajectory) {
-        for (const auto& tp : sd.spec.human_trajectory->points) sd.human_path.push_back({tp.x, tp.y});
-      }
-      s.demos.push_back(std::move(sd));
-    }
+    s.demos = scenario_demos_from_params(p.at("scenario_demos"), s.nav, manifest_dir);
+  }
+  s.ablation = p.value("ablation", "");
+  if (s.ablation == "no_furniture" || s.ablation == "no_human_no_furniture") {
+    for (world2d::Scene& scene : s.nav.scenes) scene = world2d::without_furniture(scene);
   }
   return s;
 }
@@ -135,21 +176,12 @@ world2d::EpisodeSpec eval_episode_spec(const EvalSpec& s, int k, PlannedEpisode&
   e.human_mode = int(d.spec.human_mode);
   e.key = common::stream_key(s.nav.seed, "eval-scenario/" + d.file, uint64_t(j));
   world2d::EpisodeSpec spec = d.spec;
-  if (j > 0) {
-    // Starts around the demonstrated one, clear of obstacles (the paper
-    // randomizes the start and keeps the goal).
-    common::Rng rng(e.key);
-    const world2d::Scene& scene = s.nav.scenes[size_t(d.scene)];
-    for (int attempt = 0; attempt < 50; ++attempt) {
-      world2d::Pose2 p = *d.spec.start;
-      p.x += rng.uniform(-s.start_jitter_m, s.start_jitter_m);
-      p.y += rng.uniform(-s.start_jitter_m, s.start_jitter_m);
-      p.yaw = world2d::wrap_angle(p.yaw + rng.uniform(-s.start_jitter_rad, s.start_jitter_rad));
-      if (world2d::distance_to_obstacles(scene, {p.x, p.y}) > world2d::kRobotRadius_m + world2d::kSampleMargin_m) {
-        spec.start = p;
-        break;
-      }
-    }
+  if (j > 0) spec.start = jittered_start(s.nav.scenes[size_t(d.scene)], *d.spec.start, e.key);
+  if (!s.ablation.empty() && s.ablation != "no_furniture") {
+    spec.static_human.reset();
+    spec.human_trajectory.reset();
+    spec.human_mode = s.ablation == "opposite_human" ? world2d::HumanMode::towards_robot : world2d::HumanMode::absent;
+    e.human_mode = int(spec.human_mode);
   }
   return spec;
 }
@@ -283,7 +315,7 @@ void run_train_stage(StageContext& ctx) {
       return to_action(action);
     };
     EpisodeRecord r = rollout(
-        episode, *cameras[size_t(pe.scene)], scene, k, pe.key, episode_spec(spec.nav, pe), controller,
+        episode, *cameras[size_t(pe.scene)], scene, k, pe.key, train_episode_spec(spec, pe), controller,
         [&](const StepRecord& step, const Observation& obs) {
           logger.step(step, obs, false);
           reward = float(step.reward);

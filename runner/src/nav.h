@@ -44,6 +44,20 @@ struct PlannedEpisode {
   int scene = 0;
   int human_mode = 1;
   uint64_t key = 0;
+  int demo = -1;  // mode 5 in training: the index into TrainSpec::replay_demos
+};
+
+// A demonstration scenario evaluated as the paper's Fig. 5 and 8 do: the
+// demonstration's goal and human (static, or replaying the demonstrated
+// walk), the start taken from the demonstration and randomized around it.
+// Training episodes of human mode 5 are built the same way.
+struct ScenarioDemo {
+  std::string scenario;
+  std::string file;    // relative to the manifest, as planned
+  int scene = 0;       // index into NavSpec::scenes
+  world2d::EpisodeSpec spec;  // from demos::episode_spec, the nav reward
+  std::vector<world2d::Vec2> drawn_path;  // the demonstrated preference
+  std::vector<world2d::Vec2> human_path;  // one point: static
 };
 
 struct TrainSpec {
@@ -52,28 +66,24 @@ struct TrainSpec {
   int steps = 1000;
   int warmup_steps = 100;
   int scene_change_every = 50;
+  // Mode 5 (paper Sec. IV-C: the human moves according to recorded
+  // demonstrations): the episode takes a demonstration's scene, goal, human
+  // and a start randomized around its start.
+  std::vector<ScenarioDemo> replay_demos;
 };
 TrainSpec train_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
 PlannedEpisode train_episode(const TrainSpec& spec, int k);
-
-// A demonstration scenario evaluated as the paper's Fig. 5 and 8 do: the
-// demonstration's goal and human (static, or replaying the demonstrated
-// walk), the start taken from the demonstration and randomized around it.
-struct ScenarioDemo {
-  std::string scenario;
-  std::string file;    // relative to the manifest, as planned
-  int scene = 0;       // index into NavSpec::scenes
-  world2d::EpisodeSpec spec;  // from demos::episode_spec, training reward
-  std::vector<world2d::Vec2> drawn_path;  // the demonstrated preference
-  std::vector<world2d::Vec2> human_path;  // one point: static
-};
+world2d::EpisodeSpec train_episode_spec(const TrainSpec& spec, const PlannedEpisode& e);
 
 struct EvalSpec {
   NavSpec nav;
+  // Paper Fig. 8 D-H on the scenario episodes: "opposite_human" (the human
+  // walks from the goal towards the start on A*, mode 1), "no_human",
+  // "no_furniture", "no_human_no_furniture"; empty: the scenario as demonstrated.
+  std::string ablation;
   int episodes = 10;  // per scene and human mode (random episodes)
   std::vector<ScenarioDemo> demos;  // when set, scenario episodes instead
   int episodes_per_demo = 0;
-  double start_jitter_m = 0.25, start_jitter_rad = 0.3;
 };
 EvalSpec eval_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
 // Evaluation episode k: scenes x modes x episodes in that order. The stream

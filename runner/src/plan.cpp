@@ -1,6 +1,7 @@
 #include "plan.h"
 
 #include <algorithm>
+#include <map>
 #include <stdexcept>
 
 #include "common/rng.h"
@@ -54,45 +55,58 @@ Graph plan(const Manifest& m) {
   Graph g;
   const int64_t seed = m.get<int64_t>("run.seed");
   const auto scenes = m.get<std::vector<std::string>>("scenes.use");
-  std::vector<std::string> sim_jobs;
-  std::string vae_job;
-
-  if (m.get<int>("sim.episodes") > 0) {
-    for (const std::string& scene : scenes) {
-      for (int mode : m.get<std::vector<int>>("sim.human_modes")) {
-        Job job;
-        job.stage = "sim";
-        job.name = "sim/" + scene + "/mode" + std::to_string(mode);
-        job.params = {{"seed", seed},
-                      {"scene", scene_ref(m, scene)},
-                      {"human_mode", mode},
-                      {"episodes", m.get<int>("sim.episodes")},
-                      {"max_steps", m.get<int>("sim.max_steps")},
-                      {"camera_hfov_deg", m.get<double>("sim.camera_hfov_deg")},
-                      {"depth_every", m.get<int>("sim.depth_every")},
-                      {"dataset_every", m.get<int>("sim.dataset_every")}};
-        sim_jobs.push_back(g.add(std::move(job)).name);
+  const auto controllers = m.tables("controllers");
+  // Every field of view a controller needs has its own sim datasets and VAE
+  // (VAE-FOV-120); the sim jobs of sim.camera_hfov_deg keep the plain names.
+  const double sim_fov = m.get<double>("sim.camera_hfov_deg");
+  auto own_fov = [&](const std::string& name) {
+    const double f = m.get<double>("controllers." + name + ".camera_hfov_deg");
+    return f > 0 ? f : sim_fov;
+  };
+  std::vector<double> fovs = {sim_fov};
+  for (const std::string& name : controllers) {
+    if (std::find(fovs.begin(), fovs.end(), own_fov(name)) == fovs.end()) fovs.push_back(own_fov(name));
+  }
+  auto fov_tag = [](double fov) { return "fov" + json(fov).dump(); };
+  std::map<double, std::string> vae_jobs;
+  for (double fov : fovs) {
+    std::vector<std::string> sim_jobs;
+    if (m.get<int>("sim.episodes") > 0) {
+      for (const std::string& scene : scenes) {
+        for (int mode : m.get<std::vector<int>>("sim.human_modes")) {
+          Job job;
+          job.stage = "sim";
+          job.name = "sim/" + (fov == sim_fov ? "" : fov_tag(fov) + "/") + scene + "/mode" + std::to_string(mode);
+          job.params = {{"seed", seed},
+                        {"scene", scene_ref(m, scene)},
+                        {"human_mode", mode},
+                        {"episodes", m.get<int>("sim.episodes")},
+                        {"max_steps", m.get<int>("sim.max_steps")},
+                        {"camera_hfov_deg", fov},
+                        {"depth_every", m.get<int>("sim.depth_every")},
+                        {"dataset_every", m.get<int>("sim.dataset_every")}};
+          sim_jobs.push_back(g.add(std::move(job)).name);
+        }
       }
     }
-  }
-  if (m.get<int>("vae.steps") > 0) {
-    if (sim_jobs.empty() || m.get<int>("sim.dataset_every") == 0) {
-      throw ManifestError({m.file().string() + ": vae.steps: the vae stage needs sim episodes with a dataset "
-                           "(sim.episodes > 0 and sim.dataset_every > 0)"});
+    if (m.get<int>("vae.steps") > 0) {
+      if (sim_jobs.empty() || m.get<int>("sim.dataset_every") == 0) {
+        throw ManifestError({m.file().string() + ": vae.steps: the vae stage needs sim episodes with a dataset "
+                             "(sim.episodes > 0 and sim.dataset_every > 0)"});
+      }
+      Job job;
+      job.stage = "vae";
+      job.name = "vae/" + fov_tag(fov);
+      job.params = m.subtree("vae");
+      job.params["seed"] = seed;
+      job.inputs = sim_jobs;
+      vae_jobs[fov] = g.add(std::move(job)).name;
     }
-    Job job;
-    job.stage = "vae";
-    job.name = "vae/fov" + json(m.get<double>("sim.camera_hfov_deg")).dump();
-    job.params = m.subtree("vae");
-    job.params["seed"] = seed;
-    job.inputs = sim_jobs;
-    vae_job = g.add(std::move(job)).name;
   }
 
   // Controllers: one training per controller and seed (unless it evaluates
   // another's training), one evaluation per controller and seed.
-  const auto controllers = m.tables("controllers");
-  if (!controllers.empty() && vae_job.empty()) {
+  if (!controllers.empty() && vae_jobs.empty()) {
     throw ManifestError({m.file().string() + ": controllers: controllers need the vae stage (vae.steps > 0)"});
   }
   json scene_refs = json::array();
@@ -105,7 +119,7 @@ Graph plan(const Manifest& m) {
                 {"goal_distance", m.get<bool>(c + "goal_distance")},
                 {"human_detection", m.get<bool>("controllers." + name + ".human_detection")},
                 {"latent", m.get<int>("vae.latent")},
-                {"camera_hfov_deg", m.get<double>("sim.camera_hfov_deg")},
+                {"camera_hfov_deg", own_fov(trained)},
                 {"max_steps", m.get<int>("train.max_steps")},
                 {"reward", training_reward(m)}};
   };
@@ -139,8 +153,17 @@ Graph plan(const Manifest& m) {
       }
     }
   }
-  auto demos_job = [&](bool goal_distance) -> std::string {
-    const std::string name = std::string("demos/") + (goal_distance ? "with_goal_distance" : "without_goal_distance");
+  // Every demonstration's scene must be one the run loads.
+  for (const json& d : demo_files) {
+    const std::string scene = d.at("scene").at("name").get<std::string>();
+    if (std::find(scenes.begin(), scenes.end(), scene) == scenes.end()) {
+      throw ManifestError({m.file().string() + ": scenes.use: the demonstration " + d.at("file").get<std::string>() +
+                           " is in scene '" + scene + "', which scenes.use does not list"});
+    }
+  }
+  auto demos_job = [&](bool goal_distance, double fov) -> std::string {
+    const std::string name = std::string("demos/") + (goal_distance ? "with_goal_distance" : "without_goal_distance") +
+                             (fov == sim_fov ? "" : "/" + fov_tag(fov));
     if (g.find(name)) return name;
     Job job;
     job.stage = "demos";
@@ -148,10 +171,10 @@ Graph plan(const Manifest& m) {
     job.params = {{"files", demo_files},
                   {"goal_distance", goal_distance},
                   {"latent", m.get<int>("vae.latent")},
-                  {"camera_hfov_deg", m.get<double>("sim.camera_hfov_deg")},
+                  {"camera_hfov_deg", fov},
                   {"max_steps", m.get<int>("train.max_steps")},
                   {"reward", demonstration_reward(m)}};
-    job.inputs = {vae_job};
+    job.inputs = {vae_jobs.at(fov)};
     return g.add(std::move(job)).name;
   };
 
@@ -170,6 +193,15 @@ Graph plan(const Manifest& m) {
       job.name = "train/" + name + "/seed" + std::to_string(i);
       job.params = nav_params(name, name, common::stream_key(uint64_t(seed), "train-seed", uint64_t(i)));
       job.params["human_modes"] = m.at("train.human_modes");
+      const auto modes = m.get<std::vector<int>>("train.human_modes");
+      if (std::find(modes.begin(), modes.end(), 5) != modes.end()) {
+        if (demo_files.empty()) {
+          const auto& v = m.values().at("train.human_modes");
+          throw ManifestError({v.file + ":" + std::to_string(v.line) +
+                               ": train.human_modes: mode 5 replays demonstrations; set demos.index"});
+        }
+        job.params["replay_demos"] = demo_files;
+      }
       json td3 = m.subtree("train");
       // Keys that are not the agent's, or (seeds) not this job's at all.
       for (const char* k : {"seeds", "steps", "warmup_steps", "scene_change_every", "human_modes", "max_steps"}) {
@@ -182,9 +214,9 @@ Graph plan(const Manifest& m) {
       }
       job.params["td3"] = td3;
       for (const char* k : {"steps", "warmup_steps", "scene_change_every"}) job.params[k] = m.at(std::string("train.") + k);
-      job.inputs = {vae_job};
+      job.inputs = {vae_jobs.at(own_fov(name))};
       if (learns_from_demos && !demo_files.empty()) {
-        job.inputs.push_back(demos_job(m.get<bool>("controllers." + name + ".goal_distance")));
+        job.inputs.push_back(demos_job(m.get<bool>("controllers." + name + ".goal_distance"), own_fov(name)));
       }
       g.add(std::move(job));
     }
@@ -202,35 +234,47 @@ Graph plan(const Manifest& m) {
         job.params["evaluated_as"] = name;
         job.params["human_modes"] = m.at("eval.human_modes");
         job.params["episodes"] = m.at("eval.episodes");
-        job.inputs = {vae_job, "train/" + trained + "/seed" + std::to_string(i)};
+        job.inputs = {vae_jobs.at(own_fov(trained)), "train/" + trained + "/seed" + std::to_string(i)};
         g.add(std::move(job));
       }
     }
   }
+  // Scenario evaluations (paper Fig. 5, 8) and their ablations (Fig. 8 D-H).
   const int per_demo = m.get<int>("eval.episodes_per_demo");
-  if (per_demo > 0 && !demo_files.empty()) {
-    for (const json& d : demo_files) {
-      const std::string scene = d.at("scene").at("name").get<std::string>();
-      if (std::find(scenes.begin(), scenes.end(), scene) == scenes.end()) {
-        throw ManifestError({m.file().string() + ": scenes.use: the demonstration " + d.at("file").get<std::string>() +
-                             " is in scene '" + scene + "', which scenes.use does not list"});
+  const auto ablations = m.get<std::vector<std::string>>("eval.ablations");
+  const auto ablated = m.get<std::vector<std::string>>("eval.ablation_controllers");
+  if (!ablations.empty()) {
+    for (const std::string& name : ablated) {
+      if (std::find(controllers.begin(), controllers.end(), name) == controllers.end()) {
+        const auto& v = m.values().at("eval.ablation_controllers");
+        throw ManifestError({v.file + ":" + std::to_string(v.line) + ": eval.ablation_controllers: no controller named '" +
+                             name + "'"});
       }
     }
+  }
+  if (per_demo > 0 && !demo_files.empty()) {
     for (const std::string& name : controllers) {
       std::string trained = m.get<std::string>("controllers." + name + ".train_as");
       if (trained.empty()) trained = name;
+      std::vector<std::string> variants = {""};
+      if (std::find(ablated.begin(), ablated.end(), name) != ablated.end()) {
+        variants.insert(variants.end(), ablations.begin(), ablations.end());
+      }
       for (int i = 0; i < seeds; ++i) {
-        Job job;
-        job.stage = "eval";
-        job.name = "eval/" + name + "/seed" + std::to_string(i) + "/scenarios";
-        job.params = nav_params(name, trained, uint64_t(seed));
-        job.params["evaluated_as"] = name;
-        job.params["human_modes"] = json::array();
-        job.params["episodes"] = 0;
-        job.params["scenario_demos"] = demo_files;
-        job.params["episodes_per_demo"] = per_demo;
-        job.inputs = {vae_job, "train/" + trained + "/seed" + std::to_string(i)};
-        g.add(std::move(job));
+        for (const std::string& ablation : variants) {
+          Job job;
+          job.stage = "eval";
+          job.name = "eval/" + name + "/seed" + std::to_string(i) + "/scenarios" + (ablation.empty() ? "" : "/" + ablation);
+          job.params = nav_params(name, trained, uint64_t(seed));
+          job.params["evaluated_as"] = ablation.empty() ? name : name + "/" + ablation;
+          job.params["human_modes"] = json::array();
+          job.params["episodes"] = 0;
+          job.params["scenario_demos"] = demo_files;
+          job.params["episodes_per_demo"] = per_demo;
+          if (!ablation.empty()) job.params["ablation"] = ablation;
+          job.inputs = {vae_jobs.at(own_fov(trained)), "train/" + trained + "/seed" + std::to_string(i)};
+          g.add(std::move(job));
+        }
       }
     }
   }

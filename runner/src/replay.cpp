@@ -148,7 +148,7 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
       if (it == logged.end() || !it->second.action) return world2d::Action{};
       return world2d::Action{it->second.action->first, it->second.action->second};
     };
-    rec = rollout(ep, camera, *scene, episode, pe.key, episode_spec(train->nav, pe), logged_actions, keep);
+    rec = rollout(ep, camera, *scene, episode, pe.key, train_episode_spec(*train, pe), logged_actions, keep);
   } else if (stage == "demos") {
     // A demonstration replays its own analytic commands.
     const json& files = job.at("params").at("files");

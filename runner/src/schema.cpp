@@ -41,13 +41,18 @@ const std::vector<KeySpec>& manifest_schema() {
       {"controllers.*.goal_distance", K::kBool, true, "d_G in the state (false: the VAE-NG ablation)"},
       {"controllers.*.human_detection", K::kBool, true,
        "k_H, d_H, delta-alpha_H at evaluation (false: VAE-HU, human detection off)"},
+      {"controllers.*.camera_hfov_deg", K::kFloat, 0.0,
+       "the controller's camera field of view, with its own sim datasets, VAE and demonstration buffer "
+       "(VAE-FOV-120: 120; 0: sim.camera_hfov_deg)", 0.0, 170.0},
       {"controllers.*.train_as", K::kString, "",
        "evaluate the controller trained under this other name instead of training one (VAE-HU: VAE-HA)"},
 
       {"train.steps", K::kInt, 1000, "environment steps per controller training", 1, 100000000},
       {"train.warmup_steps", K::kInt, 5000, "random-action steps before the first update (paper: 5e3)", 0, 100000000},
       {"train.seeds", K::kInt, 1, "training seeds per controller", 1, 1000},
-      {"train.human_modes", K::kIntList, json::array({1, 2, 3, 4}), "human modes sampled in training", 1, 4},
+      {"train.human_modes", K::kIntList, json::array({1, 2, 3, 4}),
+       "human modes sampled in training (paper: 1-5; 5 replays a demonstration's human, its start and goal, "
+       "and needs demos.index)", 1, 5},
       {"train.scene_change_every", K::kInt, 50, "episodes between scene changes (paper: 50)", 1, 1000000},
       {"train.max_steps", K::kInt, 150, "N_ep in training and evaluation", 1, 100000},
       {"train.hidden", K::kIntList, json::array({256, 256}), "hidden layer sizes of actor and critics", 1, 4096},
@@ -79,6 +84,12 @@ const std::vector<KeySpec>& manifest_schema() {
       {"eval.episodes_per_demo", K::kInt, 0,
        "episodes per demonstration of demos.index, from its start (randomized after the first), goal and human "
        "(paper Fig. 5, 8; 0: none)", 0, 1000000},
+      {"eval.ablations", K::kStringList, json::array(),
+       "scenario evaluations with the scene changed (paper Fig. 8 D-H): the human walking towards the robot on A*, "
+       "the human, the furniture or both removed", {}, {},
+       {"opposite_human", "no_human", "no_furniture", "no_human_no_furniture"}},
+      {"eval.ablation_controllers", K::kStringList, json::array({"VAE-HA"}),
+       "controllers whose scenario evaluation is repeated for each of eval.ablations"},
   };
   return schema;
 }
