@@ -156,14 +156,18 @@ void run_analysis_stage(StageContext& ctx) {
                          {"frechet_m", std::min(full, discrete)},
                          {"discrete_frechet_m", discrete},
                          {"direction", metrics::to_string(dev.direction)}});
-      f_star_by_config[episodes[i].config].push_back(dev.f_star_m);
+      // The ablations ("NAME/ablation") are not configurations of their own.
+      if (episodes[i].config.find('/') == std::string::npos) f_star_by_config[episodes[i].config].push_back(dev.f_star_m);
       t_star_by_config_scenario[{episodes[i].config, scenario}].push_back(dev.t_star);
     }
     ctx.progress.update(int64_t(i + 1));
   }
 
   json rates = json::array(), social = json::array();
-  std::map<std::string, std::pair<size_t, size_t>> success_by_config;  // random episodes: (goals, total)
+  // Random episodes (human modes 1-4) and scenario episodes (the
+  // demonstration's human, "demo behaviour"): (goals, total) per config.
+  std::map<std::string, std::pair<size_t, size_t>> success_by_config, scenario_success_by_config;
+  std::map<std::string, std::pair<size_t, size_t>> collision_by_config, human_collision_by_config;
   size_t collisions = 0, timeouts = 0;
   for (const auto& [key, group] : groups) {
     const auto& [config, mode, scene, scenario] = key;
@@ -202,9 +206,16 @@ void run_analysis_stage(StageContext& ctx) {
                       {"personal_share", s.personal_share.n ? s.personal_share.mean : 0.0},
                       {"path_irregularity", s.path_irregularity_rad_per_m.mean},
                       {"mean_jerk", s.mean_jerk_m_per_s3.n ? s.mean_jerk_m_per_s3.mean : 0.0}});
+    auto add = [&](std::map<std::string, std::pair<size_t, size_t>>& to, size_t count) {
+      to[config].first += count;
+      to[config].second += s.episodes;
+    };
     if (scenario.empty()) {
-      success_by_config[config].first += s.success.count;
-      success_by_config[config].second += s.episodes;
+      add(success_by_config, s.success.count);
+      add(collision_by_config, s.collision.count);
+    } else {
+      add(scenario_success_by_config, s.success.count);
+      add(human_collision_by_config, s.collision_human.count);
     }
     collisions += s.collision.count;
     timeouts += s.timeout.count;
@@ -224,6 +235,8 @@ void run_analysis_stage(StageContext& ctx) {
     for (const auto& f : scene.furniture) furniture.push_back({{"name", f.name}, {"polygon", polygon(f.footprint)}});
     for (const auto& r : scene.rooms) rooms.push_back({{"name", r.name}, {"polygon", polygon(r.area)}});
     for (const std::string& config : configs) {
+      // The furniture ablations (config "NAME/no_furniture") ran without it.
+      const bool furnished = config.find("no_furniture") == std::string::npos;
       json eps = json::array();
       for (const auto& e : episodes) {
         if (e.config != config || e.data.value("scenario", "") != sc) continue;
@@ -239,7 +252,11 @@ void run_analysis_stage(StageContext& ctx) {
       plots.push_back({{"scenario", sc},
                        {"title", sc},
                        {"config", config},
-                       {"scene", {{"name", scene.name}, {"walls", walls}, {"furniture", furniture}, {"rooms", rooms}}},
+                       {"scene",
+                        {{"name", scene.name},
+                         {"walls", walls},
+                         {"furniture", furnished ? furniture : json::array()},
+                         {"rooms", rooms}}},
                        {"demonstration", curve_json(info.drawn)},
                        {"human_demo", curve_json(info.human)},
                        {"episodes", eps}});
@@ -318,12 +335,63 @@ void run_analysis_stage(StageContext& ctx) {
   claim("Collisions are more frequent than timeouts", "generally, we observe more collision than timeout events",
         std::to_string(collisions) + " collisions, " + std::to_string(timeouts) + " timeouts",
         collisions + timeouts ? json(collisions > timeouts) : json(nullptr));
-  claim("Demonstration-behaviour humans (mode 5) give the best success",
-        "as expected the demonstration-related mode 5 perform best",
-        "mode 5 is not yet part of the random evaluation", nullptr);
-  claim("The wider field of view (VAE-FOV-120) does not improve collision avoidance",
-        "increasing the field of view does not lead to better collision avoidance",
-        "VAE-FOV-120 is not yet part of the pipeline", nullptr);
+  auto rate_of = [](const std::map<std::string, std::pair<size_t, size_t>>& by, const std::string& c)
+      -> std::optional<metrics::Rate> {
+    auto it = by.find(c);
+    if (it == by.end() || it->second.second == 0) return std::nullopt;
+    return metrics::wilson_rate(it->second.first, it->second.second);
+  };
+  auto with_ci = [](const metrics::Rate& r) {
+    return fmt(r.rate) + " [" + fmt(r.lo95) + ", " + fmt(r.hi95) + "] of " + std::to_string(r.total);
+  };
+  {
+    const auto random = rate_of(success_by_config, "VAE-HA"), demo = rate_of(scenario_success_by_config, "VAE-HA");
+    claim("Demonstration-behaviour humans (mode 5) give the best success",
+          "as expected the demonstration-related mode 5 perform best",
+          random && demo ? "VAE-HA success: demo behaviour " + with_ci(*demo) + ", random behaviour " + with_ci(*random)
+                         : "not evaluated (VAE-HA needs random and scenario episodes)",
+          random && demo ? json(demo->rate > random->rate) : json(nullptr));
+  }
+  {
+    const auto wide = rate_of(collision_by_config, "VAE-FOV-120"), base = rate_of(collision_by_config, "VAE-HA");
+    claim("The wider field of view (VAE-FOV-120) does not improve collision avoidance",
+          "increasing the field of view does not lead to better collision avoidance",
+          wide && base ? "collision rate: VAE-FOV-120 " + with_ci(*wide) + ", VAE-HA " + with_ci(*base)
+                       : "not evaluated",
+          // "Does not improve": its collision rate is not clearly below VAE-HA's (intervals overlap or above).
+          wide && base ? json(wide->hi95 >= base->lo95) : json(nullptr));
+  }
+  {
+    const auto lstm = success("LSTM-HP");
+    std::optional<double> demo_min;
+    for (const char* c : {"VAE-HA", "VAE-HU", "VAE-NG"}) {
+      if (auto s = success(c)) demo_min = demo_min ? std::min(*demo_min, *s) : *s;
+    }
+    claim("LSTM-HP succeeds less often than the demonstration-based VAE controllers",
+          "both the VAE-ND without demonstration access and the LSTM-HP controller perform worse",
+          lstm && demo_min ? "LSTM-HP " + fmt(*lstm) + " vs the lowest of VAE-HA/HU/NG " + fmt(*demo_min)
+                           : "not evaluated",
+          lstm && demo_min ? json(*lstm < *demo_min) : json(nullptr));
+  }
+  {
+    const auto ng = rate_of(success_by_config, "VAE-NG"), ha = rate_of(success_by_config, "VAE-HA");
+    claim("Removing d_G (VAE-NG) does not deteriorate the performance",
+          "removing the goal distance (VAE-NG) interestingly does not deteriorate the performance",
+          ng && ha ? "success: VAE-NG " + with_ci(*ng) + ", VAE-HA " + with_ci(*ha) : "not evaluated",
+          // Not clearly worse: VAE-NG's interval reaches VAE-HA's.
+          ng && ha ? json(ng->hi95 >= ha->lo95) : json(nullptr));
+  }
+  {
+    const auto opposite = rate_of(human_collision_by_config, "VAE-HA/opposite_human");
+    const auto passed = rate_of(scenario_success_by_config, "VAE-HA/opposite_human");
+    // Giving way means meeting the human and still reaching the goal, not
+    // crashing elsewhere before the two meet.
+    claim("With the human walking towards it on A*, the robot mostly gives way (Fig. 8 D)",
+          "in most cases, the robot intuitively gives way to the approaching human",
+          opposite ? "VAE-HA collisions with the human " + with_ci(*opposite) + "; reached the goal " + with_ci(*passed)
+                   : "not evaluated",
+          opposite ? json(opposite->rate < 0.5 && passed->rate >= 0.5) : json(nullptr));
+  }
 
   write_file_atomic(ctx.out_dir / "rates.json", rates.dump(1) + "\n");
   write_file_atomic(ctx.out_dir / "frechet.json", frechet.dump(1) + "\n");

@@ -28,7 +28,7 @@ const std::vector<StageKind>& stage_kinds() {
        &run_demos_stage},
       {"train", 1, "a navigation controller trained with TD3 (+BC) on VAE states", &run_train_stage},
       {"eval", 1, "episodes of a trained controller with a fixed policy", &run_eval_stage},
-      {"analysis", 1, "rates, the deviation-aware Fréchet metric, social metrics, trajectories and the paper's claims",
+      {"analysis", 2, "rates, the deviation-aware Fréchet metric, social metrics, trajectories and the paper's claims",
        &run_analysis_stage},
   };
   return kinds;
