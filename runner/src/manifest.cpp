@@ -227,7 +227,7 @@ std::string key_type_name(KeyType type) {
 
 Manifest Manifest::load(const fs::path& file, const std::vector<std::string>& overrides) {
   Reader reader;
-  reader.top_dir = file.parent_path();
+  reader.top_dir = fs::absolute(file).parent_path();
   reader.read(file, file.string());
 
   for (const std::string& o : overrides) {
@@ -261,6 +261,7 @@ Manifest Manifest::load(const fs::path& file, const std::vector<std::string>& ov
   const auto& schema = manifest_schema();
   Manifest m;
   m.file_ = file;
+  m.dir_ = reader.top_dir;
 
   std::set<std::string> instances;  // concrete prefixes of wildcard tables, e.g. "controllers.X"
   for (auto& [key, mv] : reader.values) {

@@ -59,7 +59,8 @@ class Manifest {
                        const std::vector<std::string>& overrides = {});
 
   const std::filesystem::path& file() const { return file_; }
-  std::filesystem::path dir() const { return file_.parent_path(); }
+  // Absolute (taken at load), so that a manifest named without a folder ("ci.toml") has one.
+  const std::filesystem::path& dir() const { return dir_; }
   // The values after validation, defaults filled in.
   const std::map<std::string, ManifestValue>& values() const { return values_; }
 
@@ -79,6 +80,7 @@ class Manifest {
 
  private:
   std::filesystem::path file_;
+  std::filesystem::path dir_;
   std::map<std::string, ManifestValue> values_;
 };
 

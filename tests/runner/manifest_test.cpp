@@ -160,3 +160,14 @@ TEST_F(ManifestTest, PlannedFileRefusesAFileChangedSincePlanning) {
         << e.what();
   }
 }
+
+TEST_F(ManifestTest, ManifestNamedWithoutAFolderResolvesAgainstTheWorkingDirectory) {
+  write("scenes/a.toml", "");
+  write("m.toml", "[scenes]\ndir = \"scenes\"\n");
+  const fs::path before = fs::current_path();
+  fs::current_path(dir_);
+  Manifest m = Manifest::load("m.toml");
+  fs::current_path(before);
+  EXPECT_TRUE(m.dir().is_absolute());
+  EXPECT_EQ(fs::weakly_canonical(m.path("scenes.dir")), fs::weakly_canonical(dir_ / "scenes"));
+}
