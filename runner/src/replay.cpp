@@ -1,5 +1,6 @@
 #include "replay.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <stdexcept>
@@ -67,6 +68,13 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
   for (const auto& [id, ch] : all.channels) topic[id] = ch.topic;
   uint64_t t0 = UINT64_MAX, t1 = UINT64_MAX;
   int episodes_in_log = 0;
+  if (episode < 0) {  // the last episode of the log
+    for (const auto& m : all.messages) {
+      if (topic[m.channel_id] == logs::episode::kEpisodeStart.topic) {
+        episode = std::max(episode, parse(m).at("episode_index").get<int>());
+      }
+    }
+  }
   for (const auto& m : all.messages) {
     if (topic[m.channel_id] != logs::episode::kEpisodeStart.topic) continue;
     const int k = parse(m).at("episode_index").get<int>();
@@ -122,6 +130,7 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
   };
 
   ReplayResult result;
+  result.episode = episode;
   std::vector<std::pair<StepRecord, Observation>> replayed;
   const StepHook keep = [&](const StepRecord& s, const Observation& obs) { replayed.emplace_back(s, obs); };
   EpisodeRecord rec;

@@ -10,6 +10,7 @@
 namespace runner {
 
 struct ReplayResult {
+  int episode = 0;  // the episode replayed
   bool bit_exact = false;
   int steps_compared = 0;
   int first_differing_step = -1;
@@ -17,7 +18,8 @@ struct ReplayResult {
   std::string detail;  // logged vs replayed values
 };
 
-// manifest_dir resolves relative scene paths; empty: found from the run folder.
+// episode < 0: the last episode of the log. manifest_dir resolves relative
+// scene paths; empty: found from the run folder.
 ReplayResult replay_episode(const std::filesystem::path& log, int episode,
                             const std::filesystem::path& manifest_dir = {},
                             const std::filesystem::path& detail_log = {});

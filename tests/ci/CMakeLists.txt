@@ -1,0 +1,38 @@
+# The CI manifest (experiments/ci.toml) end to end: every stage and
+# configuration of the paper at a tiny scale, from a fresh run folder; its
+# artifact hashes against experiments/ci.golden.json; a bit-exact replay of
+# episodes of every job that logs episodes; the real report in headless
+# Chromium; and a rerun that reuses everything.
+set(ci_run ${CMAKE_CURRENT_BINARY_DIR}/ci-run)
+set(ci_manifest ${PROJECT_SOURCE_DIR}/experiments/ci.toml)
+set(PERNAV_CI_RUN_DIR ${ci_run} CACHE INTERNAL "run folder of the ci manifest test")
+
+add_test(NAME ci_manifest_run
+  COMMAND sh -c "rm -rf '${ci_run}' && '$<TARGET_FILE:runner>' run '${ci_manifest}' --out '${ci_run}' --plain")
+set_tests_properties(ci_manifest_run PROPERTIES FIXTURES_SETUP ci_run LABELS ci TIMEOUT 900 RUN_SERIAL TRUE)
+
+add_test(NAME ci_manifest_golden
+  COMMAND $<TARGET_FILE:runner> golden ${ci_manifest} --out ${ci_run})
+set_tests_properties(ci_manifest_golden PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 60)
+
+add_test(NAME ci_manifest_replay
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay-each-kind.sh $<TARGET_FILE:runner> ${ci_run} sim demos train eval)
+set_tests_properties(ci_manifest_replay PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 600)
+
+add_test(NAME ci_manifest_rerun_reuses_everything
+  COMMAND sh -c "'$<TARGET_FILE:runner>' run '${ci_manifest}' --out '${ci_run}' --plain 2>&1 | grep -q '^0 jobs ran, [0-9]* reused, 0 failed'")
+set_tests_properties(ci_manifest_rerun_reuses_everything PROPERTIES
+  FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
+
+find_program(PERNAV_NODE node)
+find_program(PERNAV_CHROMIUM NAMES chromium chromium-browser)
+if(PERNAV_NODE AND PERNAV_CHROMIUM)
+  add_test(NAME ci_manifest_report_browser
+    COMMAND ${PERNAV_NODE} ${PROJECT_SOURCE_DIR}/tests/report/check-page.mjs ${ci_run}/report-input ${ci_run}/report
+            ${CMAKE_CURRENT_BINARY_DIR}/ci-report.png ${PERNAV_CHROMIUM})
+  set_tests_properties(ci_manifest_report_browser PROPERTIES
+    FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
+else()
+  message(WARNING "node or chromium not found: ci_manifest_report_browser is not registered "
+                  "(scripts/install-deps.sh --tests installs them)")
+endif()
