@@ -10,9 +10,10 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nodejs npm
 )
-# Tests only: the report's headless render (and its fonts).
+# Tests only: the report's headless render (and its fonts), and the one-node
+# Slurm cluster of tests/slurm (scripts/slurm-start.sh).
 if [ "${1:-}" = "--tests" ]; then
-  packages+=(chromium fonts-dejavu-core)
+  packages+=(chromium fonts-dejavu-core slurm-wlm munge)
 fi
 
 missing=()
