@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "backend.h"
+#include "backend_common.h"
 
 extern char** environ;
 
@@ -86,117 +87,6 @@ void remove_stale_temporaries(const ArtifactStore& store) {
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-std::string format_duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "--:--";
-  const long t = long(s + 0.5);
-  char buf[32];
-  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
-  else std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
-  return buf;
-}
-
-struct Running {
-  const Job* job = nullptr;
-  pid_t pid = -1;
-  int progress_fd = -1;
-  std::string buffer;
-  std::chrono::steady_clock::time_point started;
-  int64_t done = 0, total = 0;
-  std::string unit;
-  // For the rate: the first progress report after start.
-  double rate_t0 = -1;
-  int64_t rate_done0 = 0;
-};
-
-// What a person (or a script) sees while a graph runs.
-class Display {
- public:
-  Display(OutputMode mode, size_t total_jobs) : mode_(mode), total_(total_jobs) {
-    if (mode_ == OutputMode::kAuto) mode_ = ::isatty(STDERR_FILENO) ? OutputMode::kTty : OutputMode::kPlain;
-  }
-  OutputMode mode() const { return mode_; }
-
-  void event(const std::string& what, const Job& job, const std::string& extra = "") {
-    if (mode_ == OutputMode::kJson) {
-      json j = {{"event", what}, {"job", job.name}, {"stage", job.stage}, {"key", job.key.substr(0, 16)}};
-      if (!extra.empty()) j["detail"] = extra;
-      std::printf("%s\n", j.dump().c_str());
-      std::fflush(stdout);
-      return;
-    }
-    if (mode_ == OutputMode::kQuiet && what != "failed") return;
-    clear();
-    std::fprintf(stderr, "%-8s %s%s%s\n", what.c_str(), job.name.c_str(), extra.empty() ? "" : "  ",
-                 extra.c_str());
-  }
-
-  void progress(const std::vector<Running>& running, size_t finished) {
-    const double t = seconds_since(start_);
-    if (mode_ == OutputMode::kJson) {
-      if (t - last_ < 1.0) return;
-      last_ = t;
-      for (const Running& r : running) {
-        json j = {{"event", "progress"}, {"job", r.job->name}, {"done", r.done}, {"total", r.total},
-                  {"unit", r.unit}, {"rate", rate(r)}, {"eta_s", eta(r)}};
-        std::printf("%s\n", j.dump().c_str());
-      }
-      std::fflush(stdout);
-      return;
-    }
-    if (mode_ == OutputMode::kQuiet) return;
-    if (mode_ == OutputMode::kPlain) {
-      if (t - last_ < 10.0) return;
-      last_ = t;
-      for (const Running& r : running) std::fprintf(stderr, "  %s\n", line(r).c_str());
-      return;
-    }
-    if (t - last_ < 0.25) return;
-    last_ = t;
-    clear();
-    std::fprintf(stderr, "[%zu/%zu jobs done, %s elapsed]\n", finished, total_, format_duration(t).c_str());
-    for (const Running& r : running) std::fprintf(stderr, "  %s\n", line(r).c_str());
-    drawn_ = running.size() + 1;
-  }
-
-  void clear() {
-    if (mode_ != OutputMode::kTty) return;
-    for (size_t i = 0; i < drawn_; ++i) std::fprintf(stderr, "\x1b[1A\x1b[2K");
-    drawn_ = 0;
-  }
-
- private:
-  static double rate(const Running& r) {
-    const double t = seconds_since(r.started);
-    if (r.rate_t0 < 0 || t - r.rate_t0 < 0.5) return 0.0;
-    return double(r.done - r.rate_done0) / (t - r.rate_t0);
-  }
-  static double eta(const Running& r) {
-    const double v = rate(r);
-    return v > 0 ? double(r.total - r.done) / v : -1.0;
-  }
-  static std::string line(const Running& r) {
-    char buf[256];
-    const double frac = r.total > 0 ? double(r.done) / double(r.total) : 0.0;
-    const int filled = int(frac * 20 + 0.5);
-    std::string bar(size_t(filled), '#');
-    bar.resize(20, '.');
-    std::snprintf(buf, sizeof buf, "%-40s [%s] %5.1f%%  %lld/%lld %s  %.1f %s/s  ETA %s",
-                  r.job->name.c_str(), bar.c_str(), 100 * frac, (long long)r.done, (long long)r.total,
-                  r.unit.c_str(), rate(r), r.unit.c_str(), format_duration(eta(r)).c_str());
-    return buf;
-  }
-
-  OutputMode mode_;
-  size_t total_;
-  size_t drawn_ = 0;
-  double last_ = -1e9;
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
-
 Running spawn_job(const fs::path& job_file, const fs::path& log_file, const Job& job) {
   fs::create_directories(log_file.parent_path());
   int pipe_fds[2];
@@ -243,24 +133,7 @@ void read_progress(Running& r) {
   for (;;) {
     const ssize_t n = ::read(r.progress_fd, buf, sizeof buf);
     if (n <= 0) break;
-    r.buffer.append(buf, size_t(n));
-  }
-  size_t nl;
-  while ((nl = r.buffer.find('\n')) != std::string::npos) {
-    const std::string line = r.buffer.substr(0, nl);
-    r.buffer.erase(0, nl + 1);
-    try {
-      const json j = json::parse(line);
-      r.done = j.value("done", int64_t(0));
-      r.total = j.value("total", int64_t(0));
-      r.unit = j.value("unit", std::string());
-      if (r.rate_t0 < 0) {
-        r.rate_t0 = seconds_since(r.started);
-        r.rate_done0 = r.done;
-      }
-    } catch (const std::exception&) {
-      // A malformed progress line is the job's bug, not a reason to stop the run.
-    }
+    add_progress(r, buf, size_t(n));
   }
 }
 
@@ -274,25 +147,7 @@ RunSummary run_local(const Graph& graph, const ArtifactStore& store, const RunOp
 
   RunSummary summary;
   std::map<std::string, Status> state;  // finished jobs
-  std::vector<const Job*> pending;
-  for (const Job& job : graph.jobs()) {
-    std::string problem;
-    switch (store.check(job, &problem)) {
-      case ArtifactStore::State::kComplete:
-        state[job.name] = Status::kReused;
-        summary.outcomes.push_back({job.name, job.stage, Status::kReused, 0.0, ""});
-        display.event("reused", job);
-        break;
-      case ArtifactStore::State::kDamaged:
-        display.event("damaged", job, problem + "; rebuilding");
-        fs::remove_all(store.dir(job));
-        pending.push_back(&job);
-        break;
-      case ArtifactStore::State::kMissing:
-        pending.push_back(&job);
-        break;
-    }
-  }
+  std::vector<const Job*> pending = jobs_to_run(graph, store, display, summary, state);
 
   std::vector<Running> running;
   while (!pending.empty() || !running.empty()) {
@@ -300,20 +155,15 @@ RunSummary run_local(const Graph& graph, const ArtifactStore& store, const RunOp
     // depend on timing more than it must.
     for (auto it = pending.begin(); it != pending.end() && int(running.size()) < max_jobs;) {
       const Job& job = **it;
-      bool ready = true, blocked = false;
-      for (const std::string& in : job.inputs) {
-        auto s = state.find(in);
-        if (s == state.end()) ready = false;
-        else if (s->second == Status::kFailed || s->second == Status::kSkipped) blocked = true;
-      }
-      if (blocked) {
+      const Readiness r = readiness(job, state);
+      if (r == Readiness::kBlocked) {
         state[job.name] = Status::kSkipped;
         summary.outcomes.push_back({job.name, job.stage, Status::kSkipped, 0.0, "an input failed"});
         display.event("skipped", job, "an input failed");
         it = pending.erase(it);
         continue;
       }
-      if (!ready) {
+      if (r == Readiness::kWaiting) {
         ++it;
         continue;
       }
@@ -355,15 +205,7 @@ RunSummary run_local(const Graph& graph, const ArtifactStore& store, const RunOp
         std::string why = !exited_ok ? (WIFSIGNALED(wstatus) ? "killed by signal " + std::to_string(WTERMSIG(wstatus))
                                                              : "exit code " + std::to_string(WEXITSTATUS(wstatus)))
                                      : "artifact incomplete: " + problem;
-        std::string tail;
-        try {
-          std::string log = read_file(store.log_file(job));
-          auto pos = log.find_last_not_of('\n');
-          log = log.substr(0, pos + 1);
-          auto last = log.rfind('\n');
-          tail = last == std::string::npos ? log : log.substr(last + 1);
-        } catch (const std::exception&) {
-        }
+        const std::string tail = last_log_line(store.log_file(job));
         const std::string msg = why + "; log: " + store.log_file(job).string() + (tail.empty() ? "" : "; last line: " + tail);
         state[job.name] = Status::kFailed;
         summary.outcomes.push_back({job.name, job.stage, Status::kFailed, wall, msg});

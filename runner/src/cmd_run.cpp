@@ -56,11 +56,14 @@ OutputMode output_mode(bool quiet, bool json, bool plain) {
 
 void register_run(CLI::App& app) {
   static ManifestArgs args;
-  static int jobs = 0;
+  static RunOptions options;
   static bool quiet = false, json = false, plain = false;
   CLI::App* cmd = app.add_subcommand("run", "run every stage of a manifest, reusing finished artifacts");
   add_manifest_args(cmd, args);
-  cmd->add_option("-j,--jobs", jobs, "jobs at once (default: number of cores); results do not depend on it");
+  cmd->add_option("-j,--jobs", options.jobs,
+                  "jobs at once (default: number of cores; slurm: tasks of an array at once, default no limit); "
+                  "results do not depend on it");
+  add_backend_options(cmd, options);
   cmd->add_flag("-q,--quiet", quiet, "print only failures and the summary");
   cmd->add_flag("--json", json, "machine-readable JSON lines on stdout");
   cmd->add_flag("--plain", plain, "progress as plain lines every 10 s (no terminal redraws)");
@@ -69,8 +72,9 @@ void register_run(CLI::App& app) {
     ArtifactStore store(l.run_dir);
     fs::create_directories(l.run_dir);
     write_file_atomic(l.run_dir / "manifest.resolved.txt", l.manifest.canonical());
-    RunOptions options{jobs, output_mode(quiet, json, plain), fs::absolute(l.manifest.dir())};
-    RunSummary summary = run_local(l.graph, store, options);
+    options.output = output_mode(quiet, json, plain);
+    options.manifest_dir = fs::absolute(l.manifest.dir());
+    RunSummary summary = run_graph(l.graph, store, options);
     print_summary(summary, store, options.output == OutputMode::kAuto ? OutputMode::kPlain : options.output);
     if (!summary.ok()) std::exit(1);
     if (l.graph.find("analysis")) {

@@ -1,0 +1,263 @@
+// The Slurm backend on the one-node cluster the CTest fixture starts
+// (scripts/slurm-start.sh): a manifest gives the same artifacts, byte for
+// byte, on the local and the Slurm backend; a rerun submits only what is
+// missing; a failing task is named with both its logs; an interrupted runner
+// cancels its arrays, or leaves them when told and then refuses a second run.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fcntl.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/hash.h"
+#include "graph.h"
+#include "manifest.h"
+#include "plan.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+extern char** environ;
+
+namespace {
+
+const fs::path kRunner = PERNAV_RUNNER_EXE;
+const fs::path kManifest = PERNAV_SLURM_MANIFEST;
+const fs::path kFailing = PERNAV_FAILING_MANIFEST;
+const std::string kSlurm = " --backend slurm --slurm-poll 0.3 ";
+
+struct Result {
+  int exit_code;
+  std::string output;
+};
+
+Result shell(const std::string& cmd) {
+  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+Result run(const std::string& args) { return shell(kRunner.string() + " " + args); }
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(PERNAV_WORK_DIR) / (std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+// "job name:file" -> SHA-256 of every file of every complete artifact;
+// meta.json without its wall time, the one field that differs between runs.
+std::map<std::string, std::string> artifact_files(const fs::path& run_dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& stage : fs::directory_iterator(run_dir / "artifacts")) {
+    for (const auto& artifact : fs::directory_iterator(stage)) {
+      if (artifact.path().filename().string().rfind(".tmp-", 0) == 0) continue;
+      json meta = json::parse(runner::read_file(artifact.path() / "meta.json"));
+      const std::string name = meta.at("name").get<std::string>();
+      meta.erase("wall_s");
+      out[name + ":meta.json"] = common::Sha256().update(meta.dump()).hex_digest();
+      for (const auto& f : fs::recursive_directory_iterator(artifact)) {
+        const std::string rel = fs::relative(f.path(), artifact.path()).string();
+        if (f.is_regular_file() && rel != "meta.json") out[name + ":" + rel] = runner::sha256_file(f.path());
+      }
+    }
+  }
+  return out;
+}
+
+std::set<std::string> job_names(const fs::path& manifest, const std::vector<std::string>& overrides = {}) {
+  std::set<std::string> names;
+  for (const runner::Job& job : runner::plan(runner::Manifest::load(manifest, overrides)).jobs()) names.insert(job.name);
+  return names;
+}
+
+std::vector<std::string> arrays_of(const fs::path& run_dir) {
+  std::vector<std::string> ids;
+  std::istringstream lines(fs::exists(run_dir / "slurm/arrays.txt") ? runner::read_file(run_dir / "slurm/arrays.txt") : "");
+  for (std::string id; lines >> id;) ids.push_back(id);
+  return ids;
+}
+
+// Tasks of these arrays that Slurm still holds.
+int queued_tasks(const std::vector<std::string>& arrays) {
+  const Result r = shell("squeue -h --me -r -o %F");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::istringstream lines(r.output);
+  int n = 0;
+  for (std::string id; lines >> id;) n += std::count(arrays.begin(), arrays.end(), id) > 0;
+  return n;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The runner in the background, its output in a file.
+pid_t start_runner(const std::vector<std::string>& args, const fs::path& output) {
+  std::vector<std::string> argv = {kRunner.string()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> cargv;
+  for (auto& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, cargv[0], &actions, nullptr, cargv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+// Waits until a task of the run folder's arrays runs; false after 120 s.
+bool wait_until_running(const fs::path& run_dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (seconds_since(t0) < 120) {
+    const std::vector<std::string> arrays = arrays_of(run_dir);
+    if (!arrays.empty()) {
+      const Result r = shell("squeue -h --me -r -t RUNNING -o %F");
+      for (const std::string& id : arrays) {
+        if (r.output.find(id + "\n") != std::string::npos) return true;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  return false;
+}
+
+class Slurm : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { ::setenv("SLURM_CONF", PERNAV_SLURM_CONF, 0); }
+};
+
+TEST_F(Slurm, SameArtifactsAsLocalAndARerunSubmitsOnlyWhatIsMissing) {
+  const fs::path local = fresh_dir("local"), slurm = fresh_dir("slurm");
+  auto t0 = std::chrono::steady_clock::now();
+  const Result l = run("run " + kManifest.string() + " --out " + local.string() + " --quiet");
+  const double local_s = seconds_since(t0);
+  ASSERT_EQ(l.exit_code, 0) << l.output;
+  t0 = std::chrono::steady_clock::now();
+  const Result s = run("run " + kManifest.string() + " --out " + slurm.string() + " --plain" + kSlurm);
+  const double slurm_s = seconds_since(t0);
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  std::printf("%s: local backend %.1f s, slurm backend %.1f s\n", kManifest.filename().c_str(), local_s, slurm_s);
+
+  const std::set<std::string> jobs = job_names(kManifest);
+  const auto files = artifact_files(slurm);
+  std::set<std::string> with_artifact;
+  for (const auto& [file, hash] : files) with_artifact.insert(file.substr(0, file.find(':')));
+  EXPECT_EQ(with_artifact, jobs);
+  EXPECT_EQ(files, artifact_files(local));
+  EXPECT_NE(s.output.find(std::to_string(jobs.size()) + " jobs ran, 0 reused, 0 failed"), std::string::npos)
+      << s.output;
+  EXPECT_NE(s.output.find("queued   "), std::string::npos) << s.output;
+  EXPECT_FALSE(arrays_of(slurm).empty());
+  size_t slurm_logs = 0;
+  for (const auto& e : fs::directory_iterator(slurm / "slurm/logs")) slurm_logs += e.path().extension() == ".out";
+  EXPECT_EQ(slurm_logs, jobs.size());
+
+  // One artifact gone: the rerun submits one array of one task.
+  const size_t arrays_before = arrays_of(slurm).size();
+  const runner::Graph graph = runner::plan(runner::Manifest::load(kManifest, {}));
+  const runner::Job& last = graph.jobs().back();
+  fs::remove_all(runner::ArtifactStore(slurm).dir(last));
+  const Result again = run("run " + kManifest.string() + " --out " + slurm.string() + " --plain" + kSlurm);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("1 jobs ran, " + std::to_string(jobs.size() - 1) + " reused"), std::string::npos)
+      << again.output;
+  EXPECT_EQ(arrays_of(slurm).size(), arrays_before + 1);
+  EXPECT_EQ(artifact_files(slurm), artifact_files(local));
+  fs::remove_all(local);
+  fs::remove_all(slurm);
+}
+
+TEST_F(Slurm, FailingTaskIsNamedWithItsLogAndItsSlurmLog) {
+  const fs::path dir = fresh_dir("failing");
+  // One dataset frame per episode is too few for the VAE.
+  const Result r = run("run " + kFailing.string() + " --out " + dir.string() + " --plain --set sim.dataset_every=1000" +
+                       kSlurm);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("2 jobs ran, 0 reused, 1 failed"), std::string::npos) << r.output;
+  const std::regex failed("FAILED vae/fov87\\.0: slurm task [0-9]+_0 FAILED, exit code 1:0; log: (\\S+); "
+                          "slurm log: (\\S+); last line: .*too few frames for the VAE");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.output, m, failed)) << r.output;
+  EXPECT_NE(runner::read_file(m[1].str()).find("too few frames for the VAE"), std::string::npos);
+  EXPECT_NE(runner::read_file(m[2].str()).find("pernav task: exit code 1"), std::string::npos)
+      << runner::read_file(m[2].str());
+  fs::remove_all(dir);
+}
+
+TEST_F(Slurm, InterruptedRunCancelsItsArrays) {
+  const fs::path dir = fresh_dir("interrupt");
+  const fs::path output = dir.string() + ".out";
+  fs::create_directories(dir);
+  // Episodes enough for the sim tasks to outlive the wait.
+  const pid_t pid = start_runner({"run", kFailing.string(), "--out", dir.string(), "--plain", "--set",
+                                  "sim.episodes=2000", "--backend", "slurm", "--slurm-poll", "0.3"},
+                                 output);
+  ASSERT_TRUE(wait_until_running(dir)) << runner::read_file(output);
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << runner::read_file(output);
+  const std::vector<std::string> arrays = arrays_of(dir);
+  EXPECT_EQ(queued_tasks(arrays), 0);
+  EXPECT_NE(runner::read_file(output).find("interrupted: cancelled Slurm arrays " + arrays.front()),
+            std::string::npos)
+      << runner::read_file(output);
+  fs::remove_all(dir);
+  fs::remove(output);
+}
+
+TEST_F(Slurm, LeftRunningArraysStayAndBlockASecondRun) {
+  const fs::path dir = fresh_dir("leave");
+  const fs::path output = dir.string() + ".out";
+  fs::create_directories(dir);
+  const std::string episodes = "sim.episodes=2000";
+  const pid_t pid = start_runner({"run", kFailing.string(), "--out", dir.string(), "--plain", "--set", episodes,
+                                  "--backend", "slurm", "--slurm-poll", "0.3", "--slurm-leave-running"},
+                                 output);
+  ASSERT_TRUE(wait_until_running(dir)) << runner::read_file(output);
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << runner::read_file(output);
+  const std::vector<std::string> arrays = arrays_of(dir);
+  EXPECT_GT(queued_tasks(arrays), 0);
+
+  const Result second = run("run " + kFailing.string() + " --out " + dir.string() + " --set " + episodes + kSlurm);
+  EXPECT_NE(second.exit_code, 0);
+  EXPECT_NE(second.output.find("slurm/arrays.txt: Slurm arrays " + arrays.front() +
+                               " of an earlier run of this folder are still queued"),
+            std::string::npos)
+      << second.output;
+
+  EXPECT_EQ(shell("scancel " + arrays.front()).exit_code, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (queued_tasks(arrays) > 0 && seconds_since(t0) < 60) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(queued_tasks(arrays), 0);
+  fs::remove_all(dir);
+  fs::remove(output);
+}
+
+}  // namespace
