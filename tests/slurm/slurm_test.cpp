@@ -86,8 +86,9 @@ std::map<std::string, std::string> artifact_files(const fs::path& run_dir) {
 }
 
 std::set<std::string> job_names(const fs::path& manifest, const std::vector<std::string>& overrides = {}) {
+  const runner::Graph graph = runner::plan(runner::Manifest::load(manifest, overrides));
   std::set<std::string> names;
-  for (const runner::Job& job : runner::plan(runner::Manifest::load(manifest, overrides)).jobs()) names.insert(job.name);
+  for (const runner::Job& job : graph.jobs()) names.insert(job.name);
   return names;
 }
 
