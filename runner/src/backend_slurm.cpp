@@ -162,10 +162,20 @@ std::optional<std::map<std::string, std::string>> queued_tasks(std::string* erro
     *error = trim(r.output);
     return std::nullopt;
   }
+  // stderr is in the output too: only lines "DIGITS_DIGITS STATE" count.
   std::map<std::string, std::string> tasks;
   std::istringstream lines(r.output);
-  std::string id, state;
-  while (lines >> id >> state) tasks[id] = state;
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::string id, state, rest;
+    if (!(words >> id >> state) || (words >> rest)) continue;
+    const auto sep = id.find('_');
+    if (sep == 0 || sep == std::string::npos || sep + 1 == id.size() ||
+        id.find_first_not_of("0123456789_") != std::string::npos) {
+      continue;
+    }
+    tasks[id] = state;
+  }
   return tasks;
 }
 
@@ -220,15 +230,15 @@ class Submitter {
     fs::create_directories(dir_ / "lists");
     script_ = dir_ / "task.sh";
     write_file_atomic(script_, task_script(options.slurm));
-    if (fs::exists(arrays_file())) earlier_ = read_file(arrays_file());
+    if (fs::exists(arrays_file())) arrays_ = read_file(arrays_file());
   }
 
   fs::path arrays_file() const { return dir_ / "arrays.txt"; }
 
   // Arrays of earlier runs of this folder that still have tasks in the queue.
-  std::set<std::string> earlier_live(const std::map<std::string, std::string>& queued) const {
+  std::set<std::string> arrays_live(const std::map<std::string, std::string>& queued) const {
     std::set<std::string> ids;
-    std::istringstream lines(earlier_);
+    std::istringstream lines(arrays_);
     for (std::string id; lines >> id;) ids.insert(id);
     std::set<std::string> live;
     for (const auto& [task, state] : queued) {
@@ -268,15 +278,18 @@ class Submitter {
     argv.push_back(script_.string());
     argv.push_back(list_file.string());
     const CommandResult r = run_command(argv);
-    const std::string id = trim(r.output.substr(0, r.output.find(';')));  // "ID" or "ID;CLUSTER"
+    // The last line is "ID" or "ID;CLUSTER"; warnings may come before it.
+    const std::string out = trim(r.output);
+    const std::string last = out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+    const std::string id = trim(last.substr(0, last.find(';')));
     if (r.exit_code != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
       std::string cmd;
       for (const std::string& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
       throw std::runtime_error("sbatch failed (exit code " + std::to_string(r.exit_code) + "): " + trim(r.output) +
                                "\n  command: " + cmd);
     }
-    earlier_ += id + "\n";
-    write_file_atomic(arrays_file(), earlier_);
+    arrays_ += id + "\n";
+    write_file_atomic(arrays_file(), arrays_);
     for (size_t i = 0; i < jobs.size(); ++i) {
       tasks[i].id = id + "_" + std::to_string(i);
       tasks[i].slurm_log = dir_ / "logs" / (tasks[i].id + ".out");
@@ -312,7 +325,7 @@ class Submitter {
   const ArtifactStore& store_;
   const RunOptions& options_;
   fs::path dir_, script_;
-  std::string earlier_;  // arrays.txt: every array submitted from this run folder
+  std::string arrays_;  // arrays.txt: every array ever submitted from this run folder
 };
 
 // Leaves the process the way the signal would have without the handler, after
@@ -346,7 +359,7 @@ RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOp
   Submitter submitter(store, options);
   // Two runners on one folder would run the same jobs twice, and the older
   // one's temporary artifacts would look stale to this one.
-  if (const auto live = submitter.earlier_live(*queued_at_start); !live.empty()) {
+  if (const auto live = submitter.arrays_live(*queued_at_start); !live.empty()) {
     throw std::runtime_error(submitter.arrays_file().string() + ": Slurm arrays " + join(live, ", ") +
                              " of an earlier run of this folder are still queued; wait for them or scancel them");
   }
