@@ -43,6 +43,10 @@ fi
 chown munge:munge "$state/munge"
 chmod 0755 "$state/munge"
 socket=$state/munge/munge.socket
+if [ ${#socket} -gt 100 ]; then  # a Unix socket path has at most 107 bytes
+  echo "slurm-start: $socket is too long for a socket; use a shorter STATE_DIR" >&2
+  exit 1
+fi
 
 # Two free TCP ports for slurmctld and slurmd (another cluster may hold 6817).
 port_free() { ! (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }

@@ -221,6 +221,36 @@ void read_progress_file(Task& t) {
   add_progress(t.view, bytes.data(), bytes.size());
 }
 
+// A task that has left the queue: ran if its artifact is complete, failed
+// otherwise, with Slurm's word on it; nullopt while the artifact of a task
+// Slurm calls COMPLETED may still be on its way through the file system.
+std::optional<JobOutcome> outcome_of(Task& t, const ArtifactStore& store, double now_s) {
+  const Job& job = *t.job;
+  std::string problem;
+  if (store.check(job, &problem) == ArtifactStore::State::kComplete) {
+    double wall_s = 0;
+    try {
+      wall_s = nlohmann::json::parse(read_file(store.dir(job) / "meta.json")).value("wall_s", 0.0);
+    } catch (const std::exception&) {
+      // The check just read it; a figure for the summary is not worth failing the job.
+    }
+    return JobOutcome{job.name, job.stage, Status::kRan, wall_s, ""};
+  }
+  const TaskEnd end = task_end(t.id);
+  if (end.state == "COMPLETED" && (t.completed_at_s < 0 || now_s - t.completed_at_s < kArtifactVisibleWaitS)) {
+    if (t.completed_at_s < 0) t.completed_at_s = now_s;
+    return std::nullopt;
+  }
+  std::string why = "slurm task " + t.id + " " +
+                    (end.state.empty() ? "ended (its state is no longer known to Slurm)" : end.state) +
+                    (end.exit_code.empty() ? "" : ", exit code " + end.exit_code);
+  if (end.state == "COMPLETED") why += ", but its artifact is incomplete: " + problem;
+  const std::string tail = last_log_line(store.log_file(job));
+  const std::string msg = why + "; log: " + store.log_file(job).string() + "; slurm log: " + t.slurm_log.string() +
+                          (tail.empty() ? "" : "; last line: " + tail);
+  return JobOutcome{job.name, job.stage, Status::kFailed, t.started ? seconds_since(t.view.started) : 0.0, msg};
+}
+
 class Submitter {
  public:
   Submitter(const ArtifactStore& store, const RunOptions& options)
@@ -372,11 +402,6 @@ RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOp
   std::vector<Task> tasks;  // submitted, not finished
   int squeue_failures = 0;
 
-  auto finish = [&](Task& t, Status status, double wall_s, const std::string& message) {
-    state[t.job->name] = status;
-    summary.outcomes.push_back({t.job->name, t.job->stage, status, wall_s, message});
-  };
-
   try {
     while (!pending.empty() || !tasks.empty()) {
       if (g_signal) die_of_signal(g_signal, submitter, tasks, options, display);
@@ -442,38 +467,21 @@ RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOp
           ++it;
           continue;
         }
-        // Gone from the queue: the artifact says whether it worked.
-        std::string problem;
-        if (store.check(job, &problem) == ArtifactStore::State::kComplete) {
-          double wall_s = 0;
-          try {
-            wall_s = nlohmann::json::parse(read_file(store.dir(job) / "meta.json")).value("wall_s", 0.0);
-          } catch (const std::exception&) {
-          }
-          finish(t, Status::kRan, wall_s, "");
-          char extra[64];
-          std::snprintf(extra, sizeof extra, "%.1f s", wall_s);
-          display.event("done", job, extra);
-          fs::remove(t.progress_file);
-          it = tasks.erase(it);
-          continue;
-        }
-        const TaskEnd end = task_end(t.id);
-        const double now_s = seconds_since(t0);
-        if (end.state == "COMPLETED" && (t.completed_at_s < 0 || now_s - t.completed_at_s < kArtifactVisibleWaitS)) {
-          if (t.completed_at_s < 0) t.completed_at_s = now_s;
+        const std::optional<JobOutcome> outcome = outcome_of(t, store, seconds_since(t0));
+        if (!outcome) {
           ++it;
           continue;
         }
-        std::string why = "slurm task " + t.id + " " +
-                          (end.state.empty() ? "ended (its state is no longer known to Slurm)" : end.state) +
-                          (end.exit_code.empty() ? "" : ", exit code " + end.exit_code);
-        if (end.state == "COMPLETED") why += ", but its artifact is incomplete: " + problem;
-        const std::string tail = last_log_line(store.log_file(job));
-        const std::string msg = why + "; log: " + store.log_file(job).string() + "; slurm log: " +
-                                t.slurm_log.string() + (tail.empty() ? "" : "; last line: " + tail);
-        finish(t, Status::kFailed, t.started ? seconds_since(t.view.started) : 0.0, msg);
-        display.event("failed", job, msg);
+        state[job.name] = outcome->status;
+        summary.outcomes.push_back(*outcome);
+        if (outcome->status == Status::kRan) {
+          char extra[64];
+          std::snprintf(extra, sizeof extra, "%.1f s", outcome->wall_s);
+          display.event("done", job, extra);
+          fs::remove(t.progress_file);
+        } else {
+          display.event("failed", job, outcome->message);
+        }
         it = tasks.erase(it);
       }
       std::vector<Running> running;
