@@ -140,8 +140,10 @@ std::string task_script(const SlurmOptions& o) {
       "# One task of an array `runner run --backend slurm` submitted: line\n"
       "# SLURM_ARRAY_TASK_ID + 1 of the list file ($1) holds its job file, log and\n"
       "# progress file, tab-separated.\n"
-      "set -eo pipefail\n";
+      "set -eo pipefail\n"
+      "trap 'echo \"pernav task: setup failed (exit code $?): $BASH_COMMAND\"' ERR\n";
   for (const std::string& line : o.setup) s += line + "\n";
+  s += "trap - ERR\n";
   s += "line=$((SLURM_ARRAY_TASK_ID + 1))\n"
        "IFS=$'\\t' read -r job log progress < <(sed -n \"${line}p\" \"$1\") ||\n"
        "  { echo \"pernav task: no line $line in $1\"; exit 2; }\n"
@@ -245,9 +247,12 @@ std::optional<JobOutcome> outcome_of(Task& t, const ArtifactStore& store, double
                     (end.state.empty() ? "ended (its state is no longer known to Slurm)" : end.state) +
                     (end.exit_code.empty() ? "" : ", exit code " + end.exit_code);
   if (end.state == "COMPLETED") why += ", but its artifact is incomplete: " + problem;
-  const std::string tail = last_log_line(store.log_file(job));
-  const std::string msg = why + "; log: " + store.log_file(job).string() + "; slurm log: " + t.slurm_log.string() +
-                          (tail.empty() ? "" : "; last line: " + tail);
+  // Without a job log the task failed before the job (its setup, the
+  // runner's start): the Slurm log's last line says why.
+  const bool job_started = fs::exists(store.log_file(job));
+  const std::string tail = last_log_line(job_started ? store.log_file(job) : t.slurm_log);
+  const std::string msg = why + (job_started ? "; log: " + store.log_file(job).string() : "; the job did not start") +
+                          "; slurm log: " + t.slurm_log.string() + (tail.empty() ? "" : "; last line: " + tail);
   return JobOutcome{job.name, job.stage, Status::kFailed, t.started ? seconds_since(t.view.started) : 0.0, msg};
 }
 
@@ -282,6 +287,8 @@ class Submitter {
     std::vector<Task> tasks(jobs.size());
     std::string list;
     for (size_t i = 0; i < jobs.size(); ++i) {
+      // An earlier attempt's log would speak for a task that fails before its job starts.
+      fs::remove(store_.log_file(*jobs[i]));
       tasks[i].job = jobs[i];
       tasks[i].view.job = jobs[i];
       tasks[i].progress_file = dir_ / "progress" / (jobs[i]->key.substr(0, 16) + ".jsonl");

@@ -208,6 +208,21 @@ TEST_F(Slurm, FailingTaskIsNamedWithItsLogAndItsSlurmLog) {
   fs::remove_all(dir);
 }
 
+TEST_F(Slurm, FailingSetupLineIsNamedFromTheSlurmLog) {
+  const fs::path dir = fresh_dir("setup");
+  const Result r = run("run " + kFailing.string() + " --out " + dir.string() +
+                       " --plain --slurm-setup 'echo preparing' --slurm-setup 'test -d /no/such/folder'" + kSlurm);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("0 jobs ran, 0 reused, 2 failed, 1 skipped"), std::string::npos) << r.output;
+  const std::regex failed("FAILED sim/office/mode1: slurm task [0-9]+_0 FAILED, exit code 1:0; the job did not "
+                          "start; slurm log: (\\S+); last line: pernav task: setup failed \\(exit code 1\\): "
+                          "test -d /no/such/folder");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.output, m, failed)) << r.output;
+  EXPECT_NE(runner::read_file(m[1].str()).find("preparing\n"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST_F(Slurm, InterruptedRunCancelsItsArrays) {
   const fs::path dir = fresh_dir("interrupt");
   const fs::path output = dir.string() + ".out";
