@@ -2,7 +2,7 @@
 # (scripts/slurm-start.sh, installing slurm-wlm and munge if missing) with its
 # state under this build folder, and stops exactly its daemons afterwards.
 # The manifest both backends run, from one place:
-set(PERNAV_SLURM_MANIFEST ${PROJECT_SOURCE_DIR}/experiments/demo.toml)
+set(PERNAV_SLURM_MANIFEST ${PROJECT_SOURCE_DIR}/experiments/ci.toml)
 set(PERNAV_SLURM_STATE ${CMAKE_CURRENT_BINARY_DIR}/cluster)
 
 add_executable(slurm_backend_tests slurm_test.cpp)
