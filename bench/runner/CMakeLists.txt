@@ -1,3 +1,7 @@
 add_executable(env_bench env_bench.cpp)
 target_link_libraries(env_bench PRIVATE pernav::runner_core)
 target_compile_definitions(env_bench PRIVATE PERNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(datactl_bench datactl_bench.cpp)
+target_link_libraries(datactl_bench PRIVATE pernav::runner_core)
+target_compile_definitions(datactl_bench PRIVATE PERNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

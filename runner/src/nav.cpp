@@ -59,9 +59,17 @@ world2d::EpisodeSpec episode_spec(const NavSpec& nav, const PlannedEpisode& e) {
 TrainSpec train_spec_from_params(const json& p, const fs::path& manifest_dir) {
   TrainSpec s;
   s.nav = nav_spec_from_params(p, manifest_dir);
-  const json& t = p.at("td3");
-  learn::Td3Config& c = s.td3;
-  c.state_dim = s.nav.state.dim();
+  s.td3 = td3_config_from_params(p.at("td3"));
+  s.td3.state_dim = s.nav.state.dim();
+  s.td3.seed = common::stream_key(s.nav.seed, "train/" + s.nav.controller + "/agent");
+  s.steps = p.at("steps").get<int>();
+  s.warmup_steps = p.at("warmup_steps").get<int>();
+  s.scene_change_every = p.at("scene_change_every").get<int>();
+  return s;
+}
+
+learn::Td3Config td3_config_from_params(const json& t) {
+  learn::Td3Config c;
   c.hidden = t.at("hidden").get<std::vector<int>>();
   c.lr_actor = t.at("lr_actor").get<double>();
   c.lr_critic = t.at("lr_critic").get<double>();
@@ -75,11 +83,7 @@ TrainSpec train_spec_from_params(const json& p, const fs::path& manifest_dir) {
   c.batch_experience = t.at("batch_experience").get<int>();
   c.batch_demo = t.at("batch_demo").get<int>();
   c.replay_capacity = t.at("replay_capacity").get<size_t>();
-  c.seed = common::stream_key(s.nav.seed, "train/" + s.nav.controller + "/agent");
-  s.steps = p.at("steps").get<int>();
-  s.warmup_steps = p.at("warmup_steps").get<int>();
-  s.scene_change_every = p.at("scene_change_every").get<int>();
-  return s;
+  return c;
 }
 
 PlannedEpisode train_episode(const TrainSpec& s, int k) {
@@ -209,7 +213,8 @@ json episode_summary(const EpisodeRecord& r, const NavSpec& nav, const PlannedEp
           {"human_in_view", in_view}};
 }
 
-// One camera per scene, built once per job (each holds its Embree scene).
+}  // namespace
+
 std::vector<std::unique_ptr<raycast::DepthCamera>> make_cameras(const NavSpec& nav) {
   std::vector<std::unique_ptr<raycast::DepthCamera>> cameras;
   for (const auto& scene : nav.scenes) cameras.push_back(std::make_unique<raycast::DepthCamera>(scene, camera_spec(nav)));
@@ -219,7 +224,6 @@ std::vector<std::unique_ptr<raycast::DepthCamera>> make_cameras(const NavSpec& n
 json job_description(const StageContext& ctx) {
   return {{"stage", ctx.job.stage}, {"name", ctx.job.name}, {"key", ctx.job.key}, {"params", ctx.job.params}};
 }
-}  // namespace
 
 std::unique_ptr<learn::Td3Agent> load_agent(const fs::path& train_dir, const fs::path& manifest_dir) {
   const TrainSpec trained =
@@ -256,6 +260,10 @@ void run_train_stage(StageContext& ctx) {
     }
     std::printf("train %s: %zu demonstration transitions\n", spec.nav.controller.c_str(), demos.rewards.size());
   }
+  train_agent(ctx, spec, agent, [&](const Observation& obs) { return make_state(obs, *vae, spec.nav.state); });
+}
+
+void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of) {
   const auto cameras = make_cameras(spec.nav);
   world2d::Episode episode;
   EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
@@ -276,7 +284,7 @@ void run_train_stage(StageContext& ctx) {
     std::vector<float> state, action;
     float reward = 0.0f;
     auto controller = [&](const world2d::Episode&, const Observation& obs) {
-      std::vector<float> next = make_state(obs, *vae, spec.nav.state);
+      std::vector<float> next = state_of(obs);
       if (!state.empty()) agent.add_experience({state, action, reward, next, false});
       action = total < spec.warmup_steps ? agent.random_action(warmup) : agent.act(next, &explore);
       state = std::move(next);

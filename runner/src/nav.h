@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -54,6 +55,8 @@ struct TrainSpec {
   int scene_change_every = 50;
 };
 TrainSpec train_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
+// The agent's part of the parameters (td3 = {hidden, lr_actor, ...}); state_dim and seed are the caller's.
+learn::Td3Config td3_config_from_params(const nlohmann::json& td3);
 PlannedEpisode train_episode(const TrainSpec& spec, int k);
 
 // A demonstration scenario evaluated as the paper's Fig. 5 and 8 do: the
@@ -104,6 +107,14 @@ void write_demo_buffer(const std::filesystem::path& path, const DemoBuffer& buff
 DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws naming the file and byte
 
 void run_train_stage(StageContext& ctx);
+// The train stage's loop for any state: warm-up, exploration, one update a
+// step; writes agent.ckpt, training.csv, episodes.csv and episodes.mcap.
+using StateFunction = std::function<std::vector<float>(const Observation&)>;
+void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of);
+// One camera per scene, built once per job (each holds its Embree scene).
+std::vector<std::unique_ptr<raycast::DepthCamera>> make_cameras(const NavSpec& nav);
+// What a job's logs attach as job.json.
+nlohmann::json job_description(const StageContext& ctx);
 void run_eval_stage(StageContext& ctx);
 
 // The β-VAE of a vae artifact and the agent of a train artifact (their

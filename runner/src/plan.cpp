@@ -57,6 +57,34 @@ Graph plan(const Manifest& m) {
   std::vector<std::string> sim_jobs;
   std::string vae_job;
 
+  // The TD3 data controller: one per run, for every sim job to drive with.
+  std::string datactl_job;
+  if (m.get<int>("sim.episodes") > 0 && m.get<std::string>("sim.controller") == "td3") {
+    Job job;
+    job.stage = "datactl";
+    job.name = "datactl";
+    json scene_refs = json::array();
+    for (const std::string& scene : scenes) scene_refs.push_back(scene_ref(m, scene));
+    // The agent's keys go to td3 (as a train job's), the others stay outside.
+    json td3 = m.subtree("datactl");
+    for (const char* k : {"steps", "warmup_steps", "scene_change_every", "max_steps", "bins"}) {
+      job.params[k] = td3.at(k);
+      td3.erase(k);
+    }
+    td3["batch_experience"] = td3.at("batch");
+    td3.erase("batch");
+    td3["lambda_rl"] = 1.0;  // plain TD3: no BC loss, no demonstration batch
+    td3["lambda_bc"] = 0.0;
+    td3["batch_demo"] = 0;
+    job.params["td3"] = td3;
+    job.params["seed"] = seed;
+    job.params["scenes"] = scene_refs;
+    job.params["human_modes"] = m.at("sim.human_modes");
+    job.params["camera_hfov_deg"] = m.get<double>("sim.camera_hfov_deg");
+    job.params["reward"] = training_reward(m);
+    datactl_job = g.add(std::move(job)).name;
+  }
+
   if (m.get<int>("sim.episodes") > 0) {
     for (const std::string& scene : scenes) {
       for (int mode : m.get<std::vector<int>>("sim.human_modes")) {
@@ -71,6 +99,10 @@ Graph plan(const Manifest& m) {
                       {"camera_hfov_deg", m.get<double>("sim.camera_hfov_deg")},
                       {"depth_every", m.get<int>("sim.depth_every")},
                       {"dataset_every", m.get<int>("sim.dataset_every")}};
+        if (!datactl_job.empty()) {
+          job.params["controller"] = "td3";  // only then: scripted jobs keep their keys
+          job.inputs = {datactl_job};
+        }
         sim_jobs.push_back(g.add(std::move(job)).name);
       }
     }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/hash.h"
+#include "datactl.h"
 #include "episode_logging.h"
 #include "graph.h"
 #include "logs/mcap.h"
@@ -132,12 +133,19 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
   std::unique_ptr<world2d::Scene> owned_scene;
   if (stage == "sim") {
     sim = std::make_unique<SimSpec>(sim_spec_from_params(job.at("params"), manifest_dir));
-    rec = simulate_one(*sim, episode, keep);
+    if (sim->controller == "td3") {
+      const TrainedDatactl datactl = load_datactl(input_dir("datactl"), manifest_dir);
+      rec = simulate_one(*sim, episode, keep, datactl_controller(*datactl.agent, datactl.spec));
+    } else {
+      rec = simulate_one(*sim, episode, keep);
+    }
     scene = &sim->scene;
-  } else if (stage == "train") {
+  } else if (stage == "train" || stage == "datactl") {
     // The policy changed while it trained: drive with the logged actions and
     // check that the world, the camera and the detection reproduce.
-    train = std::make_unique<TrainSpec>(train_spec_from_params(job.at("params"), manifest_dir));
+    train = std::make_unique<TrainSpec>(stage == "train"
+                                            ? train_spec_from_params(job.at("params"), manifest_dir)
+                                            : datactl_spec_from_params(job.at("params"), manifest_dir).train);
     const PlannedEpisode pe = train_episode(*train, episode);
     scene = &train->nav.scenes[size_t(pe.scene)];
     world2d::Episode ep;

@@ -55,6 +55,8 @@ Controller scripted_controller() {
   auto ctrl = std::make_shared<world2d::ScriptedController>();
   return [ctrl](const world2d::Episode& ep, const Observation&) { return ctrl->act(ep); };
 }
+
+Controller or_scripted(const Controller& controller) { return controller ? controller : scripted_controller(); }
 }  // namespace
 
 SimSpec sim_spec_from_params(const json& p, const fs::path& manifest_dir) {
@@ -67,6 +69,7 @@ SimSpec sim_spec_from_params(const json& p, const fs::path& manifest_dir) {
   s.camera_hfov_deg = p.at("camera_hfov_deg").get<double>();
   s.depth_every = p.at("depth_every").get<int>();
   s.dataset_every = p.value("dataset_every", 0);
+  s.controller = p.value("controller", "scripted");
   return s;
 }
 
@@ -91,19 +94,19 @@ std::string describe(const EpisodeRecord& r) {
   return buf;
 }
 
-EpisodeRecord simulate_one(const SimSpec& spec, int k, const StepHook& hook) {
+EpisodeRecord simulate_one(const SimSpec& spec, int k, const StepHook& hook, const Controller& controller) {
   world2d::Episode episode;
   raycast::DepthCamera camera(spec.scene, camera_spec(spec));
-  return rollout(episode, camera, spec.scene, k, sim_episode_key(spec, k), episode_spec(spec), scripted_controller(),
+  return rollout(episode, camera, spec.scene, k, sim_episode_key(spec, k), episode_spec(spec), or_scripted(controller),
                  hook);
 }
 
 std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir, const json& job,
-                                    Progress* progress, std::FILE* lines) {
+                                    Progress* progress, std::FILE* lines, const Controller& controller) {
   fs::create_directories(out_dir);
   world2d::Episode episode;
   raycast::DepthCamera camera(spec.scene, camera_spec(spec));
-  EpisodeLogger logger(out_dir / "episodes.mcap", job, "scripted");
+  EpisodeLogger logger(out_dir / "episodes.mcap", job, spec.controller);
   if (progress) progress->start("episodes", spec.episodes);
 
   std::vector<EpisodeRecord> records;
@@ -116,7 +119,7 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
   for (int k = 0; k < spec.episodes; ++k) {
     std::vector<std::vector<float>> strip;
     EpisodeRecord r = rollout(
-        episode, camera, spec.scene, k, sim_episode_key(spec, k), episode_spec(spec), scripted_controller(),
+        episode, camera, spec.scene, k, sim_episode_key(spec, k), episode_spec(spec), or_scripted(controller),
         [&](const StepRecord& s, const Observation& obs) {
           const int step = int(std::lround(s.t_s / world2d::kControlDt_s));
           logger.step(s, obs, spec.depth_every > 0 && step % spec.depth_every == 0);

@@ -17,10 +17,13 @@ void run_vae_stage(StageContext& ctx);
 void run_train_stage(StageContext& ctx);
 void run_demos_stage(StageContext& ctx);
 void run_analysis_stage(StageContext& ctx);
+void run_datactl_stage(StageContext& ctx);
 void run_eval_stage(StageContext& ctx);
 
 const std::vector<StageKind>& stage_kinds() {
   static const std::vector<StageKind> kinds = {
+      {"datactl", 1, "the obstacle-avoidance data controller: plain TD3 on depth-bin minima and the goal, for sim jobs",
+       &run_datactl_stage},
       {"sim", 1, "simulation episodes with the scripted controller: MCAP log, episode table, depth frames",
        &run_sim_stage},
       {"vae", 1, "the beta-VAE trained on the depth frames of its input jobs", &run_vae_stage},

@@ -22,3 +22,10 @@ if(PERNAV_NODE)
 endif()
 
 pernav_add_test(runner_episode_golden_tests SOURCES episode_golden_test.cpp LIBS pernav::runner_core)
+
+# The TD3 data controller through run_local: training, sim jobs driven by it, replay.
+pernav_add_test(runner_datactl_tests SOURCES datactl_test.cpp LIBS pernav::runner_core)
+target_compile_definitions(runner_datactl_tests PRIVATE
+  PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>"
+  PERNAV_TEST_MANIFEST="${CMAKE_CURRENT_SOURCE_DIR}/data/datactl.toml")
+add_dependencies(runner_datactl_tests runner)

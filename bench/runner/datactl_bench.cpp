@@ -1,0 +1,87 @@
+// The TD3 data controller's cost and quality at a manifest's budget: trains
+// the manifest's datactl job once (wall time per 1000 steps), then drives a
+// fixed evaluation (its own seed; every scene and human mode of the job) with
+// the trained policy, the untrained network and the scripted controller.
+//   datactl_bench [MANIFEST] [--episodes N]   (default experiments/datactl_quick.toml, 10)
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include "datactl.h"
+#include "manifest.h"
+#include "plan.h"
+#include "sim.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Rates {
+  int episodes = 0, success = 0, collision = 0;
+};
+
+Rates evaluate(const runner::DatactlSpec& spec, int episodes, const runner::Controller& controller) {
+  Rates rates;
+  for (const world2d::Scene& scene : spec.train.nav.scenes) {
+    for (int mode : spec.train.nav.human_modes) {
+      runner::SimSpec sim;
+      sim.scene = scene;
+      sim.seed = 424242;  // no training episode's stream
+      sim.human_mode = mode;
+      sim.max_steps = spec.train.nav.max_steps;
+      sim.camera_hfov_deg = spec.train.nav.camera_hfov_deg;
+      for (int k = 0; k < episodes; ++k) {
+        const runner::EpisodeRecord r = runner::simulate_one(sim, k, {}, controller);
+        ++rates.episodes;
+        rates.success += r.outcome == world2d::Termination::goal;
+        rates.collision += r.outcome == world2d::Termination::collision;
+      }
+    }
+  }
+  return rates;
+}
+
+void print(const char* who, const Rates& r) {
+  std::printf("%-22s %4d episodes  success %5.1f %%  collision %5.1f %%\n", who, r.episodes,
+              100.0 * r.success / r.episodes, 100.0 * r.collision / r.episodes);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  fs::path manifest_file = fs::path(PERNAV_SOURCE_DIR) / "experiments/datactl_quick.toml";
+  int episodes = 10;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--episodes") && i + 1 < argc) episodes = std::atoi(argv[++i]);
+    else manifest_file = argv[i];
+  }
+  const runner::Manifest m = runner::Manifest::load(manifest_file, {"sim.controller=\"td3\""});
+  const runner::Graph g = runner::plan(m);
+  const runner::Job& job = g.at("datactl");
+  const fs::path out = fs::temp_directory_path() / ("pernav_datactl_bench_" + std::to_string(::getpid()));
+  fs::create_directories(out);
+  runner::Progress progress;
+  runner::StageContext ctx{job, out, m.dir(), {}, progress};
+
+  const auto t0 = std::chrono::steady_clock::now();
+  runner::run_datactl_stage(ctx);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const runner::TrainedDatactl trained = runner::load_datactl(out, m.dir());
+  const int steps = trained.spec.train.steps;
+  std::printf("datactl_bench: %s, %d steps (%d warm-up), hidden", manifest_file.filename().c_str(), steps,
+              trained.spec.train.warmup_steps);
+  for (int h : trained.spec.train.td3.hidden) std::printf(" %d", h);
+  std::printf(", %d bins\n", trained.spec.state.bins);
+  std::printf("training: %.1f s, %.2f s per 1000 steps (episodes, depth frames, one TD3 update a step)\n", wall_s,
+              1000.0 * wall_s / steps);
+
+  learn::Td3Agent untrained(trained.spec.train.td3);
+  print("trained TD3 policy", evaluate(trained.spec, episodes, runner::datactl_controller(*trained.agent, trained.spec)));
+  print("untrained network", evaluate(trained.spec, episodes, runner::datactl_controller(untrained, trained.spec)));
+  print("scripted (A*, pursuit)", evaluate(trained.spec, episodes, {}));
+  fs::remove_all(out);
+  return 0;
+}

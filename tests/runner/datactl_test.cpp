@@ -1,0 +1,131 @@
+// The TD3 obstacle-avoidance data controller (datactl.h) through run_local:
+// planning, training, sim jobs driven by its policy, -j independence, replay
+// of both kinds of episode, and that training makes it a better driver than
+// the untrained network on a fixed seeded evaluation.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "datactl.h"
+#include "manifest.h"
+#include "plan.h"
+#include "runner_process.h"
+#include "sim.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using runner_test::run;
+
+namespace {
+
+const fs::path kManifest = PERNAV_TEST_MANIFEST;
+
+// One run of the test manifest with -j 2, shared by the tests below.
+const fs::path& trained_run() {
+  static const fs::path dir = [] {
+    const fs::path d = runner_test::fresh_dir("pernav_datactl", "j2");
+    const runner_test::Result r = run("run " + kManifest.string() + " --out " + d.string() + " --quiet -j 2");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return d;
+  }();
+  return dir;
+}
+
+struct Rates {
+  int success = 0, collision = 0, timeout = 0;
+};
+
+// A fixed evaluation no training episode saw (its own seed): 10 episodes in
+// the office with a static human, 10 without one.
+Rates evaluate(const runner::Controller& controller) {
+  Rates rates;
+  for (int mode : {3, 4}) {
+    runner::SimSpec spec;
+    spec.scene = world2d::load_scene((kManifest.parent_path() / "../../../experiments/scenes/office.toml").string());
+    spec.seed = 424242;
+    spec.human_mode = mode;
+    for (int k = 0; k < 10; ++k) {
+      const runner::EpisodeRecord r = runner::simulate_one(spec, k, {}, controller);
+      rates.success += r.outcome == world2d::Termination::goal;
+      rates.collision += r.outcome == world2d::Termination::collision;
+      rates.timeout += r.outcome == world2d::Termination::timeout;
+    }
+  }
+  return rates;
+}
+
+}  // namespace
+
+TEST(Datactl, PlansOneControllerJobThatEverySimJobDrivesWith) {
+  const runner::Graph g = runner::plan(runner::Manifest::load(kManifest));
+  ASSERT_EQ(g.jobs().size(), 3u);
+  const runner::Job& datactl = g.at("datactl");
+  EXPECT_EQ(datactl.stage, "datactl");
+  EXPECT_TRUE(datactl.inputs.empty());
+  EXPECT_EQ(datactl.params.at("human_modes"), json({3, 4}));
+  EXPECT_EQ(datactl.params.at("td3").at("lambda_bc"), 0.0);
+  EXPECT_EQ(datactl.params.at("td3").at("batch_demo"), 0);
+  for (const char* name : {"sim/office/mode3", "sim/office/mode4"}) {
+    EXPECT_EQ(g.at(name).inputs, std::vector<std::string>{"datactl"});
+    EXPECT_EQ(g.at(name).params.at("controller"), "td3");
+  }
+  // The scripted default plans no controller and leaves sim parameters (and
+  // so their keys) as they were before the key existed.
+  const runner::Graph scripted = runner::plan(runner::Manifest::load(kManifest, {"sim.controller=\"scripted\""}));
+  EXPECT_EQ(scripted.jobs().size(), 2u);
+  EXPECT_EQ(scripted.find("datactl"), nullptr);
+  EXPECT_FALSE(scripted.at("sim/office/mode3").params.contains("controller"));
+  EXPECT_TRUE(scripted.at("sim/office/mode3").inputs.empty());
+  // A controller parameter changes the sim jobs' keys through their input.
+  const runner::Graph more = runner::plan(runner::Manifest::load(kManifest, {"datactl.steps=7000"}));
+  EXPECT_NE(more.at("datactl").key, datactl.key);
+  EXPECT_NE(more.at("sim/office/mode3").key, g.at("sim/office/mode3").key);
+}
+
+TEST(Datactl, ResultsDoNotDependOnJobCount) {
+  const fs::path dir = runner_test::fresh_dir("pernav_datactl", "j1");
+  const runner_test::Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --quiet -j 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto hashes = runner_test::content_hashes(dir);
+  EXPECT_EQ(hashes.size(), 3u);
+  EXPECT_EQ(hashes, runner_test::content_hashes(trained_run()));
+  fs::remove_all(dir);
+}
+
+TEST(Datactl, TrainingAndPolicyEpisodesReplayBitExact) {
+  const fs::path train_log = runner_test::artifact_of(trained_run(), "datactl", "episodes.mcap");
+  ASSERT_FALSE(train_log.empty());
+  const std::string episodes = runner::read_file(train_log.parent_path() / "episodes.csv");
+  const int count = int(std::count(episodes.begin(), episodes.end(), '\n')) - 1;
+  ASSERT_GT(count, 10);
+  // The first (warm-up) episode and the last (the trained policy, with noise).
+  for (int k : {0, count - 1}) {
+    const runner_test::Result r = run("replay " + train_log.string() + " --episode " + std::to_string(k));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("bit-exact"), std::string::npos) << r.output;
+  }
+  for (const auto& e : fs::directory_iterator(trained_run() / "artifacts" / "sim")) {
+    if (!fs::exists(e.path() / "episodes.mcap")) continue;
+    for (int k : {0, 1}) {
+      const runner_test::Result r =
+          run("replay " + (e.path() / "episodes.mcap").string() + " --episode " + std::to_string(k));
+      EXPECT_EQ(r.exit_code, 0) << r.output;
+      EXPECT_NE(r.output.find("bit-exact"), std::string::npos) << r.output;
+    }
+  }
+}
+
+TEST(Datactl, TrainedControllerBeatsTheUntrainedNetwork) {
+  const fs::path ckpt = runner_test::artifact_of(trained_run(), "datactl", "agent.ckpt");
+  ASSERT_FALSE(ckpt.empty());
+  const runner::TrainedDatactl trained = runner::load_datactl(ckpt.parent_path(), kManifest.parent_path());
+  learn::Td3Agent untrained(trained.spec.train.td3);  // the same initial weights, never updated
+  const Rates after = evaluate(runner::datactl_controller(*trained.agent, trained.spec));
+  const Rates before = evaluate(runner::datactl_controller(untrained, trained.spec));
+  const Rates scripted = evaluate({});
+  std::printf("of 20 episodes: trained %d success %d collision %d timeout; untrained %d/%d/%d; scripted %d/%d/%d\n",
+              after.success, after.collision, after.timeout, before.success, before.collision, before.timeout,
+              scripted.success, scripted.collision, scripted.timeout);
+  EXPECT_GE(after.success, before.success + 6);
+}
