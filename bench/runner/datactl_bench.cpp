@@ -2,12 +2,14 @@
 // the manifest's datactl job once (wall time per 1000 steps), then drives a
 // fixed evaluation (its own seed; every scene and human mode of the job) with
 // the trained policy, the untrained network and the scripted controller.
-//   datactl_bench [MANIFEST] [--episodes N]   (default experiments/datactl_quick.toml, 10)
+//   datactl_bench [MANIFEST] [--episodes N] [--set KEY=VALUE]...
+//   (default experiments/datactl_quick.toml, 10 episodes per scene and mode)
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "datactl.h"
@@ -54,11 +56,13 @@ void print(const char* who, const Rates& r) {
 int main(int argc, char** argv) {
   fs::path manifest_file = fs::path(PERNAV_SOURCE_DIR) / "experiments/datactl_quick.toml";
   int episodes = 10;
+  std::vector<std::string> overrides = {"sim.controller=\"td3\""};
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--episodes") && i + 1 < argc) episodes = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) overrides.push_back(argv[++i]);
     else manifest_file = argv[i];
   }
-  const runner::Manifest m = runner::Manifest::load(manifest_file, {"sim.controller=\"td3\""});
+  const runner::Manifest m = runner::Manifest::load(manifest_file, overrides);
   const runner::Graph g = runner::plan(m);
   const runner::Job& job = g.at("datactl");
   const fs::path out = fs::temp_directory_path() / ("pernav_datactl_bench_" + std::to_string(::getpid()));
@@ -69,7 +73,9 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   runner::run_datactl_stage(ctx);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const runner::TrainedDatactl trained = runner::load_datactl(out, m.dir());
+  runner::TrainedDatactl trained{runner::datactl_spec_from_params(job.params, m.dir()), nullptr};
+  trained.agent = std::make_unique<learn::Td3Agent>(trained.spec.train.td3);
+  trained.agent->load(out / "agent.ckpt");
   const int steps = trained.spec.train.steps;
   std::printf("datactl_bench: %s, %d steps (%d warm-up), hidden", manifest_file.filename().c_str(), steps,
               trained.spec.train.warmup_steps);

@@ -263,7 +263,8 @@ void run_train_stage(StageContext& ctx) {
   train_agent(ctx, spec, agent, [&](const Observation& obs) { return make_state(obs, *vae, spec.nav.state); });
 }
 
-void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of) {
+void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of,
+                 const RewardShaping& shaping) {
   const auto cameras = make_cameras(spec.nav);
   world2d::Episode episode;
   EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
@@ -294,8 +295,8 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
         episode, *cameras[size_t(pe.scene)], scene, k, pe.key, episode_spec(spec.nav, pe), controller,
         [&](const StepRecord& step, const Observation& obs) {
           logger.step(step, obs, false);
-          reward = float(step.reward);
-          if (episode.done()) agent.add_experience({state, action, float(step.reward), state, true});
+          reward = float(step.reward + (shaping ? shaping(step, episode) : 0.0));
+          if (episode.done()) agent.add_experience({state, action, reward, state, true});
           ++total;
           if (total > spec.warmup_steps) {
             last = agent.update();

@@ -109,8 +109,12 @@ DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws namin
 void run_train_stage(StageContext& ctx);
 // The train stage's loop for any state: warm-up, exploration, one update a
 // step; writes agent.ckpt, training.csv, episodes.csv and episodes.mcap.
+// `shaping` (optional) adds to the reward the agent learns from, after the
+// step (the episode is past it); logs and returns keep the world's reward.
 using StateFunction = std::function<std::vector<float>(const Observation&)>;
-void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of);
+using RewardShaping = std::function<double(const StepRecord&, const world2d::Episode&)>;
+void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of,
+                 const RewardShaping& shaping = {});
 // One camera per scene, built once per job (each holds its Embree scene).
 std::vector<std::unique_ptr<raycast::DepthCamera>> make_cameras(const NavSpec& nav);
 // What a job's logs attach as job.json.

@@ -67,7 +67,7 @@ Graph plan(const Manifest& m) {
     for (const std::string& scene : scenes) scene_refs.push_back(scene_ref(m, scene));
     // The agent's keys go to td3 (as a train job's), the others stay outside.
     json td3 = m.subtree("datactl");
-    for (const char* k : {"steps", "warmup_steps", "scene_change_every", "max_steps", "bins"}) {
+    for (const char* k : {"steps", "warmup_steps", "scene_change_every", "max_steps", "bins", "progress_reward"}) {
       job.params[k] = td3.at(k);
       td3.erase(k);
     }

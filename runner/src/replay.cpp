@@ -117,7 +117,7 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
                                "log inside its run folder");
     }
     for (const auto& [name, dir] : job_file.at("input_dirs").items()) {
-      if (name.rfind(stage_name + "/", 0) == 0) return dir.get<std::string>();
+      if (name == stage_name || name.rfind(stage_name + "/", 0) == 0) return dir.get<std::string>();
     }
     throw std::runtime_error(log.string() + ": the job has no " + stage_name + " input");
   };

@@ -35,9 +35,14 @@ const std::vector<KeySpec>& manifest_schema() {
       {"datactl.max_steps", K::kInt, 150, "N_ep of the data controller's training episodes", 1, 100000},
       {"datactl.bins", K::kInt, 16, "column bins of the depth frame; each gives its nearest obstacle to the state", 1,
        128},
+      {"datactl.progress_reward", K::kFloat, 5.0,
+       "reward per metre of progress towards the goal, added to reward.* in the data controller's training "
+       "(0: the terminal rewards only)", 0.0, 1000.0},
       {"datactl.hidden", K::kIntList, json::array({256, 256}), "hidden layer sizes of actor and critics", 1, 4096},
-      {"datactl.lr_actor", K::kFloat, 1e-4, "actor learning rate (paper Table I)", 1e-8, 1.0},
-      {"datactl.lr_critic", K::kFloat, 8e-4, "critic learning rate (paper Table I)", 1e-8, 1.0},
+      {"datactl.lr_actor", K::kFloat, 1e-3,
+       "actor learning rate (Table I's 1e-4 and 8e-4 are the navigation controller's: at this budget they learn "
+       "far slower, runner/README.md)", 1e-8, 1.0},
+      {"datactl.lr_critic", K::kFloat, 1e-3, "critic learning rate", 1e-8, 1.0},
       {"datactl.gamma", K::kFloat, 0.99, "discount (paper Table I)", 0.0, 1.0},
       {"datactl.tau", K::kFloat, 0.005, "Polyak factor of the target networks", 0.0, 1.0},
       {"datactl.policy_delay", K::kInt, 2, "critic updates per actor update", 1, 100},

@@ -46,6 +46,7 @@ DatactlSpec datactl_spec_from_params(const json& p, const fs::path& manifest_dir
   n.max_steps = p.at("max_steps").get<int>();
   n.reward = reward_from_params(p.at("reward"));
   d.state.bins = p.at("bins").get<int>();
+  d.progress_reward = p.at("progress_reward").get<double>();
   d.train.td3 = td3_config_from_params(p.at("td3"));
   d.train.td3.state_dim = d.state.dim();
   d.train.td3.seed = common::stream_key(n.seed, "datactl/agent");
@@ -75,7 +76,11 @@ void run_datactl_stage(StageContext& ctx) {
   const DatactlSpec spec = datactl_spec_from_params(ctx.job.params, ctx.manifest_dir);
   learn::Td3Agent agent(spec.train.td3);
   const raycast::CameraSpec camera = camera_spec(spec.train.nav);
-  train_agent(ctx, spec.train, agent, [&](const Observation& obs) { return datactl_state(obs, camera, spec.state); });
+  train_agent(
+      ctx, spec.train, agent, [&](const Observation& obs) { return datactl_state(obs, camera, spec.state); },
+      [&](const StepRecord& step, const world2d::Episode& episode) {
+        return spec.progress_reward * (step.goal.distance_m - episode.relative_goal().distance_m);
+      });
 }
 
 }  // namespace runner

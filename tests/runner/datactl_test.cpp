@@ -127,5 +127,9 @@ TEST(Datactl, TrainedControllerBeatsTheUntrainedNetwork) {
   std::printf("of 20 episodes: trained %d success %d collision %d timeout; untrained %d/%d/%d; scripted %d/%d/%d\n",
               after.success, after.collision, after.timeout, before.success, before.collision, before.timeout,
               scripted.success, scripted.collision, scripted.timeout);
+  // Measured at this budget: trained 13 successes and 2 collisions, the
+  // untrained network 0 and 19 (it drives straight into the walls). The
+  // bars leave room for a changed stream.
   EXPECT_GE(after.success, before.success + 6);
+  EXPECT_LE(after.collision, before.collision - 8);
 }
