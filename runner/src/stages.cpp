@@ -24,7 +24,7 @@ const std::vector<StageKind>& stage_kinds() {
   static const std::vector<StageKind> kinds = {
       {"datactl", 1, "the obstacle-avoidance data controller: plain TD3 on depth-bin minima and the goal, for sim jobs",
        &run_datactl_stage},
-      {"sim", 1, "simulation episodes with the scripted controller: MCAP log, episode table, depth frames",
+      {"sim", 1, "simulation episodes with the scripted (or datactl) controller: MCAP log, episode table, depth frames",
        &run_sim_stage},
       {"vae", 1, "the beta-VAE trained on the depth frames of its input jobs", &run_vae_stage},
       {"demos", 1, "the demonstration buffer: demonstrations replayed through the perception pipeline",

@@ -20,6 +20,7 @@
 #include "logs/mcap.h"
 #include "manifest.h"
 #include "plan.h"
+#include "runner_process.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -30,39 +31,11 @@ const fs::path kRunner = PERNAV_RUNNER_EXE;
 const fs::path kManifest = PERNAV_TEST_MANIFEST;
 const fs::path kControllers = fs::path(PERNAV_TEST_MANIFEST).parent_path() / "controllers.toml";
 
-struct Result {
-  int exit_code;
-  std::string output;
-};
+using runner_test::content_hashes;
+using runner_test::Result;
+using runner_test::run;
 
-Result run(const std::string& args) {
-  const std::string cmd = kRunner.string() + " " + args + " 2>&1";
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-// Job name -> content hash of every complete artifact of a run folder.
-std::map<std::string, std::string> content_hashes(const fs::path& run_dir) {
-  std::map<std::string, std::string> out;
-  if (!fs::exists(run_dir / "artifacts")) return out;
-  for (const auto& e : fs::recursive_directory_iterator(run_dir / "artifacts")) {
-    if (e.path().filename() != "meta.json" || e.path().string().find("/.tmp-") != std::string::npos) continue;
-    const json meta = json::parse(runner::read_file(e.path()));
-    out[meta.at("name").get<std::string>()] = meta.at("content_hash").get<std::string>();
-  }
-  return out;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("pernav_machinery_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return runner_test::fresh_dir("pernav_machinery", name); }
 
 // An uninterrupted reference run of a manifest (with overrides), made once.
 const std::map<std::string, std::string>& reference(const fs::path& manifest = kManifest,
@@ -79,13 +52,7 @@ const std::map<std::string, std::string>& reference(const fs::path& manifest = k
   return cache[id];
 }
 
-fs::path artifact_of(const fs::path& run_dir, const std::string& stage, const std::string& file) {
-  for (const auto& e : fs::directory_iterator(run_dir / "artifacts" / stage)) {
-    if (e.path().filename().string().rfind(".tmp-", 0) == 0) continue;
-    if (fs::exists(e.path() / file)) return e.path() / file;
-  }
-  return {};
-}
+using runner_test::artifact_of;
 
 }  // namespace
 
