@@ -42,9 +42,9 @@ struct DatactlSpec {
   TrainSpec train;  // its nav.controller is "datactl"; nav.state is unused
   DatactlState state;
   // Reward per metre the robot came closer to the goal in a step, on top of
-  // the training reward: with the terminal rewards alone even the random
-  // warm-up never reaches a goal at a data controller's budget, so there is
-  // nothing to learn the goal from (runner/README.md has the figures).
+  // the training reward: the random warm-up almost never reaches a goal, so
+  // with the terminal rewards alone there is little to learn the goal from
+  // at a data controller's budget (runner/README.md has the figures).
   double progress_reward = 5.0;
 };
 DatactlSpec datactl_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
