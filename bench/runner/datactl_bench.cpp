@@ -15,38 +15,14 @@
 #include "datactl.h"
 #include "manifest.h"
 #include "plan.h"
-#include "sim.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Rates {
-  int episodes = 0, success = 0, collision = 0;
-};
+constexpr uint64_t kEvaluationSeed = 424242;  // no training episode's stream
 
-Rates evaluate(const runner::DatactlSpec& spec, int episodes, const runner::Controller& controller) {
-  Rates rates;
-  for (const world2d::Scene& scene : spec.train.nav.scenes) {
-    for (int mode : spec.train.nav.human_modes) {
-      runner::SimSpec sim;
-      sim.scene = scene;
-      sim.seed = 424242;  // no training episode's stream
-      sim.human_mode = mode;
-      sim.max_steps = spec.train.nav.max_steps;
-      sim.camera_hfov_deg = spec.train.nav.camera_hfov_deg;
-      for (int k = 0; k < episodes; ++k) {
-        const runner::EpisodeRecord r = runner::simulate_one(sim, k, {}, controller);
-        ++rates.episodes;
-        rates.success += r.outcome == world2d::Termination::goal;
-        rates.collision += r.outcome == world2d::Termination::collision;
-      }
-    }
-  }
-  return rates;
-}
-
-void print(const char* who, const Rates& r) {
+void print(const char* who, const runner::DatactlRates& r) {
   std::printf("%-22s %4d episodes  success %5.1f %%  collision %5.1f %%\n", who, r.episodes,
               100.0 * r.success / r.episodes, 100.0 * r.collision / r.episodes);
 }
@@ -85,9 +61,12 @@ int main(int argc, char** argv) {
               1000.0 * wall_s / steps);
 
   learn::Td3Agent untrained(trained.spec.train.td3);
-  print("trained TD3 policy", evaluate(trained.spec, episodes, runner::datactl_controller(*trained.agent, trained.spec)));
-  print("untrained network", evaluate(trained.spec, episodes, runner::datactl_controller(untrained, trained.spec)));
-  print("scripted (A*, pursuit)", evaluate(trained.spec, episodes, {}));
+  auto evaluate = [&](const runner::Controller& c) {
+    return runner::evaluate_datactl(trained.spec, kEvaluationSeed, episodes, c);
+  };
+  print("trained TD3 policy", evaluate(runner::datactl_controller(*trained.agent, trained.spec)));
+  print("untrained network", evaluate(runner::datactl_controller(untrained, trained.spec)));
+  print("scripted (A*, pursuit)", evaluate({}));
   fs::remove_all(out);
   return 0;
 }

@@ -59,6 +59,13 @@ struct TrainedDatactl {
 };
 TrainedDatactl load_datactl(const std::filesystem::path& datactl_dir, const std::filesystem::path& manifest_dir);
 
+// A fixed evaluation of any controller (empty: the scripted one): `episodes`
+// sim episodes per scene and human mode of the spec, their streams from `seed`.
+struct DatactlRates {
+  int episodes = 0, success = 0, collision = 0, timeout = 0;
+};
+DatactlRates evaluate_datactl(const DatactlSpec& spec, uint64_t seed, int episodes, const Controller& controller);
+
 void run_datactl_stage(StageContext& ctx);
 
 }  // namespace runner

@@ -10,6 +10,7 @@
 #include "common/hash.h"
 #include "graph.h"
 #include "plan.h"
+#include "sim.h"
 
 namespace runner {
 namespace fs = std::filesystem;
@@ -70,6 +71,28 @@ TrainedDatactl load_datactl(const fs::path& dir, const fs::path& manifest_dir) {
   t.agent = std::make_unique<learn::Td3Agent>(t.spec.train.td3);
   t.agent->load(dir / "agent.ckpt");
   return t;
+}
+
+DatactlRates evaluate_datactl(const DatactlSpec& spec, uint64_t seed, int episodes, const Controller& controller) {
+  DatactlRates rates;
+  for (const world2d::Scene& scene : spec.train.nav.scenes) {
+    for (int mode : spec.train.nav.human_modes) {
+      SimSpec sim;
+      sim.scene = scene;
+      sim.seed = seed;
+      sim.human_mode = mode;
+      sim.max_steps = spec.train.nav.max_steps;
+      sim.camera_hfov_deg = spec.train.nav.camera_hfov_deg;
+      for (int k = 0; k < episodes; ++k) {
+        const world2d::Termination outcome = simulate_one(sim, k, {}, controller).outcome;
+        ++rates.episodes;
+        rates.success += outcome == world2d::Termination::goal;
+        rates.collision += outcome == world2d::Termination::collision;
+        rates.timeout += outcome == world2d::Termination::timeout;
+      }
+    }
+  }
+  return rates;
 }
 
 void run_datactl_stage(StageContext& ctx) {

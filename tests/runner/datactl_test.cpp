@@ -11,7 +11,6 @@
 #include "manifest.h"
 #include "plan.h"
 #include "runner_process.h"
-#include "sim.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -30,29 +29,6 @@ const fs::path& trained_run() {
     return d;
   }();
   return dir;
-}
-
-struct Rates {
-  int success = 0, collision = 0, timeout = 0;
-};
-
-// A fixed evaluation no training episode saw (its own seed): 10 episodes in
-// the office with a static human, 10 without one.
-Rates evaluate(const runner::Controller& controller) {
-  Rates rates;
-  for (int mode : {3, 4}) {
-    runner::SimSpec spec;
-    spec.scene = world2d::load_scene((kManifest.parent_path() / "../../../experiments/scenes/office.toml").string());
-    spec.seed = 424242;
-    spec.human_mode = mode;
-    for (int k = 0; k < 10; ++k) {
-      const runner::EpisodeRecord r = runner::simulate_one(spec, k, {}, controller);
-      rates.success += r.outcome == world2d::Termination::goal;
-      rates.collision += r.outcome == world2d::Termination::collision;
-      rates.timeout += r.outcome == world2d::Termination::timeout;
-    }
-  }
-  return rates;
 }
 
 }  // namespace
@@ -121,9 +97,12 @@ TEST(Datactl, TrainedControllerBeatsTheUntrainedNetwork) {
   ASSERT_FALSE(ckpt.empty());
   const runner::TrainedDatactl trained = runner::load_datactl(ckpt.parent_path(), kManifest.parent_path());
   learn::Td3Agent untrained(trained.spec.train.td3);  // the same initial weights, never updated
-  const Rates after = evaluate(runner::datactl_controller(*trained.agent, trained.spec));
-  const Rates before = evaluate(runner::datactl_controller(untrained, trained.spec));
-  const Rates scripted = evaluate({});
+  // 10 episodes each with a static and with no human, from a seed no training episode used.
+  auto evaluate = [&](const runner::Controller& c) { return runner::evaluate_datactl(trained.spec, 424242, 10, c); };
+  const runner::DatactlRates after = evaluate(runner::datactl_controller(*trained.agent, trained.spec));
+  const runner::DatactlRates before = evaluate(runner::datactl_controller(untrained, trained.spec));
+  const runner::DatactlRates scripted = evaluate({});
+  ASSERT_EQ(after.episodes, 20);
   std::printf("of 20 episodes: trained %d success %d collision %d timeout; untrained %d/%d/%d; scripted %d/%d/%d\n",
               after.success, after.collision, after.timeout, before.success, before.collision, before.timeout,
               scripted.success, scripted.collision, scripted.timeout);
