@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,6 +73,8 @@ struct TrainSpec {
   std::vector<ScenarioDemo> replay_demos;
 };
 TrainSpec train_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
+// The agent's part of the parameters (td3 = {hidden, lr_actor, ...}); state_dim and seed are the caller's.
+learn::Td3Config td3_config_from_params(const nlohmann::json& td3);
 PlannedEpisode train_episode(const TrainSpec& spec, int k);
 world2d::EpisodeSpec train_episode_spec(const TrainSpec& spec, const PlannedEpisode& e);
 
@@ -114,6 +117,18 @@ void write_demo_buffer(const std::filesystem::path& path, const DemoBuffer& buff
 DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws naming the file and byte
 
 void run_train_stage(StageContext& ctx);
+// The train stage's loop for any state: warm-up, exploration, one update a
+// step; writes agent.ckpt, training.csv, episodes.csv and episodes.mcap.
+// `shaping` (optional) adds to the reward the agent learns from, after the
+// step (the episode is past it); logs and returns keep the world's reward.
+using StateFunction = std::function<std::vector<float>(const Observation&)>;
+using RewardShaping = std::function<double(const StepRecord&, const world2d::Episode&)>;
+void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of,
+                 const RewardShaping& shaping = {});
+// One camera per scene, built once per job (each holds its Embree scene).
+std::vector<std::unique_ptr<raycast::DepthCamera>> make_cameras(const NavSpec& nav);
+// What a job's logs attach as job.json.
+nlohmann::json job_description(const StageContext& ctx);
 void run_eval_stage(StageContext& ctx);
 
 // The β-VAE of a vae artifact and the agent of a train artifact (their

@@ -69,8 +69,37 @@ Graph plan(const Manifest& m) {
   }
   auto fov_tag = [](double fov) { return "fov" + json(fov).dump(); };
   std::map<double, std::string> vae_jobs;
+  // The TD3 data controller (sim.controller = "td3"): one per field of view,
+  // for the sim jobs of that camera to drive with.
+  auto datactl_job = [&](double fov, const std::string& name) {
+    Job job;
+    job.stage = "datactl";
+    job.name = name;
+    json scene_refs = json::array();
+    for (const std::string& scene : scenes) scene_refs.push_back(scene_ref(m, scene));
+    // The agent's keys go to td3 (as a train job's), the others stay outside.
+    json td3 = m.subtree("datactl");
+    for (const char* k : {"steps", "warmup_steps", "scene_change_every", "max_steps", "bins", "progress_reward"}) {
+      job.params[k] = td3.at(k);
+      td3.erase(k);
+    }
+    td3["batch_experience"] = td3.at("batch");
+    td3.erase("batch");
+    td3["lambda_rl"] = 1.0;  // plain TD3: no BC loss, no demonstration batch
+    td3["lambda_bc"] = 0.0;
+    td3["batch_demo"] = 0;
+    job.params["td3"] = td3;
+    job.params["seed"] = seed;
+    job.params["scenes"] = scene_refs;
+    job.params["human_modes"] = m.at("sim.human_modes");
+    job.params["camera_hfov_deg"] = fov;
+    job.params["reward"] = training_reward(m);
+    return g.add(std::move(job)).name;
+  };
+  const bool td3_data = m.get<int>("sim.episodes") > 0 && m.get<std::string>("sim.controller") == "td3";
   for (double fov : fovs) {
     std::vector<std::string> sim_jobs;
+    const std::string datactl = td3_data ? datactl_job(fov, fov == sim_fov ? "datactl" : "datactl/" + fov_tag(fov)) : "";
     if (m.get<int>("sim.episodes") > 0) {
       for (const std::string& scene : scenes) {
         for (int mode : m.get<std::vector<int>>("sim.human_modes")) {
@@ -85,6 +114,10 @@ Graph plan(const Manifest& m) {
                         {"camera_hfov_deg", fov},
                         {"depth_every", m.get<int>("sim.depth_every")},
                         {"dataset_every", m.get<int>("sim.dataset_every")}};
+          if (!datactl.empty()) {
+            job.params["controller"] = "td3";  // only then: scripted jobs keep their keys
+            job.inputs = {datactl};
+          }
           sim_jobs.push_back(g.add(std::move(job)).name);
         }
       }
