@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   raycast::DepthCamera camera(scene);
   learn::BetaVae vae(learn::VaeConfig{});
   runner::StateSpec state_spec;
+  runner::StateBuilder states(vae, state_spec);
   world2d::Episode episode;
   common::Rng actions(1, "bench/actions");
   int episode_index = 0;
@@ -61,7 +62,7 @@ int main(int argc, char** argv) {
     camera.render(pose, human, obs.depth_m);
     obs.human = camera.detect_human(pose, human);
     obs.goal = episode.relative_goal();
-    const std::vector<float> s = runner::make_state(obs, vae, state_spec);
+    const std::vector<float> s = states.next(obs, world2d::Action{});
     (void)s;
     episode.step(world2d::from_normalized(actions.uniform(-1, 1), actions.uniform(-1, 1)));
   };
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
     const world2d::Pose2 pose{2.0 + 0.001 * (i % 100), 2.5, 0.3};
     camera.render(pose, {true, 4.0, 3.0 + 0.001 * (i % 50)}, obs.depth_m);
   };
-  auto encode_only = [&](int) { (void)runner::make_state(obs, vae, state_spec); };
+  auto encode_only = [&](int) { (void)states.next(obs, world2d::Action{}); };
 
   const std::vector<std::pair<const char*, std::function<void(int)>>> cases = {
       {"environment step (physics, human, depth, detection, VAE state)", full_step},

@@ -23,6 +23,7 @@ NavSpec nav_spec_from_params(const json& p, const fs::path& manifest_dir) {
   n.controller = p.at("controller").get<std::string>();
   n.state.goal_distance = p.at("goal_distance").get<bool>();
   n.state.human_detection = p.at("human_detection").get<bool>();
+  n.state.predicted_pose = p.value("predictor", false);  // absent from S-VAE jobs, whose keys stay as they were
   n.state.latent = p.at("latent").get<int>();
   n.camera_hfov_deg = p.at("camera_hfov_deg").get<double>();
   n.max_steps = p.at("max_steps").get<int>();
@@ -261,16 +262,23 @@ std::unique_ptr<learn::Td3Agent> load_agent(const fs::path& train_dir, const fs:
   return agent;
 }
 
-Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state) {
-  return [&agent, &vae, state](const world2d::Episode&, const Observation& obs) {
-    const std::vector<float> s = make_state(obs, vae, state);
-    return to_action(agent.act(s, nullptr));
+Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state,
+                             const learn::Predictor* predictor) {
+  // Shared: a Controller is copied around, its episode's window with it.
+  auto builder = std::make_shared<StateBuilder>(vae, state, predictor);
+  auto last = std::make_shared<world2d::Action>();
+  return [&agent, builder, last](const world2d::Episode& episode, const Observation& obs) {
+    if (episode.step_index() == 0) builder->reset();
+    *last = to_action(agent.act(builder->next(obs, *last), nullptr));
+    return *last;
   };
 }
 
 void run_train_stage(StageContext& ctx) {
   const TrainSpec spec = train_spec_from_params(ctx.job.params, ctx.manifest_dir);
   std::unique_ptr<learn::BetaVae> vae = load_vae(ctx.input_of("vae"));
+  const auto predictor = spec.nav.state.predicted_pose ? load_predictor(ctx.input_of("predictor")) : nullptr;
+  StateBuilder states(*vae, spec.nav.state, predictor.get());
   learn::Td3Agent agent(spec.td3);
   // The static demonstration buffer, when the controller learns from demonstrations.
   for (const auto& [name, dir] : ctx.inputs) {
@@ -307,8 +315,9 @@ void run_train_stage(StageContext& ctx) {
     // observation) unless the step ended the episode.
     std::vector<float> state, action;
     float reward = 0.0f;
+    states.reset();
     auto controller = [&](const world2d::Episode&, const Observation& obs) {
-      std::vector<float> next = make_state(obs, *vae, spec.nav.state);
+      std::vector<float> next = states.next(obs, action.empty() ? world2d::Action{} : to_action(action));
       if (!state.empty()) agent.add_experience({state, action, reward, next, false});
       action = total < spec.warmup_steps ? agent.random_action(warmup) : agent.act(next, &explore);
       state = std::move(next);
@@ -365,7 +374,8 @@ void run_eval_stage(StageContext& ctx) {
   const auto cameras = make_cameras(spec.nav);
   world2d::Episode episode;
   EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
-  const Controller policy = policy_controller(*agent, *vae, spec.nav.state);
+  const auto predictor = spec.nav.state.predicted_pose ? load_predictor(ctx.input_of("predictor")) : nullptr;
+  const Controller policy = policy_controller(*agent, *vae, spec.nav.state, predictor.get());
   const int n = eval_episode_count(spec);
   json summaries = json::array();
   ctx.progress.start("episodes", n);

@@ -97,8 +97,10 @@ world2d::EpisodeSpec eval_episode_spec(const EvalSpec& spec, int k, PlannedEpiso
 world2d::EpisodeSpec episode_spec(const NavSpec& nav, const PlannedEpisode& e);
 raycast::CameraSpec camera_spec(const NavSpec& nav);
 
-// A deterministic policy from an actor checkpoint and a VAE.
-Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state);
+// A deterministic policy from an actor checkpoint and the state's models
+// (the predictor only for S-LSTM); it follows the episode it is called in.
+Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state,
+                             const learn::Predictor* predictor);
 
 // The demonstration buffer's transitions, row by row (stage_demos.cpp).
 struct DemoBuffer {
@@ -119,6 +121,10 @@ void run_eval_stage(StageContext& ctx);
 // The β-VAE of a vae artifact and the agent of a train artifact (their
 // configurations come from the artifacts' meta.json).
 std::unique_ptr<learn::BetaVae> load_vae(const std::filesystem::path& vae_dir);
+// The predictor of a predictor artifact (stage_predictor.cpp), and its
+// configuration from job parameters.
+learn::PredictorConfig predictor_config(const nlohmann::json& params);
+std::unique_ptr<learn::Predictor> load_predictor(const std::filesystem::path& predictor_dir);
 std::unique_ptr<learn::Td3Agent> load_agent(const std::filesystem::path& train_dir,
                                             const std::filesystem::path& manifest_dir);
 

@@ -1,21 +1,61 @@
 #include "navstate.h"
 
+#include <algorithm>
 #include <numbers>
+#include <stdexcept>
 
 namespace runner {
 
-std::vector<float> make_state(const Observation& obs, learn::BetaVae& vae, const StateSpec& spec) {
-  learn::MatF frame(vae.frame_size(), 1);
-  learn::normalize_depth(obs.depth_m, spec.range_m, std::span<float>(frame.data(), size_t(frame.size())));
-  const learn::MatF latent = vae.encode(frame);
+std::vector<float> predictor_step(bool seen, double d_H_m, double delta_alpha_H_rad, const world2d::Action& last_action,
+                                  std::span<const float> latent) {
+  const auto [a0, a1] = to_normalized(last_action);
+  std::vector<float> step = {seen ? float(d_H_m) : -1.0f, seen ? float(delta_alpha_H_rad) : 0.0f, float(a0), float(a1)};
+  step.insert(step.end(), latent.begin(), latent.end());
+  return step;
+}
+
+void predictor_input(const std::deque<std::vector<float>>& steps, int history, std::span<float> column) {
+  const size_t n = steps.front().size();
+  const int pad = history - int(steps.size());
+  for (int t = 0; t < history; ++t) {
+    const std::vector<float>& s = steps[size_t(std::max(0, t - pad))];
+    std::copy(s.begin(), s.end(), column.begin() + long(size_t(t) * n));
+  }
+}
+
+StateBuilder::StateBuilder(learn::BetaVae& vae, const StateSpec& spec, const learn::Predictor* predictor)
+    : vae_(vae), spec_(spec), predictor_(predictor) {
+  if (spec.predicted_pose && !predictor) throw std::invalid_argument("StateBuilder: S-LSTM needs the predictor");
+  if (predictor && predictor->config().latent != spec.latent) {
+    throw std::invalid_argument("StateBuilder: the predictor's latent size " + std::to_string(predictor->config().latent) +
+                                " is not the state's " + std::to_string(spec.latent));
+  }
+}
+
+std::vector<float> StateBuilder::next(const Observation& obs, const world2d::Action& last_action) {
+  learn::MatF frame(vae_.frame_size(), 1);
+  learn::normalize_depth(obs.depth_m, spec_.range_m, std::span<float>(frame.data(), size_t(frame.size())));
+  const learn::MatF latent = vae_.encode(frame);
   std::vector<float> s(latent.data(), latent.data() + latent.size());
   const float pi = float(std::numbers::pi);
-  if (spec.goal_distance) s.push_back(float(obs.goal.distance_m) / spec.range_m);
+  if (spec_.goal_distance) s.push_back(float(obs.goal.distance_m) / spec_.range_m);
   s.push_back(float(obs.goal.bearing_rad) / pi);
-  const bool seen = spec.human_detection && obs.human.k_H == 1;
+  const bool seen = spec_.human_detection && obs.human.k_H == 1;
   s.push_back(seen ? 1.0f : 0.0f);
-  s.push_back((seen ? float(obs.human.d_H_m) : -1.0f) / spec.range_m);
+  s.push_back((seen ? float(obs.human.d_H_m) : -1.0f) / spec_.range_m);
   s.push_back(seen ? float(obs.human.delta_alpha_H_rad) / pi : 0.0f);
+  if (!spec_.predicted_pose) return s;
+
+  const learn::PredictorConfig& c = predictor_->config();
+  window_.push_back(predictor_step(seen, obs.human.d_H_m, obs.human.delta_alpha_H_rad,
+                                   window_.empty() ? world2d::Action{} : last_action,
+                                   std::span<const float>(latent.data(), size_t(latent.size()))));
+  if (int(window_.size()) > c.history) window_.pop_front();
+  learn::MatF input(c.input_size(), 1);
+  predictor_input(window_, c.history, std::span<float>(input.data(), size_t(input.size())));
+  const learn::Prediction p = predictor_->predict(input);
+  s.push_back(p.pose(0, 0) / spec_.range_m);
+  s.push_back(p.pose(1, 0) / pi);
   return s;
 }
 

@@ -2,12 +2,16 @@
 // k_H, d_H, delta-alpha_H); VAE-NG drops d_G; human detection off (VAE-HU at
 // evaluation) reads as "not seen". Distances are divided by the 6 m depth
 // range and angles by pi, so every input is of order one; the "not seen"
-// d_H of -1 m becomes -1/6.
+// d_H of -1 m becomes -1/6. S-LSTM (LSTM-HP) appends the predictor's
+// d_H^{t+1}, delta-alpha_H^{t+1}, scaled alike; it depends on the episode's
+// last steps, so a StateBuilder follows one episode at a time.
 #pragma once
 
-#include <string>
+#include <deque>
+#include <span>
 #include <vector>
 
+#include "learn/predictor.h"
 #include "learn/vae.h"
 #include "rollout.h"
 
@@ -16,12 +20,40 @@ namespace runner {
 struct StateSpec {
   bool goal_distance = true;    // false: VAE-NG
   bool human_detection = true;  // false: VAE-HU at evaluation
+  bool predicted_pose = false;  // true: S-LSTM (LSTM-HP)
   float range_m = 6.0f;
   int latent = 32;
-  int dim() const { return latent + (goal_distance ? 5 : 4); }
+  int dim() const { return latent + (goal_distance ? 5 : 4) + (predicted_pose ? 2 : 0); }
 };
 
-// Encodes the clean depth frame with the VAE's mean and appends the rest.
-std::vector<float> make_state(const Observation& obs, learn::BetaVae& vae, const StateSpec& spec);
+// One step of the predictor's window, as learn::Predictor lays it out:
+// d_H, delta-alpha_H in metres and radians ("not seen": -1 m, 0 rad, the
+// state's convention), the normalized action that led to this observation
+// (before an episode's first: the zero command, the robot stands), the latent.
+std::vector<float> predictor_step(bool seen, double d_H_m, double delta_alpha_H_rad, const world2d::Action& last_action,
+                                  std::span<const float> latent);
+// The predictor's input column from an episode's last steps (oldest first, at
+// most `history`): an episode's first steps have a shorter past, which is
+// padded by repeating its oldest step, in training and in control alike.
+void predictor_input(const std::deque<std::vector<float>>& steps, int history, std::span<float> column);
+
+// The state of each step of one episode. reset() at every episode start;
+// next() once per observation, in order.
+class StateBuilder {
+ public:
+  // `predictor` is needed (and used) only when spec.predicted_pose.
+  StateBuilder(learn::BetaVae& vae, const StateSpec& spec, const learn::Predictor* predictor = nullptr);
+  void reset() { window_.clear(); }
+  // last_action: the command that led to `obs` (any value at an episode's
+  // first observation, where the robot has not moved yet).
+  std::vector<float> next(const Observation& obs, const world2d::Action& last_action);
+  const StateSpec& spec() const { return spec_; }
+
+ private:
+  learn::BetaVae& vae_;
+  StateSpec spec_;
+  const learn::Predictor* predictor_;
+  std::deque<std::vector<float>> window_;  // this episode's last predictor steps, oldest first
+};
 
 }  // namespace runner

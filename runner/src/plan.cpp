@@ -68,7 +68,15 @@ Graph plan(const Manifest& m) {
     if (std::find(fovs.begin(), fovs.end(), own_fov(name)) == fovs.end()) fovs.push_back(own_fov(name));
   }
   auto fov_tag = [](double fov) { return "fov" + json(fov).dump(); };
-  std::map<double, std::string> vae_jobs;
+  // A predictor per field of view that an S-LSTM controller (LSTM-HP) uses,
+  // or of sim.camera_hfov_deg when predictor.steps asks for one.
+  auto predicts = [&](const std::string& controller) { return m.get<bool>("controllers." + controller + ".predictor"); };
+  auto needs_predictor = [&](double fov) {
+    if (fov == sim_fov && m.get<int>("predictor.steps") > 0) return true;
+    return std::any_of(controllers.begin(), controllers.end(),
+                       [&](const std::string& c) { return predicts(c) && own_fov(c) == fov; });
+  };
+  std::map<double, std::string> vae_jobs, predictor_jobs;
   for (double fov : fovs) {
     std::vector<std::string> sim_jobs;
     if (m.get<int>("sim.episodes") > 0) {
@@ -102,7 +110,39 @@ Graph plan(const Manifest& m) {
       job.inputs = sim_jobs;
       vae_jobs[fov] = g.add(std::move(job)).name;
     }
+    if (needs_predictor(fov)) {
+      if (m.get<int>("predictor.steps") == 0) {
+        const std::string c = *std::find_if(controllers.begin(), controllers.end(), predicts);
+        const auto& v = m.values().at("controllers." + c + ".predictor");
+        throw ManifestError({v.file + ":" + std::to_string(v.line) + ": controllers." + c +
+                             ".predictor: the controller needs a trained predictor (predictor.steps > 0)"});
+      }
+      if (!vae_jobs.count(fov)) {
+        throw ManifestError({m.file().string() + ": predictor.steps: the predictor stage needs the vae stage "
+                             "(vae.steps > 0)"});
+      }
+      if (m.get<int>("sim.dataset_every") != 1) {
+        throw ManifestError({m.file().string() + ": sim.dataset_every: the predictor predicts the next 0.1 s step, "
+                             "so it needs every step recorded (sim.dataset_every = 1)"});
+      }
+      Job job;
+      job.stage = "predictor";
+      job.name = "predictor/" + fov_tag(fov);
+      job.params = m.subtree("predictor");
+      job.params["seed"] = seed;
+      job.params["latent"] = m.get<int>("vae.latent");
+      job.inputs = sim_jobs;
+      job.inputs.insert(job.inputs.begin(), vae_jobs.at(fov));
+      predictor_jobs[fov] = g.add(std::move(job)).name;
+    }
   }
+  // The inputs of a controller's jobs that make its state: the VAE of its
+  // field of view, and for S-LSTM the predictor.
+  auto state_inputs = [&](const std::string& trained) {
+    std::vector<std::string> inputs = {vae_jobs.at(own_fov(trained))};
+    if (predicts(trained)) inputs.push_back(predictor_jobs.at(own_fov(trained)));
+    return inputs;
+  };
 
   // Controllers: one training per controller and seed (unless it evaluates
   // another's training), one evaluation per controller and seed.
@@ -113,7 +153,7 @@ Graph plan(const Manifest& m) {
   for (const std::string& scene : scenes) scene_refs.push_back(scene_ref(m, scene));
   auto nav_params = [&](const std::string& name, const std::string& trained, uint64_t job_seed) {
     const std::string c = "controllers." + trained + ".";
-    return json{{"seed", job_seed},
+    json p = {{"seed", job_seed},
                 {"controller", trained},
                 {"scenes", scene_refs},
                 {"goal_distance", m.get<bool>(c + "goal_distance")},
@@ -122,9 +162,11 @@ Graph plan(const Manifest& m) {
                 {"camera_hfov_deg", own_fov(trained)},
                 {"max_steps", m.get<int>("train.max_steps")},
                 {"reward", training_reward(m)}};
+    if (predicts(trained)) p["predictor"] = true;  // only then: S-VAE job keys stay as they were
+    return p;
   };
   // Demonstration buffers, one per state space that a controller learning
-  // from demonstrations uses (with or without d_G).
+  // from demonstrations uses (with or without d_G, S-VAE or S-LSTM, per field of view).
   json demo_files = json::array();
   if (!m.get<std::string>("demos.index").empty()) {
     const fs::path index = m.path("demos.index");
@@ -161,9 +203,12 @@ Graph plan(const Manifest& m) {
                            " is in scene '" + scene + "', which scenes.use does not list"});
     }
   }
-  auto demos_job = [&](bool goal_distance, double fov) -> std::string {
+  auto demos_job = [&](const std::string& controller) -> std::string {
+    const bool goal_distance = m.get<bool>("controllers." + controller + ".goal_distance");
+    const double fov = own_fov(controller);
     const std::string name = std::string("demos/") + (goal_distance ? "with_goal_distance" : "without_goal_distance") +
-                             (fov == sim_fov ? "" : "/" + fov_tag(fov));
+                             (fov == sim_fov ? "" : "/" + fov_tag(fov)) +
+                             (predicts(controller) ? "/predicted_pose" : "");
     if (g.find(name)) return name;
     Job job;
     job.stage = "demos";
@@ -174,7 +219,8 @@ Graph plan(const Manifest& m) {
                   {"camera_hfov_deg", fov},
                   {"max_steps", m.get<int>("train.max_steps")},
                   {"reward", demonstration_reward(m)}};
-    job.inputs = {vae_jobs.at(fov)};
+    if (predicts(controller)) job.params["predictor"] = true;
+    job.inputs = state_inputs(controller);
     return g.add(std::move(job)).name;
   };
 
@@ -214,10 +260,8 @@ Graph plan(const Manifest& m) {
       }
       job.params["td3"] = td3;
       for (const char* k : {"steps", "warmup_steps", "scene_change_every"}) job.params[k] = m.at(std::string("train.") + k);
-      job.inputs = {vae_jobs.at(own_fov(name))};
-      if (learns_from_demos && !demo_files.empty()) {
-        job.inputs.push_back(demos_job(m.get<bool>("controllers." + name + ".goal_distance"), own_fov(name)));
-      }
+      job.inputs = state_inputs(name);
+      if (learns_from_demos && !demo_files.empty()) job.inputs.push_back(demos_job(name));
       g.add(std::move(job));
     }
   }
@@ -234,7 +278,8 @@ Graph plan(const Manifest& m) {
         job.params["evaluated_as"] = name;
         job.params["human_modes"] = m.at("eval.human_modes");
         job.params["episodes"] = m.at("eval.episodes");
-        job.inputs = {vae_jobs.at(own_fov(trained)), "train/" + trained + "/seed" + std::to_string(i)};
+        job.inputs = state_inputs(trained);
+        job.inputs.push_back("train/" + trained + "/seed" + std::to_string(i));
         g.add(std::move(job));
       }
     }
@@ -272,7 +317,8 @@ Graph plan(const Manifest& m) {
           job.params["scenario_demos"] = demo_files;
           job.params["episodes_per_demo"] = per_demo;
           if (!ablation.empty()) job.params["ablation"] = ablation;
-          job.inputs = {vae_jobs.at(own_fov(trained)), "train/" + trained + "/seed" + std::to_string(i)};
+          job.inputs = state_inputs(trained);
+          job.inputs.push_back("train/" + trained + "/seed" + std::to_string(i));
           g.add(std::move(job));
         }
       }

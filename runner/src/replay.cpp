@@ -185,8 +185,9 @@ ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& ma
     const auto agent = load_agent(train_dir, manifest_dir);
     world2d::Episode ep;
     raycast::DepthCamera camera(*scene, camera_spec(eval->nav));
-    rec = rollout(ep, camera, *scene, episode, pe.key, ep_spec, policy_controller(*agent, *vae, eval->nav.state),
-                  keep);
+    const auto predictor = eval->nav.state.predicted_pose ? load_predictor(input_dir("predictor")) : nullptr;
+    rec = rollout(ep, camera, *scene, episode, pe.key, ep_spec,
+                  policy_controller(*agent, *vae, eval->nav.state, predictor.get()), keep);
   } else {
     throw std::runtime_error(log.string() + ": replay of stage '" + stage + "' is not supported");
   }

@@ -32,6 +32,19 @@ const std::vector<KeySpec>& manifest_schema() {
       {"vae.dropout", K::kFloat, 0.05, "pixel dropout of the noisy training input (paper: 5 %)", 0.0, 1.0},
       {"vae.range_m", K::kFloat, 6.0, "depth normalization range (paper: 6 m)", 0.1, 100.0},
 
+      {"predictor.steps", K::kInt, 0,
+       "LSTM predictor training steps on the sim datasets (0: no predictor stage unless a controller needs one)", 0,
+       10000000},
+      {"predictor.batch", K::kInt, 64, "windows per training step", 1, 4096},
+      {"predictor.lr", K::kFloat, 1e-3, "Adam learning rate", 1e-7, 1.0},
+      {"predictor.history", K::kInt, 5, "steps in a window (paper: the last 5)", 1, 100},
+      {"predictor.hidden", K::kInt, 64, "LSTM units per layer (paper: 64)", 1, 4096},
+      {"predictor.layers", K::kInt, 2, "LSTM layers (paper: 2)", 1, 16},
+      {"predictor.pose_hidden", K::kInt, 64, "hidden units of the pose head's MLP", 1, 4096},
+      {"predictor.pose_weight", K::kFloat, 100.0,
+       "weight of the pose error against the latent NLL (learn/predictor.h: 1 never learns the pose)", 0.0, 1e6},
+      {"predictor.validation", K::kFloat, 0.2, "share of the recorded episodes held out for validation", 0.0, 0.9},
+
       {"demos.index", K::kString, "", "index of the demonstration scenarios (e.g. demonstrations/index.toml); "
        "empty: no demonstrations", {}, {}, {}, true},
       {"demos.use", K::kStringList, json::array(), "scenario names to use (empty: every scenario of the index)"},
@@ -44,6 +57,9 @@ const std::vector<KeySpec>& manifest_schema() {
       {"controllers.*.camera_hfov_deg", K::kFloat, 0.0,
        "the controller's camera field of view, with its own sim datasets, VAE and demonstration buffer "
        "(VAE-FOV-120: 120; 0: sim.camera_hfov_deg)", 0.0, 170.0},
+      {"controllers.*.predictor", K::kBool, false,
+       "append the predictor's next human pose to the state (S-LSTM, the LSTM-HP configuration; needs "
+       "sim.dataset_every = 1)"},
       {"controllers.*.train_as", K::kString, "",
        "evaluate the controller trained under this other name instead of training one (VAE-HU: VAE-HA)"},
 

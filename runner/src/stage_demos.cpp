@@ -84,6 +84,9 @@ void run_demos_stage(StageContext& ctx) {
   StateSpec state;
   state.goal_distance = p.at("goal_distance").get<bool>();
   state.latent = p.at("latent").get<int>();
+  state.predicted_pose = p.value("predictor", false);
+  const auto predictor = state.predicted_pose ? load_predictor(ctx.input_of("predictor")) : nullptr;
+  StateBuilder states(*vae, state, predictor.get());
   raycast::CameraSpec camera_spec;
   camera_spec.hfov_deg = p.at("camera_hfov_deg").get<double>();
 
@@ -114,8 +117,9 @@ void run_demos_stage(StageContext& ctx) {
       buffer.next_states.insert(buffer.next_states.end(), next.begin(), next.end());
       buffer.dones.push_back(done ? 1 : 0);
     };
+    states.reset();
     const Controller commands = [&](const world2d::Episode&, const Observation& obs) {
-      std::vector<float> s = make_state(obs, *vae, state);
+      std::vector<float> s = states.next(obs, k == 0 ? world2d::Action{} : driven.steps[k - 1].command);
       if (!prev.empty()) add(prev, driven.steps[k - 1].normalized, reward, s, false);
       prev = std::move(s);
       return driven.steps.at(k++).command;

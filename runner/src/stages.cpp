@@ -14,6 +14,7 @@ using nlohmann::json;
 // Each stage kind's function lives in its stage_*.cpp.
 void run_sim_stage(StageContext& ctx);
 void run_vae_stage(StageContext& ctx);
+void run_predictor_stage(StageContext& ctx);
 void run_train_stage(StageContext& ctx);
 void run_demos_stage(StageContext& ctx);
 void run_analysis_stage(StageContext& ctx);
@@ -24,6 +25,8 @@ const std::vector<StageKind>& stage_kinds() {
       {"sim", 1, "simulation episodes with the scripted controller: MCAP log, episode table, depth frames",
        &run_sim_stage},
       {"vae", 1, "the beta-VAE trained on the depth frames of its input jobs", &run_vae_stage},
+      {"predictor", 1, "the LSTM predictor of the next human pose and latent, trained on the encoded sim datasets",
+       &run_predictor_stage},
       {"demos", 1, "the demonstration buffer: demonstrations replayed through the perception pipeline",
        &run_demos_stage},
       {"train", 1, "a navigation controller trained with TD3 (+BC) on VAE states", &run_train_stage},

@@ -22,3 +22,9 @@ if(PERNAV_NODE)
 endif()
 
 pernav_add_test(runner_episode_golden_tests SOURCES episode_golden_test.cpp LIBS pernav::runner_core)
+
+pernav_add_test(runner_predictor_tests SOURCES predictor_test.cpp LIBS pernav::runner_core)
+target_compile_definitions(runner_predictor_tests PRIVATE
+  PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>"
+  PERNAV_PREDICTOR_MANIFEST="${CMAKE_CURRENT_SOURCE_DIR}/data/predictor.toml")
+add_dependencies(runner_predictor_tests runner)

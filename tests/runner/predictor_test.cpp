@@ -1,0 +1,156 @@
+// The predictor stage and the S-LSTM state: the stage runs through the
+// runner and predicts walking humans better than their last pose; an LSTM-HP
+// controller trains, evaluates and replays bit-exactly; the StateBuilder's
+// S-VAE part is the S-VAE state, and its window follows one episode.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "graph.h"
+#include "manifest.h"
+#include "navstate.h"
+#include "plan.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kRunner = PERNAV_RUNNER_EXE;
+const fs::path kManifest = PERNAV_PREDICTOR_MANIFEST;
+
+struct Result {
+  int exit_code;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  std::FILE* p = ::popen((kRunner.string() + " " + args + " 2>&1").c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path fresh_dir() {
+  const fs::path d = fs::temp_directory_path() / ("pernav_predictor_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+fs::path only_artifact(const fs::path& run_dir, const std::string& stage) {
+  std::vector<fs::path> found;
+  for (const auto& e : fs::directory_iterator(run_dir / "artifacts" / stage)) {
+    if (e.path().filename().string().rfind(".tmp-", 0) != 0) found.push_back(e.path());
+  }
+  EXPECT_EQ(found.size(), 1u) << stage;
+  return found.empty() ? fs::path() : found.front();
+}
+
+}  // namespace
+
+// One run (half a minute on two loaded cores) serves both checks.
+TEST(Predictor, BeatsTheLastValueBaselineAndLstmHpReplaysBitExact) {
+  const fs::path dir = fresh_dir();
+  const Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --quiet -j 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const fs::path predictor = only_artifact(dir, "predictor");
+  const json m = json::parse(runner::read_file(predictor / "metrics.json"));
+  std::printf("%s\n", m.dump(2).c_str());
+  const json& tracked = m.at("validation_tracked");
+  ASSERT_GE(tracked.at("windows").get<int>(), 20);
+  // The human walks and the robot drives: the pose carried forward is off by
+  // the motion of one step, which the predictor mostly anticipates.
+  EXPECT_LT(tracked.at("d_H_rmse_m").get<double>(), 0.8 * tracked.at("d_H_rmse_m_last_value").get<double>());
+  EXPECT_LT(tracked.at("delta_alpha_H_rmse_rad").get<double>(),
+            0.8 * tracked.at("delta_alpha_H_rmse_rad_last_value").get<double>());
+  EXPECT_TRUE(std::isfinite(m.at("validation_latent_nll").get<double>()));
+  EXPECT_TRUE(fs::exists(predictor / "training.csv"));
+
+  // LSTM-HP: its jobs read the predictor, its demonstration buffer has the
+  // S-LSTM states, and train, eval and demonstration episodes replay.
+  const runner::Graph g = runner::plan(runner::Manifest::load(kManifest));
+  for (const char* job : {"train/LSTM-HP/seed0", "eval/LSTM-HP/seed0"}) {
+    const auto& in = g.at(job).inputs;
+    EXPECT_NE(std::find(in.begin(), in.end(), "predictor/fov87.0"), in.end()) << job;
+    EXPECT_TRUE(g.at(job).params.at("predictor").get<bool>()) << job;
+  }
+  EXPECT_EQ(g.at("train/LSTM-HP/seed0").inputs.back(), "demos/with_goal_distance/predicted_pose");
+  const std::string buffer = runner::read_file(only_artifact(dir, "demos") / "demos.bin");
+  uint32_t state_dim = 0;
+  std::memcpy(&state_dim, buffer.data() + 8, 4);
+  EXPECT_EQ(state_dim, 32u + 7u);  // latent, d_G, delta-alpha_G, k_H, d_H, delta-alpha_H, and the predicted pose
+  for (const char* stage : {"train", "eval", "demos"}) {
+    const fs::path log = only_artifact(dir, stage) / "episodes.mcap";
+    for (int k : {0, 1}) {
+      const Result rr = run("replay " + log.string() + " --episode " + std::to_string(k));
+      EXPECT_EQ(rr.exit_code, 0) << log << ": " << rr.output;
+      EXPECT_NE(rr.output.find("bit-exact"), std::string::npos) << rr.output;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Predictor, PlanNamesWhatTheLstmStateNeeds) {
+  auto problem = [](const std::vector<std::string>& overrides) -> std::string {
+    try {
+      runner::plan(runner::Manifest::load(kManifest, overrides));
+    } catch (const runner::ManifestError& e) {
+      return e.problems().front();
+    }
+    return "no error";
+  };
+  EXPECT_NE(problem({"sim.dataset_every=2"}).find("sim.dataset_every = 1"), std::string::npos);
+  const std::string no_steps = problem({"predictor.steps=0"});
+  EXPECT_NE(no_steps.find("predictor.toml:"), std::string::npos) << no_steps;
+  EXPECT_NE(no_steps.find("controllers.LSTM-HP.predictor"), std::string::npos) << no_steps;
+}
+
+TEST(StateBuilder, SlstmIsSvaePlusThePredictedPoseAndFollowsTheEpisode) {
+  learn::VaeConfig vc;
+  vc.latent = 8;
+  learn::BetaVae vae(vc);
+  learn::PredictorConfig pc;
+  pc.latent = 8;
+  const learn::Predictor predictor(pc);
+  runner::StateSpec svae;
+  svae.latent = 8;
+  runner::StateSpec slstm = svae;
+  slstm.predicted_pose = true;
+  runner::StateBuilder a(vae, svae), b(vae, slstm, &predictor);
+  EXPECT_EQ(slstm.dim(), svae.dim() + 2);
+
+  // Five observations of a human walking closer, in a changing room.
+  std::vector<runner::Observation> obs(5);
+  for (size_t t = 0; t < obs.size(); ++t) {
+    obs[t].depth_m.assign(size_t(vae.frame_size()), 1.0f + 0.3f * float(t));
+    obs[t].human = {1, 4.0 - 0.1 * double(t), 0.2};
+    obs[t].goal = {3.0, 0.5};
+  }
+  const world2d::Action forward{0.3, 0.1};
+  std::vector<std::vector<float>> first;
+  for (size_t t = 0; t < obs.size(); ++t) {
+    const std::vector<float> s = a.next(obs[t], forward), l = b.next(obs[t], forward);
+    ASSERT_EQ(int(l.size()), slstm.dim());
+    EXPECT_EQ(std::vector<float>(l.begin(), l.begin() + svae.dim()), s) << "step " << t;
+    first.push_back(l);
+  }
+  // Without a reset the window still holds the last episode: the state differs.
+  EXPECT_NE(b.next(obs[0], forward), first[0]);
+  // After a reset the same episode gives the same states.
+  b.reset();
+  for (size_t t = 0; t < obs.size(); ++t) EXPECT_EQ(b.next(obs[t], forward), first[t]) << "step " << t;
+  EXPECT_THROW(runner::StateBuilder(vae, slstm, nullptr), std::invalid_argument);
+}
