@@ -154,14 +154,14 @@ Graph plan(const Manifest& m) {
   auto nav_params = [&](const std::string& name, const std::string& trained, uint64_t job_seed) {
     const std::string c = "controllers." + trained + ".";
     json p = {{"seed", job_seed},
-                {"controller", trained},
-                {"scenes", scene_refs},
-                {"goal_distance", m.get<bool>(c + "goal_distance")},
-                {"human_detection", m.get<bool>("controllers." + name + ".human_detection")},
-                {"latent", m.get<int>("vae.latent")},
-                {"camera_hfov_deg", own_fov(trained)},
-                {"max_steps", m.get<int>("train.max_steps")},
-                {"reward", training_reward(m)}};
+              {"controller", trained},
+              {"scenes", scene_refs},
+              {"goal_distance", m.get<bool>(c + "goal_distance")},
+              {"human_detection", m.get<bool>("controllers." + name + ".human_detection")},
+              {"latent", m.get<int>("vae.latent")},
+              {"camera_hfov_deg", own_fov(trained)},
+              {"max_steps", m.get<int>("train.max_steps")},
+              {"reward", training_reward(m)}};
     if (predicts(trained)) p["predictor"] = true;  // only then: S-VAE job keys stay as they were
     return p;
   };

@@ -43,7 +43,7 @@ const std::vector<KeySpec>& manifest_schema() {
       {"predictor.pose_hidden", K::kInt, 64, "hidden units of the pose head's MLP", 1, 4096},
       {"predictor.pose_weight", K::kFloat, 100.0,
        "weight of the pose error against the latent NLL (learn/predictor.h: 1 never learns the pose)", 0.0, 1e6},
-      {"predictor.validation", K::kFloat, 0.2, "share of the recorded episodes held out for validation", 0.0, 0.9},
+      {"predictor.validation", K::kFloat, 0.2, "share of the recorded episodes held out for validation (at least one)", 0.0, 0.9},
 
       {"demos.index", K::kString, "", "index of the demonstration scenarios (e.g. demonstrations/index.toml); "
        "empty: no demonstrations", {}, {}, {}, true},
