@@ -75,12 +75,19 @@ int main(int argc, char** argv) {
     camera.render(pose, {true, 4.0, 3.0 + 0.001 * (i % 50)}, obs.depth_m);
   };
   auto encode_only = [&](int) { (void)states.next(obs, world2d::Action{}); };
+  // S-LSTM adds the predictor over the episode's last 5 steps to every state.
+  const learn::Predictor predictor(learn::PredictorConfig{});
+  runner::StateSpec lstm_spec;
+  lstm_spec.predicted_pose = true;
+  runner::StateBuilder lstm_states(vae, lstm_spec, &predictor);
+  auto lstm_state = [&](int) { (void)lstm_states.next(obs, world2d::Action{}); };
 
   const std::vector<std::pair<const char*, std::function<void(int)>>> cases = {
       {"environment step (physics, human, depth, detection, VAE state)", full_step},
       {"  world2d step only (physics, walking human)", world_step},
       {"  depth frame only (human moving)", render_only},
-      {"  VAE state only (encode batch 1 + polar terms)", encode_only}};
+      {"  VAE state only (encode batch 1 + polar terms)", encode_only},
+      {"  S-LSTM state only (VAE state + predictor, batch 1)", lstm_state}};
   std::printf("env_bench: scene %s, %d steps per repeat, median of 5 repeats, one thread\n", scene_name.c_str(),
               steps);
   for (const auto& [name, body] : cases) {
