@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <map>
 
 #include "common/hash.h"
@@ -114,7 +115,7 @@ void run_predictor_stage(StageContext& ctx) {
   }
 
   // Every episode of every input dataset (input-name order), its frames in step order.
-  std::vector<Dataset> sets;
+  std::deque<Dataset> sets;  // stays in place as it grows: episodes point into it
   std::vector<std::vector<const DatasetFrame*>> episodes;
   for (const auto& [name, dir] : ctx.inputs) {
     const fs::path file = dir / "dataset.bin";
