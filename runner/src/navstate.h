@@ -47,7 +47,6 @@ class StateBuilder {
   // last_action: the command that led to `obs` (any value at an episode's
   // first observation, where the robot has not moved yet).
   std::vector<float> next(const Observation& obs, const world2d::Action& last_action);
-  const StateSpec& spec() const { return spec_; }
 
  private:
   learn::BetaVae& vae_;
