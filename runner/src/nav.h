@@ -100,8 +100,10 @@ world2d::EpisodeSpec eval_episode_spec(const EvalSpec& spec, int k, PlannedEpiso
 world2d::EpisodeSpec episode_spec(const NavSpec& nav, const PlannedEpisode& e);
 raycast::CameraSpec camera_spec(const NavSpec& nav);
 
-// A deterministic policy from an actor checkpoint and a VAE.
-Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state);
+// A deterministic policy from an actor checkpoint and the state's models
+// (the predictor only for S-LSTM); it follows the episode it is called in.
+Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state,
+                             const learn::Predictor* predictor);
 
 // The demonstration buffer's transitions, row by row (stage_demos.cpp).
 struct DemoBuffer {
@@ -121,7 +123,9 @@ void run_train_stage(StageContext& ctx);
 // step; writes agent.ckpt, training.csv, episodes.csv and episodes.mcap.
 // `shaping` (optional) adds to the reward the agent learns from, after the
 // step (the episode is past it); logs and returns keep the world's reward.
-using StateFunction = std::function<std::vector<float>(const Observation&)>;
+// `state_of(obs, last_action, episode_start)`: the state of an observation,
+// given the command that led to it; episode_start on an episode's first.
+using StateFunction = std::function<std::vector<float>(const Observation&, const world2d::Action&, bool)>;
 using RewardShaping = std::function<double(const StepRecord&, const world2d::Episode&)>;
 void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of,
                  const RewardShaping& shaping = {});
@@ -134,6 +138,10 @@ void run_eval_stage(StageContext& ctx);
 // The β-VAE of a vae artifact and the agent of a train artifact (their
 // configurations come from the artifacts' meta.json).
 std::unique_ptr<learn::BetaVae> load_vae(const std::filesystem::path& vae_dir);
+// The predictor of a predictor artifact (stage_predictor.cpp), and its
+// configuration from job parameters.
+learn::PredictorConfig predictor_config(const nlohmann::json& params);
+std::unique_ptr<learn::Predictor> load_predictor(const std::filesystem::path& predictor_dir);
 std::unique_ptr<learn::Td3Agent> load_agent(const std::filesystem::path& train_dir,
                                             const std::filesystem::path& manifest_dir);
 

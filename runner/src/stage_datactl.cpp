@@ -100,7 +100,7 @@ void run_datactl_stage(StageContext& ctx) {
   learn::Td3Agent agent(spec.train.td3);
   const raycast::CameraSpec camera = camera_spec(spec.train.nav);
   train_agent(
-      ctx, spec.train, agent, [&](const Observation& obs) { return datactl_state(obs, camera, spec.state); },
+      ctx, spec.train, agent, [&](const Observation& obs, const world2d::Action&, bool) { return datactl_state(obs, camera, spec.state); },
       [&](const StepRecord& step, const world2d::Episode& episode) {
         return spec.progress_reward * (step.goal.distance_m - episode.relative_goal().distance_m);
       });

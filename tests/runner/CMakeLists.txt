@@ -29,3 +29,8 @@ target_compile_definitions(runner_datactl_tests PRIVATE
   PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>"
   PERNAV_TEST_MANIFEST="${CMAKE_CURRENT_SOURCE_DIR}/data/datactl.toml")
 add_dependencies(runner_datactl_tests runner)
+pernav_add_test(runner_predictor_tests SOURCES predictor_test.cpp LIBS pernav::runner_core)
+target_compile_definitions(runner_predictor_tests PRIVATE
+  PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>"
+  PERNAV_PREDICTOR_MANIFEST="${CMAKE_CURRENT_SOURCE_DIR}/data/predictor.toml")
+add_dependencies(runner_predictor_tests runner)
