@@ -5,7 +5,7 @@ list(REMOVE_ITEM runner_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 add_library(pernav_runner_core STATIC ${runner_sources})
 target_include_directories(pernav_runner_core PUBLIC src)
 target_link_libraries(pernav_runner_core PUBLIC
-  pernav::common tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json)
+  pernav::common tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json NLopt::nlopt_cxx)
 foreach(module world2d raycast logs learn metrics demos)
   if(TARGET pernav_${module})
     target_link_libraries(pernav_runner_core PUBLIC pernav::${module})

@@ -13,5 +13,6 @@ void register_keys(CLI::App& app);
 void register_sim(CLI::App& app);
 void register_replay(CLI::App& app);
 void register_frechet(CLI::App& app);
+void register_tune(CLI::App& app);
 
 }  // namespace runner

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   runner::register_sim(app);
   runner::register_replay(app);
   runner::register_frechet(app);
+  runner::register_tune(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -50,6 +50,36 @@ world2d::Scene load_scene_ref(const json& ref, const fs::path& manifest_dir) {
   return world2d::load_scene(planned_file(ref, manifest_dir).string());
 }
 
+json demonstration_refs(const Manifest& m, const std::vector<std::string>& wanted, const std::string& key) {
+  json refs = json::array();
+  if (m.get<std::string>("demos.index").empty()) return refs;
+  const fs::path index = m.path("demos.index");
+  std::vector<demos::Scenario> scenarios;
+  try {
+    scenarios = demos::load_index(index.string());
+  } catch (const std::exception& e) {
+    throw ManifestError({m.file().string() + ": demos.index: " + e.what()});
+  }
+  for (const std::string& w : wanted) {
+    if (std::none_of(scenarios.begin(), scenarios.end(), [&](const auto& s) { return s.name == w; })) {
+      const auto& v = m.values().at(key);
+      throw ManifestError({v.file + ":" + std::to_string(v.line) + ": " + key + ": no scenario named '" + w +
+                           "' in " + index.string()});
+    }
+  }
+  for (const demos::Scenario& sc : scenarios) {
+    if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), sc.name) == wanted.end()) continue;
+    for (const std::string& f : sc.files) {
+      const fs::path file = index.parent_path() / f;
+      refs.push_back({{"file", fs::relative(file, m.dir()).lexically_normal().string()},
+                      {"sha256", sha256_file(file)},
+                      {"scenario", sc.name},
+                      {"scene", scene_ref(m, sc.scene)}});
+    }
+  }
+  return refs;
+}
+
 Graph plan(const Manifest& m) {
   Graph g;
   const int64_t seed = m.get<int64_t>("run.seed");
@@ -111,34 +141,8 @@ Graph plan(const Manifest& m) {
   };
   // Demonstration buffers, one per state space that a controller learning
   // from demonstrations uses (with or without d_G).
-  json demo_files = json::array();
-  if (!m.get<std::string>("demos.index").empty()) {
-    const fs::path index = m.path("demos.index");
-    const auto wanted = m.get<std::vector<std::string>>("demos.use");
-    std::vector<demos::Scenario> scenarios;
-    try {
-      scenarios = demos::load_index(index.string());
-    } catch (const std::exception& e) {
-      throw ManifestError({m.file().string() + ": demos.index: " + e.what()});
-    }
-    for (const std::string& w : wanted) {
-      if (std::none_of(scenarios.begin(), scenarios.end(), [&](const auto& s) { return s.name == w; })) {
-        const auto& v = m.values().at("demos.use");
-        throw ManifestError({v.file + ":" + std::to_string(v.line) + ": demos.use: no scenario named '" + w +
-                             "' in " + index.string()});
-      }
-    }
-    for (const demos::Scenario& sc : scenarios) {
-      if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), sc.name) == wanted.end()) continue;
-      for (const std::string& f : sc.files) {
-        const fs::path file = index.parent_path() / f;
-        demo_files.push_back({{"file", fs::relative(file, m.dir()).lexically_normal().string()},
-                              {"sha256", sha256_file(file)},
-                              {"scenario", sc.name},
-                              {"scene", scene_ref(m, sc.scene)}});
-      }
-    }
-  }
+  const json demo_files =
+      demonstration_refs(m, m.get<std::vector<std::string>>("demos.use"), "demos.use");
   auto demos_job = [&](bool goal_distance) -> std::string {
     const std::string name = std::string("demos/") + (goal_distance ? "with_goal_distance" : "without_goal_distance");
     if (g.find(name)) return name;

@@ -11,6 +11,13 @@ namespace runner {
 
 Graph plan(const Manifest& manifest);
 
+// The demonstration files of the named scenarios of demos.index (none named:
+// every scenario), each as {file, sha256, scenario, scene}, what demos and
+// eval jobs take; `key` is the manifest key that named them, for errors.
+// Empty when demos.index is.
+nlohmann::json demonstration_refs(const Manifest& manifest, const std::vector<std::string>& scenarios,
+                                  const std::string& key);
+
 // The file a job parameter names as {file, sha256} (relative to
 // manifest_dir), after checking that it did not change since planning.
 std::filesystem::path planned_file(const nlohmann::json& ref, const std::filesystem::path& manifest_dir);

@@ -79,6 +79,46 @@ const std::vector<KeySpec>& manifest_schema() {
       {"eval.episodes_per_demo", K::kInt, 0,
        "episodes per demonstration of demos.index, from its start (randomized after the first), goal and human "
        "(paper Fig. 5, 8; 0: none)", 0, 1000000},
+
+      // runner tune (runner/README.md, "runner tune"); `runner run` ignores these.
+      {"tune.algorithm", K::kString, "LN_BOBYQA",
+       "NLopt algorithm of the search: LN_BOBYQA or LN_SBPLX (local), GN_DIRECT_L or GN_CRS2_LM (global); "
+       "with tune.constraints: LN_COBYLA or GN_ISRES"},
+      {"tune.local_algorithm", K::kString, "",
+       "global then local: this local algorithm continues from the best point of tune.algorithm (empty: none)"},
+      {"tune.global_share", K::kFloat, 0.5,
+       "share of tune.max_evaluations for the global algorithm when tune.local_algorithm is set", 0.0, 1.0},
+      {"tune.max_evaluations", K::kInt, 20, "objective evaluations at most", 1, 100000},
+      {"tune.max_wall_s", K::kFloat, 0.0,
+       "wall-time budget of one `runner tune` in seconds (0: none); a wall-time stop makes the trace length "
+       "machine-dependent", 0.0, 1e9},
+      {"tune.xtol", K::kFloat, 1e-3,
+       "stop once a step moves every parameter by less than this share of its (log) range", 0.0, 1.0},
+      {"tune.seed", K::kInt, 1, "seed of the optimizer's own random numbers (CRS2, ISRES)", 0, 4294967295.0},
+      {"tune.controller", K::kString, "VAE-HA", "the controller whose training and evaluation is the objective"},
+      {"tune.validation", K::kStringList, json::array(),
+       "scenarios of demos.index that each candidate's scenario evaluation uses instead of demos.use "
+       "(must not overlap demos.use)"},
+      {"tune.synthetic", K::kBool, false,
+       "test objective: one tune_synthetic job per seed, a known function with its optimum at the schema defaults "
+       "(paper Table I), instead of training and evaluation"},
+      {"tune.objective.success", K::kFloat, 1.0, "objective weight of the success rate (random human modes)"},
+      {"tune.objective.collision", K::kFloat, 0.0, "objective weight of the collision rate (random human modes)"},
+      {"tune.objective.timeout", K::kFloat, 0.0, "objective weight of the timeout rate (random human modes)"},
+      {"tune.objective.scenario_success", K::kFloat, 0.0,
+       "objective weight of the success rate on the validation scenarios"},
+      {"tune.objective.f_t_star_m", K::kFloat, -0.25,
+       "objective weight of the mean deviation-aware Fréchet distance f(t*) on the validation scenarios, per metre"},
+      {"tune.objective.frechet_m", K::kFloat, 0.0,
+       "objective weight of the mean Fréchet distance on the validation scenarios, per metre"},
+      {"tune.parameters.*.lower", K::kFloat, nullptr,
+       "lower bound of a tuned parameter: lambda_rl, lambda_bc, lambda_ratio (lambda_rl/lambda_bc), lambda_scale "
+       "(lambda_rl+lambda_bc), collision, goal, goal_demonstration, demonstration_state_bonus, timeout"},
+      {"tune.parameters.*.upper", K::kFloat, nullptr, "upper bound of a tuned parameter"},
+      {"tune.parameters.*.log", K::kBool, false, "search the parameter's logarithm (positive bounds only)"},
+      {"tune.constraints.*.metric", K::kString, nullptr, "a metric of the evaluation that must stay at most at_most",
+       {}, {}, {"success", "collision", "timeout", "scenario_success", "f_t_star_m", "frechet_m"}},
+      {"tune.constraints.*.at_most", K::kFloat, nullptr, "the constraint's bound: metric <= at_most"},
   };
   return schema;
 }

@@ -18,6 +18,7 @@ void run_train_stage(StageContext& ctx);
 void run_demos_stage(StageContext& ctx);
 void run_analysis_stage(StageContext& ctx);
 void run_eval_stage(StageContext& ctx);
+void run_tune_synthetic_stage(StageContext& ctx);  // in tune.cpp
 
 const std::vector<StageKind>& stage_kinds() {
   static const std::vector<StageKind> kinds = {
@@ -30,6 +31,10 @@ const std::vector<StageKind>& stage_kinds() {
       {"eval", 1, "episodes of a trained controller with a fixed policy", &run_eval_stage},
       {"analysis", 1, "rates, the deviation-aware Fréchet metric, social metrics, trajectories and the paper's claims",
        &run_analysis_stage},
+      {"tune_synthetic", 1,
+       "test objective of runner tune (tune.synthetic): a known function of the tuned keys, written as the analysis "
+       "stage's rates.json and frechet.json",
+       &run_tune_synthetic_stage},
   };
   return kinds;
 }

@@ -1,0 +1,328 @@
+// runner tune: bad [tune] sections fail before anything runs; on the
+// tune_synthetic objective (through the real binary and its local backend)
+// every algorithm finds the known optimum, a killed search resumes to the
+// uninterrupted trace, a repeated search gives the same trace; a tiny search
+// on the demo manifest runs end to end.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "graph.h"
+#include "logs/mcap.h"
+#include "manifest.h"
+#include "plan.h"
+#include "tune.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kRunner = PERNAV_RUNNER_EXE;
+const fs::path kSynthetic = fs::path(PERNAV_TUNE_DATA) / "synthetic.toml";
+const fs::path kDemo = fs::path(PERNAV_SOURCE_DIR) / "experiments" / "demo.toml";
+
+struct Result {
+  int exit_code;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = kRunner.string() + " " + args + " 2>&1";
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("pernav_tune_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+// A manifest: the synthetic one with `extra` appended (TOML).
+fs::path write_manifest(const std::string& name, const std::string& extra) {
+  const fs::path dir = fresh_dir("manifests");
+  fs::create_directories(dir);
+  const fs::path file = dir / (name + ".toml");
+  std::ofstream(file) << runner::read_file(kSynthetic) << "\n" << extra;
+  return file;
+}
+
+std::string spec_error(const fs::path& manifest, const std::vector<std::string>& overrides = {}) {
+  try {
+    runner::read_tune_spec(runner::Manifest::load(manifest, overrides));
+  } catch (const runner::ManifestError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// trace.csv without its last column (jobs_wall_s: the time the jobs took,
+// which only a rerun in the same folder repeats).
+std::string trace_without_wall(const fs::path& run_dir) {
+  std::stringstream in(runner::read_file(run_dir / "tune" / "trace.csv"));
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+json trace(const fs::path& run_dir) { return json::parse(runner::read_file(run_dir / "tune" / "trace.json")); }
+
+}  // namespace
+
+TEST(TuneSpec, ReadsTheSyntheticManifest) {
+  const runner::TuneSpec spec = runner::read_tune_spec(runner::Manifest::load(kSynthetic));
+  ASSERT_EQ(spec.parameters.size(), 2u);
+  EXPECT_EQ(spec.parameters[0].name, "goal");
+  EXPECT_TRUE(spec.parameters[1].log_scale);
+  EXPECT_EQ(spec.weights.at("success"), 1.0);
+  EXPECT_EQ(spec.weights.at("f_t_star_m"), -0.25);
+  const auto keys = runner::candidate_keys(spec, {4.0, 9.0});
+  EXPECT_EQ(keys.at("reward.goal"), 4.0);
+  EXPECT_EQ(keys.at("train.lambda_rl"), 9.0);
+}
+
+TEST(TuneSpec, LambdaRatioAndScaleSetBothLambdas) {
+  const fs::path m = write_manifest("ratio", "");
+  const std::vector<std::string> o = {"tune.parameters.lambda_rl.lower=1", "tune.parameters.lambda_ratio.lower=1",
+                                      "tune.parameters.lambda_ratio.upper=5"};
+  // lambda_rl and lambda_ratio together is an error; the ratio alone keeps the manifest's scale (2 + 2.5).
+  EXPECT_NE(spec_error(m, o).find("not both"), std::string::npos);
+  const fs::path r = write_manifest("ratio_only", "");
+  std::string text = runner::read_file(r);
+  text.replace(text.find("[tune.parameters.lambda_rl]"), 27, "[tune.parameters.lambda_ratio]");
+  std::ofstream(r) << text;
+  const runner::TuneSpec spec = runner::read_tune_spec(runner::Manifest::load(r));
+  const auto keys = runner::candidate_keys(spec, {5.0, 3.0});
+  EXPECT_DOUBLE_EQ(keys.at("train.lambda_rl"), 4.5 * 3 / 4);
+  EXPECT_DOUBLE_EQ(keys.at("train.lambda_bc"), 4.5 / 4);
+}
+
+TEST(TuneSpec, BadSectionsAreErrorsNamingFileAndLine) {
+  struct Case {
+    std::string extra, expected;
+  };
+  const std::vector<Case> cases = {
+      {"[tune.parameters.lambda_xx]\nlower = 1.0\nupper = 2.0\n", "unknown parameter 'lambda_xx'"},
+      {"[tune.parameters.collision]\nlower = -1.0\nupper = -10.0\n", "bounds reversed"},
+      {"[tune.parameters.timeout]\nlower = -1.0\nupper = 0.0\nlog = true\n", "positive lower bound"},
+      {"[tune.parameters.timeout]\nlower = -2000.0\nupper = 0.0\n", "leave the range of reward.timeout"},
+      {"[tune.constraints.few_collisions]\nmetric = \"collision\"\nat_most = 0.2\n",
+       "LN_BOBYQA does not take inequality constraints"},
+  };
+  for (const Case& c : cases) {
+    const fs::path m = write_manifest("bad", c.extra);
+    const std::string e = spec_error(m);
+    EXPECT_NE(e.find(c.expected), std::string::npos) << c.extra << " gave: " << e;
+    EXPECT_NE(e.find(m.string() + ":"), std::string::npos) << e;
+  }
+  const fs::path m = write_manifest("algorithms", "");
+  EXPECT_NE(spec_error(m, {"tune.algorithm=GN_NOPE"}).find("'GN_NOPE' is not an NLopt algorithm"), std::string::npos);
+  EXPECT_NE(spec_error(m, {"tune.algorithm=LD_LBFGS"}).find("needs gradients"), std::string::npos);
+  EXPECT_NE(spec_error(m, {"tune.local_algorithm=LN_SBPLX"}).find("needs a global tune.algorithm"), std::string::npos);
+  EXPECT_NE(spec_error(m, {"tune.algorithm=GN_DIRECT_L", "tune.local_algorithm=GN_CRS2_LM"}).find("not a local"),
+            std::string::npos);
+  // The algorithms that take constraints are accepted with one.
+  const fs::path c = write_manifest("constrained", "[tune.constraints.few_collisions]\nmetric = \"collision\"\n"
+                                                   "at_most = 0.2\n");
+  EXPECT_EQ(spec_error(c, {"tune.algorithm=LN_COBYLA"}), "");
+  EXPECT_EQ(spec_error(c, {"tune.algorithm=GN_ISRES"}), "");
+}
+
+TEST(TuneSpec, ValidationMustBeSeparateFromTheReportsScenarios) {
+  const std::vector<std::string> base = {"tune.parameters.lambda_bc.lower=0.5", "tune.parameters.lambda_bc.upper=10"};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), base.begin(), base.end());
+    return more;
+  };
+  // The default objective reads f(t*), which needs validation scenarios.
+  EXPECT_NE(spec_error(kDemo, base).find("f_t_star_m needs validation scenarios"), std::string::npos);
+  EXPECT_NE(spec_error(kDemo, with({"tune.validation=[\"couch_static\"]"})).find("also in demos.use"),
+            std::string::npos);
+  EXPECT_EQ(spec_error(kDemo, with({"tune.validation=[\"armchair_encounter\"]"})), "");
+  // A validation scenario in a scene the run does not load fails at planning, before anything runs.
+  const fs::path out = fresh_dir("bad_validation");
+  const Result r = run("tune " + kDemo.string() + " --out " + out.string() +
+                       " --set tune.parameters.lambda_bc.lower=0.5 --set tune.parameters.lambda_bc.upper=10"
+                       " --set 'tune.validation=[\"corridor_keep_right\"]'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("scenes.use does not list"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// Each algorithm, from the same start, within its budget: the best point's
+// distance from the optimum (7.5, 5), relative, at most the tolerance.
+struct AlgorithmCase {
+  std::string name, overrides;
+  double tolerance;
+};
+
+class TuneAlgorithm : public ::testing::TestWithParam<AlgorithmCase> {};
+
+TEST_P(TuneAlgorithm, FindsTheKnownOptimum) {
+  const AlgorithmCase& c = GetParam();
+  const fs::path out = fresh_dir("algorithm_" + c.name);
+  const Result r = run("tune " + kSynthetic.string() + " --out " + out.string() + " -j 2 " + c.overrides);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json t = trace(out);
+  ASSERT_GE(t.at("best").get<int>(), 0);
+  const json& best = t.at("evaluations")[t.at("best").get<size_t>()].at("parameters");
+  const double rl = best.at("lambda_rl").get<double>(), goal = best.at("goal").get<double>();
+  EXPECT_NEAR(rl / 7.5, 1.0, c.tolerance) << "lambda_rl " << rl << "\n" << r.output;
+  EXPECT_NEAR(goal / 5.0, 1.0, c.tolerance) << "goal " << goal << "\n" << r.output;
+  EXPECT_LE(t.at("evaluations").size(), 60u);
+  std::printf("%s: best lambda_rl %.6g goal %.6g after %zu evaluations (%s)\n", c.name.c_str(), rl, goal,
+              t.at("evaluations").size(), t.at("stop_reason").get<std::string>().c_str());
+  fs::remove_all(out);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Algorithms, TuneAlgorithm,
+    ::testing::Values(AlgorithmCase{"LN_BOBYQA", "", 0.01}, AlgorithmCase{"LN_SBPLX", "--set tune.algorithm=LN_SBPLX", 0.01},
+                      AlgorithmCase{"GN_DIRECT_L", "--set tune.algorithm=GN_DIRECT_L", 0.05},
+                      AlgorithmCase{"GN_CRS2_LM", "--set tune.algorithm=GN_CRS2_LM", 0.05},
+                      AlgorithmCase{"GN_DIRECT_L_then_LN_BOBYQA",
+                                    "--set tune.algorithm=GN_DIRECT_L --set tune.local_algorithm=LN_BOBYQA", 0.01},
+                      AlgorithmCase{"LN_COBYLA_constrained",
+                                    "--set tune.algorithm=LN_COBYLA --set tune.constraints.c.metric=collision"
+                                    " --set tune.constraints.c.at_most=0.5",
+                                    0.02}),
+    [](const auto& info) { return info.param.name; });
+
+TEST(TuneSearch, KilledSearchResumesToTheSameTrace) {
+  const std::string args = " --set tune.algorithm=GN_CRS2_LM --set tune.xtol=0 -j 2";
+  const fs::path reference = fresh_dir("resume_reference"), resumed = fresh_dir("resumed");
+  const Result r = run("tune " + kSynthetic.string() + " --out " + reference.string() + args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const size_t total = trace(reference).at("evaluations").size();
+
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string cmd = "exec " + kRunner.string() + " tune " + kSynthetic.string() + " --out " +
+                            resumed.string() + args + " > /dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    ::_exit(127);
+  }
+  size_t done_at_kill = 0;
+  for (int i = 0; i < 20000 && done_at_kill < 5; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    try {
+      done_at_kill = trace(resumed).at("evaluations").size();
+    } catch (const std::exception&) {
+    }
+  }
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the search ended before it was killed";
+  ASSERT_LT(trace(resumed).at("evaluations").size(), total);
+
+  const Result again = run("tune " + kSynthetic.string() + " --out " + resumed.string() + args);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("from the earlier trace"), std::string::npos) << again.output;
+  EXPECT_EQ(trace_without_wall(resumed), trace_without_wall(reference));
+  fs::remove_all(reference);
+  fs::remove_all(resumed);
+}
+
+TEST(TuneSearch, SameSearchTwiceGivesTheSameTrace) {
+  const std::string args = " --set tune.algorithm=GN_CRS2_LM --set tune.max_evaluations=30 -j 2";
+  const fs::path a = fresh_dir("twice_a"), b = fresh_dir("twice_b");
+  ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + a.string() + args).exit_code, 0);
+  ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + b.string() + args).exit_code, 0);
+  EXPECT_EQ(trace_without_wall(a), trace_without_wall(b));
+  // Another optimizer seed is another search (CRS2 draws its population).
+  const fs::path c = fresh_dir("twice_c");
+  ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + c.string() + args + " --set tune.seed=2").exit_code, 0);
+  EXPECT_NE(trace_without_wall(a), trace_without_wall(c));
+
+  // Again in the same folder: every file the same, byte for byte.
+  std::map<std::string, std::string> before;
+  for (const char* f : {"trace.json", "trace.csv", "evaluations.mcap", "best.toml", "index.html"}) {
+    before[f] = runner::read_file(a / "tune" / f);
+  }
+  const Result again = run("tune " + kSynthetic.string() + " --out " + a.string() + args);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("(30 from the earlier trace)"), std::string::npos) << again.output;
+  for (const auto& [f, text] : before) EXPECT_EQ(runner::read_file(a / "tune" / f), text) << f;
+
+  // The MCAP topic holds every evaluation.
+  size_t messages = 0;
+  const logs::ReadResult log = logs::Reader(a / "tune" / "evaluations.mcap").read(logs::ReadMode::indexed);
+  for (const auto& m : log.messages) {
+    EXPECT_EQ(log.channels.at(m.channel_id).topic, "/tune/evaluations");
+    const json e = json::parse(std::string(m.data.begin(), m.data.end()));
+    EXPECT_EQ(e.at("evaluation").get<size_t>(), messages);
+    ++messages;
+  }
+  EXPECT_EQ(messages, trace(a).at("evaluations").size());
+  for (const fs::path& d : {a, b, c}) fs::remove_all(d);
+}
+
+TEST(TuneSearch, BestManifestIsAcceptedAsARunManifest) {
+  const fs::path out = fresh_dir("best");
+  ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_evaluations=8").exit_code, 0);
+  const json t = trace(out);
+  const json& best = t.at("evaluations")[t.at("best").get<size_t>()].at("parameters");
+  const runner::Manifest m = runner::Manifest::load(out / "tune" / "best.toml");
+  EXPECT_EQ(m.get<double>("train.lambda_rl"), best.at("lambda_rl").get<double>());
+  EXPECT_EQ(m.get<double>("reward.goal"), best.at("goal").get<double>());
+  EXPECT_EQ(m.get<int>("tune.max_evaluations"), 8);  // the search's own overrides carry over
+  EXPECT_EQ(m.get<int>("train.seeds"), 2);           // and the tuned manifest's keys
+  fs::remove_all(out);
+}
+
+// A tiny search on the demo manifest: two evaluations of VAE-HA (train,
+// evaluate on random humans and on a validation scenario, analyse).
+TEST(TuneEndToEnd, DemoManifest) {
+  const fs::path out = fresh_dir("demo");
+  const std::string sets =
+      " --set tune.parameters.lambda_bc.lower=0.5 --set tune.parameters.lambda_bc.upper=10"
+      " --set tune.parameters.lambda_bc.log=true --set tune.max_evaluations=2"
+      " --set 'tune.validation=[\"armchair_encounter\"]' --set sim.episodes=2 --set vae.steps=60"
+      " --set train.steps=300 --set train.warmup_steps=100 --set eval.episodes=1 --set eval.episodes_per_demo=1";
+  const Result r = run("tune " + kDemo.string() + " --out " + out.string() + " -j 2" + sets);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json t = trace(out);
+  ASSERT_EQ(t.at("evaluations").size(), 2u) << r.output;
+  for (const json& e : t.at("evaluations")) {
+    for (const char* part : {"success", "collision", "timeout", "scenario_success", "f_t_star_m", "frechet_m"}) {
+      EXPECT_TRUE(e.at("parts").contains(part)) << part;
+    }
+    EXPECT_GT(e.at("parts").at("f_t_star_m").get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(e.at("objective").get<double>(),
+                     e.at("parts").at("success").get<double>() - 0.25 * e.at("parts").at("f_t_star_m").get<double>());
+  }
+  // Only the tuned controller's jobs ran, and its scenario evaluation met the validation scenario.
+  EXPECT_FALSE(fs::exists(out / "artifacts" / "train" / "VAE-ND"));
+  size_t scenario_evals = 0;
+  for (const auto& d : fs::directory_iterator(out / "artifacts" / "eval")) {
+    const json meta = json::parse(runner::read_file(d.path() / "meta.json"));
+    EXPECT_EQ(meta.at("params").at("controller"), "VAE-HA");
+    if (!meta.at("params").contains("scenario_demos")) continue;
+    ++scenario_evals;
+    for (const json& demo : meta.at("params").at("scenario_demos")) EXPECT_EQ(demo.at("scenario"), "armchair_encounter");
+  }
+  EXPECT_EQ(scenario_evals, 2u);
+  EXPECT_TRUE(fs::exists(out / "tune" / "index.html"));
+  const runner::Manifest best = runner::Manifest::load(out / "tune" / "best.toml");
+  EXPECT_EQ(best.get<int>("train.steps"), 300);
+  fs::remove_all(out);
+}
