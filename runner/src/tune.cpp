@@ -287,7 +287,8 @@ Graph candidate_graph(const Manifest& m, const TuneSpec& spec, std::vector<std::
   objective_jobs.clear();
   if (spec.synthetic) {
     json x = json::object(), optimum = json::object();
-    for (const auto& [key, v] : candidate_keys(spec, std::vector<double>(spec.parameters.size(), 1.0))) {
+    // Only the names of the keys the search sets matter here.
+    for (const auto& [key, unused] : candidate_keys(spec, std::vector<double>(spec.parameters.size(), 1.0))) {
       x[key] = m.get<double>(key);
       optimum[key] = schema_key(key).default_value;
     }
@@ -552,6 +553,8 @@ class Search {
     // NLopt asks for the objective and each constraint at the same point.
     if (!trace_.empty() && trace_.back().unit == unit) return trace_.back();
     const size_t index = trace_.size();
+    // NLopt's own count lets CRS2 go one over; the trace keeps the budget exactly.
+    if (int(index) >= evaluation_limit_) throw nlopt::forced_stop();
     Candidate c = prepare(unit);
     std::vector<std::string> keys;
     for (const Job& j : c.graph.jobs()) keys.push_back(j.key);
@@ -632,7 +635,8 @@ class Search {
   std::set<std::string> seen_keys_;
   std::string phase_;
   int reused_ = 0;
-  bool stopped_ = false;  // by the wall-time budget
+  int evaluation_limit_ = 0;  // of the trace, at the end of the current phase
+  bool stopped_ = false;      // by the wall-time budget
 };
 
 double objective_callback(unsigned n, const double* x, double*, void* data) {
@@ -668,6 +672,7 @@ double constraint_callback(unsigned n, const double* x, double*, void* data) {
 std::string Search::optimize(const std::string& algorithm, const std::string& phase, int max_evals,
                              std::vector<double>& x) {
   phase_ = phase;
+  evaluation_limit_ = int(trace_.size()) + max_evals;
   const unsigned n = unsigned(x.size());
   nlopt::opt opt(algorithm.c_str(), n);
   opt.set_lower_bounds(std::vector<double>(n, 0.0));
@@ -691,7 +696,7 @@ std::string Search::optimize(const std::string& algorithm, const std::string& ph
     r = opt.optimize(x, f);
   } catch (const nlopt::forced_stop&) {
     if (error) std::rethrow_exception(error);
-    return phase + ": " + (stopped_ ? "wall-time budget reached (tune.max_wall_s)" : "stopped");
+    return phase + ": " + (stopped_ ? "wall-time budget reached (tune.max_wall_s)" : "evaluation budget reached");
   } catch (const nlopt::roundoff_limited&) {
     return phase + ": limited by round-off";
   }
@@ -728,7 +733,8 @@ std::string svg_plot(const std::string& x_label, const std::vector<double>& xs, 
   text((left + w - right) / 2, h - 8, x_label + (log_x ? " (log scale)" : ""), "middle");
   text(left - 4, h - bottom, short_num(y0), "end");
   text(left - 4, top + 10, short_num(y1), "end");
-  text(14, (top + h - bottom) / 2, "objective", "middle");
+  s += "<text transform=\"translate(14," + short_num((top + h - bottom) / 2) +
+       ") rotate(-90)\" text-anchor=\"middle\">objective</text>";
   if (running_best) {
     std::string pts;
     double so_far = -INFINITY;
@@ -767,16 +773,23 @@ void Search::write_outputs(const std::string& stop_reason) const {
     if (!trace_.empty() && trace_.front().parts.count(m)) metrics.push_back(m);
   }
   std::string csv = "evaluation,phase";
-  for (const TuneParameter& p : spec_.parameters) csv += "," + p.name;
-  csv += ",objective";
-  for (const std::string& m : metrics) csv += "," + m;
+  auto cell = [&csv](const std::string& v) {
+    csv += ',';
+    csv += v;
+  };
+  for (const TuneParameter& p : spec_.parameters) cell(p.name);
+  cell("objective");
+  for (const std::string& m : metrics) cell(m);
   csv += ",feasible,jobs_wall_s\n";
   for (const TuneEvaluation& e : trace_) {
-    csv += std::to_string(e.index) + "," + e.phase;
-    for (double v : e.values) csv += "," + num(v);
-    csv += "," + num(e.objective);
-    for (const std::string& m : metrics) csv += "," + (e.parts.count(m) ? num(e.parts.at(m)) : "");
-    csv += std::string(",") + (e.feasible ? "true" : "false") + "," + num(e.jobs_wall_s) + "\n";
+    csv += std::to_string(e.index);
+    cell(e.phase);
+    for (double v : e.values) cell(num(v));
+    cell(num(e.objective));
+    for (const std::string& m : metrics) cell(e.parts.count(m) ? num(e.parts.at(m)) : "");
+    cell(e.feasible ? "true" : "false");
+    cell(num(e.jobs_wall_s));
+    csv += '\n';
   }
   write_file_atomic(out_dir_ / "trace.csv", csv);
 
@@ -819,7 +832,10 @@ void Search::write_outputs(const std::string& stop_reason) const {
                        std::to_string(trace_.size()) + ", objective " + num(e.objective) + "):\n# " +
                        file_.string() + " with the tuned values; `runner run` takes this file. To reuse the\n"
                        "# search's artifacts, run the tuned manifest itself with" + set_args + "\n";
-    toml += "include = [" + json(fs::relative(fs::absolute(file_), fs::absolute(out_dir_)).string()).dump() + "]\n\n";
+    // Relative while the run folder lies in the manifest's tree (a checkout moves as a whole).
+    const fs::path manifest = fs::weakly_canonical(file_), folder = fs::weakly_canonical(out_dir_);
+    const bool same_tree = *std::next(manifest.begin()) == *std::next(folder.begin());
+    toml += "include = [" + json((same_tree ? fs::relative(manifest, folder) : manifest).string()).dump() + "]\n\n";
     for (const auto& [key, v] : lines) toml += key + " = " + v + "\n";
     write_file_atomic(out_dir_ / "best.toml", toml);
   }
@@ -840,8 +856,8 @@ void Search::write_outputs(const std::string& stop_reason) const {
                      "</h1><p>" + spec_.algorithm + (spec_.local_algorithm.empty() ? "" : " then " + spec_.local_algorithm) +
                      ", " + std::to_string(trace_.size()) + " evaluations" +
                      (stop_reason.empty() ? " so far" : " (" + stop_reason + ")") + "; objective (maximized): " +
-                     objective_text + ", the mean over " + std::to_string(base_.get<int>("train.seeds")) +
-                     " seeds.</p>";
+                     objective_text + ", the mean over train.seeds = " +
+                     std::to_string(base_.get<int>("train.seeds")) + " seeds.</p>";
   if (!trace_.empty()) {
     html += "<h2>Objective per evaluation</h2>" + svg_plot("evaluation", idx, obj, feas, b, false, true);
     html += "<h2>Objective per parameter</h2>";

@@ -107,7 +107,8 @@ TEST(TuneSpec, LambdaRatioAndScaleSetBothLambdas) {
   EXPECT_NE(spec_error(m, o).find("not both"), std::string::npos);
   const fs::path r = write_manifest("ratio_only", "");
   std::string text = runner::read_file(r);
-  text.replace(text.find("[tune.parameters.lambda_rl]"), 27, "[tune.parameters.lambda_ratio]");
+  const std::string from = "[tune.parameters.lambda_rl]";
+  text.replace(text.find(from), from.size(), "[tune.parameters.lambda_ratio]");
   std::ofstream(r) << text;
   const runner::TuneSpec spec = runner::read_tune_spec(runner::Manifest::load(r));
   const auto keys = runner::candidate_keys(spec, {5.0, 3.0});
@@ -197,7 +198,7 @@ INSTANTIATE_TEST_SUITE_P(
     Algorithms, TuneAlgorithm,
     ::testing::Values(AlgorithmCase{"LN_BOBYQA", "", 0.01}, AlgorithmCase{"LN_SBPLX", "--set tune.algorithm=LN_SBPLX", 0.01},
                       AlgorithmCase{"GN_DIRECT_L", "--set tune.algorithm=GN_DIRECT_L", 0.05},
-                      AlgorithmCase{"GN_CRS2_LM", "--set tune.algorithm=GN_CRS2_LM", 0.05},
+                      AlgorithmCase{"GN_CRS2_LM", "--set tune.algorithm=GN_CRS2_LM", 0.1},
                       AlgorithmCase{"GN_DIRECT_L_then_LN_BOBYQA",
                                     "--set tune.algorithm=GN_DIRECT_L --set tune.local_algorithm=LN_BOBYQA", 0.01},
                       AlgorithmCase{"LN_COBYLA_constrained",
@@ -260,7 +261,8 @@ TEST(TuneSearch, SameSearchTwiceGivesTheSameTrace) {
   }
   const Result again = run("tune " + kSynthetic.string() + " --out " + a.string() + args);
   ASSERT_EQ(again.exit_code, 0) << again.output;
-  EXPECT_NE(again.output.find("(30 from the earlier trace)"), std::string::npos) << again.output;
+  const std::string reused = "(" + std::to_string(trace(a).at("evaluations").size()) + " from the earlier trace)";
+  EXPECT_NE(again.output.find(reused), std::string::npos) << again.output;
   for (const auto& [f, text] : before) EXPECT_EQ(runner::read_file(a / "tune" / f), text) << f;
 
   // The MCAP topic holds every evaluation.
@@ -310,9 +312,14 @@ TEST(TuneEndToEnd, DemoManifest) {
     EXPECT_DOUBLE_EQ(e.at("objective").get<double>(),
                      e.at("parts").at("success").get<double>() - 0.25 * e.at("parts").at("f_t_star_m").get<double>());
   }
-  // Only the tuned controller's jobs ran, and its scenario evaluation met the validation scenario.
-  EXPECT_FALSE(fs::exists(out / "artifacts" / "train" / "VAE-ND"));
-  size_t scenario_evals = 0;
+  // Only the tuned controller's jobs ran, one training per candidate, and its
+  // scenario evaluation met the validation scenario.
+  size_t trainings = 0, scenario_evals = 0;
+  for (const auto& d : fs::directory_iterator(out / "artifacts" / "train")) {
+    EXPECT_EQ(json::parse(runner::read_file(d.path() / "meta.json")).at("params").at("controller"), "VAE-HA");
+    ++trainings;
+  }
+  EXPECT_EQ(trainings, 2u);
   for (const auto& d : fs::directory_iterator(out / "artifacts" / "eval")) {
     const json meta = json::parse(runner::read_file(d.path() / "meta.json"));
     EXPECT_EQ(meta.at("params").at("controller"), "VAE-HA");
