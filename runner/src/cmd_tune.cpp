@@ -36,7 +36,9 @@ void register_tune(CLI::App& app) {
     const TuneResult r = run_tune(manifest, options);
     std::fprintf(stderr, "tune: %zu evaluations (%d from the earlier trace), %s\n", r.trace.size(), r.reused,
                  r.stop_reason.c_str());
-    if (r.best < 0) {
+    if (r.trace.empty()) {
+      std::fprintf(stderr, "tune: no evaluation ran\n");
+    } else if (r.best < 0) {
       std::fprintf(stderr, "tune: no evaluation satisfies the constraints\n");
     } else {
       std::fprintf(stderr, "tune: best: evaluation %d, objective %.6g; manifest: %s\n", r.best,

@@ -175,6 +175,8 @@ struct AlgorithmCase {
   double tolerance;
 };
 
+void PrintTo(const AlgorithmCase& c, std::ostream* os) { *os << c.name << " " << c.overrides; }
+
 class TuneAlgorithm : public ::testing::TestWithParam<AlgorithmCase> {};
 
 TEST_P(TuneAlgorithm, FindsTheKnownOptimum) {
@@ -276,6 +278,21 @@ TEST(TuneSearch, SameSearchTwiceGivesTheSameTrace) {
   }
   EXPECT_EQ(messages, trace(a).at("evaluations").size());
   for (const fs::path& d : {a, b, c}) fs::remove_all(d);
+}
+
+// A wall-time stop ends the search early (where depends on the machine);
+// the next run continues it to the trace an unbudgeted search gives.
+TEST(TuneSearch, WallTimeStopIsContinuedByTheNextRun) {
+  const fs::path out = fresh_dir("wall"), reference = fresh_dir("wall_reference");
+  ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + reference.string()).exit_code, 0);
+  const Result r = run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_wall_s=0.3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(trace(out).at("stop_reason").get<std::string>().find("wall-time budget"), std::string::npos);
+  EXPECT_LT(trace(out).at("evaluations").size(), trace(reference).at("evaluations").size());
+  ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + out.string()).exit_code, 0);
+  EXPECT_EQ(trace_without_wall(out), trace_without_wall(reference));
+  fs::remove_all(out);
+  fs::remove_all(reference);
 }
 
 TEST(TuneSearch, BestManifestIsAcceptedAsARunManifest) {
