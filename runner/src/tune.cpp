@@ -450,6 +450,9 @@ json evaluation_json(const TuneSpec& spec, const TuneEvaluation& e, bool with_in
   return out;
 }
 
+// One search: runs NLopt's phases, evaluates candidates (or takes them from
+// the earlier trace while that trace agrees: same index, point, phase and job
+// keys) and keeps the trace and its outputs current after every evaluation.
 class Search {
  public:
   Search(const fs::path& manifest_file, const Manifest& base, TuneSpec spec, TuneOptions options)
@@ -481,29 +484,6 @@ class Search {
     return u;
   }
 
-  void load_earlier_trace() {
-    const fs::path file = out_dir_ / "trace.json";
-    if (!fs::exists(file)) return;
-    try {
-      const json t = json::parse(read_file(file));
-      for (const json& e : t.at("evaluations")) {
-        TuneEvaluation ev;
-        ev.index = e.at("evaluation").get<int>();
-        ev.phase = e.at("phase").get<std::string>();
-        ev.unit = e.at("unit").get<std::vector<double>>();
-        for (const TuneParameter& p : spec_.parameters) ev.values.push_back(e.at("parameters").at(p.name).get<double>());
-        ev.parts = e.at("parts").get<std::map<std::string, double>>();
-        ev.jobs_wall_s = e.at("jobs_wall_s").get<double>();
-        ev.job_keys = e.at("job_keys").get<std::vector<std::string>>();
-        earlier_.push_back(std::move(ev));
-      }
-    } catch (const std::exception& e) {
-      // The artifacts still hold every finished evaluation; only their order is lost.
-      std::fprintf(stderr, "tune: ignoring %s (%s); finished jobs are still reused\n", file.c_str(), e.what());
-      earlier_.clear();
-    }
-  }
-
   TuneResult run() {
     load_earlier_trace();
     fs::create_directories(out_dir_);
@@ -521,34 +501,6 @@ class Search {
     return {trace_, best(), reused_, stop};
   }
 
- private:
-  int best() const {
-    int b = -1;
-    for (const TuneEvaluation& e : trace_) {
-      if (e.feasible && (b < 0 || e.objective > trace_[size_t(b)].objective)) b = e.index;
-    }
-    return b;
-  }
-
-  double objective_of(const std::map<std::string, double>& parts) const {
-    double f = 0;
-    for (const auto& [metric, w] : spec_.weights) {
-      auto it = parts.find(metric);
-      if (it == parts.end()) throw std::runtime_error("tune: the evaluation has no data for " + metric);
-      f += w * it->second;
-    }
-    if (!std::isfinite(f)) throw std::runtime_error("tune: the objective is not finite");
-    return f;
-  }
-
-  bool feasible(const std::map<std::string, double>& parts) const {
-    for (const TuneConstraint& c : spec_.constraints) {
-      if (!(parts.at(c.metric) <= c.at_most)) return false;
-    }
-    return true;
-  }
-
- public:
   const TuneEvaluation& evaluate(const std::vector<double>& unit) {
     // NLopt asks for the objective and each constraint at the same point.
     if (!trace_.empty() && trace_.back().unit == unit) return trace_.back();
@@ -606,23 +558,72 @@ class Search {
     e.feasible = feasible(e.parts);
     trace_.push_back(std::move(e));
     write_outputs("");
-    if (options_.log_evaluations) {
-      const TuneEvaluation& t = trace_.back();
-      std::string parts;
-      for (const auto& [k, v] : t.parts) parts += (parts.empty() ? "" : ", ") + k + " " + short_num(v);
-      std::fprintf(stderr, "tune: %3d %-6s %s -> %s (%s)%s\n", t.index, t.phase.c_str(),
-                   spec_line(spec_, t.values).c_str(), short_num(t.objective).c_str(), parts.c_str(),
-                   t.feasible ? "" : " infeasible");
-    }
+    const TuneEvaluation& t = trace_.back();
+    std::string parts;
+    for (const auto& [k, v] : t.parts) parts += (parts.empty() ? "" : ", ") + k + " " + short_num(v);
+    std::fprintf(stderr, "tune: %3d %-6s %s -> %s (%s)%s\n", t.index, t.phase.c_str(), spec_line(spec_, t.values).c_str(),
+                 short_num(t.objective).c_str(), parts.c_str(), t.feasible ? "" : " infeasible");
     return trace_.back();
   }
 
-  std::exception_ptr error;
-  const TuneSpec& spec() const { return spec_; }
-
  private:
+  void load_earlier_trace() {
+    const fs::path file = out_dir_ / "trace.json";
+    if (!fs::exists(file)) return;
+    try {
+      const json t = json::parse(read_file(file));
+      for (const json& e : t.at("evaluations")) {
+        TuneEvaluation ev;
+        ev.index = e.at("evaluation").get<int>();
+        ev.phase = e.at("phase").get<std::string>();
+        ev.unit = e.at("unit").get<std::vector<double>>();
+        for (const TuneParameter& p : spec_.parameters) ev.values.push_back(e.at("parameters").at(p.name).get<double>());
+        ev.parts = e.at("parts").get<std::map<std::string, double>>();
+        ev.jobs_wall_s = e.at("jobs_wall_s").get<double>();
+        ev.job_keys = e.at("job_keys").get<std::vector<std::string>>();
+        earlier_.push_back(std::move(ev));
+      }
+    } catch (const std::exception& e) {
+      // The artifacts still hold every finished evaluation; only their order is lost.
+      std::fprintf(stderr, "tune: ignoring %s (%s); finished jobs are still reused\n", file.c_str(), e.what());
+      earlier_.clear();
+    }
+  }
+
+  int best() const {
+    int b = -1;
+    for (const TuneEvaluation& e : trace_) {
+      if (e.feasible && (b < 0 || e.objective > trace_[size_t(b)].objective)) b = e.index;
+    }
+    return b;
+  }
+
+  double objective_of(const std::map<std::string, double>& parts) const {
+    double f = 0;
+    for (const auto& [metric, w] : spec_.weights) {
+      auto it = parts.find(metric);
+      if (it == parts.end()) throw std::runtime_error("tune: the evaluation has no data for " + metric);
+      f += w * it->second;
+    }
+    if (!std::isfinite(f)) throw std::runtime_error("tune: the objective is not finite");
+    return f;
+  }
+
+  bool feasible(const std::map<std::string, double>& parts) const {
+    for (const TuneConstraint& c : spec_.constraints) {
+      if (!(parts.at(c.metric) <= c.at_most)) return false;
+    }
+    return true;
+  }
+
   std::string optimize(const std::string& algorithm, const std::string& phase, int max_evals, std::vector<double>& x);
   void write_outputs(const std::string& stop_reason) const;
+  static double objective_callback(unsigned n, const double* x, double*, void* data);
+  struct ConstraintData {
+    Search* search;
+    const TuneConstraint* constraint;
+  };
+  static double constraint_callback(unsigned n, const double* x, double*, void* data);
 
   fs::path file_;
   const Manifest& base_;
@@ -637,9 +638,10 @@ class Search {
   int reused_ = 0;
   int evaluation_limit_ = 0;  // of the trace, at the end of the current phase
   bool stopped_ = false;      // by the wall-time budget
+  std::exception_ptr error_;  // what ended an evaluation, kept across NLopt
 };
 
-double objective_callback(unsigned n, const double* x, double*, void* data) {
+double Search::objective_callback(unsigned n, const double* x, double*, void* data) {
   auto* search = static_cast<Search*>(data);
   try {
     return search->evaluate(std::vector<double>(x, x + n)).objective;
@@ -647,24 +649,19 @@ double objective_callback(unsigned n, const double* x, double*, void* data) {
     throw;
   } catch (...) {
     // NLopt would replace the message by its own; keep it for after optimize().
-    search->error = std::current_exception();
+    search->error_ = std::current_exception();
     throw nlopt::forced_stop();
   }
 }
 
-struct ConstraintData {
-  Search* search;
-  const TuneConstraint* constraint;
-};
-
-double constraint_callback(unsigned n, const double* x, double*, void* data) {
+double Search::constraint_callback(unsigned n, const double* x, double*, void* data) {
   auto* d = static_cast<ConstraintData*>(data);
   try {
     return d->search->evaluate(std::vector<double>(x, x + n)).parts.at(d->constraint->metric) - d->constraint->at_most;
   } catch (const nlopt::forced_stop&) {
     throw;
   } catch (...) {
-    d->search->error = std::current_exception();
+    d->search->error_ = std::current_exception();
     throw nlopt::forced_stop();
   }
 }
@@ -695,7 +692,7 @@ std::string Search::optimize(const std::string& algorithm, const std::string& ph
   try {
     r = opt.optimize(x, f);
   } catch (const nlopt::forced_stop&) {
-    if (error) std::rethrow_exception(error);
+    if (error_) std::rethrow_exception(error_);
     return phase + ": " + (stopped_ ? "wall-time budget reached (tune.max_wall_s)" : "evaluation budget reached");
   } catch (const nlopt::roundoff_limited&) {
     return phase + ": limited by round-off";

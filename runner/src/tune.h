@@ -85,8 +85,7 @@ struct TuneOptions {
   std::filesystem::path run_dir;
   std::vector<std::string> overrides;  // --set, applied to the manifest and every candidate
   int jobs = 0;
-  OutputMode output = OutputMode::kQuiet;  // of the job runs
-  bool log_evaluations = true;             // one line per evaluation on stderr
+  OutputMode output = OutputMode::kQuiet;  // of the job runs; each evaluation prints one line
 };
 
 struct TuneResult {
