@@ -273,9 +273,11 @@ double to_unit(const TuneParameter& p, double v) {
   return (v - p.lower) / (p.upper - p.lower);
 }
 
+// Clamped: exp(log(upper)) may round past the bound, and past the key's range.
 double from_unit(const TuneParameter& p, double u) {
-  if (p.log_scale) return std::exp(std::log(p.lower) + u * (std::log(p.upper) - std::log(p.lower)));
-  return p.lower + u * (p.upper - p.lower);
+  const double v = p.log_scale ? std::exp(std::log(p.lower) + u * (std::log(p.upper) - std::log(p.lower)))
+                               : p.lower + u * (p.upper - p.lower);
+  return std::clamp(v, p.lower, p.upper);
 }
 
 }  // namespace

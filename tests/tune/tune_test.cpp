@@ -295,6 +295,18 @@ TEST(TuneSearch, WallTimeStopIsContinuedByTheNextRun) {
   fs::remove_all(reference);
 }
 
+// exp(log(0.5) + 1 * (log(10) - log(0.5))) is 10.000000000000002: the
+// candidate must not leave its bounds (nor, at a key's limit, its range).
+TEST(TuneSearch, LogScaleCandidatesStayInTheirBounds) {
+  const fs::path out = fresh_dir("bounds");
+  const Result r = run("tune " + kSynthetic.string() + " --out " + out.string() +
+                       " --set tune.max_evaluations=1 --set train.lambda_rl=10 --set tune.parameters.lambda_rl.lower=0.5"
+                       " --set tune.parameters.lambda_rl.upper=10");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(trace(out).at("evaluations")[0].at("parameters").at("lambda_rl").get<double>(), 10.0);
+  fs::remove_all(out);
+}
+
 TEST(TuneSearch, BestManifestIsAcceptedAsARunManifest) {
   const fs::path out = fresh_dir("best");
   ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_evaluations=8").exit_code, 0);
