@@ -14,7 +14,6 @@
 
 #include <nlopt.hpp>
 
-#include "common/hash.h"
 #include "common/rng.h"
 #include "logs/mcap.h"
 #include "plan.h"

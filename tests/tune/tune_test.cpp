@@ -10,10 +10,10 @@
 
 #include <array>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -22,7 +22,6 @@
 #include "graph.h"
 #include "logs/mcap.h"
 #include "manifest.h"
-#include "plan.h"
 #include "tune.h"
 
 namespace fs = std::filesystem;
