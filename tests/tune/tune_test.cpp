@@ -84,6 +84,13 @@ std::string trace_without_wall(const fs::path& run_dir) {
 
 json trace(const fs::path& run_dir) { return json::parse(runner::read_file(run_dir / "tune" / "trace.json")); }
 
+// The manifests write_manifest made go when the tests end.
+class RemoveManifests : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(fresh_dir("manifests")); }
+};
+const auto* const kRemoveManifests = ::testing::AddGlobalTestEnvironment(new RemoveManifests);
+
 }  // namespace
 
 TEST(TuneSpec, ReadsTheSyntheticManifest) {
