@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   runner::register_replay(app);
   runner::register_frechet(app);
   runner::register_golden(app);
+  runner::register_tune(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
