@@ -16,7 +16,7 @@ add_test(NAME ci_manifest_golden
 set_tests_properties(ci_manifest_golden PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 60)
 
 add_test(NAME ci_manifest_replay
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay-each-kind.sh $<TARGET_FILE:runner> ${ci_run} sim demos train eval)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay-each-kind.sh $<TARGET_FILE:runner> ${ci_run} datactl sim demos train eval)
 set_tests_properties(ci_manifest_replay PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 600)
 
 add_test(NAME ci_manifest_rerun_reuses_everything
