@@ -1,5 +1,8 @@
 #!/usr/bin/env bash
-# The main job: install what is missing, build, run. Extra arguments go to the runner.
+# The main job: install what is missing, build, and run the quick manifest
+# (every stage and configuration of the paper at a reduced scale, about 15
+# minutes on 2 cores), which ends with runs/quick/report/index.html.
+# Extra arguments replace the runner's arguments.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -8,4 +11,4 @@ bash scripts/build.sh
 if [ $# -gt 0 ]; then
   exec ./build/runner/runner "$@"
 fi
-exec ./build/runner/runner sim --scene living_room --episodes 3 --seed 1 --human-mode 1 --out out/sim
+exec ./build/runner/runner run experiments/quick.toml --out runs/quick

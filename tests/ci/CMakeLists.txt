@@ -36,3 +36,12 @@ else()
   message(WARNING "node or chromium not found: ci_manifest_report_browser is not registered "
                   "(scripts/install-deps.sh --tests installs them)")
 endif()
+
+# The quick and paper manifests are too long for the test command; they must
+# at least load and plan (every key known, every file present).
+foreach(manifest quick paper)
+  add_test(NAME ${manifest}_manifest_plans
+    COMMAND $<TARGET_FILE:runner> status ${PROJECT_SOURCE_DIR}/experiments/${manifest}.toml
+            --out ${CMAKE_CURRENT_BINARY_DIR}/${manifest}-plan)
+  set_tests_properties(${manifest}_manifest_plans PROPERTIES LABELS ci TIMEOUT 60)
+endforeach()
