@@ -345,6 +345,20 @@ void run_analysis_stage(StageContext& ctx) {
     return fmt(r.rate) + " [" + fmt(r.lo95) + ", " + fmt(r.hi95) + "] of " + std::to_string(r.total);
   };
   {
+    std::string ours, lowest;
+    double low = 2.0;
+    for (const auto& [c, n] : collision_by_config) {
+      const double r = double(n.first) / double(std::max<size_t>(1, n.second));
+      ours += (ours.empty() ? "" : ", ") + c + " " + fmt(r);
+      if (r < low) low = r, lowest = c;
+    }
+    claim("The lowest collision rate belongs to a demonstration-aware VAE controller (VAE-HA, -HU or -NG)",
+          "we determine the demonstration-aware VAE architectures (VAE-HA, -HU, -NG) most capable of avoiding "
+          "collisions with scene objects and the dynamic user",
+          ours.empty() ? "no random-mode episodes" : "collision rate (random human modes): " + ours,
+          ours.empty() ? json(nullptr) : json(lowest == "VAE-HA" || lowest == "VAE-HU" || lowest == "VAE-NG"));
+  }
+  {
     const auto random = rate_of(success_by_config, "VAE-HA"), demo = rate_of(scenario_success_by_config, "VAE-HA");
     claim("Demonstration-behaviour humans (mode 5) give the best success",
           "as expected the demonstration-related mode 5 perform best",
