@@ -237,6 +237,10 @@ void run_analysis_stage(StageContext& ctx) {
     for (const std::string& config : configs) {
       // The furniture ablations (config "NAME/no_furniture") ran without it.
       const bool furnished = config.find("no_furniture") == std::string::npos;
+      // Without the human, or with one walking on A* instead (drawn from the
+      // episodes), the demonstration's human was not there.
+      const bool demo_human = config.find("/no_human") == std::string::npos &&
+                              config.find("/opposite_human") == std::string::npos;
       json eps = json::array();
       for (const auto& e : episodes) {
         if (e.config != config || e.data.value("scenario", "") != sc) continue;
@@ -258,7 +262,7 @@ void run_analysis_stage(StageContext& ctx) {
                          {"furniture", furnished ? furniture : json::array()},
                          {"rooms", rooms}}},
                        {"demonstration", curve_json(info.drawn)},
-                       {"human_demo", curve_json(info.human)},
+                       {"human_demo", demo_human ? curve_json(info.human) : json::array()},
                        {"episodes", eps}});
     }
   }
