@@ -278,19 +278,20 @@ void run_analysis_stage(StageContext& ctx) {
     claims.push_back({{"claim", text}, {"paper", paper}, {"ours", ours}, {"holds", holds}});
   };
   {
-    std::string ours;
+    std::string ours, best_config;
     double best = -1;
     for (const auto& [c, n] : success_by_config) {
       const double s = double(n.first) / double(std::max<size_t>(1, n.second));
       ours += (ours.empty() ? "" : ", ") + c + " " + fmt(s);
-      best = std::max(best, s);
+      if (s > best) best = s, best_config = c;
     }
-    const auto ha = success("VAE-HA");
-    claim("VAE-HA has the highest success rate (random human modes)",
-          "the demonstration-aware VAE architectures (VAE-HA, -HU, -NG) are most capable of avoiding collisions",
-          ours.empty() ? "no random-mode episodes" : ours,
+    claim("The highest success rate belongs to a demonstration-aware VAE controller (VAE-HA, -HU or -NG)",
+          "the demonstration-aware VAE architectures (VAE-HA, -HU, -NG) are most capable of avoiding collisions "
+          "[Fig. 6: they have the highest success rates]",
+          ours.empty() ? "no random-mode episodes" : "success rate (random human modes): " + ours,
           // A tie at zero (no controller reached the goal) is no evidence for the claim.
-          ha ? json(*ha > 0 && *ha >= best) : json(nullptr));
+          ours.empty() ? json(nullptr)
+                       : json(best > 0 && (best_config == "VAE-HA" || best_config == "VAE-HU" || best_config == "VAE-NG")));
     const auto nd = success("VAE-ND");
     std::optional<double> demo_min;
     for (const char* c : {"VAE-HA", "VAE-HU", "VAE-NG"}) {

@@ -35,7 +35,7 @@ const std::vector<StageKind>& stage_kinds() {
        &run_demos_stage},
       {"train", 1, "a navigation controller trained with TD3 (+BC) on VAE states", &run_train_stage},
       {"eval", 1, "episodes of a trained controller with a fixed policy", &run_eval_stage},
-      {"analysis", 4, "rates, the deviation-aware Fréchet metric, social metrics, trajectories and the paper's claims",
+      {"analysis", 5, "rates, the deviation-aware Fréchet metric, social metrics, trajectories and the paper's claims",
        &run_analysis_stage},
       {"tune_synthetic", 1,
        "test objective of runner tune (tune.synthetic): a known function of the tuned keys, written as the analysis "
