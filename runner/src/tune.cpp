@@ -464,8 +464,13 @@ class Search {
     std::vector<std::string> objective_jobs;
   };
   Candidate prepare(const std::vector<double>& unit) const {
+    // At the start point, the manifest's own values: through the log scale
+    // and back, 7.5 returns as 7.4999999999999991, a different job key.
+    const std::vector<double> start = start_unit(), start_values = manifest_values(spec_, base_);
     std::vector<double> values;
-    for (size_t i = 0; i < unit.size(); ++i) values.push_back(from_unit(spec_.parameters[i], unit[i]));
+    for (size_t i = 0; i < unit.size(); ++i) {
+      values.push_back(unit[i] == start[i] ? start_values[i] : from_unit(spec_.parameters[i], unit[i]));
+    }
     std::vector<std::string> overrides = options_.overrides;
     for (const auto& [key, v] : candidate_keys(spec_, values)) overrides.push_back(key + "=" + num(v));
     Manifest m = Manifest::load(file_, overrides);

@@ -313,6 +313,18 @@ TEST(TuneSearch, LogScaleCandidatesStayInTheirBounds) {
   fs::remove_all(out);
 }
 
+// The first evaluation is the manifest's own point, exactly (7.5 through a
+// log scale and back is 7.4999999999999991: another job key, another training).
+TEST(TuneSearch, StartIsTheManifestsExactValues) {
+  const fs::path out = fresh_dir("start");
+  const Result r = run("tune " + kSynthetic.string() + " --out " + out.string() +
+                       " --set tune.max_evaluations=1 --set train.lambda_rl=7.5 --set tune.parameters.lambda_rl.lower=1"
+                       " --set tune.parameters.lambda_rl.upper=30 --set tune.parameters.lambda_rl.log=true");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(trace(out).at("evaluations")[0].at("parameters").at("lambda_rl").get<double>(), 7.5);
+  fs::remove_all(out);
+}
+
 TEST(TuneSearch, BestManifestIsAcceptedAsARunManifest) {
   const fs::path out = fresh_dir("best");
   ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_evaluations=8").exit_code, 0);
