@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 void register_tune(CLI::App& app) {
   static std::string manifest, out;
   static std::vector<std::string> overrides;
-  static RunOptions run_options{0, OutputMode::kQuiet};
+  static RunOptions run_options;
   static bool verbose = false;
   CLI::App* cmd = app.add_subcommand("tune", "search lambda_RL, lambda_BC and the reward terms with NLopt ([tune])");
   cmd->add_option("manifest", manifest, "manifest file (TOML) with a [tune] section")->required()->check(CLI::ExistingFile);

@@ -86,7 +86,11 @@ struct TuneOptions {
   std::vector<std::string> overrides;  // --set, applied to the manifest and every candidate
   // Backend, jobs at once and output of the job runs (each evaluation prints
   // one line); manifest_dir is set per candidate.
-  RunOptions run{0, OutputMode::kQuiet};
+  RunOptions run = [] {
+    RunOptions o;
+    o.output = OutputMode::kQuiet;
+    return o;
+  }();
 };
 
 struct TuneResult {

@@ -3,6 +3,8 @@
 // controller trains, evaluates and replays bit-exactly; the StateBuilder's
 // S-VAE part is the S-VAE state, and its window follows one episode.
 #include <gtest/gtest.h>
+
+#include "runner_process.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,23 +27,10 @@ using nlohmann::json;
 
 namespace {
 
-const fs::path kRunner = PERNAV_RUNNER_EXE;
 const fs::path kManifest = PERNAV_PREDICTOR_MANIFEST;
 
-struct Result {
-  int exit_code;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  std::FILE* p = ::popen((kRunner.string() + " " + args + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using runner_test::Result;
+using runner_test::run;
 
 fs::path fresh_dir() {
   const fs::path d = fs::temp_directory_path() / ("pernav_predictor_" + std::to_string(::getpid()));

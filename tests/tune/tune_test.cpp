@@ -4,6 +4,8 @@
 // uninterrupted trace, a repeated search gives the same trace; a tiny search
 // on the demo manifest runs end to end.
 #include <gtest/gtest.h>
+
+#include "../runner/runner_process.h"
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -33,27 +35,10 @@ const fs::path kRunner = PERNAV_RUNNER_EXE;
 const fs::path kSynthetic = fs::path(PERNAV_TUNE_DATA) / "synthetic.toml";
 const fs::path kDemo = fs::path(PERNAV_SOURCE_DIR) / "experiments" / "demo.toml";
 
-struct Result {
-  int exit_code;
-  std::string output;
-};
+using runner_test::Result;
+using runner_test::run;
 
-Result run(const std::string& args) {
-  const std::string cmd = kRunner.string() + " " + args + " 2>&1";
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("pernav_tune_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return runner_test::fresh_dir("pernav_tune", name); }
 
 // A manifest: the synthetic one with `extra` appended (TOML).
 fs::path write_manifest(const std::string& name, const std::string& extra) {
