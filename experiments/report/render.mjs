@@ -9,9 +9,10 @@ import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { InputError, loadAnalysis } from './lib/input.mjs';
 import {
-  claimRows, frechetSummary, orderConfigs, orderOf, rateRowsFlat, rateSummary, SOCIAL_METRICS, socialRowsFlat, socialSummary, toCsv,
+  claimRows, frechetSummary, orderConfigs, orderOf, PAPER_CONFIGS, rateRowsFlat, rateSummary, SOCIAL_METRICS, socialRowsFlat, socialSummary, toCsv,
 } from './lib/tables.mjs';
-import { legendSvg, rowBounds, trajectoryCell } from './lib/trajectories.mjs';
+import { extentM, legendSvg, rowBounds, trajectoryCell } from './lib/trajectories.mjs';
+import { configColourMap } from './lib/colours.mjs';
 import { page } from './lib/page.mjs';
 
 // Columns of the tables, for those that came out empty: a CSV always names its columns.
@@ -28,23 +29,49 @@ class SetupError extends Error {}
 
 const slug = (s) => String(s).toLowerCase().replace(/[^a-z0-9]+/g, '-').replace(/^-|-$/g, '');
 
+// Every trajectory cell is drawn at one scale (pixels per metre) for the whole
+// grid: the widest row extent gets CELL_MAX_W_PX, the tallest at most CELL_MAX_H_PX,
+// so that six columns fit a 1600 px window. Wider grids scroll, never shrink.
+const CELL_MAX_W_PX = 216;
+const CELL_MAX_H_PX = 300;
+const COLUMNS_PER_TABLE = 6;
+
+// The paper's configurations in one table, the others (ablations) in the next;
+// each split into tables of at most COLUMNS_PER_TABLE columns.
+function columnGroups(configs) {
+  const groups = [];
+  for (const part of [configs.filter((c) => PAPER_CONFIGS.includes(c)), configs.filter((c) => !PAPER_CONFIGS.includes(c))]) {
+    for (let k = 0; k < part.length; k += COLUMNS_PER_TABLE) groups.push(part.slice(k, k + COLUMNS_PER_TABLE));
+  }
+  return groups;
+}
+
 function trajectoryGrid(doc) {
   const entries = doc.scenarios;
+  if (entries.length === 0) return { configs: [], tables: [] };
   const scenarios = orderOf(entries.map((e) => e.scenario));
   const configs = orderConfigs(entries.map((e) => e.config));
   const rows = scenarios.map((scenario) => {
     const inRow = entries.filter((e) => e.scenario === scenario);
-    const b = rowBounds(inRow);
-    return {
-      scenario,
-      title: inRow[0].title,
-      cells: configs.map((config) => {
-        const e = inRow.find((x) => x.config === config);
-        return e ? trajectoryCell(e, { id: `traj-${slug(scenario)}-${slug(config)}`, bounds: b }) : null;
-      }),
-    };
+    return { scenario, title: inRow[0].title, inRow, bounds: rowBounds(inRow) };
   });
-  return { configs, rows };
+  const extents = rows.map((r) => extentM(r.bounds));
+  const pxPerM = Math.min(CELL_MAX_W_PX / Math.max(...extents.map((e) => e.wM)),
+    CELL_MAX_H_PX / Math.max(...extents.map((e) => e.hM)));
+  const tables = columnGroups(configs).map((columns) => ({
+    configs: columns,
+    rows: rows.filter((r) => r.inRow.some((e) => columns.includes(e.config))).map((r) => ({
+      scenario: r.scenario,
+      title: r.title,
+      cells: columns.map((config) => {
+        const e = r.inRow.find((x) => x.config === config);
+        return e ? trajectoryCell(e, { id: `traj-${slug(r.scenario)}-${slug(config)}`, bounds: r.bounds, pxPerM }) : null;
+      }),
+    })),
+  }));
+  // Columns as wide as the widest cell, so a long name wraps instead of widening its column.
+  const cellPx = Math.ceil(pxPerM * Math.max(...extents.map((e) => e.wM)));
+  return { configs, pxPerM, cellPx, tables };
 }
 
 export async function renderReport(analysisDir, outDir) {
@@ -59,6 +86,9 @@ export async function renderReport(analysisDir, outDir) {
   }
   const { distributionChart, ratesChart } = charts;
 
+  // One colour per configuration over every file, so each figure shows it alike.
+  const colours = configColourMap(orderConfigs([a.rates, a.frechet, a.social, a.trajectories.scenarios]
+    .flatMap((rows) => rows.map((r) => r.config))));
   const rates = rateSummary(a.rates);
   const rateConfigs = orderConfigs(a.rates.map((r) => r.config));
   const fScenarios = orderOf(a.frechet.map((r) => r.scenario));
@@ -77,14 +107,15 @@ export async function renderReport(analysisDir, outDir) {
   const html = page({
     run: a.run,
     claims: a.claims,
+    colours,
     grid: trajectoryGrid(a.trajectories),
     legend: legendSvg(),
-    ratesSvg: await ratesChart(rates, rateConfigs),
+    ratesSvg: await ratesChart(rates, rateConfigs, colours),
     rateSummary: rates,
     rateRows: tables.rates,
     // An analysis without Fréchet rows (no demonstration scenarios evaluated) gets a note, not an empty chart.
-    tStarSvg: a.frechet.length ? await distributionChart(a.frechet, { field: 't_star', title: 't* (fraction of path)', domain: [0, 1], scenarios: fScenarios, configs: fConfigs }) : null,
-    fStarSvg: a.frechet.length ? await distributionChart(a.frechet, { field: 'f_t_star_m', title: 'f(t*) / m', scenarios: fScenarios, configs: fConfigs }) : null,
+    tStarSvg: a.frechet.length ? await distributionChart(a.frechet, { field: 't_star', title: 't* (fraction of path)', domain: [0, 1], scenarios: fScenarios, configs: fConfigs, colours }) : null,
+    fStarSvg: a.frechet.length ? await distributionChart(a.frechet, { field: 'f_t_star_m', title: 'f(t*) / m', scenarios: fScenarios, configs: fConfigs, colours }) : null,
     frechetSummary: tables.frechet_summary,
     socialSummary: tables.social_summary,
     socialRows: tables.social,

@@ -10,7 +10,7 @@ import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
 
-const [analysisDir, reportDir, screenshot, executable = '/usr/bin/chromium'] = process.argv.slice(2);
+const [analysisDir, reportDir, screenshot, executable = process.env.PERNAV_CHROMIUM ?? '/usr/bin/chromium'] = process.argv.slice(2);
 if (!screenshot) {
   process.stderr.write('usage: node check-page.mjs ANALYSIS_DIR REPORT_DIR SCREENSHOT.png [CHROMIUM]\n');
   process.exit(2);

@@ -1,7 +1,8 @@
 #!/usr/bin/env node
 // Writes a realistic synthetic ANALYSIS_DIR for the report renderer's tests:
 // node tests/report/make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT]
-// Six configurations, four showcased scenarios in a living-room-like floor plan
+// Six configurations and four ablations of VAE-HA (long names, as the runner's
+// "NAME/ablation"), four showcased scenarios in a living-room-like floor plan
 // with a hall behind a door, seeded pseudo-random trajectories whose
 // human_in_view is computed from the camera's field of view. Same seed, same bytes.
 import { mkdirSync, renameSync, writeFileSync } from 'node:fs';
@@ -132,6 +133,15 @@ const BEHAVIOUR = {
   'VAE-FOV-120': { straight: 0.25, noise: 0.18, pCollision: 0.2, pTimeout: 0.05, f: 0.25 },
   'VAE-NG': { straight: 0.15, noise: 0.15, pCollision: 0.12, pTimeout: 0.07, f: 0.2 },
 };
+// Paper Fig. 8: VAE-HA on the scenarios with the human or the furniture taken
+// away, or the human walking against the robot. Scenario episodes only.
+const ABLATIONS = ['VAE-HA/opposite_human', 'VAE-HA/no_human', 'VAE-HA/no_furniture', 'VAE-HA/no_human_no_furniture'];
+BEHAVIOUR['VAE-HA/opposite_human'] = { straight: 0.12, noise: 0.14, pCollision: 0.2, pTimeout: 0.04, f: 0.2 };
+BEHAVIOUR['VAE-HA/no_human'] = { straight: 0.1, noise: 0.1, pCollision: 0.06, pTimeout: 0.03, f: 0.18 };
+BEHAVIOUR['VAE-HA/no_furniture'] = { straight: 0.3, noise: 0.12, pCollision: 0.08, pTimeout: 0.03, f: 0.24 };
+BEHAVIOUR['VAE-HA/no_human_no_furniture'] = { straight: 0.35, noise: 0.1, pCollision: 0.04, pTimeout: 0.02, f: 0.26 };
+const withoutHuman = (config) => /\/no_human/.test(config);
+const withoutFurniture = (config) => /no_furniture$/.test(config);
 const FOV_DEG = { 'VAE-FOV-120': 120 };
 const N_POINTS = 120;
 
@@ -167,12 +177,14 @@ function episodeFor(sc, config, k, demoPts, humanPath) {
     outcome = 'timeout';
     robot = path.slice(0, Math.floor(N_POINTS * r.uniform(0.6, 0.85)));
   }
-  const human = sc.static ? [humanPath[0]] : humanPath.slice(0, robot.length);
+  const walking = config.endsWith('/opposite_human') ? [...humanPath].reverse() : humanPath;
+  const human = withoutHuman(config) ? [] : sc.static ? [humanPath[0]] : walking.slice(0, robot.length);
   const half = ((FOV_DEG[config] ?? 87) * Math.PI) / 360;
   const inView = robot.map((p, i) => {
     const q = robot[Math.min(i + 1, robot.length - 1)];
     const o = robot[Math.max(i - 1, 0)];
     const heading = Math.atan2(q[1] - o[1], q[0] - o[0]);
+    if (human.length === 0) return false;
     const h = human[Math.min(i, human.length - 1)];
     const d = Math.hypot(h[0] - p[0], h[1] - p[1]);
     let a = Math.atan2(h[1] - p[1], h[0] - p[0]) - heading;
@@ -191,13 +203,16 @@ function trajectories() {
   for (const sc of SCENARIOS) {
     const demoPts = spline(sc.demo, N_POINTS);
     const humanPath = sc.static ? sc.human[0] : spline(sc.human, N_POINTS);
-    for (const config of CONFIGS) {
+    for (const config of [...CONFIGS, ...ABLATIONS]) {
       const episodes = [];
       for (let k = 0; k < EPISODES_SHOWN; k++) episodes.push(episodeFor(sc, config, k, demoPts, humanPath));
+      // Ablations without the demonstration's human are drawn without it.
+      const demoHuman = withoutHuman(config) || config.endsWith('/opposite_human') ? [] : sc.static ? [humanPath[0]] : humanPath;
       scenarios.push({
-        scenario: sc.scenario, title: sc.title, config, scene: SCENE,
+        scenario: sc.scenario, title: sc.title, config,
+        scene: withoutFurniture(config) ? { ...SCENE, furniture: [] } : SCENE,
         demonstration: demoPts.map(([x, y]) => [round(x, 3), round(y, 3)]),
-        human_demo: (sc.static ? [humanPath[0]] : humanPath).map(([x, y]) => [round(x, 3), round(y, 3)]),
+        human_demo: demoHuman.map(([x, y]) => [round(x, 3), round(y, 3)]),
         episodes,
       });
     }
@@ -216,10 +231,10 @@ const SCENES = ['living_room', 'office', 'kitchen', 'bedroom', 'corridor'];
 
 function rates() {
   const rows = [];
-  for (const config of CONFIGS) {
+  for (const config of [...CONFIGS, ...ABLATIONS]) {
     const b = BEHAVIOUR[config];
     const combos = [];
-    for (const scene of SCENES) for (const mode of [1, 2, 3, 4]) combos.push({ scene, mode, scenario: null });
+    if (!ABLATIONS.includes(config)) for (const scene of SCENES) for (const mode of [1, 2, 3, 4]) combos.push({ scene, mode, scenario: null });
     for (const sc of SCENARIOS) combos.push({ scene: 'living_room', mode: 5, scenario: sc.scenario });
     for (const { scene, mode, scenario } of combos) {
       const r = stream(`rates/${config}/${scene}/${mode}/${scenario}`);
@@ -233,7 +248,8 @@ function rates() {
         if (u < b.pCollision * easier) {
           col++;
           const w = r.uniform();
-          const kind = mode === 4 ? (w < 0.5 ? 'wall' : 'furniture') : w < 0.3 ? 'wall' : w < 0.65 ? 'furniture' : 'human';
+          const noHuman = mode === 4 || withoutHuman(config);
+          const kind = noHuman ? (w < 0.5 || withoutFurniture(config) ? 'wall' : 'furniture') : w < 0.3 ? 'wall' : w < 0.65 && !withoutFurniture(config) ? 'furniture' : 'human';
           kinds[kind]++;
         } else if (u < (b.pCollision + b.pTimeout) * easier) to++;
         else s++;
@@ -252,7 +268,7 @@ function rates() {
 function frechet() {
   const rows = [];
   for (const sc of SCENARIOS) {
-    for (const config of CONFIGS) {
+    for (const config of [...CONFIGS, ...ABLATIONS]) {
       const b = BEHAVIOUR[config];
       for (let episode = 0; episode < 12; episode++) {
         const r = stream(`frechet/${sc.scenario}/${config}`, episode);
@@ -273,13 +289,14 @@ function frechet() {
 
 function social() {
   const rows = [];
-  for (const config of CONFIGS) {
+  for (const config of [...CONFIGS, ...ABLATIONS]) {
     const b = BEHAVIOUR[config];
-    const combos = [[null, 1], [null, 2], [null, 3], [null, 4], ...SCENARIOS.map((s) => [s.scenario, 5])];
+    const scenarioCombos = SCENARIOS.map((s) => [s.scenario, 5]);
+    const combos = ABLATIONS.includes(config) ? scenarioCombos : [[null, 1], [null, 2], [null, 3], [null, 4], ...scenarioCombos];
     for (const [scenario, mode] of combos) {
       const r = stream(`social/${config}/${scenario}/${mode}`);
       const length = r.uniform(4.5, 7.5) * (1 - 0.1 * b.straight);
-      const noHuman = mode === 4;
+      const noHuman = mode === 4 || withoutHuman(config);
       rows.push({
         config, scenario, human_mode: mode, episodes: 50,
         path_length_m: round(length, 3),

@@ -6,6 +6,7 @@ import {
   behaviourOf, orderConfigs, quantile, rateSummary, toCsv, wilson,
 } from '../../experiments/report/lib/tables.mjs';
 import { rowBounds, trajectoryCell } from '../../experiments/report/lib/trajectories.mjs';
+import { configColourMap } from '../../experiments/report/lib/colours.mjs';
 
 const close = (a, b, tol, what) => assert.ok(Math.abs(a - b) <= tol, `${what}: ${a} vs ${b}`);
 
@@ -67,7 +68,7 @@ test('trajectory cells keep an equal aspect and shade only in-view runs', () => 
       human_in_view: [false, true, true, false, false], start: [0.5, 1.5], goal: [3.5, 1.5], outcome: 'collision',
     }],
   };
-  const svg = trajectoryCell(entry, { id: 'c', widthPx: 200, padM: 0.1, bounds: rowBounds([entry]) });
+  const svg = trajectoryCell(entry, { id: 'c', pxPerM: 50, padM: 0.1, bounds: rowBounds([entry]) });
   const w = Number(/ width="([\d.]+)"/.exec(svg)[1]);
   const h = Number(/ height="([\d.]+)"/.exec(svg)[1]);
   close(w / h, 4.2 / 2.2, 1e-3, 'aspect');
@@ -75,4 +76,16 @@ test('trajectory cells keep an equal aspect and shade only in-view runs', () => 
   assert.equal((svg.match(/class="end-collision"/g) ?? []).length, 1);
   assert.ok(svg.includes('table &amp; chair'), 'names are escaped');
   assert.ok(svg.includes('class="human human-static"'));
+});
+
+test('every configuration gets its own colour, also beyond the palette', () => {
+  const names = Array.from({ length: 60 }, (_, k) => `C-${k}`);
+  const map = configColourMap(names);
+  assert.equal(map.size, 60);
+  assert.equal(new Set(map.values()).size, 60, 'colours repeat');
+  for (const c of map.values()) assert.match(c, /^#[0-9a-f]{6}$/);
+  // A repeated name keeps its first colour; the order of first appearance decides.
+  const again = configColourMap(['VAE-HA', 'VAE-HU', 'VAE-HA']);
+  assert.equal(again.size, 2);
+  assert.equal(again.get('VAE-HA'), map.get('C-0'));
 });

@@ -8,18 +8,13 @@ import { BEHAVIOUR_GROUPS } from './tables.mjs';
 
 export const FONT = 'DejaVu Sans, Liberation Sans, Arial, sans-serif';
 export const OUTCOME_COLOURS = { success: '#3a923a', collision: '#d62728', timeout: '#f2a93b' };
-// Tableau 10 without its blue and red, which the trajectory plots use for robot and human.
-const CONFIG_PALETTE = ['#4e79a7', '#59a14f', '#9c755f', '#b07aa1', '#edc948', '#76b7b2', '#ff9da7', '#bab0ac'];
-
-export function configColours(configs) {
-  return configs.map((_, k) => CONFIG_PALETTE[k % CONFIG_PALETTE.length]);
-}
 
 const baseConfig = {
   font: FONT,
   view: { stroke: null },
-  axis: { labelFontSize: 11, titleFontSize: 11, labelColor: '#222', titleColor: '#222' },
-  header: { labelFontSize: 12, labelColor: '#222' },
+  // labelLimit 0: configuration names are drawn whole, never cut with an ellipsis.
+  axis: { labelFontSize: 11, titleFontSize: 11, labelColor: '#222', titleColor: '#222', labelLimit: 0 },
+  header: { labelFontSize: 12, labelColor: '#222', labelLimit: 0 },
   legend: { labelFontSize: 11 },
   background: 'white',
 };
@@ -40,10 +35,12 @@ async function toSvg(vlSpec) {
 // Every layer names the shared x axis alike, or Vega-Lite joins the field names into the title.
 const X_TITLE = 'share of evaluation episodes';
 
-export async function ratesChart(summary, configs) {
+// colours: the page's configuration -> colour map; a square of it stands before each name.
+export async function ratesChart(summary, configs, colours) {
   const values = [];
   for (const r of summary) {
     const group = BEHAVIOUR_GROUPS.find((g) => g.key === r.behaviour).label;
+    values.push({ kind: 'swatch', group, config: r.config, x: 0, swatch: colours.get(r.config) });
     let start = 0;
     for (const outcome of ['success', 'collision', 'timeout']) {
       const end = outcome === 'timeout' ? 1 : start + r[outcome];
@@ -64,7 +61,10 @@ export async function ratesChart(summary, configs) {
   const panel = (group) => {
     const of = (kind) => ({ values: values.filter((v) => v.group === group && v.kind === kind) });
     const present = new Set(values.filter((v) => v.group === group).map((v) => v.config));
-    const y = { field: 'config', type: 'nominal', sort: configs.filter((c) => present.has(c)), title: null };
+    const y = {
+      field: 'config', type: 'nominal', sort: configs.filter((c) => present.has(c)), title: null,
+      axis: { ticks: false, labelPadding: 16 },
+    };
     return {
       title: { text: group, anchor: 'start', fontSize: 12, fontWeight: 'bold', offset: 6 },
       width: 520,
@@ -91,6 +91,14 @@ export async function ratesChart(summary, configs) {
           data: of('ci'),
           mark: { type: 'errorbar', ticks: { size: 8 }, thickness: 1.2, color: '#111' },
           encoding: { y, x: { field: 'lo', type: 'quantitative', title: X_TITLE }, x2: { field: 'hi' } },
+        },
+        {
+          data: of('swatch'),
+          mark: { type: 'square', size: 64, xOffset: -8, opacity: 1 },
+          encoding: {
+            y, x: { field: 'x', type: 'quantitative', title: X_TITLE },
+            color: { field: 'swatch', type: 'nominal', scale: null },
+          },
         },
         {
           data: of('label'),
@@ -120,7 +128,7 @@ function jitter(k) {
 }
 
 // Box plots with the episodes drawn as points, one panel per scenario and one for all.
-export async function distributionChart(rows, { field, title, domain, scenarios, configs }) {
+export async function distributionChart(rows, { field, title, domain, scenarios, configs, colours }) {
   const values = rows.map((r) => ({ scenario: r.scenario, config: r.config, value: r[field], jitter: jitter(r.episode + 1) }));
   // Fig. 7d pools all scenarios per configuration: a last panel does the same.
   const ALL = 'all scenarios';
@@ -145,7 +153,7 @@ export async function distributionChart(rows, { field, title, domain, scenarios,
           encoding: {
             x,
             y: { field: 'value', type: 'quantitative', title, scale: yScale },
-            color: { field: 'config', type: 'nominal', scale: { domain: configs, range: configColours(configs) }, legend: null },
+            color: { field: 'config', type: 'nominal', scale: { domain: configs, range: configs.map((c) => colours.get(c)) }, legend: null },
           },
         },
         {

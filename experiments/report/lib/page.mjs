@@ -32,8 +32,13 @@ h2 { font-size: 18px; margin: 28px 0 6px; border-bottom: 1px solid #ddd; padding
 figure { margin: 8px 0 14px; background: white; border: 1px solid #e2e2e2; padding: 10px; display: table; box-sizing: border-box; }
 figcaption { display: table-caption; caption-side: bottom; font-size: 13px; color: #333; background: white; border: 1px solid #e2e2e2; border-top: none; padding: 0 10px 8px; }
 figure svg { max-width: 100%; height: auto; }
+div.grid-scroll { overflow-x: auto; max-width: calc(100vw - 90px); }
+div.grid-scroll + div.grid-scroll { margin-top: 10px; border-top: 1px solid #e2e2e2; padding-top: 6px; }
 table.grid { border-collapse: collapse; }
 table.grid th { font-size: 13px; font-weight: 600; padding: 2px 4px; }
+table.grid th.col { vertical-align: bottom; text-align: center; }
+figure svg.traj { max-width: none; }
+.swatch { display: inline-block; width: 10px; height: 10px; margin-right: 5px; border: 1px solid rgba(0, 0, 0, 0.35); vertical-align: baseline; }
 table.grid th.row { text-align: left; vertical-align: middle; width: 150px; font-weight: normal; font-size: 12px; }
 table.grid th.row b { display: block; font-size: 13px; }
 table.grid td { padding: 3px; vertical-align: top; }
@@ -88,28 +93,39 @@ ${claims.map((c) => `<tr><td>${esc(c.claim)}</td><td>${esc(c.paper)}</td><td>${e
 </table>${links('claims')}</section>`;
 }
 
-function trajectorySection(grid, legend) {
-  const head = `<tr><th></th>${grid.configs.map((c) => `<th>${esc(c)}</th>`).join('')}</tr>`;
-  const rows = grid.rows.map((r) => `<tr><th class="row" scope="row"><b>${esc(r.scenario)}</b>${esc(r.title)}</th>${r.cells.map((cell) =>
+// A configuration's name, whole, with its colour before it; it may wrap after
+// "/", "_" and "-" (ablation names are long), never be cut.
+function configName(config, colours) {
+  const wrappable = esc(config).replace(/([/_-])/g, '$1<wbr>');
+  return `<span class="config" data-config="${esc(config)}"><span class="swatch" style="background:${colours.get(config)}"></span>${wrappable}</span>`;
+}
+
+function trajectoryTable(t, colours, cellPx) {
+  const head = `<tr><th></th>${t.configs.map((c) => `<th class="col" style="width:${cellPx}px">${configName(c, colours)}</th>`).join('')}</tr>`;
+  const rows = t.rows.map((r) => `<tr><th class="row" scope="row"><b>${esc(r.scenario)}</b>${esc(r.title)}</th>${r.cells.map((cell) =>
     (cell ? `<td>${cell}</td>` : '<td class="missing">not evaluated</td>')).join('')}</tr>`).join('\n');
-  if (grid.rows.length === 0) {
+  return `<div class="grid-scroll"><table class="grid">${head}${rows}</table></div>`;
+}
+
+function trajectorySection(grid, legend, colours) {
+  if (grid.tables.length === 0) {
     return '<section id="sec-trajectories"><h2>Trajectories (Fig. 5 and 8)</h2><p class="note empty">trajectories.json lists no scenarios.</p></section>';
   }
   return `<section id="sec-trajectories"><h2>Trajectories (Fig. 5 and 8)</h2>
-<figure id="fig-trajectories">${legend}<table class="grid">${head}${rows}</table>
-<figcaption>Learned navigation (blue) per showcased scenario (rows) and configuration (columns) over the floor plan, equal scale in metres (bar: 1 m).
+<figure id="fig-trajectories">${legend}${grid.tables.map((t) => trajectoryTable(t, colours, grid.cellPx)).join('')}
+<figcaption>Learned navigation (blue) per showcased scenario (rows) and configuration (columns) over the floor plan; every cell at the same scale, ${grid.pxPerM.toFixed(1)} pixels per metre (bar: 1 m).
 The demonstration is orange; the human red (circle: static, dashed line with arrow: walking, from the dot to the arrow; faint: an episode's own human where it differs from the demonstration's).
 The robot's trajectory is shaded red where the human is in the camera's field of view. Start: black dot; goal: blue star; × ends a collision, ○ a timeout.</figcaption></figure></section>`;
 }
 
-function ratesSection(svg, summary, flat) {
+function ratesSection(svg, summary, flat, colours) {
   const body = summary.map((r, k) => {
     const sep = k > 0 && summary[k - 1].config !== r.config ? ' class="sep"' : '';
-    return `<tr${sep}><td class="t">${esc(r.config)}</td><td class="t">${esc(r.behaviour_label)}</td><td>${r.episodes}</td>`
+    return `<tr${sep}><td class="t">${configName(r.config, colours)}</td><td class="t">${esc(r.behaviour_label)}</td><td>${r.episodes}</td>`
       + `<td>${pct(r.success)} ${ci(r.success_ci_lo, r.success_ci_hi)}</td><td>${pct(r.collision)} ${ci(r.collision_ci_lo, r.collision_ci_hi)}</td>`
       + `<td>${pct(r.timeout)} ${ci(r.timeout_ci_lo, r.timeout_ci_hi)}</td><td>${r.collisions_wall}</td><td>${r.collisions_furniture}</td><td>${r.collisions_human}</td></tr>`;
   }).join('\n');
-  const detail = flat.map((r) => `<tr><td class="t">${esc(r.config)}</td><td>${esc(r.human_mode)}</td><td class="t">${esc(r.scene)}</td><td class="t">${esc(r.scenario ?? '–')}</td><td>${r.episodes}</td>`
+  const detail = flat.map((r) => `<tr><td class="t">${configName(r.config, colours)}</td><td>${esc(r.human_mode)}</td><td class="t">${esc(r.scene)}</td><td class="t">${esc(r.scenario ?? '–')}</td><td>${r.episodes}</td>`
     + `<td>${pct(r.success)} ${ci(r.success_ci_lo, r.success_ci_hi)}</td><td>${pct(r.collision)} ${ci(r.collision_ci_lo, r.collision_ci_hi)}</td><td>${pct(r.timeout)} ${ci(r.timeout_ci_lo, r.timeout_ci_hi)}</td>`
     + `<td>${r.collisions_wall}</td><td>${r.collisions_furniture}</td><td>${r.collisions_human}</td></tr>`).join('\n');
   const cols = '<th>episodes</th><th>success [95 % CI]</th><th>collision [95 % CI]</th><th>timeout [95 % CI]</th><th>wall</th><th>furniture</th><th>human</th>';
@@ -126,10 +142,10 @@ ${links('rates_summary', 'pooled table')}
 ${detail}</table></details>${links('rates', 'all rows')}</section>`;
 }
 
-function frechetSection(tSvg, fSvg, summary, run) {
+function frechetSection(tSvg, fSvg, summary, run, colours) {
   const body = summary.map((r, k) => {
     const sep = k > 0 && summary[k - 1].scenario !== r.scenario ? ' class="sep"' : '';
-    return `<tr${sep}><td class="t">${esc(r.scenario)}</td><td class="t">${esc(r.config)}</td><td>${r.episodes}</td><td>${r.reversed}</td>`
+    return `<tr${sep}><td class="t">${esc(r.scenario)}</td><td class="t">${configName(r.config, colours)}</td><td>${r.episodes}</td><td>${r.reversed}</td>`
       + `<td>${num(r.t_star_median, 2)} <span class="ci">[${num(r.t_star_q1, 2)}, ${num(r.t_star_q3, 2)}]</span></td>`
       + `<td>${num(r.f_t_star_median_m)} <span class="ci">[${num(r.f_t_star_q1_m)}, ${num(r.f_t_star_q3_m)}]</span></td><td>${num(r.f_t_star_mean_m)}</td>`
       + `<td>${num(r.frechet_median_m)}</td><td>${num(r.discrete_frechet_median_m)}</td></tr>`;
@@ -143,19 +159,19 @@ ${body}</table>
 ${links('frechet_summary', 'summary')}${links('frechet', 'per episode')}</section>`;
 }
 
-function socialSection(summary, flat) {
+function socialSection(summary, flat, colours) {
   const head = '<th>episodes</th><th>path length / m</th><th>time to goal / s</th><th>min. human distance / m</th><th>intimate (&lt; 0.45 m)</th><th>personal (&lt; 1.2 m)</th><th>path irregularity</th><th>mean jerk</th>';
   const cells = (r) => `<td>${r.episodes}</td><td>${num(r.path_length_m, 2)}</td><td>${num(r.time_to_goal_s, 1)}</td><td>${num(r.min_human_distance_m, 2)}</td>`
     + `<td>${pct(r.intimate_share)}</td><td>${pct(r.personal_share)}</td><td>${num(r.path_irregularity, 3)}</td><td>${num(r.mean_jerk, 3)}</td>`;
   return `<section id="sec-social"><h2>Social navigation metrics</h2>
 <table class="data" id="table-social"><tr><th class="t">config</th>${head}</tr>
-${summary.map((r) => `<tr><td class="t">${esc(r.config)}</td>${cells(r)}</tr>`).join('\n')}</table>
+${summary.map((r) => `<tr><td class="t">${configName(r.config, colours)}</td>${cells(r)}</tr>`).join('\n')}</table>
 <p class="note">Means per configuration; each analysis row weighted by its episode count (a metric that is undefined in a row, e.g. time to goal without success or distance without a human, is left out of that row's weight).
 Intimate and personal: share of time steps with the human closer than 0.45 m and 1.2 m (personal includes intimate).</p>
 ${links('social_summary', 'pooled table')}
 <details><summary>All ${flat.length} rows (per configuration, scenario and human mode)</summary>
 <table class="data" id="table-social-all"><tr><th class="t">config</th><th class="t">scenario</th><th>mode</th>${head}</tr>
-${flat.map((r) => `<tr><td class="t">${esc(r.config)}</td><td class="t">${esc(r.scenario ?? '–')}</td><td>${esc(r.human_mode)}</td>${cells(r)}</tr>`).join('\n')}</table></details>
+${flat.map((r) => `<tr><td class="t">${configName(r.config, colours)}</td><td class="t">${esc(r.scenario ?? '–')}</td><td>${esc(r.human_mode)}</td>${cells(r)}</tr>`).join('\n')}</table></details>
 ${links('social', 'all rows')}</section>`;
 }
 
@@ -172,10 +188,10 @@ ${header(run)}
 <main>
 <nav><a href="#sec-claims">Paper vs us</a><a href="#sec-trajectories">Trajectories</a><a href="#sec-rates">Rates</a><a href="#sec-frechet">Fréchet</a><a href="#sec-social">Social metrics</a><a href="tables/run.json">run.json</a></nav>
 ${claimsSection(parts.claims)}
-${trajectorySection(parts.grid, parts.legend)}
-${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows)}
-${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run)}
-${socialSection(parts.socialSummary, parts.socialRows)}
+${trajectorySection(parts.grid, parts.legend, parts.colours)}
+${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows, parts.colours)}
+${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run, parts.colours)}
+${socialSection(parts.socialSummary, parts.socialRows, parts.colours)}
 </main></body></html>
 `;
 }

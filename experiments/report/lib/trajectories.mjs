@@ -35,13 +35,19 @@ function bounds(scene, extra) {
   return { xmin, ymin, xmax, ymax };
 }
 
+const PAD_M = 0.15;
+
+// The extent a cell shows, in metres: the bounds with a margin on every side.
+export function extentM(b, padM = PAD_M) {
+  return { wM: b.xmax - b.xmin + 2 * padM, hM: b.ymax - b.ymin + 2 * padM };
+}
+
 // Maps metres to pixels with one scale for both axes (y up in the world, down in SVG).
-function projector(b, widthPx, padM) {
-  const wM = b.xmax - b.xmin + 2 * padM;
-  const hM = b.ymax - b.ymin + 2 * padM;
-  const s = widthPx / Math.max(wM, 1e-9);
+function projector(b, pxPerM, padM) {
+  const { wM, hM } = extentM(b, padM);
+  const s = pxPerM;
   return {
-    s, widthPx, heightPx: hM * s, wM, hM,
+    s, widthPx: wM * s, heightPx: hM * s, wM, hM,
     x: (x) => (x - b.xmin + padM) * s,
     y: (y) => (b.ymax + padM - y) * s,
   };
@@ -127,12 +133,13 @@ function humanMarks(human, P, { strong }) {
     + `<circle cx="${f2(P.x(human[0][0]))}" cy="${f2(P.y(human[0][1]))}" r="2.5" fill="${COLOURS.human}"/></g>`;
 }
 
-// One cell of the grid: the floor plan with the demonstration and every episode.
-export function trajectoryCell(entry, { id, widthPx = 205, padM = 0.15, bounds: b }) {
-  const P = projector(b, widthPx, padM);
+// One cell of the grid: the floor plan with the demonstration and every episode,
+// drawn at pxPerM pixels per metre (the caller gives every cell the same).
+export function trajectoryCell(entry, { id, pxPerM, padM = PAD_M, bounds: b }) {
+  const P = projector(b, pxPerM, padM);
   const scene = entry.scene;
   const out = [];
-  out.push(`<svg xmlns="http://www.w3.org/2000/svg" id="${escapeXml(id)}" class="traj" role="img" width="${f2(P.widthPx)}" height="${f2(P.heightPx)}" viewBox="0 0 ${f2(P.widthPx)} ${f2(P.heightPx)}" data-extent-m="${f2(P.wM)} ${f2(P.hM)}" data-px-per-m="${P.s.toFixed(4)}" font-family="DejaVu Sans, Liberation Sans, Arial, sans-serif">`);
+  out.push(`<svg xmlns="http://www.w3.org/2000/svg" id="${escapeXml(id)}" class="traj" role="img" width="${f2(P.widthPx)}" height="${f2(P.heightPx)}" viewBox="0 0 ${f2(P.widthPx)} ${f2(P.heightPx)}" data-extent-m="${f2(P.wM)} ${f2(P.hM)}" data-px-per-m="${P.s.toFixed(4)}" data-config="${escapeXml(entry.config)}" data-scenario="${escapeXml(entry.scenario)}" font-family="DejaVu Sans, Liberation Sans, Arial, sans-serif">`);
   out.push(`<title>${escapeXml(`${entry.title}: ${entry.config}, ${entry.episodes.length} episodes`)}</title>`);
   out.push(`<rect width="100%" height="100%" fill="white"/>`);
   for (const room of scene.rooms) {
