@@ -51,9 +51,12 @@ function trajectoryGrid(doc) {
   if (entries.length === 0) return { configs: [], tables: [] };
   const scenarios = orderOf(entries.map((e) => e.scenario));
   const configs = orderConfigs(entries.map((e) => e.config));
+  // Rows over the same scene share one extent too, so their floor plans line up.
+  const sceneOf = (scenario) => entries.find((e) => e.scenario === scenario).scene.name;
   const rows = scenarios.map((scenario) => {
     const inRow = entries.filter((e) => e.scenario === scenario);
-    return { scenario, title: inRow[0].title, inRow, bounds: rowBounds(inRow) };
+    const sameScene = entries.filter((e) => sceneOf(e.scenario) === sceneOf(scenario));
+    return { scenario, title: inRow[0].title, inRow, bounds: rowBounds(sameScene) };
   });
   const extents = rows.map((r) => extentM(r.bounds));
   const pxPerM = Math.min(CELL_MAX_W_PX / Math.max(...extents.map((e) => e.wM)),

@@ -102,7 +102,9 @@ function configName(config, colours) {
 
 function trajectoryTable(t, colours, cellPx) {
   const head = `<tr><th></th>${t.configs.map((c) => `<th class="col" style="width:${cellPx}px">${configName(c, colours)}</th>`).join('')}</tr>`;
-  const rows = t.rows.map((r) => `<tr><th class="row" scope="row"><b>${esc(r.scenario)}</b>${esc(r.title)}</th>${r.cells.map((cell) =>
+  // A title that only repeats the scenario's name is not printed twice.
+  const rowHead = (r) => `<b>${esc(r.scenario)}</b>${r.title === r.scenario ? '' : esc(r.title)}`;
+  const rows = t.rows.map((r) => `<tr><th class="row" scope="row">${rowHead(r)}</th>${r.cells.map((cell) =>
     (cell ? `<td>${cell}</td>` : '<td class="missing">not evaluated</td>')).join('')}</tr>`).join('\n');
   return `<div class="grid-scroll"><table class="grid">${head}${rows}</table></div>`;
 }

@@ -112,6 +112,9 @@ function isPrefix(a, b) {
 const midpoint = (a, b) => [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2];
 
 const HUMAN_RADIUS_M = 0.25;
+// Advance of one character of the 8 px labels (DejaVu Sans averages 0.6 em; a little more, to be safe).
+const LABEL_CHAR_PX = 5.2;
+const clamp = (v, lo, hi) => Math.min(Math.max(v, lo), hi);
 
 function humanMarks(human, P, { strong }) {
   if (human.length === 0) return '';
@@ -131,6 +134,36 @@ function humanMarks(human, P, { strong }) {
   return `<g class="human human-walking" opacity="${opacity}"><path d="${d}" fill="none" stroke="${COLOURS.human}" stroke-width="${strong ? 2 : 1.2}" stroke-dasharray="5 3"/>`
     + `<polygon points="${[tip, left, right].map((p) => `${f2(p[0])},${f2(p[1])}`).join(' ')}" fill="${COLOURS.human}"/>`
     + `<circle cx="${f2(P.x(human[0][0]))}" cy="${f2(P.y(human[0][1]))}" r="2.5" fill="${COLOURS.human}"/></g>`;
+}
+
+// The furniture's names, each whole inside the cell: a piece in a corner has its
+// name moved inside, and a name that would cover an earlier one is moved off it
+// (up or down, or sideways when upright) where there is room.
+function furnitureNames(scene, P) {
+  const placed = [];
+  const overlaps = (b) => placed.some((q) => b.x0 < q.x1 && q.x0 < b.x1 && b.y0 < q.y1 && q.y0 < b.y1);
+  const out = [];
+  for (const f of scene.furniture) {
+    const [cx, cy] = centroid(f.polygon);
+    const xs = f.polygon.map((p) => p[0]), ys = f.polygon.map((p) => p[1]);
+    const wPx = (Math.max(...xs) - Math.min(...xs)) * P.s, hPx = (Math.max(...ys) - Math.min(...ys)) * P.s;
+    // Tall, narrow pieces (a cupboard along a wall) get their name upright along them.
+    const upright = hPx > 1.5 * wPx && f.name.length * 4.6 > wPx;
+    const half = (f.name.length * LABEL_CHAR_PX) / 2 + 1;
+    const along = (v, size) => clamp(v, Math.min(half, size / 2), Math.max(size - half, size / 2));
+    const at = (shift) => {
+      const x = upright ? clamp(P.x(cx) + shift, 7, P.widthPx - 4) : along(P.x(cx), P.widthPx);
+      const y = upright ? along(P.y(cy), P.heightPx) : clamp(P.y(cy) + shift, 6, P.heightPx - 6);
+      const box = upright ? { x0: x - 6, x1: x + 4, y0: y - half, y1: y + half } : { x0: x - half, x1: x + half, y0: y - 5, y1: y + 5 };
+      return { x, y, box };
+    };
+    const spot = [0, 10, -10, 20, -20].map(at).find((c) => !overlaps(c.box)) ?? at(0);
+    placed.push(spot.box);
+    const x = f2(spot.x), y = f2(spot.y);
+    const place = upright ? `x="${x}" y="${y}" dy="3" transform="rotate(-90 ${x} ${y})"` : `x="${x}" y="${y}" dy="3"`;
+    out.push(`<text class="furniture-name" ${place} text-anchor="middle" font-size="8" fill="white" stroke="${COLOURS.furnitureText}" stroke-width="2" paint-order="stroke">${escapeXml(f.name)}</text>`);
+  }
+  return out.join('');
 }
 
 // One cell of the grid: the floor plan with the demonstration and every episode,
@@ -194,16 +227,7 @@ export function trajectoryCell(entry, { id, pxPerM, padM = PAD_M, bounds: b }) {
     }
   }
   // Furniture names above the trajectories so they stay readable.
-  for (const f of scene.furniture) {
-    const [cx, cy] = centroid(f.polygon);
-    const xs = f.polygon.map((p) => p[0]), ys = f.polygon.map((p) => p[1]);
-    const wPx = (Math.max(...xs) - Math.min(...xs)) * P.s, hPx = (Math.max(...ys) - Math.min(...ys)) * P.s;
-    // Tall, narrow pieces (a cupboard along a wall) get their name upright along them.
-    const upright = hPx > 1.5 * wPx && f.name.length * 4.6 > wPx;
-    const x = f2(P.x(cx)), y = f2(P.y(cy));
-    const place = upright ? `x="${x}" y="${y}" dy="3" transform="rotate(-90 ${x} ${y})"` : `x="${x}" y="${y}" dy="3"`;
-    out.push(`<text class="furniture-name" ${place} text-anchor="middle" font-size="8" fill="white" stroke="${COLOURS.furnitureText}" stroke-width="2" paint-order="stroke">${escapeXml(f.name)}</text>`);
-  }
+  out.push(furnitureNames(scene, P));
   const starts = new Set(), goals = new Set();
   for (const e of entry.episodes) {
     const sk = `${f2(P.x(e.start[0]))},${f2(P.y(e.start[1]))}`;
