@@ -20,9 +20,17 @@ if [ ${#missing[@]} -gt 0 ]; then
   SUDO=""
   [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get -o DPkg::Lock::Timeout=300 update -qq
-  $SUDO apt-get -o DPkg::Lock::Timeout=300 install -y -qq --no-install-recommends "${missing[@]}"
+  { $SUDO apt-get -o DPkg::Lock::Timeout=300 update -qq &&
+    $SUDO apt-get -o DPkg::Lock::Timeout=300 install -y -qq --no-install-recommends "${missing[@]}"; } ||
+    echo "slurm-start: apt-get could not install ${missing[*]}" >&2
 fi
+# What the cluster runs, found or not: a failed install names the missing tool.
+for tool in munged slurmctld slurmd sbatch squeue; do
+  if ! command -v "$tool" >/dev/null 2>&1 && [ ! -x "/usr/sbin/$tool" ]; then
+    echo "MISSING TEST TOOL: slurm ($tool not found). Install it with \`bash scripts/install-deps.sh --tests\` (Debian packages slurm-wlm and munge)." >&2
+    exit 1
+  fi
+done
 if [ "$(id -u)" -ne 0 ]; then
   echo "slurm-start: the daemons run as root (SlurmUser=root); run this as root" >&2
   exit 1

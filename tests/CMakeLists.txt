@@ -1,16 +1,35 @@
 # One sub-folder of tests per module; each owns its CMakeLists.txt.
-# pernav_add_test(NAME SOURCES... LIBS ...) builds a GoogleTest binary and
-# registers its tests with CTest.
+# pernav_add_test(NAME SOURCES... LIBS ... [EXCLUDE TEST...]) builds a GoogleTest
+# binary and registers its tests with CTest, each once: a test named in EXCLUDE
+# is left to a registration of its own (a fixture that runs it by filter).
 function(pernav_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;EXCLUDE" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PERNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PERNAV_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  set(filter "*")
+  if(T_EXCLUDE)
+    list(JOIN T_EXCLUDE ":" excluded)
+    set(filter "*-${excluded}")
+  endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-    DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${name}")
+    TEST_FILTER "${filter}" DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${name}")
 endfunction()
+
+# pernav_tool_test(NAME TOOLS node[,chromium] COMMAND node ARGS...) registers a
+# test whose tools are looked up when it runs (tests/need-tool.sh), not when the
+# build is configured: a tool installed later is found, a missing one fails the
+# test with its name and the package to install.
+function(pernav_tool_test name)
+  cmake_parse_arguments(T "" "TOOLS" "COMMAND" ${ARGN})
+  add_test(NAME ${name} COMMAND bash ${PROJECT_SOURCE_DIR}/tests/need-tool.sh ${T_TOOLS} -- ${T_COMMAND})
+endfunction()
+
+# Every tool a test needs, in one test: its failure names what to install.
+pernav_tool_test(test_tools_found TOOLS node,chromium COMMAND true)
+set_tests_properties(test_tools_found PROPERTIES LABELS "report;logs;ci")
 
 file(GLOB children LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT children)

@@ -2,7 +2,7 @@
 # configuration of the paper at a tiny scale, from a fresh run folder; its
 # artifact hashes against experiments/ci.golden.json; a bit-exact replay of
 # episodes of every job that logs episodes; the real report in headless
-# Chromium; and a rerun that reuses everything.
+# Chromium (the page and its layout); and a rerun that reuses everything.
 set(ci_run ${CMAKE_CURRENT_BINARY_DIR}/ci-run)
 set(ci_manifest ${PROJECT_SOURCE_DIR}/experiments/ci.toml)
 set(PERNAV_CI_RUN_DIR ${ci_run} CACHE INTERNAL "run folder of the ci manifest test")
@@ -24,18 +24,16 @@ add_test(NAME ci_manifest_rerun_reuses_everything
 set_tests_properties(ci_manifest_rerun_reuses_everything PROPERTIES
   FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
 
-find_program(PERNAV_NODE node)
-find_program(PERNAV_CHROMIUM NAMES chromium chromium-browser)
-if(PERNAV_NODE AND PERNAV_CHROMIUM)
-  add_test(NAME ci_manifest_report_browser
-    COMMAND ${PERNAV_NODE} ${PROJECT_SOURCE_DIR}/tests/report/check-page.mjs ${ci_run}/report-input ${ci_run}/report
-            ${CMAKE_CURRENT_BINARY_DIR}/ci-report.png ${PERNAV_CHROMIUM})
-  set_tests_properties(ci_manifest_report_browser PROPERTIES
-    FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
-else()
-  message(WARNING "node or chromium not found: ci_manifest_report_browser is not registered "
-                  "(scripts/install-deps.sh --tests installs them)")
-endif()
+# The real report in Chromium: the page's checks, then its layout (one scale
+# for every trajectory cell, a colour per configuration, whole names).
+pernav_tool_test(ci_manifest_report_browser TOOLS node,chromium
+  COMMAND node ${PROJECT_SOURCE_DIR}/tests/report/check-page.mjs ${ci_run}/report-input ${ci_run}/report
+          ${CMAKE_CURRENT_BINARY_DIR}/ci-report.png)
+set_tests_properties(ci_manifest_report_browser PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
+pernav_tool_test(ci_manifest_report_layout TOOLS node,chromium
+  COMMAND node ${PROJECT_SOURCE_DIR}/tests/report/check-layout.mjs ${ci_run}/report-input ${ci_run}/report
+          ${CMAKE_CURRENT_BINARY_DIR}/ci-layout.png)
+set_tests_properties(ci_manifest_report_layout PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
 
 # The quick and paper manifests are too long for the test command; they must
 # at least load and plan (every key known, every file present).

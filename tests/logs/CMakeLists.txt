@@ -2,27 +2,25 @@ pernav_add_test(logs_conformance_tests SOURCES conformance_test.cpp
   LIBS pernav::logs nlohmann_json::nlohmann_json)
 pernav_add_test(logs_mcap_tests SOURCES mcap_test.cpp LIBS pernav::logs)
 pernav_add_test(logs_mutation_tests SOURCES mutation_test.cpp LIBS pernav::logs pernav::common)
+# WritesCheckFilesThatReadBack is registered once, below, as the fixture of the Node checks.
 pernav_add_test(logs_episode_tests SOURCES episode_test.cpp
-  LIBS pernav::logs pernav::common nlohmann_json::nlohmann_json)
+  LIBS pernav::logs pernav::common nlohmann_json::nlohmann_json
+  EXCLUDE EpisodeLog.WritesCheckFilesThatReadBack)
 
 # The episode test leaves its files here for the Node check below.
 set(PERNAV_LOGS_CHECK_DIR ${CMAKE_CURRENT_BINARY_DIR}/check-files)
 target_compile_definitions(logs_episode_tests PRIVATE PERNAV_LOGS_CHECK_DIR="${PERNAV_LOGS_CHECK_DIR}")
 
 # Checked by the official implementation (tests/logs/mcap-check; the project's
-# test script runs `npm ci` there). The producer runs the episode test again
-# as a fixture so that the Node tests always see fresh files.
-find_program(PERNAV_NODE node)
-if(PERNAV_NODE)
-  add_test(NAME logs_check_files_produce
-    COMMAND logs_episode_tests --gtest_filter=EpisodeLog.WritesCheckFilesThatReadBack)
-  set_tests_properties(logs_check_files_produce PROPERTIES FIXTURES_SETUP logs_check_files LABELS logs)
-  add_test(NAME logs_mcap_check_official
-    COMMAND ${PERNAV_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/check.mjs ${PERNAV_LOGS_CHECK_DIR})
-  add_test(NAME logs_mcap_check_detects_flipped_byte
-    COMMAND ${PERNAV_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/check.mjs --expect-fail ${PERNAV_LOGS_CHECK_DIR}-corrupt)
-  set_tests_properties(logs_mcap_check_official logs_mcap_check_detects_flipped_byte PROPERTIES
-    FIXTURES_REQUIRED logs_check_files LABELS logs TIMEOUT 120)
-else()
-  message(STATUS "node not found: the MCAP checks with the official implementation are not registered")
-endif()
+# test script runs `npm ci` there). The producer is the only registration of
+# EpisodeLog.WritesCheckFilesThatReadBack, so the Node tests read files no
+# other test is rewriting. Node is looked up when the tests run.
+add_test(NAME logs_check_files_produce
+  COMMAND logs_episode_tests --gtest_filter=EpisodeLog.WritesCheckFilesThatReadBack)
+set_tests_properties(logs_check_files_produce PROPERTIES FIXTURES_SETUP logs_check_files LABELS logs)
+pernav_tool_test(logs_mcap_check_official TOOLS node
+  COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/check.mjs ${PERNAV_LOGS_CHECK_DIR})
+set_tests_properties(logs_mcap_check_official PROPERTIES FIXTURES_REQUIRED logs_check_files LABELS logs TIMEOUT 120)
+pernav_tool_test(logs_mcap_check_detects_flipped_byte TOOLS node
+  COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/check.mjs --expect-fail ${PERNAV_LOGS_CHECK_DIR}-corrupt)
+set_tests_properties(logs_mcap_check_detects_flipped_byte PROPERTIES FIXTURES_REQUIRED logs_check_files LABELS logs TIMEOUT 120)
