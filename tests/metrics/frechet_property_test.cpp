@@ -231,3 +231,33 @@ TEST(DeviationProperty, KneeMatchesDenseScan) {
     EXPECT_NEAR(r.cost, (r.f_star_m - r.t_star) / std::sqrt(2.0), 1e-12);
   }
 }
+
+TEST(DeviationProperty, DeviationAwareDistanceNeverExceedsTheFullDistance) {
+  // f(t*) <= f(1) = min over t' of F(A, B[0,t']) <= F(A, B) <= F_discrete(A, B),
+  // on the library's own results (no clamping): each search returns the upper
+  // end of its bracket, so f(t*) may exceed F by at most the brackets' widths.
+  // Half of the pairs are unrelated walks (either direction may be chosen),
+  // half follow B only partway, where f(t*) is far below F.
+  int strictly_below = 0;
+  for (uint64_t k = 0; k < 24; ++k) {
+    common::Rng rng(kSeed, "deviation-below-full", k);
+    const Curve b = random_walk(rng, 3 + rng.below(8));
+    Curve a = k % 2 ? random_walk(rng, 2 + rng.below(8)) : Curve(b.begin(), b.begin() + 2);
+    if (k % 2 == 0) {
+      for (Point& p : a) p = {p.x + rng.normal(0, 0.05), p.y + rng.normal(0, 0.05)};
+    }
+    const double full = metrics::frechet_distance(a, b);
+    const double discrete = metrics::discrete_frechet_distance(a, b);
+    const double bracket = 1e-10 * std::max(1.0, full);
+    for (bool as_discrete : {false, true}) {
+      const auto r = metrics::deviation_aware_frechet(a, b, {.discrete = as_discrete});
+      const double bound = as_discrete ? discrete : full + bracket;
+      EXPECT_LE(r.f_star_m, bound) << k << (as_discrete ? " discrete" : " continuous");
+      if (r.f_star_m < 0.5 * full) ++strictly_below;
+    }
+    // F's bisection tops out at the discrete distance but may land a bracket above it.
+    EXPECT_LE(full, discrete + bracket) << k;
+  }
+  // The bound is not met with equality by construction: most pairs are well below it.
+  EXPECT_GE(strictly_below, 12);
+}

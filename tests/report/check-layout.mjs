@@ -203,7 +203,12 @@ try {
   await page.setViewportSize({ width: 1600, height: 1000 });
   for (const b of BREAKS) {
     await page.goto(url, { waitUntil: 'load' });
-    await page.evaluate(b.apply);
+    try {
+      await page.evaluate(b.apply);
+    } catch (e) {
+      failures.push(`could not break the page (${b.what}): ${e.message.split('\n')[0]}`);
+      continue;
+    }
     if ((await probes[b.probe](page)).length === 0) failures.push(`the ${b.probe} probe is blind: it passed ${b.what}`);
   }
 } finally {
