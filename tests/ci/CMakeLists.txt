@@ -15,6 +15,13 @@ add_test(NAME ci_manifest_golden
   COMMAND $<TARGET_FILE:runner> golden ${ci_manifest} --out ${ci_run})
 set_tests_properties(ci_manifest_golden PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 60)
 
+# ... and golden fails, naming the job, on copies of the run with a flipped byte or a forged hash.
+add_test(NAME ci_manifest_golden_detects_tampering
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden-detects-tampering.sh $<TARGET_FILE:runner> ${ci_manifest} ${ci_run}
+          ${CMAKE_CURRENT_BINARY_DIR}/golden-tampering)
+set_tests_properties(ci_manifest_golden_detects_tampering PROPERTIES
+  FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
+
 add_test(NAME ci_manifest_replay
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay-each-kind.sh $<TARGET_FILE:runner> ${ci_run} datactl sim demos train eval)
 set_tests_properties(ci_manifest_replay PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 600)

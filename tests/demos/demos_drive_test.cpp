@@ -3,6 +3,7 @@
 // the robot.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "demos/demos.h"
@@ -122,7 +123,15 @@ TEST(DemosDrive, FeedbackKeepsTheLagFromDrifting) {
   const auto without = demos::drive(d, scene, open_loop);
   std::printf("max deviation from the drawn path: %.4f m with feedback, %.4f m without\n", with.max_path_deviation_m,
               without.max_path_deviation_m);
-  EXPECT_LE(with.max_path_deviation_m, without.max_path_deviation_m);
+  // Feedback that did nothing would send the open loop's commands and drift as far:
+  // it must change commands and take a tenth or more off the drift.
+  size_t changed = 0;
+  for (size_t k = 0; k < std::min(with.steps.size(), without.steps.size()); ++k) {
+    changed += with.steps[k].command.v_mps != without.steps[k].command.v_mps ||
+               with.steps[k].command.omega_rps != without.steps[k].command.omega_rps;
+  }
+  EXPECT_GT(changed, with.steps.size() / 2);
+  EXPECT_LT(with.max_path_deviation_m, 0.9 * without.max_path_deviation_m);
 }
 
 TEST(DemosDrive, APathThroughFurnitureIsRejectedWithFileAndTime) {
