@@ -47,10 +47,11 @@ export async function ratesChart(summary, configs, colours) {
       values.push({ kind: 'bar', group, config: r.config, outcome, start, end, rate: r[outcome] });
       start = end;
     }
+    // Inside a wide success bar, or on the collision bar after it: white; on the timeout bar: black.
     const inside = r.success >= 0.16;
     values.push({
       kind: 'label', group, config: r.config, x: inside ? 0 : r.success,
-      text: `${(100 * r.success).toFixed(0)} %`, colour: inside ? 'white' : '#111',
+      text: `${(100 * r.success).toFixed(0)} %`, colour: inside || r.collision >= 0.12 ? 'white' : '#111',
     });
     values.push({ kind: 'ci', group, config: r.config, lo: r.success_ci_lo, hi: r.success_ci_hi });
     values.push({ kind: 'ci', group, config: r.config, lo: 1 - r.timeout_ci_hi, hi: 1 - r.timeout_ci_lo });
@@ -58,12 +59,15 @@ export async function ratesChart(summary, configs, colours) {
   // One chart per behaviour group, each with only the configurations it has:
   // a vconcat of plain layers, since independent y scales in a filtered facet are unreliable.
   const groups = BEHAVIOUR_GROUPS.map((g) => g.label).filter((l) => values.some((v) => v.group === l));
+  // Vega's own estimate of a label's width without a canvas (0.8 em a character), plus the padding.
+  const nameExtentPx = Math.ceil(0.8 * 11 * Math.max(...configs.map((c) => c.length))) + 16;
   const panel = (group) => {
     const of = (kind) => ({ values: values.filter((v) => v.group === group && v.kind === kind) });
     const present = new Set(values.filter((v) => v.group === group).map((v) => v.config));
     const y = {
       field: 'config', type: 'nominal', sort: configs.filter((c) => present.has(c)), title: null,
-      axis: { ticks: false, labelPadding: 16 },
+      // One extent for every panel's names, so that the panels' bars line up.
+      axis: { ticks: false, labelPadding: 16, minExtent: nameExtentPx },
     };
     return {
       title: { text: group, anchor: 'start', fontSize: 12, fontWeight: 'bold', offset: 6 },
