@@ -8,18 +8,13 @@ import { BEHAVIOUR_GROUPS } from './tables.mjs';
 
 export const FONT = 'DejaVu Sans, Liberation Sans, Arial, sans-serif';
 export const OUTCOME_COLOURS = { success: '#3a923a', collision: '#d62728', timeout: '#f2a93b' };
-// Tableau 10 without its blue and red, which the trajectory plots use for robot and human.
-const CONFIG_PALETTE = ['#4e79a7', '#59a14f', '#9c755f', '#b07aa1', '#edc948', '#76b7b2', '#ff9da7', '#bab0ac'];
-
-export function configColours(configs) {
-  return configs.map((_, k) => CONFIG_PALETTE[k % CONFIG_PALETTE.length]);
-}
 
 const baseConfig = {
   font: FONT,
   view: { stroke: null },
-  axis: { labelFontSize: 11, titleFontSize: 11, labelColor: '#222', titleColor: '#222' },
-  header: { labelFontSize: 12, labelColor: '#222' },
+  // labelLimit 0: configuration names are drawn whole, never cut with an ellipsis.
+  axis: { labelFontSize: 11, titleFontSize: 11, labelColor: '#222', titleColor: '#222', labelLimit: 0 },
+  header: { labelFontSize: 12, labelColor: '#222', labelLimit: 0 },
   legend: { labelFontSize: 11 },
   background: 'white',
 };
@@ -40,20 +35,23 @@ async function toSvg(vlSpec) {
 // Every layer names the shared x axis alike, or Vega-Lite joins the field names into the title.
 const X_TITLE = 'share of evaluation episodes';
 
-export async function ratesChart(summary, configs) {
+// colours: the page's configuration -> colour map; a square of it stands before each name.
+export async function ratesChart(summary, configs, colours) {
   const values = [];
   for (const r of summary) {
     const group = BEHAVIOUR_GROUPS.find((g) => g.key === r.behaviour).label;
+    values.push({ kind: 'swatch', group, config: r.config, x: 0, swatch: colours.get(r.config) });
     let start = 0;
     for (const outcome of ['success', 'collision', 'timeout']) {
       const end = outcome === 'timeout' ? 1 : start + r[outcome];
       values.push({ kind: 'bar', group, config: r.config, outcome, start, end, rate: r[outcome] });
       start = end;
     }
+    // Inside a wide success bar, or on the collision bar after it: white; on the timeout bar: black.
     const inside = r.success >= 0.16;
     values.push({
       kind: 'label', group, config: r.config, x: inside ? 0 : r.success,
-      text: `${(100 * r.success).toFixed(0)} %`, colour: inside ? 'white' : '#111',
+      text: `${(100 * r.success).toFixed(0)} %`, colour: inside || r.collision >= 0.12 ? 'white' : '#111',
     });
     values.push({ kind: 'ci', group, config: r.config, lo: r.success_ci_lo, hi: r.success_ci_hi });
     values.push({ kind: 'ci', group, config: r.config, lo: 1 - r.timeout_ci_hi, hi: 1 - r.timeout_ci_lo });
@@ -61,10 +59,16 @@ export async function ratesChart(summary, configs) {
   // One chart per behaviour group, each with only the configurations it has:
   // a vconcat of plain layers, since independent y scales in a filtered facet are unreliable.
   const groups = BEHAVIOUR_GROUPS.map((g) => g.label).filter((l) => values.some((v) => v.group === l));
+  // Vega's own estimate of a label's width without a canvas (0.8 em a character), plus the padding.
+  const nameExtentPx = Math.ceil(0.8 * 11 * Math.max(...configs.map((c) => c.length))) + 16;
   const panel = (group) => {
     const of = (kind) => ({ values: values.filter((v) => v.group === group && v.kind === kind) });
     const present = new Set(values.filter((v) => v.group === group).map((v) => v.config));
-    const y = { field: 'config', type: 'nominal', sort: configs.filter((c) => present.has(c)), title: null };
+    const y = {
+      field: 'config', type: 'nominal', sort: configs.filter((c) => present.has(c)), title: null,
+      // One extent for every panel's names, so that the panels' bars line up.
+      axis: { ticks: false, labelPadding: 16, minExtent: nameExtentPx },
+    };
     return {
       title: { text: group, anchor: 'start', fontSize: 12, fontWeight: 'bold', offset: 6 },
       width: 520,
@@ -91,6 +95,14 @@ export async function ratesChart(summary, configs) {
           data: of('ci'),
           mark: { type: 'errorbar', ticks: { size: 8 }, thickness: 1.2, color: '#111' },
           encoding: { y, x: { field: 'lo', type: 'quantitative', title: X_TITLE }, x2: { field: 'hi' } },
+        },
+        {
+          data: of('swatch'),
+          mark: { type: 'square', size: 64, xOffset: -8, opacity: 1 },
+          encoding: {
+            y, x: { field: 'x', type: 'quantitative', title: X_TITLE },
+            color: { field: 'swatch', type: 'nominal', scale: null },
+          },
         },
         {
           data: of('label'),
@@ -120,7 +132,7 @@ function jitter(k) {
 }
 
 // Box plots with the episodes drawn as points, one panel per scenario and one for all.
-export async function distributionChart(rows, { field, title, domain, scenarios, configs }) {
+export async function distributionChart(rows, { field, title, domain, scenarios, configs, colours }) {
   const values = rows.map((r) => ({ scenario: r.scenario, config: r.config, value: r[field], jitter: jitter(r.episode + 1) }));
   // Fig. 7d pools all scenarios per configuration: a last panel does the same.
   const ALL = 'all scenarios';
@@ -145,7 +157,7 @@ export async function distributionChart(rows, { field, title, domain, scenarios,
           encoding: {
             x,
             y: { field: 'value', type: 'quantitative', title, scale: yScale },
-            color: { field: 'config', type: 'nominal', scale: { domain: configs, range: configColours(configs) }, legend: null },
+            color: { field: 'config', type: 'nominal', scale: { domain: configs, range: configs.map((c) => colours.get(c)) }, legend: null },
           },
         },
         {
