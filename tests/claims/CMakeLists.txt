@@ -1,0 +1,3 @@
+pernav_add_test(claims_stats_test
+  SOURCES stats_test.cpp
+  LIBS pernav::claims pernav::common)
