@@ -30,6 +30,7 @@ Cells cells_of(const Configuration& c, const Metric& m, const Population& p, boo
   std::map<std::string, std::map<std::string, Sum>> by_stratum;
   Cells out;
   out.configuration = c.name;
+  out.by_episode = by_episode;
   for (const Run& run : c.runs) {
     for (size_t i = 0; i < run.episodes.size(); ++i) {
       const Episode& e = run.episodes[i];
@@ -60,14 +61,24 @@ Cells cells_of(const Configuration& c, const Metric& m, const Population& p, boo
   return out;
 }
 
-const std::vector<size_t>& Resampler::indices(const Cells& c, size_t stratum) {
-  std::string key = c.configuration + '\x1f' + c.strata[stratum];
-  for (const auto& id : c.ids[stratum]) key += '\x1f' + id;
+std::vector<size_t> Resampler::indices(const Cells& c, size_t stratum) {
+  if (c.by_episode) return draw(c.configuration + '\x1f' + c.strata[stratum], c.ids[stratum]);
+  const std::vector<std::string> seeds(c.seeds.begin(), c.seeds.end());
+  std::vector<size_t> out;
+  for (size_t s : draw(c.configuration, seeds)) {
+    const auto& ids = c.ids[stratum];
+    const auto it = std::find(ids.begin(), ids.end(), seeds[s]);
+    if (it != ids.end()) out.push_back(size_t(it - ids.begin()));
+  }
+  return out;
+}
+
+const std::vector<size_t>& Resampler::draw(std::string key, const std::vector<std::string>& units) {
+  for (const auto& id : units) key += '\x1f' + id;
   auto [it, fresh] = draws_.try_emplace(key);
   if (fresh) {
-    const size_t n = c.ids[stratum].size();
-    it->second.resize(n);
-    for (size_t& i : it->second) i = size_t(rng_.below(n));
+    it->second.resize(units.size());
+    for (size_t& i : it->second) i = size_t(rng_.below(units.size()));
   }
   return it->second;
 }
