@@ -13,3 +13,6 @@ pernav_add_test(claims_coverage_test
 # A measurement, not a test: coverage by number of seeds.
 add_executable(claims_coverage claims_coverage.cpp)
 target_link_libraries(claims_coverage PRIVATE pernav::claims pernav::common)
+pernav_add_test(claims_paper_test
+  SOURCES paper_claims_test.cpp
+  LIBS pernav::claims pernav::common nlohmann_json::nlohmann_json)
