@@ -51,7 +51,7 @@ TEST(Evaluate, LessAndGreater) {
   const claims::TestResult r = run(m + "compare = \"greater\"\na = \"A\"\nb = \"B\"\n", t);
   EXPECT_EQ(r.verdict, Verdict::contradicted);
   EXPECT_NEAR(r.value.point, -0.6, 1e-12);
-  EXPECT_EQ(r.statement, "min(a) - max(b)");
+  EXPECT_EQ(r.statement, "mean success: A - B");
   ASSERT_TRUE(r.probability_of_improvement.has_value());
   EXPECT_DOUBLE_EQ(r.probability_of_improvement->point, 0.0);  // no seed of A beats a seed of B
 }
@@ -64,7 +64,9 @@ TEST(Evaluate, BestOfSet) {
   EXPECT_EQ(r.verdict, Verdict::supported);
   EXPECT_NEAR(r.value.point, 0.4, 1e-12);
   EXPECT_DOUBLE_EQ(r.probability_of_improvement->point, 1.0);
-  EXPECT_EQ(run(m + "set = [\"A\", \"B\"]\nbest = \"highest\"\n", t).verdict, Verdict::inconclusive);  // D is as good
+  const claims::TestResult tie = run(m + "set = [\"A\", \"B\"]\nbest = \"highest\"\n", t);
+  EXPECT_EQ(tie.verdict, Verdict::inconclusive);  // D is as good
+  EXPECT_EQ(tie.statement, "mean success: max(A, B) - max(C, D)");
   EXPECT_EQ(run(m + "set = [\"A\", \"C\"]\nbest = \"highest\"\n", t).verdict, Verdict::contradicted);
   EXPECT_EQ(run(m + "set = [\"C\"]\nbest = \"lowest\"\n", t).verdict, Verdict::supported);
   EXPECT_EQ(run(m + "set = [\"B\"]\nbest = \"lowest\"\n", t).verdict, Verdict::contradicted);

@@ -66,7 +66,7 @@ TEST(PaperClaims, EveryClaimIsDecided) {
     for (const auto& t : c["tests"]) {
       EXPECT_EQ(t["unit"], "seed") << c["id"];
       EXPECT_GT(t["seeds"].get<int>(), 0);
-      EXPECT_LE(t["value"]["ci95"][0].get<double>(), t["value"]["ci95"][1].get<double>());
+      EXPECT_LE(t["value"]["ci"][0].get<double>(), t["value"]["ci"][1].get<double>());
     }
   }
   // f(t*) figures carry t* and the episodes the sub-population kept.

@@ -99,7 +99,6 @@ struct Rule {
   bool claimed_above = true;
   bool a_high = true, b_high = true;  // which end of each side decides
   bool improvement_higher = true;     // the claim's direction of "better"
-  std::string statement;
 };
 
 double extreme(const std::vector<double>& v, bool high) {
@@ -112,21 +111,18 @@ Rule rule_of(const Test& t) {
   switch (t.compare) {
     case Compare::best_of_set:
       r.a_high = r.b_high = h, r.claimed_above = h, r.improvement_higher = h;
-      r.statement = std::string(h ? "max" : "min") + "(set) - " + (h ? "max" : "min") + "(others)";
       break;
-    case Compare::greater: r.a_high = false, r.b_high = true, r.statement = "min(a) - max(b)"; break;
+    case Compare::greater: r.a_high = false, r.b_high = true; break;
     case Compare::less:
       r.a_high = true, r.b_high = false, r.claimed_above = false, r.improvement_higher = false;
-      r.statement = "max(a) - min(b)";
       break;
     case Compare::not_worse:
       r.a_high = !h, r.b_high = h, r.claimed_above = h, r.improvement_higher = h;
       r.boundary = h ? -t.margin : t.margin;
-      r.statement = std::string(h ? "min(a) - max(b)" : "max(a) - min(b)");
       break;
-    case Compare::at_least: r.a_high = false, r.boundary = t.threshold, r.statement = "min(a)"; break;
+    case Compare::at_least: r.a_high = false, r.boundary = t.threshold; break;
     case Compare::at_most:
-      r.a_high = true, r.claimed_above = false, r.boundary = t.threshold, r.statement = "max(a)";
+      r.a_high = true, r.claimed_above = false, r.boundary = t.threshold;
       break;
   }
   const bool two = t.compare != Compare::at_least && t.compare != Compare::at_most;
@@ -190,6 +186,22 @@ Figures figures_of(const std::vector<Operand>& a, const std::vector<Operand>& b,
   return f;
 }
 
+// "mean success: max(A, B) - C": what the test's value is.
+std::string statement(const Test& t, const Rule& rule, const std::vector<Operand>& a, const std::vector<Operand>& b) {
+  auto term = [](const std::vector<Operand>& ops, bool high) {
+    if (ops.size() == 1) return ops[0].label;
+    std::vector<std::string> labels;
+    for (const auto& o : ops) labels.push_back(o.label);
+    return std::string(high ? "max(" : "min(") + joined(labels) + ")";
+  };
+  const char* aggregates[] = {"mean", "IQM", "median"};
+  std::string s = std::string(aggregates[int(t.aggregate)]) + " " + t.a.metric.label() + ": " + term(a, rule.a_high);
+  if (b.empty()) return s;
+  s += " - " + term(b, rule.b_high);
+  if (t.b.metric.label() != t.a.metric.label()) s += " (" + t.b.metric.label() + ")";
+  return s;
+}
+
 size_t arg_extreme(const std::vector<double>& v, bool high) {
   auto it = high ? std::max_element(v.begin(), v.end()) : std::min_element(v.begin(), v.end());
   return size_t(it - v.begin());
@@ -239,7 +251,7 @@ TestResult evaluate_test(const Test& t, const Table& table, const Settings& s, c
   out.reason = operands_of(t, table, a, b, out.unit);
   if (!out.reason.empty()) return out;
   const Rule rule = rule_of(t);
-  out.boundary = rule.boundary, out.claimed_above = rule.claimed_above, out.statement = rule.statement;
+  out.boundary = rule.boundary, out.claimed_above = rule.claimed_above, out.statement = statement(t, rule, a.operands, b.operands);
   Figures point = figures_of(a.operands, b.operands, t, rule, {0, 0}, nullptr);
   const std::pair<size_t, size_t> pair = {arg_extreme(point.a, rule.a_high),
                                           point.b.empty() ? 0 : arg_extreme(point.b, rule.b_high)};

@@ -12,7 +12,7 @@ namespace {
 using nlohmann::json;
 
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-json interval(const Interval& i) { return {{"point", number(i.point)}, {"ci95", {number(i.lo), number(i.hi)}}}; }
+json interval(const Interval& i) { return {{"point", number(i.point)}, {"ci", {number(i.lo), number(i.hi)}}}; }
 
 std::string fmt(double v) {
   char buf[32];
