@@ -41,8 +41,9 @@ inline bool covers(int index, int seeds, int resamples) {
   common::Rng rng(2026, "claims-coverage", uint64_t(index) * 1000 + uint64_t(seeds));
   const double difference = -0.05;
   const claims::Table t{{synthetic("A", difference, seeds, rng), synthetic("B", 0.0, seeds, rng)}};
-  const claims::ClaimsFile f = one_claim("metric = \"success\"\ncompare = \"less\"\na = \"A\"\nb = \"B\"\n",
-                                         "resamples = " + std::to_string(resamples) + "\nseed = " + std::to_string(index));
+  const claims::ClaimsFile f =
+      one_claim("metric = \"success\"\ncompare = \"less\"\na = \"A\"\nb = \"B\"\n",
+                std::string("resamples = ").append(std::to_string(resamples)).append("\nseed = ").append(std::to_string(index)));
   const claims::TestResult r = claims::evaluate(f, t).at(0).tests.at(0);
   return r.value.lo <= difference && difference <= r.value.hi;
 }

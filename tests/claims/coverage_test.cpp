@@ -7,9 +7,9 @@
 // at 20 seeds, measured by claims_coverage. An interval that resampled a seed's
 // strata apart (as if one network's strata were independent) covers about 75 %
 // here and fails.
-#include <gtest/gtest.h>
-
 #include "coverage.h"
+
+#include <gtest/gtest.h>
 
 namespace {
 

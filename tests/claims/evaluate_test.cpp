@@ -25,8 +25,8 @@ claims::TestResult run(const std::string& body, const claims::Table& t) {
 // [5, 10.5] (resampling each stratum apart would give [5.25, 10.25]).
 TEST(Evaluate, SeedBootstrapByHand) {
   const claims::Table t{{config("A", {{{0}, {10}}, {{1}, {20}}})}};
-  const claims::ClaimsFile f =
-      one_claim("metric = \"success\"\ncompare = \"at_least\"\na = \"A\"\nthreshold = 4.9\n", "resamples = 20000\nconfidence = 0.8");
+  const claims::ClaimsFile f = one_claim("metric = \"success\"\ncompare = \"at_least\"\na = \"A\"\nthreshold = 4.9\n",
+                                         "resamples = 20000\nconfidence = 0.8");
   const claims::TestResult r = claims::evaluate(f, t).at(0).tests.at(0);
   EXPECT_EQ(r.unit, "seed");
   EXPECT_DOUBLE_EQ(r.value.point, 7.75);
@@ -100,25 +100,33 @@ TEST(Evaluate, Thresholds) {
   EXPECT_EQ(run(m + "compare = \"at_most\"\nthreshold = 0.9\n", t).verdict, Verdict::contradicted);
   // The median of the cells: three seeds at 0 and two at 1 in both strata.
   const claims::Table split{{config("M", {{{0}, {0}}, {{0}, {0}}, {{0}, {0}}, {{1}, {1}}, {{1}, {1}}})}};
-  const claims::TestResult r = run("metric = \"success\"\na = \"M\"\naggregate = \"median\"\ncompare = \"at_most\"\nthreshold = 0.5\n", split);
+  const claims::TestResult r =
+      run("metric = \"success\"\na = \"M\"\naggregate = \"median\"\ncompare = \"at_most\"\nthreshold = 0.5\n", split);
   EXPECT_DOUBLE_EQ(r.value.point, 0.0);
   EXPECT_NEAR(r.figures[0].mean.point, 0.4, 1e-12);
 }
 
 TEST(Evaluate, MissingDataIsNotEvaluated) {
   const claims::Table t{{near("A", 0.2), near("B", 0.8)}};
-  const claims::TestResult missing = run("metric = \"success\"\ncompare = \"less\"\na = \"A\"\nb = [\"B\", \"Z\"]\n", t);
+  const claims::TestResult missing =
+      run("metric = \"success\"\ncompare = \"less\"\na = \"A\"\nb = [\"B\", \"Z\"]\n", t);
   EXPECT_EQ(missing.verdict, Verdict::not_evaluated);
   EXPECT_EQ(missing.reason, "no success episodes of Z in the population");
   // Present, but without episodes in the population or for the metric.
-  EXPECT_EQ(run("metric = \"success\"\npopulation = { episodes = \"scenario\" }\ncompare = \"less\"\na = \"A\"\nb = \"B\"\n", t).verdict,
+  EXPECT_EQ(
+      run("metric = \"success\"\npopulation = { episodes = \"scenario\" }\ncompare = \"less\"\na = \"A\"\nb = \"B\"\n",
+          t)
+          .verdict,
+      Verdict::not_evaluated);
+  EXPECT_EQ(run("metric = \"t_star\"\ncompare = \"at_least\"\na = \"A\"\nthreshold = 0\n", t).verdict,
             Verdict::not_evaluated);
-  EXPECT_EQ(run("metric = \"t_star\"\ncompare = \"at_least\"\na = \"A\"\nthreshold = 0\n", t).verdict, Verdict::not_evaluated);
   // No other configuration to beat.
-  const claims::TestResult alone = run("metric = \"success\"\ncompare = \"best_of_set\"\nset = [\"A\", \"B\"]\nbest = \"highest\"\n", t);
+  const claims::TestResult alone =
+      run("metric = \"success\"\ncompare = \"best_of_set\"\nset = [\"A\", \"B\"]\nbest = \"highest\"\n", t);
   EXPECT_EQ(alone.verdict, Verdict::not_evaluated);
   EXPECT_EQ(alone.reason, "no configuration has success episodes in the population");
-  EXPECT_EQ(run("metric = \"success\"\ncompare = \"less\"\na = \"A\"\nb = \"B\"\n", claims::Table{}).verdict, Verdict::not_evaluated);
+  EXPECT_EQ(run("metric = \"success\"\ncompare = \"less\"\na = \"A\"\nb = \"B\"\n", claims::Table{}).verdict,
+            Verdict::not_evaluated);
 }
 
 // With one seed the units are the episodes, resampled within their strata.
@@ -141,7 +149,7 @@ TEST(Evaluate, OneSeedUsesTheEpisodes) {
 claims::Configuration frechet_config(const std::string& name, const std::vector<std::pair<double, double>>& t_f) {
   claims::Configuration c{name, false, {}};
   for (int s = 0; s < 2; ++s) {
-    claims::Run run{"seed" + std::to_string(s), {}};
+    claims::Run run{std::string("seed").append(std::to_string(s)), {}};
     for (const auto& [t_star, f] : t_f) {
       run.episodes.push_back({"couch", 5, "couch", {{"t_star", t_star}, {"f_t_star_m", f + 0.01 * s}}});
     }
@@ -153,19 +161,22 @@ claims::Configuration frechet_config(const std::string& name, const std::vector<
 // Leaving at once (t* = 0.05) gives a small f; the sub-population keeps the
 // episodes that followed, and every f figure carries its t*.
 TEST(Evaluate, FrechetCarriesTStarAndSubPopulations) {
-  const claims::Table t{{frechet_config("A", {{0.9, 0.10}, {0.95, 0.12}}), frechet_config("B", {{0.05, 0.01}, {0.9, 0.15}})}};
+  const claims::Table t{
+      {frechet_config("A", {{0.9, 0.10}, {0.95, 0.12}}), frechet_config("B", {{0.05, 0.01}, {0.9, 0.15}})}};
   const std::string m = "metric = \"f_t_star_m\"\ncompare = \"best_of_set\"\nset = [\"A\"]\nbest = \"lowest\"\n";
   const claims::TestResult all = run(m, t);
   EXPECT_EQ(all.verdict, Verdict::contradicted);
   ASSERT_TRUE(all.figures[1].t_star.has_value());
   EXPECT_NEAR(all.figures[1].t_star->point, 0.475, 1e-12);
-  const claims::TestResult followed = run(m + "population = { episodes = \"scenario\", where = \"t_star >= 0.5\" }\n", t);
+  const claims::TestResult followed =
+      run(m + "population = { episodes = \"scenario\", where = \"t_star >= 0.5\" }\n", t);
   EXPECT_EQ(followed.verdict, Verdict::supported);
   EXPECT_EQ(followed.figures[1].episodes, 2u);
   EXPECT_EQ(followed.figures[1].episodes_before_where, 4u);
   EXPECT_NEAR(followed.figures[1].t_star->point, 0.9, 1e-12);
   // The share of episodes with t* >= 0.9: A 1, B 1/2.
-  const claims::TestResult share = run("metric = \"t_star >= 0.9\"\ncompare = \"at_least\"\na = \"B\"\nthreshold = 0.5\n", t);
+  const claims::TestResult share =
+      run("metric = \"t_star >= 0.9\"\ncompare = \"at_least\"\na = \"B\"\nthreshold = 0.5\n", t);
   EXPECT_DOUBLE_EQ(share.value.point, 0.5);
   EXPECT_EQ(share.verdict, Verdict::inconclusive);
   EXPECT_FALSE(share.figures[0].t_star.has_value());
@@ -174,12 +185,13 @@ TEST(Evaluate, FrechetCarriesTStarAndSubPopulations) {
 TEST(Evaluate, PopulationsAndPooling) {
   claims::Configuration a = near("A", 0.9);
   const claims::Configuration scen = config("A", {{{0.2}}, {{0.25}}, {{0.3}}}, "success", true);
-  for (size_t s = 0; s < 3; ++s) a.runs[s].episodes.insert(a.runs[s].episodes.end(), scen.runs[s].episodes.begin(), scen.runs[s].episodes.end());
+  for (size_t s = 0; s < 3; ++s)
+    a.runs[s].episodes.insert(a.runs[s].episodes.end(), scen.runs[s].episodes.begin(), scen.runs[s].episodes.end());
   const claims::Table t{{a}};
-  const claims::TestResult r = run(
-      "metric = \"success\"\ncompare = \"less\"\na = { config = \"A\", population = { episodes = \"scenario\" } }\n"
-      "b = { config = \"A\", population = { episodes = \"random\" } }\n",
-      t);
+  const claims::TestResult r =
+      run("metric = \"success\"\ncompare = \"less\"\na = { config = \"A\", population = { episodes = \"scenario\" } }\n"
+          "b = { config = \"A\", population = { episodes = \"random\" } }\n",
+          t);
   EXPECT_EQ(r.verdict, Verdict::supported);
   EXPECT_NEAR(r.value.point, 0.25 - 0.9, 1e-12);
   // Pooled over configurations, two metrics on the same episodes.
@@ -190,7 +202,9 @@ TEST(Evaluate, PopulationsAndPooling) {
     }
   }
   const claims::Table both{{x, y}};
-  const std::string pooled = "metric = \"collision\"\ncompare = \"greater\"\na = { pool = \"all\" }\nb = { pool = \"all\", metric = \"timeout\" }\n";
+  const std::string pooled =
+      "metric = \"collision\"\ncompare = \"greater\"\na = { pool = \"all\" }\nb = { pool = \"all\", metric = "
+      "\"timeout\" }\n";
   const claims::TestResult main_only = run(pooled, both);
   EXPECT_EQ(main_only.figures[0].operand, "pooled(X)");
   EXPECT_EQ(main_only.verdict, Verdict::supported);

@@ -69,7 +69,9 @@ TEST(Format, ThePapersClaimsParse) {
   EXPECT_EQ(f.claims[7].tests[0].b.population.episodes, claims::Episodes::random);
 }
 
-TEST(Format, SyntaxError) { expect_error(kGood + "x = = 1\n", "x.toml:10: (syntax): Error while parsing value: could not determine value type"); }
+TEST(Format, SyntaxError) {
+  expect_error(kGood + "x = = 1\n", "x.toml:10: (syntax): Error while parsing value: could not determine value type");
+}
 
 TEST(Format, MissingKeys) {
   for (const char* key : {"id", "text", "paper", "metric", "compare"}) {
@@ -89,16 +91,19 @@ TEST(Format, BadValues) {
   expect_error(with("compare", "compare = \"smaller\""),
                "x.toml:7: claim[1].compare: \"smaller\" is not one of \"best_of_set\", \"less\", \"greater\", "
                "\"not_worse\", \"at_least\", \"at_most\"");
-  expect_error(with("metric", "metric = \"speed\""), "x.toml:6: claim[1].metric: unknown metric \"speed\" (README: metrics)");
+  expect_error(with("metric", "metric = \"speed\""),
+               "x.toml:6: claim[1].metric: unknown metric \"speed\" (README: metrics)");
   expect_error(with("metric", "metric = 3"), "x.toml:6: claim[1].metric: expected a string");
   expect_error(with("metric", "metric = \"t_star >= high\""),
                "x.toml:6: claim[1].metric: \"high\" is not a number (expected \"METRIC OP NUMBER\")");
   expect_error(with("text", "text = \"\""), "x.toml:4: claim[1].text: empty string");
   expect_error(with("b", "b = []"), "x.toml:9: claim[1].b: expected a non-empty array of configuration names");
-  expect_error(with("b", "b = { config = \"B\", every = [\"C\"] }"), "x.toml:9: claim[1].b: needs exactly one of config, every, pool");
+  expect_error(with("b", "b = { config = \"B\", every = [\"C\"] }"),
+               "x.toml:9: claim[1].b: needs exactly one of config, every, pool");
   expect_error(with("b", "b = { pool = \"most\" }"), "x.toml:9: claim[1].b.pool: \"most\" is not one of \"all\"");
-  expect_error(with("b", "b = \"B\"\npopulation = { where = \"t_star\" }"),
-               "x.toml:10: claim[1].population.where: \"t_star\" is not a condition \"METRIC OP NUMBER\" (OP: >=, >, <=, <)");
+  expect_error(
+      with("b", "b = \"B\"\npopulation = { where = \"t_star\" }"),
+      "x.toml:10: claim[1].population.where: \"t_star\" is not a condition \"METRIC OP NUMBER\" (OP: >=, >, <=, <)");
   expect_error(with("b", "b = \"B\"\npopulation = { human_modes = [0] }"),
                "x.toml:10: claim[1].population.human_modes: expected an integer 1-5");
   expect_error(with("b", "b = \"B\"\npopulation = { episodes = \"demo\" }"),
@@ -106,18 +111,21 @@ TEST(Format, BadValues) {
 }
 
 TEST(Format, KeysOfAnotherComparison) {
-  expect_error(with("b", "b = \"B\"\nthreshold = 0.5"), "x.toml:10: claim[1].threshold: not used by compare = \"less\"");
+  expect_error(with("b", "b = \"B\"\nthreshold = 0.5"),
+               "x.toml:10: claim[1].threshold: not used by compare = \"less\"");
   const std::string not_worse = with("compare", "compare = \"not_worse\"");
-  EXPECT_EQ(errors_of(not_worse),
-            (std::vector<std::string>{"x.toml:2: claim[1].margin: missing key", "x.toml:2: claim[1].better: missing key"}));
-  const auto errors = errors_of(with("b", "b = \"B\"\nmargin = -0.1\nbetter = \"up\"").replace(kGood.find("less") + 0, 4, "not_worse"));
+  EXPECT_EQ(errors_of(not_worse), (std::vector<std::string>{"x.toml:2: claim[1].margin: missing key",
+                                                            "x.toml:2: claim[1].better: missing key"}));
+  const auto errors =
+      errors_of(with("b", "b = \"B\"\nmargin = -0.1\nbetter = \"up\"").replace(kGood.find("less") + 0, 4, "not_worse"));
   ASSERT_EQ(errors.size(), 2u);
   EXPECT_EQ(errors[0], "x.toml:10: claim[1].margin: must be >= 0");
   EXPECT_EQ(errors[1], "x.toml:11: claim[1].better: \"up\" is not one of \"higher\", \"lower\"");
 }
 
 TEST(Format, StatisticsAndStructure) {
-  expect_error("[statistics]\nresamples = 10\n" + kGood, "x.toml:2: statistics.resamples: expected an integer in [100, 1000000]");
+  expect_error("[statistics]\nresamples = 10\n" + kGood,
+               "x.toml:2: statistics.resamples: expected an integer in [100, 1000000]");
   expect_error("[statistics]\nconfidence = 1.5\n" + kGood, "x.toml:2: statistics.confidence: must be in (0, 1)");
   expect_error("[statistics]\nseed = -1\n" + kGood, "x.toml:2: statistics.seed: expected a non-negative integer");
   expect_error("[statistics]\n", "x.toml:1: claim: expected one or more [[claim]] tables");
@@ -128,7 +136,9 @@ TEST(Format, StatisticsAndStructure) {
 
 TEST(Format, EveryProblemIsReportedTogether) {
   std::string text = with("metric", "metric = \"speed\"");
-  text += "\n[[claim]]\nid = \"d\"\ntext = \"t\"\nmetric = \"success\"\ncompare = \"at_most\"\na = \"A\"\nthreshold = \"x\"\n";
+  text +=
+      "\n[[claim]]\nid = \"d\"\ntext = \"t\"\nmetric = \"success\"\ncompare = \"at_most\"\na = \"A\"\nthreshold = "
+      "\"x\"\n";
   const auto errors = errors_of(text);
   ASSERT_EQ(errors.size(), 3u);
   EXPECT_EQ(errors[0], "x.toml:6: claim[1].metric: unknown metric \"speed\" (README: metrics)");

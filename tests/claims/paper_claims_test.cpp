@@ -31,9 +31,14 @@ claims::EvaluatedEpisode episode(common::Rng& rng, int mode, const std::string& 
 
 // Random-mode and scenario jobs of each configuration and seed, as the analysis reads them.
 std::vector<claims::EvaluatedRun> evaluation(const std::vector<std::string>& skip = {}) {
-  const std::vector<std::pair<std::string, double>> configs = {
-      {"VAE-HA", 0.7}, {"VAE-HU", 0.65}, {"VAE-NG", 0.68}, {"VAE-ND", 0.4}, {"LSTM-HP", 0.35},
-      {"VAE-FOV-120", 0.6}, {"VAE-HA/opposite_human", 0.6}, {"VAE-HA/no_human", 0.8}};
+  const std::vector<std::pair<std::string, double>> configs = {{"VAE-HA", 0.7},
+                                                               {"VAE-HU", 0.65},
+                                                               {"VAE-NG", 0.68},
+                                                               {"VAE-ND", 0.4},
+                                                               {"LSTM-HP", 0.35},
+                                                               {"VAE-FOV-120", 0.6},
+                                                               {"VAE-HA/opposite_human", 0.6},
+                                                               {"VAE-HA/no_human", 0.8}};
   const char* scenarios[] = {"couch_static", "desk_static", "armchair_encounter", "room_entrance"};
   common::Rng rng(5, "paper-claims-test");
   std::vector<claims::EvaluatedRun> runs;
@@ -82,7 +87,8 @@ TEST(PaperClaims, EveryClaimIsDecided) {
 }
 
 TEST(PaperClaims, MissingConfigurationsAreNotEvaluated) {
-  const auto j = nlohmann::json::parse(claims::evaluate_claims_file(kPaperClaims, evaluation({"VAE-FOV-120", "VAE-HA/opposite_human"})));
+  const auto j = nlohmann::json::parse(
+      claims::evaluate_claims_file(kPaperClaims, evaluation({"VAE-FOV-120", "VAE-HA/opposite_human"})));
   for (const auto& c : j["claims"]) {
     const bool missing = c["id"] == "fov_no_better" || c["id"] == "gives_way";
     EXPECT_EQ(c["verdict"] == "not evaluated", missing) << c["id"];
@@ -100,7 +106,8 @@ TEST(PaperClaims, TableFromEpisodes) {
   e.social = {{"mean_jerk", 1.5}};
   claims::EvaluatedEpisode s = e;
   s.human_mode = 5, s.scenario = "couch_static", s.outcome = "success", s.t_star = 0.8;
-  const claims::Table t = claims::make_table({{"A", "seed0", false, {e}}, {"A", "seed0", false, {s}}, {"A", "seed1", false, {e}}});
+  const claims::Table t =
+      claims::make_table({{"A", "seed0", false, {e}}, {"A", "seed0", false, {s}}, {"A", "seed1", false, {e}}});
   ASSERT_EQ(t.configurations.size(), 1u);
   ASSERT_EQ(t.configurations[0].runs.size(), 2u);
   const auto& eps = t.configurations[0].runs[0].episodes;

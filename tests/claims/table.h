@@ -15,11 +15,11 @@ inline claims::Configuration config(const std::string& name, const std::vector<s
                                     const std::string& metric = "success", bool scenario = false) {
   claims::Configuration c{name, name.find('/') != std::string::npos, {}};
   for (size_t s = 0; s < seeds.size(); ++s) {
-    claims::Run run{"seed" + std::to_string(s), {}};
+    claims::Run run{std::string("seed").append(std::to_string(s)), {}};
     for (size_t k = 0; k < seeds[s].size(); ++k) {
       for (double v : seeds[s][k]) {
         claims::Episode e;
-        e.stratum = "s" + std::to_string(k);
+        e.stratum = std::string("s").append(std::to_string(k));
         e.human_mode = scenario ? 5 : 1;
         e.scenario = scenario ? e.stratum : "";
         e.values[metric] = v;
@@ -43,8 +43,8 @@ inline claims::Configuration near(const std::string& name, double level, const s
 
 // A claims file holding one claim with the given comparison lines.
 inline claims::ClaimsFile one_claim(const std::string& body, const std::string& statistics = "resamples = 2000") {
-  return claims::parse_claims("[statistics]\n" + statistics + "\n[[claim]]\nid = \"c\"\ntext = \"t\"\npaper = \"p\"\n" + body,
-                              "test.toml");
+  return claims::parse_claims(
+      std::string("[statistics]\n").append(statistics) + "\n[[claim]]\nid = \"c\"\ntext = \"t\"\npaper = \"p\"\n" + body, "test.toml");
 }
 
 }  // namespace claims_test

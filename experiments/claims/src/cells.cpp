@@ -9,7 +9,8 @@ namespace {
 bool in_population(const Episode& e, const Population& p) {
   if (p.episodes == Episodes::random && !e.scenario.empty()) return false;
   if (p.episodes == Episodes::scenario && e.scenario.empty()) return false;
-  if (!p.human_modes.empty() && std::find(p.human_modes.begin(), p.human_modes.end(), e.human_mode) == p.human_modes.end()) {
+  if (!p.human_modes.empty() &&
+      std::find(p.human_modes.begin(), p.human_modes.end(), e.human_mode) == p.human_modes.end()) {
     return false;
   }
   return p.scenarios.empty() || std::find(p.scenarios.begin(), p.scenarios.end(), e.scenario) != p.scenarios.end();

@@ -20,7 +20,7 @@ struct Cells {
   std::vector<std::string> strata;
   std::vector<std::vector<std::string>> ids;  // per stratum, the units' ids (the pairing key)
   Strata values;
-  std::set<std::string> seeds, episodes;      // "seed", "seed/index"
+  std::set<std::string> seeds, episodes;  // "seed", "seed/index"
   size_t episodes_before_where = 0;
   bool by_episode = false;
   bool empty() const { return episodes.empty(); }

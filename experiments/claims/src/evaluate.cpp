@@ -13,10 +13,14 @@ namespace claims {
 
 std::string to_string(Verdict v) {
   switch (v) {
-    case Verdict::supported: return "supported";
-    case Verdict::contradicted: return "contradicted";
-    case Verdict::inconclusive: return "inconclusive";
-    default: return "not evaluated";
+    case Verdict::supported:
+      return "supported";
+    case Verdict::contradicted:
+      return "contradicted";
+    case Verdict::inconclusive:
+      return "inconclusive";
+    default:
+      return "not evaluated";
   }
 }
 
@@ -76,7 +80,8 @@ std::string build(const Side& s, const Table& t, const std::vector<std::string>&
     used.push_back(n);
     out.store.push_back(std::move(cells));
     if (with_t_star) {
-      out.store.push_back(std::make_unique<Cells>(detail::cells_of(*c, {"t_star", std::nullopt}, s.population, by_episode)));
+      out.store.push_back(
+          std::make_unique<Cells>(detail::cells_of(*c, {"t_star", std::nullopt}, s.population, by_episode)));
       stars.push_back(out.store.back().get());
     }
   }
@@ -86,7 +91,8 @@ std::string build(const Side& s, const Table& t, const std::vector<std::string>&
     out.operands.push_back({"pooled(" + joined(used) + ")", parts, stars});
   } else {
     for (size_t i = 0; i < parts.size(); ++i) {
-      out.operands.push_back({used[i], {parts[i]}, with_t_star ? std::vector<const Cells*>{stars[i]} : std::vector<const Cells*>{}});
+      out.operands.push_back(
+          {used[i], {parts[i]}, with_t_star ? std::vector<const Cells*>{stars[i]} : std::vector<const Cells*>{}});
     }
   }
   return "";
@@ -112,7 +118,9 @@ Rule rule_of(const Test& t) {
     case Compare::best_of_set:
       r.a_high = r.b_high = h, r.claimed_above = h, r.improvement_higher = h;
       break;
-    case Compare::greater: r.a_high = false, r.b_high = true; break;
+    case Compare::greater:
+      r.a_high = false, r.b_high = true;
+      break;
     case Compare::less:
       r.a_high = true, r.b_high = false, r.claimed_above = false, r.improvement_higher = false;
       break;
@@ -120,7 +128,9 @@ Rule rule_of(const Test& t) {
       r.a_high = !h, r.b_high = h, r.claimed_above = h, r.improvement_higher = h;
       r.boundary = h ? -t.margin : t.margin;
       break;
-    case Compare::at_least: r.a_high = false, r.boundary = t.threshold; break;
+    case Compare::at_least:
+      r.a_high = false, r.boundary = t.threshold;
+      break;
     case Compare::at_most:
       r.a_high = true, r.claimed_above = false, r.boundary = t.threshold;
       break;
@@ -132,12 +142,13 @@ Rule rule_of(const Test& t) {
   return r;
 }
 
-
 // A figure's point and its replicates.
 struct Track {
   double point = NAN;
   std::vector<double> reps;
+  // Replicates without a value (a figure not defined for the test) are no evidence.
   Interval interval(const Settings& s) {
+    reps.erase(std::remove_if(reps.begin(), reps.end(), [](double x) { return std::isnan(x); }), reps.end());
     std::sort(reps.begin(), reps.end());
     const double tail = 0.5 * (1.0 - s.confidence);
     return {point, quantile(reps, tail), quantile(reps, 1.0 - tail)};
@@ -162,8 +173,8 @@ double improvement(const detail::Sample& x, const detail::Sample& y, bool higher
 
 // Every aggregate a test reports, on the original data (r = null) or a replicate.
 struct Figures {
-  std::vector<double> a, b;                   // the test's aggregate per operand
-  std::vector<double> mean, iqm, t_star;      // per operand, a's then b's
+  std::vector<double> a, b;               // the test's aggregate per operand
+  std::vector<double> mean, iqm, t_star;  // per operand, a's then b's
   double value = NAN, improvement = NAN;
 };
 Figures figures_of(const std::vector<Operand>& a, const std::vector<Operand>& b, const Test& t, const Rule& rule,
@@ -212,7 +223,8 @@ std::string operands_of(const Test& t, const Table& table, SideCells& a, SideCel
   const bool two = t.compare != Compare::at_least && t.compare != Compare::at_most;
   for (bool by_episode : {false, true}) {
     a = {}, b = {};
-    const std::vector<std::string> set = t.compare == Compare::best_of_set ? t.a.configurations : std::vector<std::string>{};
+    const std::vector<std::string> set =
+        t.compare == Compare::best_of_set ? t.a.configurations : std::vector<std::string>{};
     std::string why = build(t.a, table, {}, by_episode, a);
     if (why.empty() && two) why = build(t.b, table, set, by_episode, b);
     if (!why.empty()) return why;
@@ -225,8 +237,8 @@ std::string operands_of(const Test& t, const Table& table, SideCells& a, SideCel
   return "";
 }
 
-void describe(const std::vector<Operand>& ops, const Side& side, size_t offset, std::vector<Track>& mean, std::vector<Track>& iqm, std::vector<Track>& star, const Settings& s,
-              TestResult& out) {
+void describe(const std::vector<Operand>& ops, const Side& side, size_t offset, std::vector<Track>& mean,
+              std::vector<Track>& iqm, std::vector<Track>& star, const Settings& s, TestResult& out) {
   for (size_t i = 0; i < ops.size(); ++i) {
     Figure f;
     f.operand = ops[i].label;
@@ -251,7 +263,8 @@ TestResult evaluate_test(const Test& t, const Table& table, const Settings& s, c
   out.reason = operands_of(t, table, a, b, out.unit);
   if (!out.reason.empty()) return out;
   const Rule rule = rule_of(t);
-  out.boundary = rule.boundary, out.claimed_above = rule.claimed_above, out.statement = statement(t, rule, a.operands, b.operands);
+  out.boundary = rule.boundary, out.claimed_above = rule.claimed_above,
+  out.statement = statement(t, rule, a.operands, b.operands);
   Figures point = figures_of(a.operands, b.operands, t, rule, {0, 0}, nullptr);
   const std::pair<size_t, size_t> pair = {arg_extreme(point.a, rule.a_high),
                                           point.b.empty() ? 0 : arg_extreme(point.b, rule.b_high)};
@@ -259,14 +272,16 @@ TestResult evaluate_test(const Test& t, const Table& table, const Settings& s, c
   const size_t n = point.mean.size();
   Track value{point.value, {}}, poi{point.improvement, {}};
   std::vector<Track> mean(n), iqm(n), star(n);
-  for (size_t i = 0; i < n; ++i) mean[i].point = point.mean[i], iqm[i].point = point.iqm[i], star[i].point = point.t_star[i];
+  for (size_t i = 0; i < n; ++i)
+    mean[i].point = point.mean[i], iqm[i].point = point.iqm[i], star[i].point = point.t_star[i];
   detail::Resampler resampler(rng);
   for (int r = 0; r < s.resamples; ++r) {
     resampler.next();
     const Figures f = figures_of(a.operands, b.operands, t, rule, pair, &resampler);
     value.reps.push_back(f.value);
     poi.reps.push_back(f.improvement);
-    for (size_t i = 0; i < n; ++i) mean[i].reps.push_back(f.mean[i]), iqm[i].reps.push_back(f.iqm[i]), star[i].reps.push_back(f.t_star[i]);
+    for (size_t i = 0; i < n; ++i)
+      mean[i].reps.push_back(f.mean[i]), iqm[i].reps.push_back(f.iqm[i]), star[i].reps.push_back(f.t_star[i]);
   }
   out.value = value.interval(s);
   if (!std::isnan(point.improvement)) out.probability_of_improvement = poi.interval(s);

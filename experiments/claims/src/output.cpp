@@ -50,7 +50,9 @@ std::string summary(const TestResult& t) {
 
 json test_json(const Test& test, const TestResult& t) {
   json j = {{"compare", compare_name(test.compare)},
-            {"aggregate", test.aggregate == Aggregate::iqm ? "iqm" : test.aggregate == Aggregate::median ? "median" : "mean"},
+            {"aggregate", test.aggregate == Aggregate::iqm      ? "iqm"
+                          : test.aggregate == Aggregate::median ? "median"
+                                                                : "mean"},
             {"verdict", to_string(t.verdict)},
             {"summary", summary(t)}};
   if (t.verdict == Verdict::not_evaluated) {
@@ -64,7 +66,8 @@ json test_json(const Test& test, const TestResult& t) {
   j["unit"] = t.unit;
   j["seeds"] = t.seeds;
   j["episodes"] = t.episodes;
-  j["probability_of_improvement"] = t.probability_of_improvement ? interval(*t.probability_of_improvement) : json(nullptr);
+  j["probability_of_improvement"] =
+      t.probability_of_improvement ? interval(*t.probability_of_improvement) : json(nullptr);
   j["figures"] = json::array();
   for (const auto& f : t.figures) j["figures"].push_back(figure_json(f));
   return j;
@@ -81,7 +84,9 @@ std::string results_json(const ClaimsFile& file, const std::vector<ClaimResult>&
       tests.push_back(test_json(r.claim->tests[i], r.tests[i]));
       ours += (ours.empty() ? "" : " | ") + tests.back()["summary"].get<std::string>();
     }
-    const json holds = r.verdict == Verdict::supported ? json(true) : r.verdict == Verdict::contradicted ? json(false) : json(nullptr);
+    const json holds = r.verdict == Verdict::supported      ? json(true)
+                       : r.verdict == Verdict::contradicted ? json(false)
+                                                            : json(nullptr);
     claims.push_back({{"id", r.claim->id},
                       {"claim", r.claim->text},
                       {"paper", r.claim->paper},
@@ -91,11 +96,12 @@ std::string results_json(const ClaimsFile& file, const std::vector<ClaimResult>&
                       {"tests", tests}});
   }
   const Settings& s = file.statistics;
-  const json statistics = {{"claims_file", file.path},
-                           {"resamples", s.resamples},
-                           {"confidence", s.confidence},
-                           {"seed", s.seed},
-                           {"method", "stratified bootstrap over training seeds (episodes with one seed), percentile interval"}};
+  const json statistics = {
+      {"claims_file", file.path},
+      {"resamples", s.resamples},
+      {"confidence", s.confidence},
+      {"seed", s.seed},
+      {"method", "stratified bootstrap over training seeds (episodes with one seed), percentile interval"}};
   return json{{"statistics", statistics}, {"claims", claims}}.dump(1) + "\n";
 }
 
@@ -104,7 +110,8 @@ Table make_table(const std::vector<EvaluatedRun>& runs) {
   for (const EvaluatedRun& r : runs) {
     auto c = std::find_if(t.configurations.begin(), t.configurations.end(),
                           [&](const Configuration& x) { return x.name == r.configuration; });
-    if (c == t.configurations.end()) c = t.configurations.insert(t.configurations.end(), {r.configuration, r.ablation, {}});
+    if (c == t.configurations.end())
+      c = t.configurations.insert(t.configurations.end(), {r.configuration, r.ablation, {}});
     auto run = std::find_if(c->runs.begin(), c->runs.end(), [&](const Run& x) { return x.seed == r.seed; });
     if (run == c->runs.end()) run = c->runs.insert(c->runs.end(), {r.seed, {}});
     for (const EvaluatedEpisode& e : r.episodes) {
@@ -119,7 +126,9 @@ Table make_table(const std::vector<EvaluatedRun>& runs) {
                     {"collision_human", double(collision && e.collided_with == "human")},
                     {"collision_wall", double(collision && e.collided_with == "wall")},
                     {"collision_furniture", double(collision && e.collided_with == "furniture")}};
-      for (auto [name, v] : {std::pair{"t_star", &e.t_star}, {"f_t_star_m", &e.f_t_star_m}, {"frechet_m", &e.frechet_m},
+      for (auto [name, v] : {std::pair{"t_star", &e.t_star},
+                             {"f_t_star_m", &e.f_t_star_m},
+                             {"frechet_m", &e.frechet_m},
                              {"discrete_frechet_m", &e.discrete_frechet_m}}) {
         if (*v) out.values[name] = **v;
       }

@@ -21,11 +21,23 @@ ClaimsError::ClaimsError(std::vector<std::string> errors)
       errors_(std::move(errors)) {}
 
 const std::vector<std::string>& metric_names() {
-  static const std::vector<std::string> names = {
-      "success",       "collision",          "timeout",        "collision_human", "collision_wall",
-      "collision_furniture", "t_star",       "f_t_star_m",     "frechet_m",       "discrete_frechet_m",
-      "path_length_m", "time_to_goal_s",     "min_human_distance_m", "intimate_share", "personal_share",
-      "path_irregularity", "mean_jerk"};
+  static const std::vector<std::string> names = {"success",
+                                                 "collision",
+                                                 "timeout",
+                                                 "collision_human",
+                                                 "collision_wall",
+                                                 "collision_furniture",
+                                                 "t_star",
+                                                 "f_t_star_m",
+                                                 "frechet_m",
+                                                 "discrete_frechet_m",
+                                                 "path_length_m",
+                                                 "time_to_goal_s",
+                                                 "min_human_distance_m",
+                                                 "intimate_share",
+                                                 "personal_share",
+                                                 "path_irregularity",
+                                                 "mean_jerk"};
   return names;
 }
 
@@ -170,7 +182,6 @@ Population Reader::population(const toml::node& n, const std::string& key) {
   return p;
 }
 
-
 Side Reader::side(const toml::node& n, const std::string& key, const Side& defaults) {
   Side s = defaults;
   if (n.is_string()) {
@@ -208,8 +219,8 @@ Side Reader::side(const toml::node& n, const std::string& key, const Side& defau
   return s;
 }
 
-const std::set<std::string> kTestKeys = {"metric", "population", "aggregate", "compare", "set", "others",
-                                         "best", "a", "b", "margin", "better", "threshold"};
+const std::set<std::string> kTestKeys = {"metric", "population", "aggregate", "compare", "set",    "others",
+                                         "best",   "a",          "b",         "margin",  "better", "threshold"};
 
 Test Reader::test(const toml::table& t, const std::string& prefix) {
   Test out;
@@ -229,7 +240,8 @@ Test Reader::test(const toml::table& t, const std::string& prefix) {
     }
   };
   if (const auto* m = get("metric", true)) attempt([&] { defaults.metric = metric(*m, prefix + "metric"); });
-  if (const auto* p = get("population", false)) attempt([&] { defaults.population = population(*p, prefix + "population"); });
+  if (const auto* p = get("population", false))
+    attempt([&] { defaults.population = population(*p, prefix + "population"); });
   if (const auto* a = get("aggregate", false)) {
     attempt([&] {
       const std::string s = one_of(*a, prefix + "aggregate", {"mean", "iqm", "median"});
@@ -260,11 +272,11 @@ Test Reader::test(const toml::table& t, const std::string& prefix) {
     if (needed.count(k)) get(k, true);
   }
   if (const auto* s = t.get("set"); s && kind == "best_of_set") {
-    attempt([&] {
-      out.a = defaults, out.a.combine = Combine::every, out.a.configurations = names(*s, prefix + "set");
-    });
+    attempt(
+        [&] { out.a = defaults, out.a.combine = Combine::every, out.a.configurations = names(*s, prefix + "set"); });
     out.b = defaults, out.b.combine = Combine::every, out.b.all = true;
-    if (const auto* o = t.get("others")) attempt([&] { out.b.configurations = names(*o, prefix + "others"); }), out.b.all = false;
+    if (const auto* o = t.get("others"))
+      attempt([&] { out.b.configurations = names(*o, prefix + "others"); }), out.b.all = false;
   }
   if (const auto* b = t.get("best"); b && kind == "best_of_set") {
     attempt([&] { out.higher_is_better = one_of(*b, prefix + "best", {"highest", "lowest"}) == "highest"; });
@@ -345,7 +357,8 @@ Claim Reader::claim(const toml::node& n, const std::string& prefix, std::set<std
       ok = false;
     }
   }
-  if (!c.id.empty() && !ids.insert(c.id).second) error(t->get("id"), prefix + ".id", "duplicate id \"" + c.id + "\""), ok = false;
+  if (!c.id.empty() && !ids.insert(c.id).second)
+    error(t->get("id"), prefix + ".id", "duplicate id \"" + c.id + "\""), ok = false;
   try {
     c.tests.push_back(test(*t, prefix + "."));
   } catch (const Bad&) {
@@ -353,7 +366,8 @@ Claim Reader::claim(const toml::node& n, const std::string& prefix, std::set<std
   }
   if (const auto* also = t->get("also")) {
     const auto* a = also->as_array();
-    if (a == nullptr || !a->is_array_of_tables()) error(also, prefix + ".also", "expected [[claim.also]] tables"), ok = false;
+    if (a == nullptr || !a->is_array_of_tables())
+      error(also, prefix + ".also", "expected [[claim.also]] tables"), ok = false;
     for (size_t i = 0; a && a->is_array_of_tables() && i < a->size(); ++i) {
       const std::string p = prefix + ".also[" + std::to_string(i + 1) + "].";
       only_keys(*(*a)[i].as_table(), p, kTestKeys);
@@ -375,8 +389,8 @@ ClaimsFile parse_claims(std::string_view text, const std::string& file_name) {
   try {
     root = toml::parse(text, file_name);
   } catch (const toml::parse_error& e) {
-    throw ClaimsError({file_name + ":" + std::to_string(e.source().begin.line) + ": (syntax): " +
-                       std::string(e.description())});
+    throw ClaimsError(
+        {file_name + ":" + std::to_string(e.source().begin.line) + ": (syntax): " + std::string(e.description())});
   }
   Reader r(file_name);
   ClaimsFile out;
@@ -410,10 +424,14 @@ ClaimsFile load_claims(const std::string& path) {
 
 bool Condition::holds(double x) const {
   switch (op) {
-    case Op::at_least: return x >= value;
-    case Op::above: return x > value;
-    case Op::at_most: return x <= value;
-    default: return x < value;
+    case Op::at_least:
+      return x >= value;
+    case Op::above:
+      return x > value;
+    case Op::at_most:
+      return x <= value;
+    default:
+      return x < value;
   }
 }
 

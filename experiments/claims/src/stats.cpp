@@ -34,9 +34,12 @@ double aggregate(const Strata& scores, Aggregate how) {
   std::vector<double> all;
   for (const auto& s : scores) all.insert(all.end(), s.begin(), s.end());
   switch (how) {
-    case Aggregate::iqm: return iqm(std::move(all));
-    case Aggregate::median: return median(std::move(all));
-    default: return mean(all);
+    case Aggregate::iqm:
+      return iqm(std::move(all));
+    case Aggregate::median:
+      return median(std::move(all));
+    default:
+      return mean(all);
   }
 }
 

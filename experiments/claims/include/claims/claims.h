@@ -149,7 +149,7 @@ struct Figure {
   size_t seeds = 0, episodes = 0;
   size_t episodes_before_where = 0;  // in the population before its sub-population condition
   Interval mean, iqm;
-  std::optional<Interval> t_star;    // beside every f(t*) figure: the same episodes' mean t*
+  std::optional<Interval> t_star;  // beside every f(t*) figure: the same episodes' mean t*
 };
 struct TestResult {
   Verdict verdict = Verdict::not_evaluated;
