@@ -70,6 +70,8 @@ TEST(PaperClaims, EveryClaimIsDecided) {
     EXPECT_NE(c["verdict"], "not evaluated") << c.dump(1);
     for (const auto& t : c["tests"]) {
       EXPECT_EQ(t["unit"], "seed") << c["id"];
+      EXPECT_EQ(t["fewest_seeds"], 3) << c["id"];
+      EXPECT_NE(t["summary"].get<std::string>().find("3 seeds: the interval is narrower"), std::string::npos);
       EXPECT_GT(t["seeds"].get<int>(), 0);
       EXPECT_LE(t["value"]["ci"][0].get<double>(), t["value"]["ci"][1].get<double>());
     }

@@ -219,7 +219,8 @@ size_t arg_extreme(const std::vector<double>& v, bool high) {
 }
 
 // Seed units when every operand's configuration has two seeds or more, else episodes.
-std::string operands_of(const Test& t, const Table& table, SideCells& a, SideCells& b, std::string& unit) {
+std::string operands_of(const Test& t, const Table& table, SideCells& a, SideCells& b, std::string& unit,
+                        size_t& fewest) {
   const bool two = t.compare != Compare::at_least && t.compare != Compare::at_most;
   for (bool by_episode : {false, true}) {
     a = {}, b = {};
@@ -228,7 +229,7 @@ std::string operands_of(const Test& t, const Table& table, SideCells& a, SideCel
     std::string why = build(t.a, table, {}, by_episode, a);
     if (why.empty() && two) why = build(t.b, table, set, by_episode, b);
     if (!why.empty()) return why;
-    size_t fewest = SIZE_MAX;
+    fewest = SIZE_MAX;
     for (const auto& c : a.store) fewest = std::min(fewest, c->seeds.size());
     for (const auto& c : b.store) fewest = std::min(fewest, c->seeds.size());
     unit = by_episode ? "episode" : "seed";
@@ -260,7 +261,7 @@ void describe(const std::vector<Operand>& ops, const Side& side, size_t offset, 
 TestResult evaluate_test(const Test& t, const Table& table, const Settings& s, common::Rng rng) {
   TestResult out;
   SideCells a, b;
-  out.reason = operands_of(t, table, a, b, out.unit);
+  out.reason = operands_of(t, table, a, b, out.unit, out.fewest_seeds);
   if (!out.reason.empty()) return out;
   const Rule rule = rule_of(t);
   out.boundary = rule.boundary, out.claimed_above = rule.claimed_above,

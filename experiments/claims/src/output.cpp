@@ -45,6 +45,10 @@ std::string summary(const TestResult& t) {
   if (t.probability_of_improvement) s += "; P(improvement) " + fmt(t.probability_of_improvement->point);
   s += "; " + std::to_string(t.seeds) + " seeds, " + std::to_string(t.episodes) + " episodes";
   if (t.unit == "episode") s += " (one seed: interval over episodes)";
+  // Measured by claims_coverage (README): the percentile bootstrap over so few seeds undercovers.
+  if (t.unit == "seed" && t.fewest_seeds < 10) {
+    s += " (" + std::to_string(t.fewest_seeds) + " seeds: the interval is narrower than its confidence says)";
+  }
   return s;
 }
 
@@ -66,6 +70,7 @@ json test_json(const Test& test, const TestResult& t) {
   j["unit"] = t.unit;
   j["seeds"] = t.seeds;
   j["episodes"] = t.episodes;
+  j["fewest_seeds"] = t.fewest_seeds;
   j["probability_of_improvement"] =
       t.probability_of_improvement ? interval(*t.probability_of_improvement) : json(nullptr);
   j["figures"] = json::array();

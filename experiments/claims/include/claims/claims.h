@@ -161,6 +161,7 @@ struct TestResult {
   bool claimed_above = true;
   std::optional<Interval> probability_of_improvement;  // of the deciding pair, in the claim's direction
   size_t seeds = 0, episodes = 0;                      // behind the whole test
+  size_t fewest_seeds = 0;                             // of one configuration: few seeds, too narrow an interval
   std::vector<Figure> figures;
 };
 struct ClaimResult {
