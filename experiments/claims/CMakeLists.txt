@@ -1,4 +1,5 @@
 add_library(pernav_claims STATIC
+  src/aggregates.cpp
   src/cells.cpp
   src/evaluate.cpp
   src/output.cpp

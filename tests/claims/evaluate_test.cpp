@@ -238,3 +238,35 @@ TEST(Evaluate, SameInputSameOutput) {
 }
 
 }  // namespace
+
+namespace {
+
+// The aggregate table uses the claims' units: the hand case of
+// SeedBootstrapByHand, one seed over episodes, and t* beside f(t*).
+TEST(Aggregates, EveryConfigurationPopulationAndMetric) {
+  claims::Table t{{config("A", {{{0}, {10}}, {{1}, {20}}}), config("B", {{{0, 1, 1, 1}}})}};
+  t.configurations.push_back(frechet_config("F", {{0.9, 0.1}, {0.2, 0.3}}));
+  const claims::Settings s{20000, 0.8, 1};
+  const auto rows = claims::aggregate_table(t, s);
+  ASSERT_EQ(rows.size(), 4u);  // A success, B success, F t_star and f_t_star_m
+  EXPECT_EQ(rows[0].configuration, "A");
+  EXPECT_EQ(rows[0].population, "random");
+  EXPECT_EQ(rows[0].unit, "seed");
+  EXPECT_DOUBLE_EQ(rows[0].figure.mean.point, 7.75);
+  EXPECT_DOUBLE_EQ(rows[0].figure.mean.lo, 5.0);
+  EXPECT_DOUBLE_EQ(rows[0].figure.mean.hi, 10.5);
+  EXPECT_EQ(rows[1].unit, "episode");
+  EXPECT_DOUBLE_EQ(rows[1].figure.mean.point, 0.75);
+  EXPECT_EQ(rows[2].population, "scenario");
+  EXPECT_EQ(rows[2].figure.metric, "t_star");
+  EXPECT_FALSE(rows[2].figure.t_star.has_value());
+  EXPECT_EQ(rows[3].figure.metric, "f_t_star_m");
+  ASSERT_TRUE(rows[3].figure.t_star.has_value());
+  EXPECT_NEAR(rows[3].figure.t_star->point, 0.55, 1e-12);
+  const auto j = nlohmann::json::parse(claims::aggregates_json(s, rows));
+  EXPECT_EQ(j["rows"].size(), 4u);
+  EXPECT_EQ(j["statistics"]["resamples"], 20000);
+  EXPECT_EQ(j["rows"][3]["t_star"]["point"], rows[3].figure.t_star->point);
+}
+
+}  // namespace

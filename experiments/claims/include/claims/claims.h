@@ -173,6 +173,18 @@ std::vector<ClaimResult> evaluate(const ClaimsFile& file, const Table& table);
 // The results as the report draws them (README: "Output").
 std::string results_json(const ClaimsFile& file, const std::vector<ClaimResult>& results);
 
+// ---- The aggregate table ------------------------------------------------------------
+// Every configuration x population (random modes, scenarios) x metric with
+// episodes: mean and IQM over the units with their intervals, t* beside f(t*).
+struct AggregateRow {
+  std::string configuration;
+  std::string population;  // "random" or "scenario"
+  std::string unit;        // "seed", or "episode" with one seed
+  Figure figure;
+};
+std::vector<AggregateRow> aggregate_table(const Table& table, const Settings& settings);
+std::string aggregates_json(const Settings& settings, const std::vector<AggregateRow>& rows);
+
 // ---- From the evaluation jobs' episodes (for the analysis stage) ----------------
 // One episode as the analysis stage has it after reading an eval job's
 // episodes.json and computing its metrics.
