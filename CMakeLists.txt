@@ -44,7 +44,7 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # Module folders (DESIGN.md section 2), leaves first so targets exist for
 # the modules that use them.
-foreach(module common learn logs world2d raycast experiments runner)
+foreach(module common learn logs world2d raycast experiments studio runner)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
