@@ -136,15 +136,19 @@ function showVerdict(kind, text) {
   $('save').disabled = kind !== 'ok';
 }
 function showChecks(r) {
+  // "FILE: t=T s (step K): problem" -> the problem, with time and place put first.
   const w = r.where || {};
-  const at = w.t_s !== undefined ? ` First problem at t = ${w.t_s.toFixed(2)} s` + (w.place ? `, (${w.place[0].toFixed(2)}, ${w.place[1].toFixed(2)}).` : '.') : '';
-  showVerdict(r.ok ? 'ok' : 'bad', r.ok ? 'Accepted: the pipeline would train on this demonstration.' : `Rejected: ${r.message}.${at}`);
+  const core = r.message.replace(/^[^:]*: (t=[0-9.]+ s( \(step \d+\))?: )?/, '');
+  const where = [w.t_s !== undefined ? `t = ${w.t_s.toFixed(2)} s` : '', w.place ? `(${w.place[0].toFixed(2)}, ${w.place[1].toFixed(2)})` : '']
+    .filter((x) => x).join(', ');
+  showVerdict(r.ok ? 'ok' : 'bad', r.ok ? 'Accepted: the pipeline would train on this demonstration.'
+    : `Rejected${where ? ` at ${where}` : ''}: ${core}. It cannot be saved.`);
   if (r.steps === undefined) return;
   const items = [
     [`path ${r.length_m.toFixed(2)} m, ${r.duration_s.toFixed(1)} s`, true],
     [`commands: v up to ${r.max_v_mps.toFixed(2)} of ${r.limit_v_mps} m/s, |ω| up to ${r.max_omega_rps.toFixed(2)} of ${r.limit_omega_rps.toFixed(2)} rad/s`, r.max_v_mps <= r.limit_v_mps && r.max_omega_rps <= r.limit_omega_rps],
-    [`clearance to walls and furniture ≥ ${r.min_clearance_m.toFixed(2)} m`, r.min_clearance_m > 0],
-    [r.min_human_distance_m >= 0 ? `closest to the human ${r.min_human_distance_m.toFixed(2)} m (centres)` : 'human never present', r.min_human_distance_m < 0 || r.min_human_distance_m > 0.43],
+    [`clearance to walls and furniture ≥ ${r.min_clearance_m.toFixed(2)} m`, r.min_clearance_m > 0 && !/collision with (wall|furniture)/.test(r.message)],
+    [r.min_human_distance_m >= 0 ? `closest to the human ${r.min_human_distance_m.toFixed(2)} m (centres)` : 'human never present', !/collision with human|the human/.test(r.message)],
     [`off the drawn path ≤ ${r.max_path_deviation_m.toFixed(3)} m (limit ${r.limit_path_deviation_m} m)`, r.max_path_deviation_m <= r.limit_path_deviation_m],
     [r.reached_goal ? 'reaches the goal' : 'does not reach the goal', r.reached_goal],
   ];
@@ -233,7 +237,7 @@ function drawDemo(svg) {
   if (state.robot.length) {
     el('polyline', { points: pts(state.robot), fill: 'none', stroke: COLORS.demo, 'stroke-width': 0.012, 'stroke-dasharray': '0.05 0.05' }, g);
   }
-  if (c && c.steps) el('polyline', { id: 'driven', points: pts(c.steps.map((s) => [s[1], s[2]])), fill: 'none', stroke: COLORS.robot, 'stroke-width': 0.02, opacity: 0.8 }, g);
+  if (c && c.steps) el('polyline', { id: 'driven', points: pts(c.steps.map((s) => [s[1], s[2]])), fill: 'none', stroke: COLORS.robot, 'stroke-width': 0.012 }, g);
   state.robot.forEach((p, i) => {
     const end = i === 0 || i === state.robot.length - 1;
     el('circle', { cx: p[0], cy: -p[1], r: end ? 0.09 : 0.07, fill: i === 0 ? '#222' : '#fff', stroke: COLORS.demo, 'stroke-width': 0.03, class: 'handle robot-point', 'data-kind': 'robot', 'data-index': i }, g);

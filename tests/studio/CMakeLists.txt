@@ -25,3 +25,14 @@ add_test(NAME studio_page
           --studio $<TARGET_FILE:pernav-studio> --probe $<TARGET_FILE:studio_probe> --demos-preview $<TARGET_FILE:demos_preview>
           --source ${PROJECT_SOURCE_DIR} --chromium ${PERNAV_CHROMIUM} --work ${CMAKE_CURRENT_BINARY_DIR}/page)
 set_tests_properties(studio_page PROPERTIES LABELS studio TIMEOUT 240)
+
+# The same, then "train on it" through the real runner at the CI manifest's
+# scale and the playback of its evaluation episodes (minutes, not seconds).
+if(TARGET runner)
+  add_test(NAME studio_train
+    COMMAND ${PERNAV_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/page.test.mjs
+            --studio $<TARGET_FILE:pernav-studio> --probe $<TARGET_FILE:studio_probe> --demos-preview $<TARGET_FILE:demos_preview>
+            --source ${PROJECT_SOURCE_DIR} --chromium ${PERNAV_CHROMIUM} --work ${CMAKE_CURRENT_BINARY_DIR}/train
+            --runner $<TARGET_FILE:runner>)
+  set_tests_properties(studio_train PROPERTIES LABELS studio TIMEOUT 1500)
+endif()
