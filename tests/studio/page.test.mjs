@@ -105,6 +105,22 @@ try {
   const names = await page.$$eval('#scene-layer text', (ts) => ts.map((t) => t.textContent));
   for (const n of ['couch seat', 'armchair', 'dining table', 'hall door', '1 m']) expect(names.includes(n), `plan lacks the label '${n}'`);
 
+  step('zoom with the wheel, pan with the Move tool');
+  const viewBox = async () => (await page.getAttribute('#plan', 'viewBox')).split(' ').map(Number);
+  const vb0 = await viewBox();
+  await page.mouse.move(500, 450);
+  await page.mouse.wheel(0, -400);
+  await page.waitForFunction((w) => Number(document.getElementById('plan').getAttribute('viewBox').split(' ')[2]) < w, vb0[2]);
+  const vb1 = await viewBox();
+  await page.click('#tool-pan');
+  await page.mouse.move(500, 450);
+  await page.mouse.down();
+  await page.mouse.move(300, 450, { steps: 4 });
+  await page.mouse.up();
+  const vb2 = await viewBox();
+  expect(vb2[0] > vb1[0] && Math.abs(vb2[2] - vb1[2]) < 1e-9, `panning left did not move the view right: ${vb1} -> ${vb2}`);
+  await page.click('#fit');
+
   step('draw the robot path and a walking human');
   await page.click('#tool-robot');
   await stroke([[6.2, 3.5], [5.2, 3.0], [4.4, 2.1], [4.5, 1.2], [4.9, 0.75]]);
