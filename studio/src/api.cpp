@@ -154,9 +154,39 @@ json driven_json(const demos::Demonstration& demo, const demos::DrivenDemonstrat
           {"reached_goal", dr.termination == world2d::Termination::goal}};
 }
 
+// Bounds that keep one request's work small: the speed profile's grid and the
+// human's sampling grow with the path's length and the human's last time.
+constexpr size_t kMaxPoints = 200;
+constexpr double kMaxHumanTime_s = 120.0;
+
+void check_bounds(const world2d::Scene& scene, const json& demo) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& v : scene.outline) x0 = std::min(x0, v.x), y0 = std::min(y0, v.y), x1 = std::max(x1, v.x), y1 = std::max(y1, v.y);
+  auto inside = [&](double x, double y, const std::string& key) {
+    if (!(x >= x0 && x <= x1 && y >= y0 && y <= y1)) throw RequestError(422, key + " lies outside the floor plan of '" + scene.name + "'");
+  };
+  const json& path = demo.at("robot").at("path");
+  if (path.size() > kMaxPoints) throw RequestError(422, "robot.path: more than " + std::to_string(kMaxPoints) + " points");
+  for (size_t i = 0; i < path.size(); ++i) inside(path[i][0].get<double>(), path[i][1].get<double>(), "robot.path[" + std::to_string(i) + "]");
+  const json& human = demo.at("human");
+  if (human.contains("position")) {
+    inside(human.at("position")[0].get<double>(), human.at("position")[1].get<double>(), "human.position");
+    return;
+  }
+  const json& t = human.at("trajectory");
+  if (t.size() > kMaxPoints) throw RequestError(422, "human.trajectory: more than " + std::to_string(kMaxPoints) + " points");
+  for (size_t i = 0; i < t.size(); ++i) {
+    const std::string key = "human.trajectory[" + std::to_string(i) + "]";
+    if (t[i][0].get<double>() > kMaxHumanTime_s) throw RequestError(422, key + ": the studio takes times up to " + std::to_string(int(kMaxHumanTime_s)) + " s");
+    inside(t[i][1].get<double>(), t[i][2].get<double>(), key);
+  }
+}
+
 Checked check(SceneCache& scenes, const json& demo_json, const std::string& source_name) {
   Checked c;
+  // Types first (400 naming the key), then the bounds against the scene.
   const std::string text = demonstration_toml(demo_json);
+  check_bounds(scenes.scene(sanitized_name(demo_json.at("scene"), "scene")), demo_json);
   c.result = {{"text", text}};
   auto reject = [&](const std::string& message, const demos::DrivenDemonstration* driven) {
     c.result["ok"] = false;

@@ -42,9 +42,13 @@ bool allowed_authority(const std::string& value, const std::vector<std::string>&
 }
 
 std::vector<std::string> own_authorities(const std::string& host, int port) {
-  const std::string p = ":" + std::to_string(port);
-  std::vector<std::string> names = {host + p};
-  if (host == "127.0.0.1" || host == "localhost") names = {"127.0.0.1" + p, "localhost" + p};
+  const bool loopback = host == "127.0.0.1" || host == "localhost";
+  std::vector<std::string> names;
+  for (std::string name : loopback ? std::vector<std::string>{"127.0.0.1", "localhost"} : std::vector<std::string>{host}) {
+    name += ':';
+    name += std::to_string(port);
+    names.push_back(name);
+  }
   return names;
 }
 

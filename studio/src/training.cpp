@@ -36,7 +36,7 @@ std::string manifest_text(const std::string& name, const std::vector<std::string
     << "# at the CI manifest's scale, then evaluate it on their demonstrations.\n"
     << "[run]\nname = \"" << name << "\"\nseed = 11\n\n"
     << "[scenes]\ndir = \"../../scenes\"\nuse = " << toml_list(scenes) << "\n\n"
-    << "[sim]\nepisodes = 2\nhuman_modes = [1, 3]\nmax_steps = 60\ndepth_every = 10\n\n"
+    << "[sim]\nepisodes = 2\nhuman_modes = [1, 3]\nmax_steps = 60\ndepth_every = 10\ndataset_every = 1\n\n"
     << "[vae]\nsteps = 60\nbatch = 8\n\n"
     << "[demos]\nindex = \"../../demonstrations/index.toml\"\nuse = " << toml_list(scenarios) << "\n\n"
     << "[train]\nsteps = 300\nwarmup_steps = 100\nhidden = [32, 32]\nhuman_modes = [1, 3, 5]\n\n"

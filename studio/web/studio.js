@@ -121,6 +121,7 @@ async function runCheck() {
     if (seq !== state.checkSeq) return;
     state.check = result;
     showChecks(result);
+    $('file-text').textContent = result.text;
   } catch (e) {
     if (seq !== state.checkSeq) return;
     state.check = null;
@@ -509,6 +510,7 @@ async function loadDemonstration(file) {
   $('description').value = d.description;
   $('file').value = r.file;
   $('load').value = r.file;
+  $('save-result').className = 'small';
   $('save-result').textContent = `editing ${r.file}.toml`;
   changed();
 }
@@ -616,15 +618,18 @@ async function showEpisode() {
   let demoSpline = null;
   let info = `${e.outcome}${e.collided_with !== 'none' ? ` (${e.collided_with})` : ''}, ${e.steps} steps`;
   if (e.demonstration) {
-    const d = await api('GET', `/api/demonstration?file=${encodeURIComponent(e.demonstration)}`);
+    // The eval job names the file relative to its manifest; the studio reads demonstrations/ only.
+    const file = e.demonstration.split('/').pop().replace(/\.toml$/, '');
+    const d = await api('GET', `/api/demonstration?file=${encodeURIComponent(file)}`);
     const c = await api('POST', '/api/check', { demo: d.demo });
     demoSpline = c.spline;
-    const f = state.episodes.frechet.find((x) => x.scenario === e.scenario && x.episode === e.episode && state.episodes.job.includes(x.config));
+    const f = state.episodes.frechet.find((x) => x.scenario === e.scenario && x.episode === e.episode && state.episodes.job.startsWith(`eval/${x.config}/seed`));
     if (f) info += `; t* = ${f.t_star.toFixed(3)}, f(t*) = ${f.f_t_star_m.toFixed(3)} m`;
-    info += `; demonstration ${e.demonstration}`;
+    info += `; demonstration ${file}.toml`;
   }
   $('episode-info').textContent = info;
   state.playback = { episode: e, demoSpline };
+  updateHint();
   $('time').value = 0;
   setupTime();
 }

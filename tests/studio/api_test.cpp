@@ -129,6 +129,20 @@ TEST_F(StudioApi, ARejectedDemonstrationIsRefusedWith422AndPlacesTheError) {
   expect_refused(post("/api/save", save_request(d, "through_the_wall").dump()), 422, "collision with wall");
 }
 
+TEST_F(StudioApi, WorkBeyondTheFloorPlanIsRefusedWith422) {
+  json d = demo_json("armchair_encounter_1").at("demo");
+  json far = d;
+  far["robot"]["path"][4] = {4.9, 1e9};  // a 1e9 m path would need a 2e11-cell speed profile
+  expect_refused(post("/api/check", json{{"demo", far}}.dump()), 422, "robot.path[4] lies outside the floor plan");
+  json late = d;
+  late["human"]["trajectory"][4][0] = 1e9;  // sampled every 25 ms
+  expect_refused(post("/api/save", save_request(late, "late").dump()), 422, "human.trajectory[4]");
+  json many = d;
+  many["robot"]["path"] = json::array();
+  for (int i = 0; i < 201; ++i) many["robot"]["path"].push_back({1.0 + 0.02 * i, 2.0});
+  expect_refused(post("/api/check", json{{"demo", many}}.dump()), 422, "more than 200 points");
+}
+
 TEST_F(StudioApi, SavingWritesALoadableFileListedInTheIndex) {
   json d = demo_json("armchair_encounter_1").at("demo");
   d["scenario"] = "my_armchair";
