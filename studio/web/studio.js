@@ -510,6 +510,7 @@ async function loadDemonstration(file) {
   $('description').value = d.description;
   $('file').value = r.file;
   $('load').value = r.file;
+  setTool('pan');  // a stray drag must not replace the loaded path
   $('save-result').className = 'small';
   $('save-result').textContent = `editing ${r.file}.toml`;
   changed();
@@ -634,7 +635,14 @@ async function showEpisode() {
   setupTime();
 }
 
+// The walking speed applies to a walking human only; the tool's name follows the kind.
+function updateHumanControls() {
+  const walking = state.human.kind === 'walking';
+  for (const id of ['human-speed', 'human-start']) $(id).disabled = !walking;
+  $('tool-human').textContent = walking ? 'Draw human walk' : 'Place human';
+}
 function updateHint() {
+  updateHumanControls();
   const hints = {
     pan: 'Drag to pan, wheel to zoom; drag a point to move it.',
     robot: 'Press at the start and drag to the goal; the stroke becomes control points you can drag.',
