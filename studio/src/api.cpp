@@ -320,6 +320,9 @@ httplib::Server::Handler guarded(F f) {
     } catch (const demos::DemonstrationError& e) {
       res.status = 422;
       reply(res, {{"error", e.what()}});
+    } catch (const json::exception& e) {
+      res.status = 400;  // a value of the wrong type in the request
+      reply(res, {{"error", std::string("bad request: ") + e.what()}});
     } catch (const std::exception& e) {
       res.status = 500;
       reply(res, {{"error", e.what()}});
@@ -380,7 +383,7 @@ void add_api_routes(httplib::Server& server, const Folders& f, Training& trainin
   }));
   server.Get("/api/runs", guarded([f](const httplib::Request&) { return list_runs(f); }));
   server.Get("/api/episodes", guarded([f](const httplib::Request& req) {
-    return run_episodes(f, param(req, "run"), param(req, "job"));
+    return run_episodes(f, param(req, "run"), req.has_param("stage") ? req.get_param_value("stage") : "eval", param(req, "job"));
   }));
 }
 

@@ -83,6 +83,8 @@ class Training {
 // The run folders the studio can play back from: studio-runs/*/run under the
 // experiments folder and runs/* beside it; the eval jobs of one, with episodes.
 json list_runs(const Folders& folders);
-json run_episodes(const Folders& folders, const std::string& run, const std::string& job_key);
+json run_episodes(const Folders& folders, const std::string& run, const std::string& stage, const std::string& job_key);
+// The episodes of an MCAP episode log, in episodes.json's shape (robot, robot_yaw, human, goal, outcome).
+json mcap_episodes(const fs::path& file);
 
 }  // namespace studio

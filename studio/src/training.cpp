@@ -201,12 +201,14 @@ json list_runs(const Folders& f) {
   json out = json::array();
   for (const auto& [id, dir] : run_folders(f)) {
     json jobs = json::array();
-    const fs::path eval = dir / "artifacts" / "eval";
-    if (fs::is_directory(eval)) {
-      for (const auto& j : fs::directory_iterator(eval)) {
-        if (!fs::exists(j.path() / "episodes.json") || !fs::exists(j.path() / "meta.json")) continue;
-        const json meta = read_json(j.path() / "meta.json");
-        jobs.push_back({{"key", j.path().filename().string()}, {"name", meta.value("name", "")}});
+    std::error_code ec;
+    for (const auto& stage : fs::directory_iterator(dir / "artifacts", ec)) {
+      if (!stage.is_directory()) continue;
+      for (const auto& j : fs::directory_iterator(stage.path())) {
+        const bool has_json = fs::exists(j.path() / "episodes.json"), has_mcap = fs::exists(j.path() / "episodes.mcap");
+        if ((!has_json && !has_mcap) || !fs::exists(j.path() / "meta.json")) continue;
+        jobs.push_back({{"stage", stage.path().filename().string()}, {"key", j.path().filename().string()},
+                        {"name", read_json(j.path() / "meta.json").value("name", "")}, {"log", has_json ? "episodes.json" : "episodes.mcap"}});
       }
     }
     std::sort(jobs.begin(), jobs.end(), [](const json& a, const json& b) { return a.at("name") < b.at("name"); });
@@ -215,14 +217,21 @@ json list_runs(const Folders& f) {
   return out;
 }
 
-json run_episodes(const Folders& f, const std::string& run, const std::string& job_key) {
-  // Only a listed run and a job folder name of it: no path from the request is opened.
-  const std::string key = sanitized_name(job_key, "job");
+json run_episodes(const Folders& f, const std::string& run, const std::string& stage_name, const std::string& job_key) {
+  // Only a listed run and folder names of it: no path from the request is opened.
+  const std::string key = sanitized_name(job_key, "job"), stage = sanitized_name(stage_name, "stage");
   for (const auto& [id, dir] : run_folders(f)) {
     if (id != run) continue;
-    const fs::path job = dir / "artifacts" / "eval" / key;
-    if (!fs::exists(job / "episodes.json")) throw RequestError(404, "run " + run + " has no eval job " + key);
-    json out = {{"run", run}, {"job", read_json(job / "meta.json").value("name", "")}, {"episodes", read_json(job / "episodes.json")}};
+    const fs::path job = dir / "artifacts" / stage / key;
+    if (!fs::exists(job / "meta.json")) throw RequestError(404, "run " + run + " has no " + stage + " job " + key);
+    json out = {{"run", run}, {"job", read_json(job / "meta.json").value("name", "")}};
+    if (fs::exists(job / "episodes.json")) {
+      out["episodes"] = read_json(job / "episodes.json");
+    } else if (fs::exists(job / "episodes.mcap")) {
+      out["episodes"] = mcap_episodes(job / "episodes.mcap");
+    } else {
+      throw RequestError(404, "job " + key + " logged no episodes");
+    }
     // f(t*) and t* per scenario episode, from the analysis if it ran.
     json frechet = json::array();
     const fs::path analysis = dir / "artifacts" / "analysis";

@@ -588,18 +588,19 @@ function fillJobs() {
   sel.replaceChildren();
   for (const j of run ? run.jobs : []) {
     const o = document.createElement('option');
-    o.value = j.key; o.textContent = j.name;
+    o.value = `${j.stage}:${j.key}`; o.textContent = `${j.name} (${j.log})`;
     sel.appendChild(o);
   }
-  const scenarioJob = run && run.jobs.find((j) => j.name.includes('scenarios'));
-  if (scenarioJob) sel.value = scenarioJob.key;
+  const scenarioJob = run && run.jobs.find((j) => j.stage === 'eval' && j.name.includes('scenarios'));
+  if (scenarioJob) sel.value = `${scenarioJob.stage}:${scenarioJob.key}`;
   loadEpisodes();
 }
 async function loadEpisodes() {
   const sel = $('episode');
   sel.replaceChildren();
   if (!$('job').value) return;
-  const r = await api('GET', `/api/episodes?run=${encodeURIComponent($('run').value)}&job=${encodeURIComponent($('job').value)}`);
+  const [stage, key] = $('job').value.split(':');
+  const r = await api('GET', `/api/episodes?run=${encodeURIComponent($('run').value)}&stage=${stage}&job=${key}`);
   state.episodes = r;
   r.episodes.forEach((e, i) => {
     const o = document.createElement('option');

@@ -69,6 +69,10 @@ TEST_F(StudioApi, MalformedJsonIsRefusedWith400) {
   json d = demo_json("couch_static_1").at("demo");
   d["robot"]["path"] = "not a list";
   expect_refused(post("/api/save", save_request(d, "new_one").dump()), 400, "robot.path");
+  json typed = save_request(demo_json("couch_static_1").at("demo"), "couch_static_1");
+  typed["demo"]["robot"]["cruise_speed_mps"] = 0.4;
+  typed["overwrite"] = "yes";
+  expect_refused(post("/api/save", typed.dump()), 400, "bad request");
 }
 
 TEST_F(StudioApi, OversizedBodyIsRefusedWith413) {

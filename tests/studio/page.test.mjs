@@ -233,6 +233,18 @@ try {
     await page.$eval('#time', (s) => { s.value = String(Math.min(3, Number(s.max))); s.dispatchEvent(new Event('input')); });
     await page.waitForTimeout(500);
     await page.screenshot({ path: join(args.work, 'studio-playback.png') });
+
+    step('play back a training episode from its MCAP log');
+    const trainJob = await page.$$eval('#job option', (os) => os.map((o) => o.value).find((v) => v.startsWith('train:')));
+    expect(trainJob !== undefined, 'no train job listed for playback');
+    if (trainJob) {
+      await page.selectOption('#job', trainJob);
+      // The eval episode's info names its demonstration; a training episode's does not.
+      await page.waitForFunction(() => document.getElementById('episode').options.length > 0
+        && !/demonstration/.test(document.getElementById('episode-info').textContent), null, { timeout: 15000 });
+      const points = await page.$eval('#playback-robot', (p) => p.getAttribute('points').split(' ').length);
+      expect(points >= 2, `the MCAP episode drew ${points} robot points`);
+    }
   }
 } catch (e) {
   failures.push(`${e.stack}`);
