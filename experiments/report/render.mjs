@@ -9,7 +9,7 @@ import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { InputError, loadAnalysis } from './lib/input.mjs';
 import {
-  claimRows, frechetSummary, orderConfigs, orderOf, PAPER_CONFIGS, rateRowsFlat, rateSummary, SOCIAL_METRICS, socialRowsFlat, socialSummary, toCsv,
+  aggregateRows, claimRows, frechetSeeds, frechetSummary, rateSeeds, orderConfigs, orderOf, PAPER_CONFIGS, rateRowsFlat, rateSummary, SOCIAL_METRICS, socialRowsFlat, socialSummary, toCsv,
 } from './lib/tables.mjs';
 import { extentM, legendSvg, rowBounds, trajectoryCell } from './lib/trajectories.mjs';
 import { configColourMap } from './lib/colours.mjs';
@@ -22,7 +22,11 @@ const EMPTY_COLUMNS = {
     'f_t_star_median_m', 'f_t_star_q1_m', 'f_t_star_q3_m', 'f_t_star_mean_m', 'frechet_median_m', 'discrete_frechet_median_m'],
   social: ['config', 'scenario', 'human_mode', 'episodes', ...SOCIAL_METRICS],
   social_summary: ['config', 'rows', 'episodes', ...SOCIAL_METRICS],
-  claims: ['claim', 'paper', 'ours', 'verdict'],
+  claims: ['id', 'claim', 'paper', 'claim_verdict', 'test', 'compare', 'aggregate', 'verdict', 'statement', 'value',
+    'value_ci_lo', 'value_ci_hi', 'boundary', 'claimed_side', 'probability_of_improvement', 'probability_of_improvement_ci_lo',
+    'probability_of_improvement_ci_hi', 'unit', 'seeds', 'episodes', 'fewest_seeds', 'reason', 'summary'],
+  aggregates: ['metric', 'population', 'config', 'unit', 'seeds', 'episodes', 'mean', 'mean_ci_lo', 'mean_ci_hi',
+    'iqm', 'iqm_ci_lo', 'iqm_ci_hi', 't_star', 't_star_ci_lo', 't_star_ci_hi'],
 };
 
 class SetupError extends Error {}
@@ -90,7 +94,7 @@ export async function renderReport(analysisDir, outDir) {
   const { distributionChart, ratesChart } = charts;
 
   // One colour per configuration over every file, so each figure shows it alike.
-  const colours = configColourMap(orderConfigs([a.rates, a.frechet, a.social, a.trajectories.scenarios]
+  const colours = configColourMap(orderConfigs([a.rates, a.frechet, a.social, a.trajectories.scenarios, a.aggregates?.rows ?? []]
     .flatMap((rows) => rows.map((r) => r.config))));
   const rates = rateSummary(a.rates);
   const rateConfigs = orderConfigs(a.rates.map((r) => r.config));
@@ -106,19 +110,26 @@ export async function renderReport(analysisDir, outDir) {
     social: socialRowsFlat(a.social),
     social_summary: socialSummary(a.social),
     claims: claimRows(a.claims),
+    ...(a.aggregates ? { aggregates: aggregateRows(a.aggregates) } : {}),
   };
+  const distribution = (field, title, domain) => distributionChart(a.frechet, {
+    field, title, domain, scenarios: fScenarios, configs: fConfigs, colours, seeds: frechetSeeds(a.frechet, field),
+  });
   const html = page({
     run: a.run,
     claims: a.claims,
+    aggregateRows: tables.aggregates ?? [],
+    aggregateStats: a.aggregates?.statistics ?? null,
+    seeded: a.rates.some((r) => r.seed !== undefined),
     colours,
     grid: trajectoryGrid(a.trajectories),
     legend: legendSvg(),
-    ratesSvg: await ratesChart(rates, rateConfigs, colours),
+    ratesSvg: await ratesChart(rates, rateConfigs, colours, rateSeeds(a.rates)),
     rateSummary: rates,
     rateRows: tables.rates,
     // An analysis without Fréchet rows (no demonstration scenarios evaluated) gets a note, not an empty chart.
-    tStarSvg: a.frechet.length ? await distributionChart(a.frechet, { field: 't_star', title: 't* (fraction of path)', domain: [0, 1], scenarios: fScenarios, configs: fConfigs, colours }) : null,
-    fStarSvg: a.frechet.length ? await distributionChart(a.frechet, { field: 'f_t_star_m', title: 'f(t*) / m', scenarios: fScenarios, configs: fConfigs, colours }) : null,
+    tStarSvg: a.frechet.length ? await distribution('t_star', 't* (fraction of path)', [0, 1]) : null,
+    fStarSvg: a.frechet.length ? await distribution('f_t_star_m', 'f(t*) / m') : null,
     frechetSummary: tables.frechet_summary,
     socialSummary: tables.social_summary,
     socialRows: tables.social,
@@ -155,7 +166,7 @@ export async function renderReport(analysisDir, outDir) {
 async function main(argv) {
   if (argv.length !== 2 || argv.includes('--help') || argv.includes('-h')) {
     process.stderr.write('usage: node experiments/report/render.mjs ANALYSIS_DIR OUT_DIR\n'
-      + '  reads run.json, rates.json, frechet.json, social.json, trajectories.json, claims.json from ANALYSIS_DIR;\n'
+      + '  reads run.json, rates.json, frechet.json, social.json, trajectories.json, claims.json, aggregates.json from ANALYSIS_DIR;\n'
       + '  writes OUT_DIR/index.html and OUT_DIR/tables/*.csv, *.json\n');
     return 2;
   }

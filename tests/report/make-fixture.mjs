@@ -1,19 +1,26 @@
 #!/usr/bin/env node
 // Writes a realistic synthetic ANALYSIS_DIR for the report renderer's tests:
-// node tests/report/make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT]
-// Six configurations and four ablations of VAE-HA (long names, as the runner's
+// node tests/report/make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT] [TRAINING_SEEDS | legacy]
+// TRAINING_SEEDS (default 3) training seeds per configuration, with claims.json and
+// aggregates.json in the claims module's format (experiments/claims/src/output.cpp,
+// aggregates.cpp) decided here by the same statistics; "legacy": one seed, no seed
+// fields, the old claims.json list and no aggregates.json. Six configurations and four ablations of VAE-HA (long names, as the runner's
 // "NAME/ablation"), four showcased scenarios in a living-room-like floor plan
 // with a hall behind a door, seeded pseudo-random trajectories whose
 // human_in_view is computed from the camera's field of view. Same seed, same bytes.
 import { mkdirSync, renameSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
+import { aggregates, claimsResults, episodeTable } from './fixture-claims.mjs';
 
-const [outDir, seedArg = '1', episodesArg = '8'] = process.argv.slice(2);
+const [outDir, seedArg = '1', episodesArg = '8', seedsArg = '3'] = process.argv.slice(2);
 const SEED = Number(seedArg);
 // Episodes drawn per trajectory plot; the paper's manifest has 50 per combination.
 const EPISODES_SHOWN = Number(episodesArg);
-if (!outDir || !Number.isInteger(SEED) || !Number.isInteger(EPISODES_SHOWN) || EPISODES_SHOWN < 1) {
-  process.stderr.write('usage: node make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT]\n');
+const LEGACY = seedsArg === 'legacy';
+const TRAINING_SEEDS = LEGACY ? [null] : Array.from({ length: Number(seedsArg) }, (_, k) => k + 1);
+if (!outDir || !Number.isInteger(SEED) || !Number.isInteger(EPISODES_SHOWN) || EPISODES_SHOWN < 1
+  || (!LEGACY && !(Number.isInteger(Number(seedsArg)) && Number(seedsArg) >= 1))) {
+  process.stderr.write('usage: node make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT] [TRAINING_SEEDS | legacy]\n');
   process.exit(2);
 }
 
@@ -236,8 +243,10 @@ function rates() {
     const combos = [];
     if (!ABLATIONS.includes(config)) for (const scene of SCENES) for (const mode of [1, 2, 3, 4]) combos.push({ scene, mode, scenario: null });
     for (const sc of SCENARIOS) combos.push({ scene: 'living_room', mode: 5, scenario: sc.scenario });
-    for (const { scene, mode, scenario } of combos) {
-      const r = stream(`rates/${config}/${scene}/${mode}/${scenario}`);
+    for (const seed of TRAINING_SEEDS) for (const { scene, mode, scenario } of combos) {
+      const r = stream(`rates/${config}/${scene}/${mode}/${scenario}${seed === null ? '' : `/seed${seed}`}`);
+      // A training seed makes its network better or worse everywhere (the seed effect).
+      const seedEffect = seed === null ? 1 : Math.exp(stream(`seed-effect/${config}`, seed).normal(0, 0.3));
       const n = 50;
       // Mode 4 (no human) is easiest, mode 5 (the demonstrated human) next, as in the paper.
       const easier = mode === 4 ? 0.5 : mode === 5 ? 0.7 : 1;
@@ -245,17 +254,17 @@ function rates() {
       const kinds = { wall: 0, furniture: 0, human: 0 };
       for (let e = 0; e < n; e++) {
         const u = r.uniform();
-        if (u < b.pCollision * easier) {
+        if (u < b.pCollision * easier * seedEffect) {
           col++;
           const w = r.uniform();
           const noHuman = mode === 4 || withoutHuman(config);
           const kind = noHuman ? (w < 0.5 || withoutFurniture(config) ? 'wall' : 'furniture') : w < 0.3 ? 'wall' : w < 0.65 && !withoutFurniture(config) ? 'furniture' : 'human';
           kinds[kind]++;
-        } else if (u < (b.pCollision + b.pTimeout) * easier) to++;
+        } else if (u < (b.pCollision + b.pTimeout) * easier * seedEffect) to++;
         else s++;
       }
       rows.push({
-        config, human_mode: mode, scene, scenario, episodes: n,
+        config, ...(seed === null ? {} : { seed }), human_mode: mode, scene, scenario, episodes: n,
         success: s / n, collision: col / n, timeout: to / n,
         success_ci: wilson(s, n), collision_ci: wilson(col, n), timeout_ci: wilson(to, n),
         collisions_by_kind: kinds,
@@ -270,14 +279,15 @@ function frechet() {
   for (const sc of SCENARIOS) {
     for (const config of [...CONFIGS, ...ABLATIONS]) {
       const b = BEHAVIOUR[config];
-      for (let episode = 0; episode < 12; episode++) {
-        const r = stream(`frechet/${sc.scenario}/${config}`, episode);
+      for (const seed of TRAINING_SEEDS) for (let episode = 0; episode < (seed === null ? 12 : 8); episode++) {
+        const r = stream(`frechet/${sc.scenario}/${config}${seed === null ? '' : `/seed${seed}`}`, episode);
+        const seedEffect = seed === null ? 1 : Math.exp(stream(`seed-effect/${config}`, seed).normal(0, 0.3));
         const tMean = sc.scenario === 'room_exit_walking' ? 0.6 : 0.93;
         const t = Math.min(1, Math.max(0.05, r.normal(tMean, sc.scenario === 'room_exit_walking' ? 0.15 : 0.06)));
-        const f = b.f * Math.exp(r.normal(0, 0.35));
+        const f = b.f * seedEffect * Math.exp(r.normal(0, 0.35));
         const full = f + Math.abs(r.normal(0.4, 0.3)) * (1 - t) + 0.02;
         rows.push({
-          scenario: sc.scenario, config, episode, t_star: round(t), f_t_star_m: round(f),
+          scenario: sc.scenario, config, ...(seed === null ? {} : { seed }), episode, t_star: round(t), f_t_star_m: round(f),
           frechet_m: round(full), discrete_frechet_m: round(full + Math.abs(r.normal(0.02, 0.015))),
           direction: sc.scenario === 'couch_static' ? 'reversed' : 'forward',
         });
@@ -312,7 +322,7 @@ function social() {
   return rows;
 }
 
-function claims(rateRows, frechetRows) {
+function legacyClaims(rateRows, frechetRows) {
   const pooled = (config, pred = () => true) => {
     const sel = rateRows.filter((r) => r.config === config && pred(r));
     const n = sel.reduce((a, r) => a + r.episodes, 0);
@@ -380,5 +390,12 @@ writeJson('rates.json', rateRows);
 writeJson('frechet.json', frechetRows);
 writeJson('social.json', social());
 writeJson('trajectories.json', trajectories());
-writeJson('claims.json', claims(rateRows, frechetRows));
-process.stdout.write(`fixture: wrote 6 files to ${outDir}\n`);
+if (LEGACY) {
+  writeJson('claims.json', legacyClaims(rateRows, frechetRows));
+  process.stdout.write(`fixture: wrote 6 files (legacy claims) to ${outDir}\n`);
+} else {
+  const table = episodeTable(rateRows, frechetRows);
+  writeJson('claims.json', claimsResults(table));
+  writeJson('aggregates.json', aggregates(table));
+  process.stdout.write(`fixture: wrote 7 files (${TRAINING_SEEDS.length} training seeds) to ${outDir}\n`);
+}

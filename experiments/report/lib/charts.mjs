@@ -36,8 +36,18 @@ async function toSvg(vlSpec) {
 const X_TITLE = 'share of evaluation episodes';
 
 // colours: the page's configuration -> colour map; a square of it stands before each name.
-export async function ratesChart(summary, configs, colours) {
+// seeds: rateSeeds()'s rows, drawn as open dots (one per training seed) at the
+// success|collision and collision|timeout boundaries; empty draws none.
+export async function ratesChart(summary, configs, colours, seeds = []) {
   const values = [];
+  const seedList = [...new Set(seeds.map((s) => s.seed))].sort((a, b) => a - b);
+  // Seeds side by side across the bar's height, so that equal rates stay visible apart.
+  const seedOffset = (seed) => (seedList.length < 2 ? 0 : -1 + (2 * seedList.indexOf(seed)) / (seedList.length - 1));
+  for (const s of seeds) {
+    const group = BEHAVIOUR_GROUPS.find((g) => g.key === s.behaviour).label;
+    values.push({ kind: 'seed', group, config: s.config, seed: s.seed, x: s.success, offset: seedOffset(s.seed), what: 'success' });
+    values.push({ kind: 'seed', group, config: s.config, seed: s.seed, x: 1 - s.timeout, offset: seedOffset(s.seed), what: 'timeout' });
+  }
   for (const r of summary) {
     const group = BEHAVIOUR_GROUPS.find((g) => g.key === r.behaviour).label;
     values.push({ kind: 'swatch', group, config: r.config, x: 0, swatch: colours.get(r.config) });
@@ -96,6 +106,16 @@ export async function ratesChart(summary, configs, colours) {
           mark: { type: 'errorbar', ticks: { size: 8 }, thickness: 1.2, color: '#111' },
           encoding: { y, x: { field: 'lo', type: 'quantitative', title: X_TITLE }, x2: { field: 'hi' } },
         },
+        ...(seeds.length ? [{
+          data: of('seed'),
+          name: 'seed_dots',
+          mark: { type: 'point', shape: 'circle', size: 22, filled: true, fill: 'white', stroke: '#111', strokeWidth: 1, opacity: 1 },
+          encoding: {
+            y, x: { field: 'x', type: 'quantitative', title: X_TITLE },
+            yOffset: { field: 'offset', type: 'quantitative', scale: { domain: [-1.6, 1.6] } },
+            tooltip: [{ field: 'seed', title: 'training seed' }, { field: 'what' }],
+          },
+        }] : []),
         {
           data: of('swatch'),
           mark: { type: 'square', size: 64, xOffset: -8, opacity: 1 },
@@ -132,12 +152,20 @@ function jitter(k) {
 }
 
 // Box plots with the episodes drawn as points, one panel per scenario and one for all.
-export async function distributionChart(rows, { field, title, domain, scenarios, configs, colours }) {
-  const values = rows.map((r) => ({ scenario: r.scenario, config: r.config, value: r[field], jitter: jitter(r.episode + 1) }));
+// seeds: frechetSeeds()'s rows (scenario null: over all scenarios), drawn as
+// open diamonds, one per training seed; empty draws none.
+export async function distributionChart(rows, { field, title, domain, scenarios, configs, colours, seeds = [] }) {
+  const values = rows.map((r) => ({ kind: 'episode', scenario: r.scenario, config: r.config, value: r[field], jitter: jitter(r.episode + 1 + 1000 * (r.seed ?? 0)) }));
   // Fig. 7d pools all scenarios per configuration: a last panel does the same.
   const ALL = 'all scenarios';
   const panels = scenarios.length > 1 ? [...scenarios, ALL] : scenarios;
   if (scenarios.length > 1) values.push(...values.map((v) => ({ ...v, scenario: ALL })));
+  const seedList = [...new Set(seeds.map((s) => s.seed))].sort((a, b) => a - b);
+  for (const s of seeds) {
+    if (s.scenario === null && scenarios.length < 2) continue;
+    const offset = seedList.length < 2 ? 0 : -2 + (4 * seedList.indexOf(s.seed)) / (seedList.length - 1);
+    values.push({ kind: 'seed', scenario: s.scenario ?? ALL, config: s.config, value: s.value, jitter: offset, seed: s.seed });
+  }
   const x = {
     field: 'config', type: 'nominal', sort: configs, title: null,
     axis: { labelAngle: -50, labelFontSize: 10 },
@@ -153,6 +181,7 @@ export async function distributionChart(rows, { field, title, domain, scenarios,
       height: 190,
       layer: [
         {
+          transform: [{ filter: "datum.kind === 'episode'" }],
           mark: { type: 'boxplot', extent: 1.5, size: 14, outliers: false, median: { color: '#111' }, rule: { color: '#555' } },
           encoding: {
             x,
@@ -161,6 +190,7 @@ export async function distributionChart(rows, { field, title, domain, scenarios,
           },
         },
         {
+          transform: [{ filter: "datum.kind === 'episode'" }],
           mark: { type: 'circle', size: 10, opacity: 0.55, color: '#222' },
           encoding: {
             x,
@@ -168,6 +198,17 @@ export async function distributionChart(rows, { field, title, domain, scenarios,
             y: { field: 'value', type: 'quantitative' },
           },
         },
+        ...(seeds.length ? [{
+          name: 'seed_dots',
+          transform: [{ filter: "datum.kind === 'seed'" }],
+          mark: { type: 'point', shape: 'diamond', size: 46, filled: true, fill: 'white', stroke: '#111', strokeWidth: 1.2, opacity: 1 },
+          encoding: {
+            x,
+            xOffset: { field: 'jitter', type: 'quantitative', scale: { domain: [-3.2, 3.2] } },
+            y: { field: 'value', type: 'quantitative' },
+            tooltip: [{ field: 'seed', title: 'training seed' }, { field: 'value', format: '.3f' }],
+          },
+        }] : []),
       ],
     },
     config: baseConfig,

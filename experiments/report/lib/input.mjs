@@ -229,8 +229,8 @@ function checkRates(rates) {
     if (Math.abs(collisions - r.collision * n) > RATE_TOL * n + 0.5) {
       c.err(kp, `counts add up to ${collisions} collisions, but collision ${r.collision} x ${n} episodes = ${r.collision * n}`);
     }
-    const key = JSON.stringify([config, mode, scene, scenario]);
-    if (seen.has(key)) c.err(p, `duplicate row for config ${config}, human_mode ${mode}, scene ${scene}, scenario ${scenario}`);
+    const key = JSON.stringify([config, mode, scene, scenario, r.seed ?? null]);
+    if (seen.has(key)) c.err(p, `duplicate row for config ${config}, human_mode ${mode}, scene ${scene}, scenario ${scenario}${r.seed === undefined ? '' : `, seed ${r.seed}`}`);
     seen.add(key);
   });
   return rates;
@@ -327,9 +327,11 @@ function checkTrajectories(doc) {
   return doc;
 }
 
-function checkClaims(rows) {
+// The old claims.json (a list of {claim, paper, ours, holds}: one seed, point
+// estimates) is read only until the analysis stage writes the claims module's
+// results; it switches the report to its legacy form (README: "Input schema").
+function checkLegacyClaims(rows) {
   const c = checker('claims.json');
-  c.array(rows, '');
   rows.forEach((r, k) => {
     const p = `[${k}]`;
     c.string(...c.field(r, 'claim', p));
@@ -337,18 +339,166 @@ function checkClaims(rows) {
     c.string(...c.field(r, 'ours', p), false);
     c.nullable(...c.field(r, 'holds', p), c.bool);
   });
-  return rows;
+  return { legacy: true, statistics: null, claims: rows };
+}
+
+export const VERDICTS = ['supported', 'contradicted', 'inconclusive', 'not evaluated'];
+const COMPARES = ['best_of_set', 'less', 'greater', 'not_worse', 'at_least', 'at_most'];
+
+// {point, ci: [lo, hi]} as claims/src/output.cpp writes it; a non-finite figure is null.
+function checkInterval(c, v, p, { nullable = false, min = -Infinity, max = Infinity } = {}) {
+  const num = (x, q) => (nullable && x === null ? null : c.number(x, q, { min, max }));
+  const point = num(...c.field(v, 'point', p));
+  const [ci, cp] = c.field(v, 'ci', p);
+  if (!Array.isArray(ci) || ci.length !== 2) c.err(cp, 'expected an interval [lo, hi]');
+  const lo = num(ci[0], `${cp}[0]`), hi = num(ci[1], `${cp}[1]`);
+  if (lo !== null && hi !== null && lo > hi) c.err(cp, `lower bound ${lo} exceeds upper bound ${hi}`);
+  return { point, lo, hi };
+}
+
+function checkFigure(c, f, p) {
+  c.string(...c.field(f, 'operand', p));
+  c.string(...c.field(f, 'metric', p));
+  c.number(...c.field(f, 'seeds', p), { min: 1, integer: true });
+  const n = c.number(...c.field(f, 'episodes', p), { min: 1, integer: true });
+  const before = c.number(...c.field(f, 'episodes_before_where', p), { min: 0, integer: true });
+  if (before < n) c.err(`${p}.episodes_before_where`, `${before} is fewer than the ${n} episodes kept`);
+  checkInterval(c, ...c.field(f, 'mean', p), { nullable: true });
+  checkInterval(c, ...c.field(f, 'iqm', p), { nullable: true });
+  c.nullable(...c.field(f, 't_star', p), (v, q) => checkInterval(c, v, q, { nullable: true, min: 0, max: 1 }));
+}
+
+// The verdict a test's interval gives (experiments/claims/README.md, "Verdicts").
+export function verdictOf(lo, hi, boundary, side) {
+  const above = lo > boundary, below = hi < boundary;
+  if (side === 'above') return above ? 'supported' : below ? 'contradicted' : 'inconclusive';
+  return below ? 'supported' : above ? 'contradicted' : 'inconclusive';
+}
+
+// A claim is the conjunction of its tests.
+export function claimVerdictOf(verdicts) {
+  if (verdicts.includes('contradicted')) return 'contradicted';
+  if (verdicts.includes('not evaluated')) return 'not evaluated';
+  return verdicts.every((v) => v === 'supported') ? 'supported' : 'inconclusive';
+}
+
+function checkTest(c, t, p) {
+  c.oneOf(...c.field(t, 'compare', p), COMPARES);
+  c.oneOf(...c.field(t, 'aggregate', p), ['mean', 'iqm', 'median']);
+  const verdict = c.oneOf(...c.field(t, 'verdict', p), VERDICTS);
+  c.string(...c.field(t, 'summary', p));
+  if (verdict === 'not evaluated') {
+    c.string(...c.field(t, 'reason', p));
+    return verdict;
+  }
+  c.string(...c.field(t, 'statement', p));
+  const [value, vp] = c.field(t, 'value', p);
+  const { lo, hi } = checkInterval(c, value, vp);
+  const boundary = c.number(...c.field(t, 'boundary', p));
+  const side = c.oneOf(...c.field(t, 'claimed_side', p), ['above', 'below']);
+  const unit = c.oneOf(...c.field(t, 'unit', p), ['seed', 'episode']);
+  const seeds = c.number(...c.field(t, 'seeds', p), { min: 1, integer: true });
+  c.number(...c.field(t, 'episodes', p), { min: 1, integer: true });
+  const fewest = c.number(...c.field(t, 'fewest_seeds', p), { min: 1, integer: true });
+  if (fewest > seeds) c.err(`${p}.fewest_seeds`, `${fewest} exceeds the test's ${seeds} seeds`);
+  if ((unit === 'seed') !== (fewest >= 2)) c.err(`${p}.unit`, `unit "${unit}" with fewest_seeds ${fewest} (episodes are the unit below two seeds)`);
+  c.nullable(...c.field(t, 'probability_of_improvement', p), (v, q) => checkInterval(c, v, q, { min: 0, max: 1 }));
+  const [figures, fp] = c.field(t, 'figures', p);
+  c.array(figures, fp, 1).forEach((f, k) => checkFigure(c, f, `${fp}[${k}]`));
+  const expected = verdictOf(lo, hi, boundary, side);
+  if (verdict !== expected) c.err(`${p}.verdict`, `"${verdict}", but the interval [${lo}, ${hi}] against ${boundary} (claimed ${side}) gives "${expected}"`);
+  return verdict;
+}
+
+// claims.json: the claims module's results_json (experiments/claims/src/output.cpp).
+function checkClaims(doc) {
+  const c = checker('claims.json');
+  if (Array.isArray(doc)) return checkLegacyClaims(doc);
+  const [stats, sp] = c.field(doc, 'statistics', '');
+  c.string(...c.field(stats, 'claims_file', sp));
+  c.number(...c.field(stats, 'resamples', sp), { min: 1, integer: true });
+  const confidence = c.number(...c.field(stats, 'confidence', sp), { min: 0, max: 1 });
+  if (confidence === 0 || confidence === 1) c.err(`${sp}.confidence`, 'expected a value strictly between 0 and 1');
+  c.number(...c.field(stats, 'seed', sp), { integer: true });
+  c.string(...c.field(stats, 'method', sp));
+  const [claims, cp] = c.field(doc, 'claims', '');
+  const ids = new Set();
+  c.array(claims, cp).forEach((r, k) => {
+    const p = `${cp}[${k}]`;
+    const id = c.string(...c.field(r, 'id', p));
+    if (ids.has(id)) c.err(`${p}.id`, `second claim with id ${id}`);
+    ids.add(id);
+    c.string(...c.field(r, 'claim', p));
+    c.string(...c.field(r, 'paper', p));
+    const verdict = c.oneOf(...c.field(r, 'verdict', p), VERDICTS);
+    c.string(...c.field(r, 'ours', p), false);
+    const holds = c.nullable(...c.field(r, 'holds', p), c.bool);
+    const [tests, tp] = c.field(r, 'tests', p);
+    const verdicts = c.array(tests, tp, 1).map((t, j) => checkTest(c, t, `${tp}[${j}]`));
+    if (verdict !== claimVerdictOf(verdicts)) c.err(`${p}.verdict`, `"${verdict}", but its tests give "${claimVerdictOf(verdicts)}"`);
+    const expected = verdict === 'supported' ? true : verdict === 'contradicted' ? false : null;
+    if (holds !== expected) c.err(`${p}.holds`, `${holds} does not match the verdict "${verdict}"`);
+  });
+  return { legacy: false, statistics: stats, claims };
+}
+
+// aggregates.json: the claims module's aggregates_json (experiments/claims/src/aggregates.cpp).
+function checkAggregates(doc) {
+  const c = checker('aggregates.json');
+  const [stats, sp] = c.field(doc, 'statistics', '');
+  c.number(...c.field(stats, 'resamples', sp), { min: 1, integer: true });
+  c.number(...c.field(stats, 'confidence', sp), { min: 0, max: 1 });
+  c.number(...c.field(stats, 'seed', sp), { integer: true });
+  const [rows, rp] = c.field(doc, 'rows', '');
+  const seen = new Set();
+  c.array(rows, rp).forEach((r, k) => {
+    const p = `${rp}[${k}]`;
+    const config = c.string(...c.field(r, 'config', p));
+    const population = c.oneOf(...c.field(r, 'population', p), ['random', 'scenario']);
+    const metric = c.string(...c.field(r, 'metric', p));
+    const unit = c.oneOf(...c.field(r, 'unit', p), ['seed', 'episode']);
+    const seeds = c.number(...c.field(r, 'seeds', p), { min: 1, integer: true });
+    c.number(...c.field(r, 'episodes', p), { min: 1, integer: true });
+    if ((unit === 'seed') !== (seeds >= 2)) c.err(`${p}.unit`, `unit "${unit}" with ${seeds} seeds (episodes are the unit below two seeds)`);
+    checkInterval(c, ...c.field(r, 'mean', p), { nullable: true });
+    checkInterval(c, ...c.field(r, 'iqm', p), { nullable: true });
+    const tStar = c.nullable(...c.field(r, 't_star', p), (v, q) => checkInterval(c, v, q, { nullable: true, min: 0, max: 1 }));
+    // t* stands beside every f(t*): f alone rewards leaving the demonstration at once.
+    if (metric === 'f_t_star_m' && tStar === null) c.err(`${p}.t_star`, 'f(t*) without the t* of the same episodes');
+    const key = JSON.stringify([config, population, metric]);
+    if (seen.has(key)) c.err(p, `duplicate row for config ${config}, population ${population}, metric ${metric}`);
+    seen.add(key);
+  });
+  return doc;
+}
+
+// The training seed of a rates or frechet row: required with the new claims.json, absent with the legacy one.
+function checkSeeds(file, rows, required) {
+  const c = checker(file);
+  rows.forEach((r, k) => {
+    const has = Object.prototype.hasOwnProperty.call(r, 'seed');
+    if (required && !has) c.err(`[${k}].seed`, 'field is missing (the training seed; claims.json is in the claims module\'s format)');
+    if (!required && has) c.err(`[${k}].seed`, 'a training seed, but claims.json is in the old format (a list): write both new or neither');
+    if (has) c.number(r.seed, `[${k}].seed`, { integer: true });
+  });
 }
 
 // Loads every input; throws InputError on the first problem found.
 export function loadAnalysis(dir) {
   const run = checkRun(readJson(dir, 'run.json'));
+  const claims = checkClaims(readJson(dir, 'claims.json'));
+  const rates = readJson(dir, 'rates.json');
+  checkSeeds('rates.json', checker('rates.json').array(rates, '', 1), !claims.legacy);
+  const frechet = readJson(dir, 'frechet.json');
+  checkSeeds('frechet.json', checker('frechet.json').array(frechet, ''), !claims.legacy);
   return {
     run,
-    rates: checkRates(readJson(dir, 'rates.json')),
-    frechet: checkFrechet(readJson(dir, 'frechet.json'), run.frechet),
+    claims,
+    rates: checkRates(rates),
+    frechet: checkFrechet(frechet, run.frechet),
     social: checkSocial(readJson(dir, 'social.json')),
     trajectories: checkTrajectories(readJson(dir, 'trajectories.json')),
-    claims: checkClaims(readJson(dir, 'claims.json')),
+    // With the legacy claims.json there is no aggregate table yet.
+    aggregates: claims.legacy ? null : checkAggregates(readJson(dir, 'aggregates.json')),
   };
 }

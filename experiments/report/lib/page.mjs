@@ -54,11 +54,24 @@ table.data tr.sep td { border-top: 2px solid #9aa; }
 details { margin: 6px 0 10px; }
 summary { cursor: pointer; color: #1f5fbf; }
 .verdict { display: inline-block; padding: 1px 8px; border-radius: 3px; font-weight: 600; white-space: nowrap; }
-.verdict.holds { background: #dff1dc; color: #1d5e1d; border: 1px solid #7cbf74; }
-.verdict.fails { background: #fbe0df; color: #8d1717; border: 1px solid #e08a87; }
-.verdict.unknown { background: #ececec; color: #4a4a4a; border: 1px solid #b9b9b9; }
+.verdict.holds, .verdict.supported { background: #dff1dc; color: #1d5e1d; border: 1px solid #7cbf74; }
+.verdict.fails, .verdict.contradicted { background: #fbe0df; color: #8d1717; border: 1px solid #e08a87; }
+.verdict.inconclusive { background: #fff3cd; color: #6b4e00; border: 1px dashed #c9a227; }
+.verdict.not-evaluated { background: #ececec; color: #4a4a4a; border: 1px dotted #9a9a9a; font-weight: normal; }
+p.verdict-counts .verdict { margin: 0 2px 0 10px; }
 table.claims td { text-align: left; white-space: normal; vertical-align: top; }
 table.claims td.v { white-space: nowrap; }
+table.claims td.paper { color: #444; font-style: italic; max-width: 320px; }
+table.claims td.fig { min-width: 300px; max-width: 520px; }
+table.claims td.n { white-space: nowrap; }
+table.claims tr.claim-first td { border-top: 2px solid #9aa; }
+table.claims .statement { font-family: "DejaVu Sans Mono", monospace; font-size: 12px; color: #333; }
+.one-seed { color: #8a4b00; font-style: italic; }
+.few-seeds { color: #555; }
+p.legacy { border-left: 3px solid #c9a227; padding-left: 8px; }
+table.aggregates tr.metric th { background: #20303f; color: #f3f3f3; text-align: left; font-size: 13px; }
+table.aggregates tr.sub th { background: #eef1f4; font-weight: normal; font-size: 12px; }
+table.aggregates td.tstar { background: #f6f8fb; }
 p.note { font-size: 13px; color: #444; max-width: 1100px; }
 `;
 
@@ -80,17 +93,117 @@ function header(run) {
 <div class="facts-row"><table class="facts">${facts.map(([k, v]) => `<tr><th scope="row">${esc(k)}</th><td>${esc(v)}</td></tr>`).join('')}</table>${stages}</div></header>`;
 }
 
-function claimsSection(claims) {
+const VERDICT_BADGE = {
+  supported: ['supported', '✔ supported'],
+  contradicted: ['contradicted', '✘ contradicted'],
+  inconclusive: ['inconclusive', '? inconclusive'],
+  'not evaluated': ['not-evaluated', '– not evaluated'],
+};
+const verdictBadge = (v) => `<span class="verdict ${VERDICT_BADGE[v][0]}" data-verdict="${esc(v)}">${VERDICT_BADGE[v][1]}</span>`;
+
+// The old claims.json (one seed, point estimates): shown as it was, marked as such.
+function legacyClaimsSection(claims) {
   const verdict = (h) => (h === true ? '<span class="verdict holds">✔ holds</span>'
     : h === false ? '<span class="verdict fails">✘ does not hold</span>'
-      : '<span class="verdict unknown">– not evaluated</span>');
+      : '<span class="verdict not-evaluated">– not evaluated</span>');
   const counts = [claims.filter((c) => c.holds === true).length, claims.filter((c) => c.holds === false).length,
     claims.filter((c) => c.holds === null).length];
-  return `<section id="sec-claims"><h2>Paper vs us</h2>
+  return `<section id="sec-claims" data-claims-format="legacy"><h2>Paper vs us</h2>
+<p class="note legacy">claims.json is in the old format: each claim decided on point estimates of one training seed, without intervals.
+The analysis stage has not yet written the claims module's results (verdicts over training seeds).</p>
 <p class="note">${counts[0]} of ${claims.length} claims hold, ${counts[1]} do not, ${counts[2]} not evaluated.</p>
 <table class="data claims" id="table-claims"><tr><th class="t">claim</th><th class="t">paper</th><th class="t">ours</th><th class="t">verdict</th></tr>
 ${claims.map((c) => `<tr><td>${esc(c.claim)}</td><td>${esc(c.paper)}</td><td>${esc(c.ours)}</td><td class="v">${verdict(c.holds)}</td></tr>`).join('\n')}
 </table>${links('claims')}</section>`;
+}
+
+const signed = (v) => (v === null ? '–' : (v >= 0 ? '+' : '−') + Math.abs(v).toFixed(3));
+const plain = (v) => (v === null ? '–' : v < 0 ? `−${Math.abs(v).toFixed(3)}` : v.toFixed(3));
+
+// One test of a claim: the figure, its interval against the claimed side, and what stands behind it.
+function testCells(t) {
+  if (t.verdict === 'not evaluated') {
+    return `<td class="t fig" colspan="3">${esc(t.reason)}</td>`;
+  }
+  const [lo, hi] = t.value.ci;
+  const claimed = `${t.claimed_side === 'above' ? '&gt;' : '&lt;'} ${plain(t.boundary)}`;
+  const poi = t.probability_of_improvement
+    ? `${t.probability_of_improvement.point.toFixed(2)} <span class="ci">[${t.probability_of_improvement.ci[0].toFixed(2)}, ${t.probability_of_improvement.ci[1].toFixed(2)}]</span>`
+    : '–';
+  const unit = t.unit === 'episode'
+    ? `<span class="one-seed">one seed: interval over episodes</span>`
+    : `${t.fewest_seeds < 10 ? `<span class="few-seeds" title="fewer than 10 seeds: the interval is narrower than its confidence says">${t.fewest_seeds} seeds per configuration*</span>` : `${t.fewest_seeds} seeds per configuration`}`;
+  return `<td class="t fig"><span class="statement">${esc(t.statement)}</span><br><b>${signed(t.value.point)}</b> <span class="ci">[${signed(lo)}, ${signed(hi)}]</span>, claimed ${claimed}</td>`
+    + `<td>${poi}</td><td class="t n">${t.seeds} seeds, ${t.episodes} episodes<br>${unit}</td>`;
+}
+
+function claimsSection(doc) {
+  if (doc.legacy) return legacyClaimsSection(doc.claims);
+  const { claims, statistics: st } = doc;
+  const count = (v) => claims.filter((c) => c.verdict === v).length;
+  const rows = claims.map((c) => {
+    const n = c.tests.length;
+    return c.tests.map((t, k) => `<tr class="${k === 0 ? 'claim-first' : 'claim-more'}" data-claim="${esc(c.id)}" data-verdict="${esc(c.verdict)}">`
+      + (k === 0 ? `<td class="t" rowspan="${n}">${esc(c.claim)}</td><td class="t paper" rowspan="${n}">${esc(c.paper)}</td><td class="v" rowspan="${n}">${verdictBadge(c.verdict)}</td>` : '')
+      + `${n > 1 ? `<td class="v test">${verdictBadge(t.verdict)}</td>` : '<td class="v test"></td>'}${testCells(t)}</tr>`).join('\n');
+  }).join('\n');
+  const fewSeeds = claims.some((c) => c.tests.some((t) => t.unit === 'seed' && t.fewest_seeds < 10));
+  const oneSeed = claims.some((c) => c.tests.some((t) => t.unit === 'episode'));
+  const pct0 = `${(100 * st.confidence).toFixed(0)} %`;
+  return `<section id="sec-claims" data-claims-format="results"><h2>Paper vs us</h2>
+<p class="note verdict-counts">${claims.length} claims: ${verdictBadge('supported')} ${count('supported')} ${verdictBadge('contradicted')} ${count('contradicted')} ${verdictBadge('inconclusive')} ${count('inconclusive')} ${verdictBadge('not evaluated')} ${count('not evaluated')}</p>
+<table class="data claims" id="table-claims"><tr><th class="t">claim (ours)</th><th class="t">paper</th><th class="t">verdict</th><th class="t">test</th><th class="t">figure [${pct0} interval], claimed side</th><th>P(improvement)</th><th class="t">behind it</th></tr>
+${rows}
+</table>
+<p class="note">Supported: the ${pct0} interval of the figure lies on the claimed side of the boundary; contradicted: on the other side; inconclusive: it touches or spans the boundary.
+A claim of several tests is their conjunction (the test column shows each). Units are training seeds (episodes averaged within a seed and stratum first);
+with one seed the interval is over episodes and says how sure we are of these networks, not of the training method.
+${fewSeeds ? '* Fewer than 10 seeds per configuration: the percentile bootstrap\'s intervals are narrower than their confidence says (measured coverage in experiments/claims/README.md). ' : ''}${oneSeed ? 'One seed: see above. ' : ''}
+P(improvement): the probability that a seed of the deciding configuration beats one of the other side, per stratum (Agarwal et al. 2021).</p>
+<p class="note stats">${esc(st.method)}; ${st.resamples} resamples, seed ${st.seed}; claims file ${esc(st.claims_file)}.</p>
+${links('claims', 'table (one row per test)')}</section>`;
+}
+
+// The aggregate table: per metric, configuration and population the mean and the IQM with their intervals; t* beside f(t*).
+const AGGREGATE_LABELS = {
+  success: 'success rate', collision: 'collision rate', timeout: 'timeout rate', collision_human: 'collision with the human',
+  collision_wall: 'collision with a wall', collision_furniture: 'collision with furniture', t_star: 't* (fraction of path)',
+  f_t_star_m: 'f(t*) / m', frechet_m: 'Fréchet distance / m', discrete_frechet_m: 'discrete Fréchet distance / m',
+};
+const MAIN_AGGREGATES = ['success', 'collision', 'timeout', 't_star', 'f_t_star_m'];
+
+function aggregateSection(rows, stats, colours) {
+  if (stats === null) {
+    return '<section id="sec-aggregates"><h2>Aggregates over training seeds</h2><p class="note empty" id="no-aggregates">This analysis wrote no aggregates.json (claims.json in the old format).</p></section>';
+  }
+  const iv = (v, lo, hi, d) => (v === null ? '–' : `${num(v, d)} <span class="ci">[${num(lo, d)}, ${num(hi, d)}]</span>`);
+  const table = (metrics, id) => {
+    const body = [];
+    for (const m of metrics) {
+      const sel = rows.filter((r) => r.metric === m);
+      const d = m.endsWith('_m') || m === 't_star' ? 3 : 3;
+      const tHead = m === 'f_t_star_m' ? '<th>t* mean [CI] of the same episodes</th>' : '';
+      body.push(`<tr class="metric" data-metric="${esc(m)}"><th class="t" colspan="${m === 'f_t_star_m' ? 8 : 7}">${esc(AGGREGATE_LABELS[m] ?? m)}</th></tr>`);
+      body.push(`<tr class="sub"><th class="t">config</th><th class="t">population</th><th class="t">unit</th><th>seeds</th><th>episodes</th><th>mean [CI]</th><th>IQM [CI]</th>${tHead}</tr>`);
+      for (const r of sel) {
+        body.push(`<tr data-metric="${esc(m)}" data-unit="${esc(r.unit)}"><td class="t">${configName(r.config, colours)}</td><td class="t">${r.population === 'random' ? 'random (modes 1-4)' : 'scenarios (mode 5)'}</td>`
+          + `<td class="t">${r.unit === 'episode' ? '<span class="one-seed">one seed: over episodes</span>' : 'seed'}</td><td>${r.seeds}</td><td>${r.episodes}</td>`
+          + `<td>${iv(r.mean, r.mean_ci_lo, r.mean_ci_hi, d)}</td><td>${iv(r.iqm, r.iqm_ci_lo, r.iqm_ci_hi, d)}</td>`
+          + `${m === 'f_t_star_m' ? `<td class="tstar">${iv(r.t_star, r.t_star_ci_lo, r.t_star_ci_hi, 2)}</td>` : ''}</tr>`);
+      }
+    }
+    return `<table class="data aggregates" id="${id}">${body.join('\n')}</table>`;
+  };
+  const metrics = [...new Set(rows.map((r) => r.metric))];
+  const main = metrics.filter((m) => MAIN_AGGREGATES.includes(m));
+  const rest = metrics.filter((m) => !MAIN_AGGREGATES.includes(m));
+  return `<section id="sec-aggregates"><h2>Aggregates over training seeds</h2>
+<p class="note">Per configuration and population: the mean and the interquartile mean (IQM: the mean of the middle half) over the units, with ${(100 * stats.confidence).toFixed(0)} % stratified-bootstrap intervals
+(${stats.resamples} resamples, seed ${stats.seed}). The unit is the training seed, its episodes averaged within each stratum (human mode or scenario) first; with one seed the units are episodes.
+f(t*) alone rewards leaving the demonstration at once (t* near 0 gives f near 0): t* of the same episodes stands beside it.</p>
+${table(main, 'table-aggregates')}
+${rest.length ? `<details><summary>Further metrics (${rest.length})</summary>${table(rest, 'table-aggregates-more')}</details>` : ''}
+${links('aggregates')}</section>`;
 }
 
 // A configuration's name, whole, with its colour before it; it may wrap after
@@ -188,8 +301,9 @@ export function page(parts) {
 <body>
 ${header(run)}
 <main>
-<nav><a href="#sec-claims">Paper vs us</a><a href="#sec-trajectories">Trajectories</a><a href="#sec-rates">Rates</a><a href="#sec-frechet">Fréchet</a><a href="#sec-social">Social metrics</a><a href="tables/run.json">run.json</a></nav>
+<nav><a href="#sec-claims">Paper vs us</a><a href="#sec-aggregates">Aggregates</a><a href="#sec-trajectories">Trajectories</a><a href="#sec-rates">Rates</a><a href="#sec-frechet">Fréchet</a><a href="#sec-social">Social metrics</a><a href="tables/run.json">run.json</a></nav>
 ${claimsSection(parts.claims)}
+${aggregateSection(parts.aggregateRows, parts.aggregateStats, parts.colours)}
 ${trajectorySection(parts.grid, parts.legend, parts.colours)}
 ${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows, parts.colours)}
 ${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run, parts.colours)}

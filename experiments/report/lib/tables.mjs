@@ -78,7 +78,7 @@ export function rateSummary(rates) {
 
 export function rateRowsFlat(rates) {
   return rates.map((r) => ({
-    config: r.config, human_mode: r.human_mode, behaviour: behaviourOf(r.human_mode), scene: r.scene,
+    config: r.config, ...(r.seed === undefined ? {} : { seed: r.seed }), human_mode: r.human_mode, behaviour: behaviourOf(r.human_mode), scene: r.scene,
     scenario: r.scenario, episodes: r.episodes,
     success: r.success, success_ci_lo: r.success_ci[0], success_ci_hi: r.success_ci[1],
     collision: r.collision, collision_ci_lo: r.collision_ci[0], collision_ci_hi: r.collision_ci[1],
@@ -158,10 +158,96 @@ export function socialRowsFlat(rows) {
   });
 }
 
+// Per training seed, the pooled success and timeout rates of each configuration
+// and behaviour group (Fig. 6's dots); empty when the rows carry no seed.
+export function rateSeeds(rates) {
+  const out = [];
+  if (!rates.some((r) => r.seed !== undefined)) return out;
+  const seeds = [...new Set(rates.map((r) => r.seed))].sort((a, b) => a - b);
+  for (const config of orderConfigs(rates.map((r) => r.config))) {
+    for (const group of BEHAVIOUR_GROUPS) {
+      for (const seed of seeds) {
+        const rows = rates.filter((r) => r.config === config && r.seed === seed
+          && (group.key === 'all' || behaviourOf(r.human_mode) === group.key));
+        const n = rows.reduce((a, r) => a + r.episodes, 0);
+        if (n === 0) continue;
+        const rate = (f) => rows.reduce((a, r) => a + Math.round(r[f] * r.episodes), 0) / n;
+        out.push({ config, behaviour: group.key, seed, episodes: n, success: rate('success'), collision: rate('collision'), timeout: rate('timeout') });
+      }
+    }
+  }
+  return out;
+}
+
+// Per training seed, the mean of a Fréchet field over its episodes of each
+// (scenario, configuration), and over all scenarios as the mean of those
+// (Fig. 7's seed dots; the claims module's unit: episodes averaged within a seed first).
+export function frechetSeeds(rows, field) {
+  if (!rows.some((r) => r.seed !== undefined)) return [];
+  const mean = (v) => v.reduce((a, x) => a + x, 0) / v.length;
+  const out = [];
+  const seeds = [...new Set(rows.map((r) => r.seed))].sort((a, b) => a - b);
+  for (const config of orderConfigs(rows.map((r) => r.config))) {
+    for (const seed of seeds) {
+      const own = [];
+      for (const scenario of orderOf(rows.map((r) => r.scenario))) {
+        const sel = rows.filter((r) => r.config === config && r.seed === seed && r.scenario === scenario);
+        if (sel.length === 0) continue;
+        own.push({ scenario, config, seed, episodes: sel.length, value: mean(sel.map((r) => r[field])) });
+      }
+      out.push(...own);
+      if (own.length) out.push({ scenario: null, config, seed, episodes: own.reduce((a, r) => a + r.episodes, 0), value: mean(own.map((r) => r.value)) });
+    }
+  }
+  return out;
+}
+
+// tables/claims: one row per test of a claim (a claim is the conjunction of its tests).
 export function claimRows(claims) {
-  return claims.map((c) => ({
-    claim: c.claim, paper: c.paper, ours: c.ours,
-    verdict: c.holds === true ? 'holds' : c.holds === false ? 'does not hold' : 'not evaluated',
+  if (claims.legacy) {
+    return claims.claims.map((c) => ({
+      claim: c.claim, paper: c.paper, ours: c.ours,
+      verdict: c.holds === true ? 'holds' : c.holds === false ? 'does not hold' : 'not evaluated',
+    }));
+  }
+  const rows = [];
+  for (const c of claims.claims) {
+    c.tests.forEach((t, k) => {
+      const poi = t.probability_of_improvement ?? null;
+      rows.push({
+        id: c.id, claim: c.claim, paper: c.paper, claim_verdict: c.verdict, test: k + 1, compare: t.compare,
+        aggregate: t.aggregate, verdict: t.verdict, statement: t.statement ?? null,
+        value: t.value?.point ?? null, value_ci_lo: t.value?.ci[0] ?? null, value_ci_hi: t.value?.ci[1] ?? null,
+        boundary: t.boundary ?? null, claimed_side: t.claimed_side ?? null,
+        probability_of_improvement: poi?.point ?? null, probability_of_improvement_ci_lo: poi?.ci[0] ?? null,
+        probability_of_improvement_ci_hi: poi?.ci[1] ?? null,
+        unit: t.unit ?? null, seeds: t.seeds ?? null, episodes: t.episodes ?? null, fewest_seeds: t.fewest_seeds ?? null,
+        reason: t.reason ?? null, summary: t.summary,
+      });
+    });
+  }
+  return rows;
+}
+
+// The aggregate table's metrics in the page's order; the rest follow by name.
+export const AGGREGATE_METRICS = ['success', 'collision', 'timeout', 'collision_human', 'collision_wall', 'collision_furniture',
+  't_star', 'f_t_star_m', 'frechet_m', 'discrete_frechet_m'];
+
+// tables/aggregates: aggregates.json's rows flat, in the page's order.
+export function aggregateRows(doc) {
+  if (doc === null) return [];
+  const configs = orderConfigs(doc.rows.map((r) => r.config));
+  const metrics = [...AGGREGATE_METRICS, ...[...new Set(doc.rows.map((r) => r.metric))].filter((m) => !AGGREGATE_METRICS.includes(m)).sort()];
+  const rank = (r) => [metrics.indexOf(r.metric), r.population === 'random' ? 0 : 1, configs.indexOf(r.config)];
+  const sorted = [...doc.rows].sort((a, b) => {
+    const x = rank(a), y = rank(b);
+    return x[0] - y[0] || x[1] - y[1] || x[2] - y[2];
+  });
+  return sorted.map((r) => ({
+    metric: r.metric, population: r.population, config: r.config, unit: r.unit, seeds: r.seeds, episodes: r.episodes,
+    mean: r.mean.point, mean_ci_lo: r.mean.ci[0], mean_ci_hi: r.mean.ci[1],
+    iqm: r.iqm.point, iqm_ci_lo: r.iqm.ci[0], iqm_ci_hi: r.iqm.ci[1],
+    t_star: r.t_star?.point ?? null, t_star_ci_lo: r.t_star?.ci[0] ?? null, t_star_ci_hi: r.t_star?.ci[1] ?? null,
   }));
 }
 
