@@ -20,8 +20,17 @@ const run = input('run.json');
 const rates = input('rates.json');
 const frechet = input('frechet.json');
 const traj = input('trajectories.json');
-const claims = input('claims.json');
+const claimsDoc = input('claims.json');
+// The old claims.json is a list; the claims module's results are {statistics, claims}.
+const legacy = Array.isArray(claimsDoc);
+const claims = legacy ? claimsDoc : claimsDoc.claims;
+const aggregates = legacy ? null : input('aggregates.json');
 const social = input('social.json');
+const seeded = rates.some((r) => r.seed !== undefined);
+// How each verdict of the claims module is drawn: class and text.
+const BADGES = { supported: ['supported', '✔ supported'], contradicted: ['contradicted', '✘ contradicted'],
+  inconclusive: ['inconclusive', '? inconclusive'], 'not evaluated': ['not-evaluated', '– not evaluated'] };
+
 
 const failures = [];
 const fail = (msg) => failures.push(msg);
@@ -58,7 +67,7 @@ try {
   expect(counts.scripts === 0, `page has ${counts.scripts} script elements`);
   expect(counts.remote.length === 0, `page refers to remote resources: ${counts.remote.join(', ')}`);
   for (const href of counts.links) expect(existsSync(join(reportDir, href)), `link ${href} points to a missing file`);
-  for (const t of ['rates', 'rates_summary', 'frechet', 'frechet_summary', 'social', 'social_summary', 'claims']) {
+  for (const t of ['rates', 'rates_summary', 'frechet', 'frechet_summary', 'social', 'social_summary', 'claims', ...(legacy ? [] : ['aggregates'])]) {
     expect(counts.links.includes(`tables/${t}.csv`) && counts.links.includes(`tables/${t}.json`), `no links to tables/${t}.csv and .json`);
   }
 
@@ -115,8 +124,10 @@ try {
     const svg = fig?.querySelector('svg');
     if (!svg) return null;
     const items = (cls) => [...svg.querySelectorAll(`g.${cls} > *`)];
+    // Seed dots are symbols of their own mark (name seed_dots); the episode dots and swatches are the others.
     return {
-      rect: items('mark-rect').length, symbol: items('mark-symbol').length, text: items('mark-text').map((t) => t.textContent),
+      rect: items('mark-rect').length, symbol: items('mark-symbol:not([class*="seed_dots"])').length,
+      seedDots: items('mark-symbol[class*="seed_dots"]').length, text: items('mark-text').map((t) => t.textContent),
       rule: items('mark-rule').length, box: svg.getBoundingClientRect().width,
     };
   }, id);
@@ -124,12 +135,14 @@ try {
   // Fig. 6: three segments per pooled (config, behaviour) row, and the pooled success printed.
   const groups = (mode) => ['all', (mode === 'random' || (mode >= 1 && mode <= 4)) ? 'random' : 'demo'];
   const pooled = new Map();
+  const perSeed = new Set();
   for (const r of rates) {
     for (const g of groups(r.human_mode)) {
       const key = `${r.config}/${g}`;
       const p = pooled.get(key) ?? { n: 0, k: 0 };
       p.n += r.episodes; p.k += Math.round(r.success * r.episodes);
       pooled.set(key, p);
+      if (seeded) perSeed.add(`${key}/${r.seed}`);
     }
   }
   const fig6 = await vegaMarks('fig-rates');
@@ -141,6 +154,8 @@ try {
     const labels = [...pooled.values()].map((p) => `${(100 * p.k / p.n).toFixed(0)} %`).sort();
     const drawn = fig6.text.filter((t) => t.endsWith(' %')).sort();
     expect(JSON.stringify(drawn) === JSON.stringify(labels), `#fig-rates: success labels ${drawn.join(' ')} but expected ${labels.join(' ')}`);
+    // Per training seed a dot at the success|collision and one at the collision|timeout boundary of each bar.
+    expect(fig6.seedDots === 2 * perSeed.size, `#fig-rates: ${fig6.seedDots} per-seed dots, expected ${2 * perSeed.size} (2 per configuration, behaviour and seed)`);
   }
   // Fig. 7: one dot per episode, and box plots.
   for (const id of ['fig-tstar', 'fig-ftstar']) {
@@ -150,6 +165,10 @@ try {
     const scenarioCount = new Set(frechet.map((r) => r.scenario)).size;
     const dots = scenarioCount > 1 ? 2 * frechet.length : frechet.length;
     expect(m.symbol === dots, `#${id}: ${m.symbol} episode dots, expected ${dots}`);
+    // One dot per (scenario, configuration, training seed), and per (configuration, seed) in the all-scenarios panel.
+    const seedDots = seeded ? new Set(frechet.map((r) => `${r.scenario}/${r.config}/${r.seed}`)).size
+      + (scenarioCount > 1 ? new Set(frechet.map((r) => `${r.config}/${r.seed}`)).size : 0) : 0;
+    expect(m.seedDots === seedDots, `#${id}: ${m.seedDots} per-seed dots, expected ${seedDots}`);
     const cells = new Set(frechet.map((r) => `${r.scenario}/${r.config}`)).size;
     expect(m.rect >= cells, `#${id}: ${m.rect} boxes, expected at least ${cells}`);
   }
@@ -161,26 +180,20 @@ try {
   expect(rows['table-rates'] === pooled.size + 1, `table-rates: ${rows['table-rates']} rows`);
   expect(rows['table-rates-all'] === rates.length + 1, `table-rates-all: ${rows['table-rates-all']} rows`);
   expect(rows['table-social-all'] === social.length + 1, `table-social-all: ${rows['table-social-all']} rows`);
-  expect(rows['table-claims'] === claims.length + 1, `table-claims: ${rows['table-claims']} rows`);
   const fCells = new Set(frechet.map((r) => `${r.scenario}/${r.config}`)).size + new Set(frechet.map((r) => r.config)).size;
   expect(rows['table-frechet'] === fCells + 1, `table-frechet: ${rows['table-frechet']} rows`);
-  const verdicts = await page.evaluate(() => [...document.querySelectorAll('#table-claims .verdict')].map((v) => `${v.className}|${v.textContent}`));
-  const want = claims.map((c) => (c.holds === true ? 'verdict holds|✔ holds' : c.holds === false ? 'verdict fails|✘ does not hold' : 'verdict unknown|– not evaluated'));
-  expect(JSON.stringify(verdicts) === JSON.stringify(want), `claims verdicts ${JSON.stringify(verdicts)}`);
-  const colours = await page.evaluate(() => Object.fromEntries(['holds', 'fails', 'unknown'].map((c) => {
-    const el = document.querySelector(`#table-claims .verdict.${c}`);
-    return [c, el ? getComputedStyle(el).backgroundColor : null];
-  })));
-  const present = new Set(want.map((w) => w.split('|')[0].split(' ')[1]));
-  const distinct = new Set([...present].map((c) => colours[c]));
-  expect(distinct.size === present.size, `claim verdicts do not differ in colour: ${JSON.stringify(colours)}`);
+  if (legacy) await checkLegacyClaims(page);
+  else {
+    await checkClaims(page);
+    await checkAggregates(page);
+  }
 
   // Fonts: the text of the header, a table and a Vega axis label is drawn with a real font face.
   const cdp = await browser.newCDPSession(page);
   await cdp.send('DOM.enable');
   await cdp.send('CSS.enable');
   const { root } = await cdp.send('DOM.getDocument', { depth: -1 });
-  for (const selector of ['#run-facts h1', '#table-claims .verdict', '#fig-rates svg g.mark-text text', '#fig-tstar svg .role-axis-label text', 'svg.traj text.furniture-name']) {
+  for (const selector of ['#run-facts h1', '#table-claims .verdict', ...(legacy ? [] : ['#table-aggregates td.tstar']), '#fig-rates svg g.mark-text text', '#fig-tstar svg .role-axis-label text', 'svg.traj text.furniture-name']) {
     const { nodeId } = await cdp.send('DOM.querySelector', { nodeId: root.nodeId, selector });
     if (!nodeId) { fail(`font check: no node ${selector}`); continue; }
     const { fonts } = await cdp.send('CSS.getPlatformFontsForNode', { nodeId });
@@ -211,6 +224,87 @@ try {
 } finally {
   await browser.close();
   rmSync(profile, { recursive: true, force: true });
+}
+
+// The old claims table: holds / does not hold / not evaluated, each its own colour.
+async function checkLegacyClaims(page) {
+  const n = await page.evaluate(() => document.querySelectorAll('#table-claims tr').length);
+  expect(n === claims.length + 1, `table-claims: ${n} rows`);
+  const verdicts = await page.evaluate(() => [...document.querySelectorAll('#table-claims .verdict')].map((v) => `${v.className}|${v.textContent}`));
+  const want = claims.map((c) => (c.holds === true ? 'verdict holds|✔ holds' : c.holds === false ? 'verdict fails|✘ does not hold' : 'verdict not-evaluated|– not evaluated'));
+  expect(JSON.stringify(verdicts) === JSON.stringify(want), `claims verdicts ${JSON.stringify(verdicts)}`);
+  const legacyNote = await page.evaluate(() => document.querySelector('#sec-claims p.legacy') !== null);
+  expect(legacyNote, 'old claims.json without the note that it is one seed and point estimates');
+}
+
+// The claims module's verdicts: per claim a badge of its verdict's class, symbol and text, each verdict its
+// own colour and border; per test its figure, interval, P(improvement), seeds and episodes, and the one-seed note.
+async function checkClaims(page) {
+  const drawn = await page.evaluate(() => [...document.querySelectorAll('#table-claims tr[data-claim]')].map((tr) => ({
+    id: tr.dataset.claim, first: tr.classList.contains('claim-first'), text: tr.textContent,
+    badges: [...tr.querySelectorAll('.verdict')].map((v) => ({ cls: v.className, text: v.textContent, verdict: v.dataset.verdict })),
+    oneSeed: tr.querySelectorAll('.one-seed').length,
+  })));
+  const tests = claims.flatMap((c) => c.tests.map((t, k) => ({ c, t, k })));
+  expect(drawn.length === tests.length, `table-claims: ${drawn.length} test rows, expected ${tests.length} (one per test of a claim)`);
+  const fixed = (v) => (v < 0 ? `−${Math.abs(v).toFixed(3)}` : `+${v.toFixed(3)}`);
+  tests.forEach(({ c, t, k }, i) => {
+    const row = drawn[i];
+    if (!row) return;
+    const where = `claim ${c.id}, test ${k + 1}`;
+    expect(row.id === c.id && row.first === (k === 0), `${where}: row out of order (${row.id})`);
+    const own = row.badges.filter((b) => b.cls.includes('verdict'));
+    // The claim's verdict on its first row, and each test's own when the claim has several.
+    const want = [...(k === 0 ? [c.verdict] : []), ...(c.tests.length > 1 ? [t.verdict] : [])];
+    expect(JSON.stringify(own.map((b) => b.verdict)) === JSON.stringify(want), `${where}: verdicts drawn ${JSON.stringify(own.map((b) => b.verdict))}, expected ${JSON.stringify(want)}`);
+    for (const [j, v] of want.entries()) {
+      const b = own[j];
+      if (!b) continue;
+      expect(b.cls === `verdict ${BADGES[v][0]}` && b.text === BADGES[v][1], `${where}: verdict ${v} drawn as "${b.cls}|${b.text}"`);
+    }
+    if (t.verdict === 'not evaluated') {
+      expect(row.text.includes(t.reason), `${where}: not evaluated without its reason`);
+      return;
+    }
+    for (const part of [t.statement, fixed(t.value.point), fixed(t.value.ci[0]), fixed(t.value.ci[1]), `${t.seeds} seeds, ${t.episodes} episodes`]) {
+      expect(row.text.includes(part), `${where}: ${JSON.stringify(part)} not shown`);
+    }
+    if (t.probability_of_improvement) expect(row.text.includes(t.probability_of_improvement.point.toFixed(2)), `${where}: P(improvement) not shown`);
+    expect(row.oneSeed === (t.unit === 'episode' ? 1 : 0), `${where}: unit ${t.unit} but ${row.oneSeed} one-seed notes`);
+  });
+  // The four verdicts differ in colour and border, wherever they are drawn (the counts line has all four).
+  const styles = await page.evaluate((classes) => classes.map((c) => {
+    const el = document.querySelector(`#sec-claims .verdict.${c}`);
+    if (!el) return null;
+    const s = getComputedStyle(el);
+    return `${s.backgroundColor}/${s.borderTopStyle}/${s.borderTopColor}`;
+  }), Object.values(BADGES).map((b) => b[0]));
+  expect(styles.every((x) => x !== null), `verdict badges missing: ${JSON.stringify(styles)}`);
+  expect(new Set(styles).size === 4, `the four verdicts are not drawn distinctly: ${JSON.stringify(styles)}`);
+}
+
+// The aggregate table: one row per aggregates.json row; t* beside every f(t*); the one-seed note on episode units.
+async function checkAggregates(page) {
+  // Each figure is a run of cells from its "seeds, episodes" cell: mean, IQM and, for f(t*), t*.
+  const got = await page.evaluate(() => [...document.querySelectorAll('#sec-aggregates td.behind')].map((td) => {
+    const mean = td.nextElementSibling, iqm = mean?.nextElementSibling, next = iqm?.nextElementSibling;
+    return {
+      key: td.dataset.key, unit: td.dataset.unit, text: td.textContent, oneSeed: td.querySelectorAll('.one-seed').length,
+      mean: mean?.textContent, iqm: iqm?.textContent, tStar: next?.classList.contains('tstar') ? next.textContent : null,
+    };
+  }));
+  expect(got.length === aggregates.rows.length, `aggregate table: ${got.length} figures, expected ${aggregates.rows.length}`);
+  const byKey = new Map(got.map((g) => [g.key, g]));
+  for (const r of aggregates.rows) {
+    const key = `${r.config}/${r.population}/${r.metric}`;
+    const g = byKey.get(key);
+    if (!g) { fail(`aggregate ${key} not shown`); continue; }
+    expect(g.unit === r.unit && g.oneSeed === (r.unit === 'episode' ? 1 : 0), `aggregate ${key}: unit ${r.unit} drawn as ${g.unit}, ${g.oneSeed} one-seed notes`);
+    expect(g.text.includes(String(r.episodes)), `aggregate ${key}: episodes ${r.episodes} not shown`);
+    const show = (i) => (i.point === null ? '–' : `${i.point.toFixed(3)} [${i.ci[0].toFixed(3)}, ${i.ci[1].toFixed(3)}]`);
+    expect(g.mean === show(r.mean) && g.iqm === show(r.iqm), `aggregate ${key}: mean "${g.mean}", IQM "${g.iqm}", expected "${show(r.mean)}", "${show(r.iqm)}"`);
+    if (r.metric === 'f_t_star_m') expect(g.tStar !== null && /\d/.test(g.tStar), `aggregate ${key}: f(t*) without t* beside it`);
+  }
 }
 
 if (failures.length) {

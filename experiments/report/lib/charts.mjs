@@ -71,7 +71,7 @@ export async function ratesChart(summary, configs, colours, seeds = []) {
   const groups = BEHAVIOUR_GROUPS.map((g) => g.label).filter((l) => values.some((v) => v.group === l));
   // Vega's own estimate of a label's width without a canvas (0.8 em a character), plus the padding.
   const nameExtentPx = Math.ceil(0.8 * 11 * Math.max(...configs.map((c) => c.length))) + 16;
-  const panel = (group) => {
+  const panel = (group, index) => {
     const of = (kind) => ({ values: values.filter((v) => v.group === group && v.kind === kind) });
     const present = new Set(values.filter((v) => v.group === group).map((v) => v.config));
     const y = {
@@ -108,7 +108,8 @@ export async function ratesChart(summary, configs, colours, seeds = []) {
         },
         ...(seeds.length ? [{
           data: of('seed'),
-          name: 'seed_dots',
+          // Names are unique in a Vega spec: panels sharing one would share their marks' data.
+          name: `seed_dots_${index}`,
           mark: { type: 'point', shape: 'circle', size: 22, filled: true, fill: 'white', stroke: '#111', strokeWidth: 1, opacity: 1 },
           encoding: {
             y, x: { field: 'x', type: 'quantitative', title: X_TITLE },
@@ -163,7 +164,8 @@ export async function distributionChart(rows, { field, title, domain, scenarios,
   const seedList = [...new Set(seeds.map((s) => s.seed))].sort((a, b) => a - b);
   for (const s of seeds) {
     if (s.scenario === null && scenarios.length < 2) continue;
-    const offset = seedList.length < 2 ? 0 : -2 + (4 * seedList.indexOf(s.seed)) / (seedList.length - 1);
+    // Within the box's width (14 of 24 px), so that a seed's diamond stays over its own configuration.
+    const offset = seedList.length < 2 ? 0 : -1.2 + (2.4 * seedList.indexOf(s.seed)) / (seedList.length - 1);
     values.push({ kind: 'seed', scenario: s.scenario ?? ALL, config: s.config, value: s.value, jitter: offset, seed: s.seed });
   }
   const x = {

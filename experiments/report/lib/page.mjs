@@ -70,7 +70,9 @@ table.claims .statement { font-family: "DejaVu Sans Mono", monospace; font-size:
 .few-seeds { color: #555; }
 p.legacy { border-left: 3px solid #c9a227; padding-left: 8px; }
 table.aggregates tr.metric th { background: #20303f; color: #f3f3f3; text-align: left; font-size: 13px; }
+table.aggregates tr.metric th.pop { background: #3a4e61; text-align: center; font-weight: normal; }
 table.aggregates tr.sub th { background: #eef1f4; font-weight: normal; font-size: 12px; }
+table.aggregates td.behind { color: #555; }
 table.aggregates td.tstar { background: #f6f8fb; }
 p.note { font-size: 13px; color: #444; max-width: 1100px; }
 `;
@@ -177,19 +179,27 @@ function aggregateSection(rows, stats, colours) {
     return '<section id="sec-aggregates"><h2>Aggregates over training seeds</h2><p class="note empty" id="no-aggregates">This analysis wrote no aggregates.json (claims.json in the old format).</p></section>';
   }
   const iv = (v, lo, hi, d) => (v === null ? '–' : `${num(v, d)} <span class="ci">[${num(lo, d)}, ${num(hi, d)}]</span>`);
+  const POPULATIONS = [['random', 'random human modes 1-4'], ['scenario', 'demonstration scenarios (mode 5)']];
+  // Per metric a block: configurations as rows, each population's figures side by side.
   const table = (metrics, id) => {
     const body = [];
     for (const m of metrics) {
       const sel = rows.filter((r) => r.metric === m);
-      const d = m.endsWith('_m') || m === 't_star' ? 3 : 3;
-      const tHead = m === 'f_t_star_m' ? '<th>t* mean [CI] of the same episodes</th>' : '';
-      body.push(`<tr class="metric" data-metric="${esc(m)}"><th class="t" colspan="${m === 'f_t_star_m' ? 8 : 7}">${esc(AGGREGATE_LABELS[m] ?? m)}</th></tr>`);
-      body.push(`<tr class="sub"><th class="t">config</th><th class="t">population</th><th class="t">unit</th><th>seeds</th><th>episodes</th><th>mean [CI]</th><th>IQM [CI]</th>${tHead}</tr>`);
-      for (const r of sel) {
-        body.push(`<tr data-metric="${esc(m)}" data-unit="${esc(r.unit)}"><td class="t">${configName(r.config, colours)}</td><td class="t">${r.population === 'random' ? 'random (modes 1-4)' : 'scenarios (mode 5)'}</td>`
-          + `<td class="t">${r.unit === 'episode' ? '<span class="one-seed">one seed: over episodes</span>' : 'seed'}</td><td>${r.seeds}</td><td>${r.episodes}</td>`
-          + `<td>${iv(r.mean, r.mean_ci_lo, r.mean_ci_hi, d)}</td><td>${iv(r.iqm, r.iqm_ci_lo, r.iqm_ci_hi, d)}</td>`
-          + `${m === 'f_t_star_m' ? `<td class="tstar">${iv(r.t_star, r.t_star_ci_lo, r.t_star_ci_hi, 2)}</td>` : ''}</tr>`);
+      const pops = POPULATIONS.filter(([p]) => sel.some((r) => r.population === p));
+      const withT = m === 'f_t_star_m';
+      const span = withT ? 4 : 3;
+      body.push(`<tr class="metric" data-metric="${esc(m)}"><th class="t" rowspan="2">${esc(AGGREGATE_LABELS[m] ?? m)}</th>${pops.map(([, label]) => `<th class="pop" colspan="${span}">${esc(label)}</th>`).join('')}</tr>`);
+      body.push(`<tr class="sub">${pops.map(() => `<th>seeds, episodes</th><th>mean [CI]</th><th>IQM [CI]</th>${withT ? '<th>t* mean [CI], same episodes</th>' : ''}`).join('')}</tr>`);
+      for (const config of [...new Set(sel.map((r) => r.config))]) {
+        const cells = pops.map(([p]) => {
+          const r = sel.find((x) => x.config === config && x.population === p);
+          if (!r) return `<td class="none" colspan="${span}">–</td>`;
+          const behind = r.unit === 'episode' ? `<span class="one-seed">one seed</span>, ${r.episodes}` : `${r.seeds}, ${r.episodes}`;
+          return `<td class="behind" data-key="${esc(`${r.config}/${r.population}/${r.metric}`)}" data-unit="${esc(r.unit)}">${behind}</td>`
+            + `<td>${iv(r.mean, r.mean_ci_lo, r.mean_ci_hi, 3)}</td><td>${iv(r.iqm, r.iqm_ci_lo, r.iqm_ci_hi, 3)}</td>`
+            + `${withT ? `<td class="tstar">${iv(r.t_star, r.t_star_ci_lo, r.t_star_ci_hi, 2)}</td>` : ''}`;
+        }).join('');
+        body.push(`<tr data-metric="${esc(m)}"><td class="t">${configName(config, colours)}</td>${cells}</tr>`);
       }
     }
     return `<table class="data aggregates" id="${id}">${body.join('\n')}</table>`;
@@ -199,7 +209,7 @@ function aggregateSection(rows, stats, colours) {
   const rest = metrics.filter((m) => !MAIN_AGGREGATES.includes(m));
   return `<section id="sec-aggregates"><h2>Aggregates over training seeds</h2>
 <p class="note">Per configuration and population: the mean and the interquartile mean (IQM: the mean of the middle half) over the units, with ${(100 * stats.confidence).toFixed(0)} % stratified-bootstrap intervals
-(${stats.resamples} resamples, seed ${stats.seed}). The unit is the training seed, its episodes averaged within each stratum (human mode or scenario) first; with one seed the units are episodes.
+(${stats.resamples} resamples, seed ${stats.seed}). The unit is the training seed, its episodes averaged within each stratum (human mode or scenario) first; with one seed the units are episodes (“one seed”). Seeds, episodes: what stands behind each figure.
 f(t*) alone rewards leaving the demonstration at once (t* near 0 gives f near 0): t* of the same episodes stands beside it.</p>
 ${table(main, 'table-aggregates')}
 ${rest.length ? `<details><summary>Further metrics (${rest.length})</summary>${table(rest, 'table-aggregates-more')}</details>` : ''}
@@ -233,7 +243,7 @@ The demonstration is orange; the human red (circle: static, dashed line with arr
 The robot's trajectory is shaded red where the human is in the camera's field of view. Start: black dot; goal: blue star; × ends a collision, ○ a timeout.</figcaption></figure></section>`;
 }
 
-function ratesSection(svg, summary, flat, colours) {
+function ratesSection(svg, summary, flat, colours, seeded) {
   const body = summary.map((r, k) => {
     const sep = k > 0 && summary[k - 1].config !== r.config ? ' class="sep"' : '';
     return `<tr${sep}><td class="t">${configName(r.config, colours)}</td><td class="t">${esc(r.behaviour_label)}</td><td>${r.episodes}</td>`
@@ -247,7 +257,8 @@ function ratesSection(svg, summary, flat, colours) {
   return `<section id="sec-rates"><h2>Success, collision and timeout rates (Fig. 6)</h2>
 <figure id="fig-rates">${svg}<figcaption>Outcomes of the evaluation episodes per configuration, pooled over scenes, scenarios and human modes, and split by human behaviour:
 “random” is modes 1–4, “demo” is mode 5. The success rate is printed on the bars. Whiskers: Wilson 95 % intervals of the success rate (at the success|collision boundary)
-and of the timeout rate (at the collision|timeout boundary); the collision intervals are in the table.</figcaption></figure>
+and of the timeout rate (at the collision|timeout boundary); the collision intervals are in the table.
+${seeded ? 'Open dots: each training seed’s own success rate (at the success|collision boundary) and timeout rate (at the collision|timeout boundary); intervals across seeds are in the aggregate table.' : 'The rows carry no training seed, so no per-seed dots are drawn.'}</figcaption></figure>
 <table class="data" id="table-rates"><tr><th class="t">config</th><th class="t">human behaviour</th>${cols}</tr>
 ${body}</table>
 <p class="note">Pooled rows: counts are rate × episodes of each analysis row; intervals are recomputed (Wilson, 95 %) on the pooled counts. Collisions by kind: first contact.</p>
@@ -257,7 +268,8 @@ ${links('rates_summary', 'pooled table')}
 ${detail}</table></details>${links('rates', 'all rows')}</section>`;
 }
 
-function frechetSection(tSvg, fSvg, summary, run, colours) {
+function frechetSection(tSvg, fSvg, summary, run, colours, seeded) {
+  const seedNote = seeded ? ' Open diamonds: each training seed’s mean over its episodes (in the last panel: over its scenarios’ means).' : '';
   const body = summary.map((r, k) => {
     const sep = k > 0 && summary[k - 1].scenario !== r.scenario ? ' class="sep"' : '';
     return `<tr${sep}><td class="t">${esc(r.scenario)}</td><td class="t">${configName(r.config, colours)}</td><td>${r.episodes}</td><td>${r.reversed}</td>`
@@ -266,8 +278,8 @@ function frechetSection(tSvg, fSvg, summary, run, colours) {
       + `<td>${num(r.frechet_median_m)}</td><td>${num(r.discrete_frechet_median_m)}</td></tr>`;
   }).join('\n');
   return `<section id="sec-frechet"><h2>Preference reflection: deviation point and deviation-aware Fréchet distance (Fig. 7)</h2>
-${tSvg === null ? '<p class="note empty" id="no-frechet">frechet.json has no rows: no deviation points to show.</p>' : `<figure id="fig-tstar">${tSvg}<figcaption>Deviation point t* (arc-length fraction of the robot's path up to which it follows the demonstration) per scenario and configuration, and over all scenarios (last panel); box: quartiles, whiskers: 1.5 IQR, dots: episodes.</figcaption></figure>
-<figure id="fig-ftstar">${fSvg}<figcaption>Deviation-aware Fréchet distance f(t*) in metres (${esc(run.frechet)} Fréchet), per scenario and configuration, and over all scenarios (last panel, as the paper's Fig. 7d). Lower is closer to the demonstrated preference.</figcaption></figure>`}
+${tSvg === null ? '<p class="note empty" id="no-frechet">frechet.json has no rows: no deviation points to show.</p>' : `<figure id="fig-tstar">${tSvg}<figcaption>Deviation point t* (arc-length fraction of the robot's path up to which it follows the demonstration) per scenario and configuration, and over all scenarios (last panel); box: quartiles, whiskers: 1.5 IQR, dots: episodes.${seedNote}</figcaption></figure>
+<figure id="fig-ftstar">${fSvg}<figcaption>Deviation-aware Fréchet distance f(t*) in metres (${esc(run.frechet)} Fréchet), per scenario and configuration, and over all scenarios (last panel, as the paper's Fig. 7d). Lower is closer to the demonstrated preference; read it with t* above (t* near 0 gives f near 0).${seedNote}</figcaption></figure>`}
 <table class="data" id="table-frechet"><tr><th class="t">scenario</th><th class="t">config</th><th>episodes</th><th>reversed</th><th>t* median [IQR]</th><th>f(t*) median [IQR] / m</th><th>f(t*) mean / m</th><th>Fréchet median / m</th><th>discrete Fréchet median / m</th></tr>
 ${body}</table>
 <p class="note">“reversed”: episodes whose end points, not start points, are close, so the metric ran on the reversed curves (paper, Sec. V-D).</p>
@@ -305,8 +317,8 @@ ${header(run)}
 ${claimsSection(parts.claims)}
 ${aggregateSection(parts.aggregateRows, parts.aggregateStats, parts.colours)}
 ${trajectorySection(parts.grid, parts.legend, parts.colours)}
-${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows, parts.colours)}
-${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run, parts.colours)}
+${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows, parts.colours, parts.seeded)}
+${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run, parts.colours, parts.seeded)}
 ${socialSection(parts.socialSummary, parts.socialRows, parts.colours)}
 </main></body></html>
 `;
