@@ -6,8 +6,9 @@ set(report_src ${PROJECT_SOURCE_DIR}/experiments/report)
 set(here ${CMAKE_CURRENT_SOURCE_DIR})
 set(work ${CMAKE_CURRENT_BINARY_DIR})
 
+# Three training seeds (the claims module's claims.json and aggregates.json, seeds on the rows).
 pernav_tool_test(report_fixture TOOLS node
-  COMMAND node ${here}/make-fixture.mjs ${work}/analysis 1)
+  COMMAND node ${here}/make-fixture.mjs ${work}/analysis 1 8 3)
 set_tests_properties(report_fixture PROPERTIES FIXTURES_SETUP report_analysis LABELS report TIMEOUT 60)
 
 pernav_tool_test(report_render TOOLS node
@@ -36,3 +37,24 @@ set_tests_properties(report_reproducible PROPERTIES FIXTURES_REQUIRED "report_an
 pernav_tool_test(report_units TOOLS node
   COMMAND node --test ${here}/tables.test.mjs)
 set_tests_properties(report_units PROPERTIES LABELS report TIMEOUT 60)
+
+# One training seed (intervals over episodes, "one seed" notes) and the old claims.json
+# list without seeds or aggregates (what the analysis stage writes until it calls the claims module).
+foreach(variant one_seed legacy)
+  if(variant STREQUAL one_seed)
+    set(seeds 1)
+  else()
+    set(seeds legacy)
+  endif()
+  pernav_tool_test(report_fixture_${variant} TOOLS node
+    COMMAND node ${here}/make-fixture.mjs ${work}/analysis_${variant} 1 8 ${seeds})
+  set_tests_properties(report_fixture_${variant} PROPERTIES FIXTURES_SETUP report_analysis_${variant} LABELS report TIMEOUT 60)
+  pernav_tool_test(report_render_${variant} TOOLS node
+    COMMAND node ${report_src}/render.mjs ${work}/analysis_${variant} ${work}/out_${variant})
+  set_tests_properties(report_render_${variant} PROPERTIES
+    FIXTURES_REQUIRED report_analysis_${variant} FIXTURES_SETUP report_page_${variant} LABELS report TIMEOUT 60)
+  pernav_tool_test(report_browser_${variant} TOOLS node,chromium
+    COMMAND node ${here}/check-page.mjs ${work}/analysis_${variant} ${work}/out_${variant} ${work}/report_${variant}.png)
+  set_tests_properties(report_browser_${variant} PROPERTIES
+    FIXTURES_REQUIRED "report_analysis_${variant};report_page_${variant}" LABELS report TIMEOUT 90)
+endforeach()

@@ -65,8 +65,73 @@ const cases = [
     mutate: (d) => { const r = load(d, 'frechet.json'); r[7].f_t_star_m = r[7].frechet_m + 0.5; save(d, 'frechet.json', r); },
   },
   {
-    name: 'bad verdict', expect: ['claims.json', '[1].holds', 'true or false'],
-    mutate: (d) => { const r = load(d, 'claims.json'); r[1].holds = 'yes'; save(d, 'claims.json', r); },
+    name: 'bad verdict (old claims format)', expect: ['claims.json', '[0].holds', 'true or false'],
+    mutate: (d) => save(d, 'claims.json', [{ claim: 'c', paper: 'p', ours: 'o', holds: 'yes' }]),
+  },
+  {
+    name: 'old claims format with training seeds', expect: ['rates.json', '[0].seed', 'old format'],
+    mutate: (d) => save(d, 'claims.json', [{ claim: 'c', paper: 'p', ours: 'o', holds: null }]),
+  },
+  {
+    name: 'unknown verdict', cli: true, expect: ['claims.json', 'claims[0].verdict', 'expected one of'],
+    mutate: (d) => { const r = load(d, 'claims.json'); r.claims[0].verdict = 'holds'; save(d, 'claims.json', r); },
+  },
+  {
+    // An interval that spans its boundary is inconclusive, whatever the file says.
+    name: 'verdict the interval does not give', expect: ['claims.json', '.tests[0].verdict', 'gives "inconclusive"'],
+    mutate: (d) => {
+      const r = load(d, 'claims.json');
+      const c = r.claims.find((x) => x.tests.length === 1 && x.tests[0].verdict === 'inconclusive');
+      Object.assign(c, { verdict: 'supported', holds: true });
+      c.tests[0].verdict = 'supported';
+      save(d, 'claims.json', r);
+    },
+  },
+  {
+    name: "claim verdict not its tests' conjunction", expect: ['claims.json', '.verdict', 'its tests give'],
+    mutate: (d) => {
+      const r = load(d, 'claims.json');
+      const c = r.claims.find((x) => x.tests.length > 1);
+      Object.assign(c, { verdict: 'inconclusive', holds: null });
+      c.tests[1] = { ...c.tests[1], verdict: 'not evaluated', reason: 'no episodes', summary: 'not evaluated: no episodes' };
+      save(d, 'claims.json', r);
+    },
+  },
+  {
+    name: 'holds not matching the verdict', expect: ['claims.json', 'claims[0].holds', 'does not match'],
+    mutate: (d) => { const r = load(d, 'claims.json'); r.claims[0].holds = !r.claims[0].holds; save(d, 'claims.json', r); },
+  },
+  {
+    name: 'duplicate claim id', expect: ['claims.json', 'claims[1].id', 'second claim'],
+    mutate: (d) => { const r = load(d, 'claims.json'); r.claims[1].id = r.claims[0].id; save(d, 'claims.json', r); },
+  },
+  {
+    name: 'interval without bounds', expect: ['claims.json', 'claims[0].tests[0].value.ci', 'interval'],
+    mutate: (d) => { const r = load(d, 'claims.json'); r.claims[0].tests[0].value.ci = [0.1]; save(d, 'claims.json', r); },
+  },
+  {
+    name: 'missing aggregates.json', cli: true, expect: ['aggregates.json', 'missing'],
+    mutate: (d) => rmSync(join(d, 'aggregates.json')),
+  },
+  {
+    name: 'f(t*) without t* in the aggregates', expect: ['aggregates.json', '.t_star', 'without the t*'],
+    mutate: (d) => {
+      const r = load(d, 'aggregates.json');
+      r.rows.find((x) => x.metric === 'f_t_star_m').t_star = null;
+      save(d, 'aggregates.json', r);
+    },
+  },
+  {
+    name: 'aggregate unit not its seeds', expect: ['aggregates.json', 'rows[0].unit', 'seeds'],
+    mutate: (d) => { const r = load(d, 'aggregates.json'); r.rows[0].unit = r.rows[0].unit === 'seed' ? 'episode' : 'seed'; save(d, 'aggregates.json', r); },
+  },
+  {
+    name: 'rate row without its training seed', cli: true, expect: ['rates.json', '[4].seed', 'missing'],
+    mutate: (d) => { const r = load(d, 'rates.json'); delete r[4].seed; save(d, 'rates.json', r); },
+  },
+  {
+    name: 'Fréchet row with a seed that is no integer', expect: ['frechet.json', '[2].seed', 'integer'],
+    mutate: (d) => { const r = load(d, 'frechet.json'); r[2].seed = 1.5; save(d, 'frechet.json', r); },
   },
   {
     name: 'not JSON', cli: true, expect: ['social.json', 'line 3, column', 'not valid JSON'],

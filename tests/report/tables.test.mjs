@@ -3,8 +3,9 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
-  behaviourOf, orderConfigs, quantile, rateSummary, toCsv, wilson,
+  aggregateRows, behaviourOf, claimRows, frechetSeeds, orderConfigs, quantile, rateSeeds, rateSummary, toCsv, wilson,
 } from '../../experiments/report/lib/tables.mjs';
+import { claimVerdictOf, verdictOf } from '../../experiments/report/lib/input.mjs';
 import { rowBounds, trajectoryCell } from '../../experiments/report/lib/trajectories.mjs';
 import { configColourMap } from '../../experiments/report/lib/colours.mjs';
 
@@ -88,4 +89,62 @@ test('every configuration gets its own colour, also beyond the palette', () => {
   const again = configColourMap(['VAE-HA', 'VAE-HU', 'VAE-HA']);
   assert.equal(again.size, 2);
   assert.equal(again.get('VAE-HA'), map.get('C-0'));
+});
+
+test('verdicts from an interval and a boundary, strictly on a side (experiments/claims/README.md)', () => {
+  assert.equal(verdictOf(0.01, 0.2, 0, 'above'), 'supported');
+  assert.equal(verdictOf(-0.2, -0.01, 0, 'above'), 'contradicted');
+  assert.equal(verdictOf(0, 0.2, 0, 'above'), 'inconclusive'); // touching the boundary
+  assert.equal(verdictOf(-0.2, -0.01, 0, 'below'), 'supported');
+  assert.equal(verdictOf(0.01, 0.2, 0, 'below'), 'contradicted');
+  assert.equal(verdictOf(-0.1, 0.1, 0, 'below'), 'inconclusive');
+  assert.equal(verdictOf(-0.04, 0.01, -0.05, 'above'), 'supported'); // "not worse by more than 0.05"
+  assert.equal(claimVerdictOf(['supported', 'supported']), 'supported');
+  assert.equal(claimVerdictOf(['supported', 'inconclusive']), 'inconclusive');
+  assert.equal(claimVerdictOf(['not evaluated', 'supported']), 'not evaluated');
+  assert.equal(claimVerdictOf(['not evaluated', 'contradicted']), 'contradicted');
+});
+
+const seedRow = (config, seed, mode, success, n = 10) => ({
+  config, seed, human_mode: mode, scene: 's', scenario: null, episodes: n, success, collision: 1 - success, timeout: 0,
+  collisions_by_kind: { wall: Math.round((1 - success) * n), furniture: 0, human: 0 },
+});
+
+test('per-seed rates pool each seed\'s rows by behaviour group; none without seeds', () => {
+  const rows = [seedRow('VAE-HA', 1, 1, 0.5), seedRow('VAE-HA', 1, 2, 0.7), seedRow('VAE-HA', 2, 1, 0.9), seedRow('VAE-HA', 2, 5, 0.1)];
+  const s = rateSeeds(rows);
+  const get = (behaviour, seed) => s.find((r) => r.behaviour === behaviour && r.seed === seed);
+  close(get('all', 1).success, 0.6, 1e-12, 'seed 1, all');
+  close(get('random', 2).success, 0.9, 1e-12, 'seed 2, random');
+  close(get('all', 2).success, 0.5, 1e-12, 'seed 2, all');
+  assert.equal(get('demo', 1), undefined);
+  assert.equal(s.length, 5);
+  assert.deepEqual(rateSeeds(rows.map(({ seed, ...r }) => r)), []);
+});
+
+test('per-seed Fréchet figures: mean per scenario, over all scenarios the mean of those', () => {
+  const f = (scenario, seed, v) => ({ scenario, config: 'VAE-HA', seed, episode: 0, t_star: v });
+  const rows = [f('a', 1, 0.2), f('a', 1, 0.4), f('b', 1, 0.9), f('a', 2, 0.5)];
+  const s = frechetSeeds(rows, 't_star');
+  close(s.find((r) => r.scenario === 'a' && r.seed === 1).value, 0.3, 1e-12, 'a, seed 1');
+  close(s.find((r) => r.scenario === null && r.seed === 1).value, 0.6, 1e-12, 'all, seed 1 (not the episode mean 0.5)');
+  assert.equal(s.filter((r) => r.seed === 2).length, 2);
+});
+
+test('claims table: one row per test, not-evaluated tests without figures; aggregates keep t* beside f(t*)', () => {
+  const iv = (point, lo, hi) => ({ point, ci: [lo, hi] });
+  const claims = { legacy: false, claims: [{ id: 'x', claim: 'c', paper: 'p', verdict: 'inconclusive', tests: [
+    { compare: 'less', aggregate: 'mean', verdict: 'supported', summary: 's', statement: 'st', value: iv(-0.1, -0.2, -0.05), boundary: 0,
+      claimed_side: 'below', unit: 'episode', seeds: 2, episodes: 40, fewest_seeds: 1, probability_of_improvement: iv(0.7, 0.6, 0.8), figures: [] },
+    { compare: 'at_least', aggregate: 'mean', verdict: 'not evaluated', summary: 'not evaluated: r', reason: 'r' }] }] };
+  const rows = claimRows(claims);
+  assert.equal(rows.length, 2);
+  assert.deepEqual([rows[0].value_ci_lo, rows[0].probability_of_improvement_ci_hi, rows[0].unit], [-0.2, 0.8, 'episode']);
+  assert.deepEqual([rows[1].verdict, rows[1].value, rows[1].reason], ['not evaluated', null, 'r']);
+  const agg = aggregateRows({ rows: [
+    { config: 'VAE-ND', population: 'scenario', metric: 'f_t_star_m', unit: 'seed', seeds: 3, episodes: 9, mean: iv(0.3, 0.2, 0.4), iqm: iv(0.3, 0.2, 0.4), t_star: iv(0.8, 0.7, 0.9) },
+    { config: 'VAE-HA', population: 'scenario', metric: 'success', unit: 'seed', seeds: 3, episodes: 9, mean: iv(0.9, 0.8, 1), iqm: iv(0.9, 0.8, 1), t_star: null },
+  ] });
+  assert.deepEqual(agg.map((r) => r.metric), ['success', 'f_t_star_m']);
+  assert.deepEqual([agg[1].t_star, agg[1].t_star_ci_lo], [0.8, 0.7]);
 });
