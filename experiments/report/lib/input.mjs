@@ -402,7 +402,7 @@ function checkTest(c, t, p) {
   const fewest = c.number(...c.field(t, 'fewest_seeds', p), { min: 1, integer: true });
   if (fewest > seeds) c.err(`${p}.fewest_seeds`, `${fewest} exceeds the test's ${seeds} seeds`);
   if ((unit === 'seed') !== (fewest >= 2)) c.err(`${p}.unit`, `unit "${unit}" with fewest_seeds ${fewest} (episodes are the unit below two seeds)`);
-  c.nullable(...c.field(t, 'probability_of_improvement', p), (v, q) => checkInterval(c, v, q, { min: 0, max: 1 }));
+  c.nullable(...c.field(t, 'probability_of_improvement', p), (v, q) => checkInterval(c, v, q, { nullable: true, min: 0, max: 1 }));
   const [figures, fp] = c.field(t, 'figures', p);
   c.array(figures, fp, 1).forEach((f, k) => checkFigure(c, f, `${fp}[${k}]`));
   const expected = verdictOf(lo, hi, boundary, side);

@@ -130,7 +130,7 @@ function testCells(t) {
   const [lo, hi] = t.value.ci;
   const claimed = `${t.claimed_side === 'above' ? '&gt;' : '&lt;'} ${plain(t.boundary)}`;
   const poi = t.probability_of_improvement
-    ? `${t.probability_of_improvement.point.toFixed(2)} <span class="ci">[${t.probability_of_improvement.ci[0].toFixed(2)}, ${t.probability_of_improvement.ci[1].toFixed(2)}]</span>`
+    ? `${num(t.probability_of_improvement.point, 2)} <span class="ci">[${num(t.probability_of_improvement.ci[0], 2)}, ${num(t.probability_of_improvement.ci[1], 2)}]</span>`
     : '–';
   const unit = t.unit === 'episode'
     ? `<span class="one-seed">one seed: interval over episodes</span>`
