@@ -58,3 +58,9 @@ foreach(variant one_seed legacy)
   set_tests_properties(report_browser_${variant} PROPERTIES
     FIXTURES_REQUIRED "report_analysis_${variant};report_page_${variant}" LABELS report TIMEOUT 90)
 endforeach()
+
+# check-page must catch a verdict drawn wrong, missing per-seed dots, a missing aggregate section and one-seed note.
+pernav_tool_test(report_browser_breaks TOOLS node,chromium
+  COMMAND node ${here}/check-page-breaks.mjs ${work}/analysis_one_seed ${work}/out_one_seed ${work}/breaks)
+set_tests_properties(report_browser_breaks PROPERTIES
+  FIXTURES_REQUIRED "report_analysis_one_seed;report_page_one_seed" LABELS report TIMEOUT 300)
