@@ -112,9 +112,16 @@ function improvement(a, b, above) {
   const sa = unitsByStratum(a.drawn, a.byEpisode), sb = unitsByStratum(b.drawn, b.byEpisode);
   let shared = [...sa.keys()].filter((k) => sb.has(k));
   const pools = shared.length ? shared.map((k) => [sa.get(k), sb.get(k)]) : [[[...sa.values()].flat(), [...sb.values()].flat()]];
+  // Pairs counted through the sorted other side (episode units make thousands of them).
   const shares = pools.map(([x, y]) => {
+    const ys = [...y].sort((p, q) => p - q);
+    const below = (v) => { let lo = 0, hi = ys.length; while (lo < hi) { const m = (lo + hi) >> 1; if (ys[m] < v) lo = m + 1; else hi = m; } return lo; };
+    const upTo = (v) => { let lo = 0, hi = ys.length; while (lo < hi) { const m = (lo + hi) >> 1; if (ys[m] <= v) lo = m + 1; else hi = m; } return lo; };
     let wins = 0;
-    for (const u of x) for (const v of y) wins += u === v ? 0.5 : (above ? u > v : u < v) ? 1 : 0;
+    for (const u of x) {
+      const less = below(u), ties = upTo(u) - less;
+      wins += (above ? less : ys.length - less - ties) + 0.5 * ties;
+    }
     return wins / (x.length * y.length);
   });
   return mean(shares);
