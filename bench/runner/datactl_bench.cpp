@@ -13,7 +13,8 @@
 #include <unistd.h>
 
 #include "datactl.h"
-#include "manifest.h"
+#include "engine/manifest.h"
+#include "pipeline/pipeline.h"
 #include "plan.h"
 
 namespace fs = std::filesystem;
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) overrides.push_back(argv[++i]);
     else manifest_file = argv[i];
   }
-  const runner::Manifest m = runner::Manifest::load(manifest_file, overrides);
+  const runner::Manifest m = runner::load_manifest(manifest_file, overrides);
   const runner::Graph g = runner::plan(m);
   const runner::Job& job = g.at("datactl");
   const fs::path out = fs::temp_directory_path() / ("pernav_datactl_bench_" + std::to_string(::getpid()));

@@ -34,3 +34,5 @@ target_compile_definitions(runner_predictor_tests PRIVATE
   PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>"
   PERNAV_PREDICTOR_MANIFEST="${CMAKE_CURRENT_SOURCE_DIR}/data/predictor.toml")
 add_dependencies(runner_predictor_tests runner)
+
+pernav_add_test(runner_png_tests SOURCES png_test.cpp LIBS pernav::runner_core PkgConfig::SPNG)

@@ -8,7 +8,8 @@
 #include <cstdio>
 
 #include "datactl.h"
-#include "manifest.h"
+#include "engine/manifest.h"
+#include "pipeline/pipeline.h"
 #include "plan.h"
 #include "runner_process.h"
 
@@ -34,7 +35,7 @@ const fs::path& trained_run() {
 }  // namespace
 
 TEST(Datactl, PlansOneControllerJobThatEverySimJobDrivesWith) {
-  const runner::Graph g = runner::plan(runner::Manifest::load(kManifest));
+  const runner::Graph g = runner::plan(runner::load_manifest(kManifest));
   ASSERT_EQ(g.jobs().size(), 3u);
   const runner::Job& datactl = g.at("datactl");
   EXPECT_EQ(datactl.stage, "datactl");
@@ -48,13 +49,13 @@ TEST(Datactl, PlansOneControllerJobThatEverySimJobDrivesWith) {
   }
   // The scripted default plans no controller and leaves sim parameters (and
   // so their keys) as they were before the key existed.
-  const runner::Graph scripted = runner::plan(runner::Manifest::load(kManifest, {"sim.controller=\"scripted\""}));
+  const runner::Graph scripted = runner::plan(runner::load_manifest(kManifest, {"sim.controller=\"scripted\""}));
   EXPECT_EQ(scripted.jobs().size(), 2u);
   EXPECT_EQ(scripted.find("datactl"), nullptr);
   EXPECT_FALSE(scripted.at("sim/office/mode3").params.contains("controller"));
   EXPECT_TRUE(scripted.at("sim/office/mode3").inputs.empty());
   // A controller parameter changes the sim jobs' keys through their input.
-  const runner::Graph more = runner::plan(runner::Manifest::load(kManifest, {"datactl.steps=7000"}));
+  const runner::Graph more = runner::plan(runner::load_manifest(kManifest, {"datactl.steps=7000"}));
   EXPECT_NE(more.at("datactl").key, datactl.key);
   EXPECT_NE(more.at("sim/office/mode3").key, g.at("sim/office/mode3").key);
 }

@@ -16,9 +16,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "graph.h"
+#include "engine/graph.h"
 #include "logs/mcap.h"
-#include "manifest.h"
+#include "engine/manifest.h"
+#include "pipeline/pipeline.h"
 #include "plan.h"
 #include "runner_process.h"
 
@@ -57,7 +58,7 @@ using runner_test::artifact_of;
 }  // namespace
 
 TEST(Machinery, GraphExpansionAndKeys) {
-  const runner::Manifest m = runner::Manifest::load(kManifest);
+  const runner::Manifest m = runner::load_manifest(kManifest);
   const runner::Graph g = runner::plan(m);
   ASSERT_EQ(g.jobs().size(), 3u);
   EXPECT_EQ(g.jobs()[0].name, "sim/office/mode1");
@@ -67,15 +68,15 @@ TEST(Machinery, GraphExpansionAndKeys) {
   EXPECT_EQ(vae.inputs, (std::vector<std::string>{"sim/office/mode1", "sim/office/mode3"}));
 
   // A parameter of the sim stage changes its keys and, through them, the VAE's.
-  const runner::Graph more = runner::plan(runner::Manifest::load(kManifest, {"sim.episodes=3"}));
+  const runner::Graph more = runner::plan(runner::load_manifest(kManifest, {"sim.episodes=3"}));
   EXPECT_NE(more.jobs()[0].key, g.jobs()[0].key);
   EXPECT_NE(more.jobs()[2].key, vae.key);
   // A VAE parameter leaves the sim keys alone.
-  const runner::Graph lr = runner::plan(runner::Manifest::load(kManifest, {"vae.lr=0.002"}));
+  const runner::Graph lr = runner::plan(runner::load_manifest(kManifest, {"vae.lr=0.002"}));
   EXPECT_EQ(lr.jobs()[0].key, g.jobs()[0].key);
   EXPECT_NE(lr.jobs()[2].key, vae.key);
   // The run's name is not a result.
-  const runner::Graph renamed = runner::plan(runner::Manifest::load(kManifest, {"run.name=other"}));
+  const runner::Graph renamed = runner::plan(runner::load_manifest(kManifest, {"run.name=other"}));
   EXPECT_EQ(renamed.jobs()[2].key, vae.key);
 }
 
@@ -187,7 +188,7 @@ TEST(Machinery, ControllersTrainEvaluateAndReplayBitExact) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("9 jobs ran"), std::string::npos) << r.output;  // 2 sim, vae, 2 train, 3 eval, analysis
   // VAE-HU evaluates VAE-HA's training with detection off.
-  const runner::Graph g = runner::plan(runner::Manifest::load(kControllers));
+  const runner::Graph g = runner::plan(runner::load_manifest(kControllers));
   EXPECT_EQ(g.at("eval/VAE-HU/seed0").inputs[1], "train/VAE-HA/seed0");
   EXPECT_EQ(g.find("train/VAE-HU/seed0"), nullptr);
   for (const char* stage : {"train", "eval"}) {
@@ -345,7 +346,7 @@ TEST(Machinery, DemonstrationBufferFeedsBehaviourCloning) {
   fs::create_directories(dir);
   fs::copy_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml", dir / "good.toml");
   const fs::path manifest = demos_manifest(dir, {"good.toml"});
-  const runner::Graph g = runner::plan(runner::Manifest::load(manifest));
+  const runner::Graph g = runner::plan(runner::load_manifest(manifest));
   // VAE-HA and VAE-HU share one training that reads the buffer; VAE-ND is plain TD3.
   EXPECT_EQ(g.at("train/VAE-HA/seed0").inputs.back(), "demos/with_goal_distance");
   EXPECT_EQ(g.at("train/VAE-NG/seed0").inputs.back(), "demos/without_goal_distance");

@@ -4,10 +4,12 @@
 #include <fstream>
 #include <string>
 
-#include "manifest.h"
+#include "engine/manifest.h"
+#include "pipeline/pipeline.h"
 #include "plan.h"
 
 namespace fs = std::filesystem;
+using runner::load_manifest;
 using runner::Manifest;
 using runner::ManifestError;
 
@@ -32,7 +34,7 @@ class ManifestTest : public ::testing::Test {
   // The problems of loading a manifest that must fail.
   std::vector<std::string> problems(const fs::path& file, const std::vector<std::string>& overrides = {}) {
     try {
-      Manifest::load(file, overrides);
+      load_manifest(file, overrides);
     } catch (const ManifestError& e) {
       return e.problems();
     }
@@ -54,7 +56,7 @@ bool contains(const std::vector<std::string>& list, const std::string& needle) {
 
 TEST_F(ManifestTest, ValidManifestHasValuesAndDefaults) {
   auto f = write("m.toml", "[run]\nname = \"x\"\nseed = 5\n[sim]\nepisodes = 2\n");
-  Manifest m = Manifest::load(f);
+  Manifest m = load_manifest(f);
   EXPECT_EQ(m.get<std::string>("run.name"), "x");
   EXPECT_EQ(m.get<int>("run.seed"), 5);
   EXPECT_EQ(m.get<int>("sim.max_steps"), 150);  // the default
@@ -99,7 +101,7 @@ TEST_F(ManifestTest, MissingPathIsAnError) {
 TEST_F(ManifestTest, IncludesMergeAndTheIncludingFileWins) {
   write("base.toml", "[run]\nname = \"base\"\nseed = 9\n[sim]\nepisodes = 4\n");
   auto f = write("m.toml", "include = [\"base.toml\"]\n[run]\nname = \"top\"\n");
-  Manifest m = Manifest::load(f);
+  Manifest m = load_manifest(f);
   EXPECT_EQ(m.get<std::string>("run.name"), "top");
   EXPECT_EQ(m.get<int>("run.seed"), 9);
   EXPECT_NE(m.values().at("run.seed").file.find("base.toml"), std::string::npos);
@@ -122,7 +124,7 @@ TEST_F(ManifestTest, MissingIncludeIsAnError) {
 
 TEST_F(ManifestTest, OverridesWinAndAreValidated) {
   auto f = write("m.toml", "[run]\nseed = 1\n");
-  Manifest m = Manifest::load(f, {"run.seed=42", "run.name=bare_word", "sim.human_modes=[2,3]"});
+  Manifest m = load_manifest(f, {"run.seed=42", "run.name=bare_word", "sim.human_modes=[2,3]"});
   EXPECT_EQ(m.get<int>("run.seed"), 42);
   EXPECT_EQ(m.get<std::string>("run.name"), "bare_word");
   EXPECT_EQ(m.get<std::vector<int>>("sim.human_modes"), (std::vector<int>{2, 3}));
@@ -141,10 +143,10 @@ TEST_F(ManifestTest, ArraysOfTablesAreRejectedWithTheirLine) {
 
 TEST_F(ManifestTest, CanonicalTextChangesWithAnyValue) {
   auto f = write("m.toml", "[run]\nseed = 1\n");
-  const std::string a = Manifest::load(f).canonical();
-  const std::string b = Manifest::load(f, {"run.seed=2"}).canonical();
+  const std::string a = load_manifest(f).canonical();
+  const std::string b = load_manifest(f, {"run.seed=2"}).canonical();
   EXPECT_NE(a, b);
-  EXPECT_EQ(a, Manifest::load(f).canonical());
+  EXPECT_EQ(a, load_manifest(f).canonical());
 }
 
 TEST_F(ManifestTest, PlannedFileRefusesAFileChangedSincePlanning) {
@@ -166,7 +168,7 @@ TEST_F(ManifestTest, ManifestNamedWithoutAFolderResolvesAgainstTheWorkingDirecto
   write("m.toml", "[scenes]\ndir = \"scenes\"\n");
   const fs::path before = fs::current_path();
   fs::current_path(dir_);
-  Manifest m = Manifest::load("m.toml");
+  Manifest m = load_manifest("m.toml");
   fs::current_path(before);
   EXPECT_TRUE(m.dir().is_absolute());
   EXPECT_EQ(fs::weakly_canonical(m.path("scenes.dir")), fs::weakly_canonical(dir_ / "scenes"));

@@ -17,8 +17,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "graph.h"
-#include "manifest.h"
+#include "engine/graph.h"
+#include "engine/manifest.h"
+#include "pipeline/pipeline.h"
 #include "navstate.h"
 #include "plan.h"
 
@@ -70,7 +71,7 @@ TEST(Predictor, BeatsTheLastValueBaselineAndLstmHpReplaysBitExact) {
 
   // LSTM-HP: its jobs read the predictor, its demonstration buffer has the
   // S-LSTM states, and train, eval and demonstration episodes replay.
-  const runner::Graph g = runner::plan(runner::Manifest::load(kManifest));
+  const runner::Graph g = runner::plan(runner::load_manifest(kManifest));
   for (const char* job : {"train/LSTM-HP/seed0", "eval/LSTM-HP/seed0"}) {
     const auto& in = g.at(job).inputs;
     EXPECT_NE(std::find(in.begin(), in.end(), "predictor/fov87.0"), in.end()) << job;
@@ -95,7 +96,7 @@ TEST(Predictor, BeatsTheLastValueBaselineAndLstmHpReplaysBitExact) {
 TEST(Predictor, PlanNamesWhatTheLstmStateNeeds) {
   auto problem = [](const std::vector<std::string>& overrides) -> std::string {
     try {
-      runner::plan(runner::Manifest::load(kManifest, overrides));
+      runner::plan(runner::load_manifest(kManifest, overrides));
     } catch (const runner::ManifestError& e) {
       return e.problems().front();
     }

@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "graph.h"
+#include "engine/graph.h"
 
 namespace runner_test {
 

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "graph.h"
+#include "engine/graph.h"
 
 namespace fs = std::filesystem;
 

@@ -26,8 +26,9 @@
 #include <nlohmann/json.hpp>
 
 #include "common/hash.h"
-#include "graph.h"
-#include "manifest.h"
+#include "engine/graph.h"
+#include "engine/manifest.h"
+#include "pipeline/pipeline.h"
 #include "plan.h"
 
 namespace fs = std::filesystem;
@@ -86,7 +87,7 @@ std::map<std::string, std::string> artifact_files(const fs::path& run_dir) {
 }
 
 std::set<std::string> job_names(const fs::path& manifest, const std::vector<std::string>& overrides = {}) {
-  const runner::Graph graph = runner::plan(runner::Manifest::load(manifest, overrides));
+  const runner::Graph graph = runner::plan(runner::load_manifest(manifest, overrides));
   std::set<std::string> names;
   for (const runner::Job& job : graph.jobs()) names.insert(job.name);
   return names;
@@ -178,7 +179,7 @@ TEST_F(Slurm, SameArtifactsAsLocalAndARerunSubmitsOnlyWhatIsMissing) {
 
   // One artifact gone: the rerun submits one array of one task.
   const size_t arrays_before = arrays_of(slurm).size();
-  const runner::Graph graph = runner::plan(runner::Manifest::load(kManifest, {}));
+  const runner::Graph graph = runner::plan(runner::load_manifest(kManifest, {}));
   const runner::Job& last = graph.jobs().back();
   fs::remove_all(runner::ArtifactStore(slurm).dir(last));
   const Result again = run("run " + kManifest.string() + " --out " + slurm.string() + " --plain" + kSlurm);

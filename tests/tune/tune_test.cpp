@@ -21,10 +21,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "graph.h"
+#include "engine/graph.h"
 #include "logs/mcap.h"
-#include "manifest.h"
-#include "tune.h"
+#include "engine/manifest.h"
+#include "pipeline/pipeline.h"
+#include "pipeline/tune.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -51,7 +52,7 @@ fs::path write_manifest(const std::string& name, const std::string& extra) {
 
 std::string spec_error(const fs::path& manifest, const std::vector<std::string>& overrides = {}) {
   try {
-    runner::read_tune_spec(runner::Manifest::load(manifest, overrides));
+    runner::read_tune_spec(runner::load_manifest(manifest, overrides));
   } catch (const runner::ManifestError& e) {
     return e.what();
   }
@@ -79,7 +80,7 @@ const auto* const kRemoveManifests = ::testing::AddGlobalTestEnvironment(new Rem
 }  // namespace
 
 TEST(TuneSpec, ReadsTheSyntheticManifest) {
-  const runner::TuneSpec spec = runner::read_tune_spec(runner::Manifest::load(kSynthetic));
+  const runner::TuneSpec spec = runner::read_tune_spec(runner::load_manifest(kSynthetic));
   ASSERT_EQ(spec.parameters.size(), 2u);
   EXPECT_EQ(spec.parameters[0].name, "goal");
   EXPECT_TRUE(spec.parameters[1].log_scale);
@@ -101,7 +102,7 @@ TEST(TuneSpec, LambdaRatioAndScaleSetBothLambdas) {
   const std::string from = "[tune.parameters.lambda_rl]";
   text.replace(text.find(from), from.size(), "[tune.parameters.lambda_ratio]");
   std::ofstream(r) << text;
-  const runner::TuneSpec spec = runner::read_tune_spec(runner::Manifest::load(r));
+  const runner::TuneSpec spec = runner::read_tune_spec(runner::load_manifest(r));
   const auto keys = runner::candidate_keys(spec, {5.0, 3.0});
   EXPECT_DOUBLE_EQ(keys.at("train.lambda_rl"), 4.5 * 3 / 4);
   EXPECT_DOUBLE_EQ(keys.at("train.lambda_bc"), 4.5 / 4);
@@ -315,7 +316,7 @@ TEST(TuneSearch, BestManifestIsAcceptedAsARunManifest) {
   ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_evaluations=8").exit_code, 0);
   const json t = trace(out);
   const json& best = t.at("evaluations")[t.at("best").get<size_t>()].at("parameters");
-  const runner::Manifest m = runner::Manifest::load(out / "tune" / "best.toml");
+  const runner::Manifest m = runner::load_manifest(out / "tune" / "best.toml");
   EXPECT_EQ(m.get<double>("train.lambda_rl"), best.at("lambda_rl").get<double>());
   EXPECT_EQ(m.get<double>("reward.goal"), best.at("goal").get<double>());
   EXPECT_EQ(m.get<int>("tune.max_evaluations"), 8);  // the search's own overrides carry over
@@ -361,7 +362,7 @@ TEST(TuneEndToEnd, CiManifest) {
   }
   EXPECT_EQ(scenario_evals, 2u);
   EXPECT_TRUE(fs::exists(out / "tune" / "index.html"));
-  const runner::Manifest best = runner::Manifest::load(out / "tune" / "best.toml");
+  const runner::Manifest best = runner::load_manifest(out / "tune" / "best.toml");
   EXPECT_EQ(best.get<int>("train.steps"), 300);
   fs::remove_all(out);
 }

@@ -1,0 +1,35 @@
+// runner: the command-line program. Each sub-command registers itself from
+// its file in cli/ (commands.h).
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "engine/manifest.h"  // ManifestError
+
+int main(int argc, char** argv) {
+  CLI::App app{"pernav runner: reproducible experiments for personalized robot navigation"};
+  app.require_subcommand(1);
+  runner::register_run(app);
+  runner::register_status(app);
+  runner::register_clean(app);
+  runner::register_job(app);
+  runner::register_keys(app);
+  runner::register_sim(app);
+  runner::register_replay(app);
+  runner::register_frechet(app);
+  runner::register_golden(app);
+  runner::register_tune(app);
+  // Commands from other libraries register here too (commands.h).
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const runner::ManifestError& e) {
+    std::fprintf(stderr, "manifest errors:\n%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,533 @@
+// The Slurm backend (issue 9). Jobs whose inputs are complete go to sbatch as
+// job arrays, one per stage and wave; each task runs `runner job FILE` on a
+// node, so the artifacts are the local backend's, byte for byte. The run
+// folder must be on a file system the nodes share. squeue says what is still
+// queued; the artifact itself (ArtifactStore::check) says whether a task
+// succeeded, and scontrol says why one did not.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
+
+#include "engine/backend.h"
+#include "backend_common.h"
+#include "common/hash.h"
+
+extern char** environ;
+
+namespace runner {
+namespace fs = std::filesystem;
+using Status = JobOutcome::Status;
+
+namespace {
+
+// Slurm's default MaxArraySize is 1001: larger waves become several arrays.
+constexpr size_t kMaxArrayTasks = 1000;
+// A busy controller makes squeue fail now and then; this many in a row end the run.
+constexpr int kSqueueFailuresAllowed = 20;
+// A task Slurm reports COMPLETED may take this long to show its artifact on
+// this machine's view of the shared file system (NFS attribute caches).
+constexpr double kArtifactVisibleWaitS = 60;
+// After scancel, how long to wait for the tasks to leave the queue.
+constexpr double kCancelWaitS = 60;
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
+
+// SIGINT, SIGTERM and SIGHUP set g_signal while the backend runs, so it can
+// cancel what it submitted; the previous handlers come back afterwards.
+class SignalGuard {
+ public:
+  SignalGuard() {
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    for (size_t i = 0; i < kSignals.size(); ++i) ::sigaction(kSignals[i], &sa, &old_[i]);
+  }
+  ~SignalGuard() {
+    for (size_t i = 0; i < kSignals.size(); ++i) ::sigaction(kSignals[i], &old_[i], nullptr);
+  }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  static constexpr std::array<int, 3> kSignals = {SIGINT, SIGTERM, SIGHUP};
+  std::array<struct sigaction, 3> old_{};
+};
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+// Runs a program from PATH, without a shell.
+CommandResult run_command(const std::vector<std::string>& argv) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid;
+  const int rc = posix_spawnp(&pid, argv[0].c_str(), &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    return {127, "cannot start " + argv[0] + ": " + std::strerror(rc)};
+  }
+  CommandResult result;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n > 0) result.output.append(buf, size_t(n));
+    else if (n < 0 && errno == EINTR) continue;
+    else break;
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return result;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\n");
+  return b == std::string::npos ? "" : s.substr(b, s.find_last_not_of(" \t\n") - b + 1);
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string join(const std::set<std::string>& items, const char* sep) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+// The batch script every array runs. sbatch copies it at submission, so a
+// later run rewriting it changes no queued task.
+std::string task_script(const SlurmOptions& o) {
+  const std::string runner =
+      o.runner_command.empty() ? shell_quote(fs::read_symlink("/proc/self/exe").string()) : o.runner_command;
+  std::string s =
+      "#!/bin/bash\n"
+      "# One task of an array `runner run --backend slurm` submitted: line\n"
+      "# SLURM_ARRAY_TASK_ID + 1 of the list file ($1) holds its job file, log and\n"
+      "# progress file, tab-separated.\n"
+      "set -eo pipefail\n"
+      "trap 'echo \"pernav task: setup failed (exit code $?): $BASH_COMMAND\"' ERR\n";
+  for (const std::string& line : o.setup) s += line + "\n";
+  s += "trap - ERR\n";
+  s += "line=$((SLURM_ARRAY_TASK_ID + 1))\n"
+       "IFS=$'\\t' read -r job log progress < <(sed -n \"${line}p\" \"$1\") ||\n"
+       "  { echo \"pernav task: no line $line in $1\"; exit 2; }\n"
+       "echo \"pernav task ${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID} on $(hostname): $job\"\n"
+       "set +e\n"
+       "PERNAV_PROGRESS_FD=3 " + runner + " job \"$job\" >\"$log\" 2>&1 3>\"$progress\"\n"
+       "rc=$?\n"
+       "echo \"pernav task: exit code $rc; log: $log\"\n"
+       "exit $rc\n";
+  return s;
+}
+
+// Every task of the user's that Slurm still holds (pending, running,
+// completing), as ARRAYID_INDEX -> state; nullopt (and `error`) if squeue failed.
+std::optional<std::map<std::string, std::string>> queued_tasks(std::string* error) {
+  const CommandResult r = run_command({"squeue", "-h", "--me", "-r", "-o", "%F_%K %T"});
+  if (r.exit_code != 0) {
+    *error = trim(r.output);
+    return std::nullopt;
+  }
+  // stderr is in the output too: only lines "DIGITS_DIGITS STATE" count.
+  std::map<std::string, std::string> tasks;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::string id, state, rest;
+    if (!(words >> id >> state) || (words >> rest)) continue;
+    const auto sep = id.find('_');
+    if (sep == 0 || sep == std::string::npos || sep + 1 == id.size() ||
+        id.find_first_not_of("0123456789_") != std::string::npos) {
+      continue;
+    }
+    tasks[id] = state;
+  }
+  return tasks;
+}
+
+std::string array_of(const std::string& task_id) { return task_id.substr(0, task_id.find('_')); }
+
+// One field of `scontrol -o show job` (e.g. JobState), or "".
+std::string field(const std::string& text, const std::string& name) {
+  const std::string key = " " + name + "=";
+  const auto at = (" " + text).find(key);
+  if (at == std::string::npos) return "";
+  const auto begin = at + key.size() - 1;
+  return text.substr(begin, text.find_first_of(" \n", begin) - begin);
+}
+
+struct TaskEnd {
+  std::string state;      // COMPLETED, FAILED, CANCELLED, TIMEOUT, OUT_OF_MEMORY, ...; "" if Slurm forgot
+  std::string exit_code;  // "code:signal"
+};
+
+// Slurm keeps a finished task for MinJobAge (300 s by default).
+TaskEnd task_end(const std::string& task_id) {
+  const CommandResult r = run_command({"scontrol", "-o", "show", "job", task_id});
+  if (r.exit_code != 0) return {};
+  return {field(r.output, "JobState"), field(r.output, "ExitCode")};
+}
+
+struct Task {
+  const Job* job = nullptr;
+  std::string id;  // ARRAYID_INDEX, as squeue and scontrol name it
+  fs::path slurm_log, progress_file;
+  std::streamoff progress_read = 0;
+  bool started = false;
+  double completed_at_s = -1;  // when Slurm said COMPLETED but the artifact was not yet visible
+  Running view;
+};
+
+void read_progress_file(Task& t) {
+  std::ifstream in(t.progress_file, std::ios::binary);
+  if (!in) return;  // not written yet
+  in.seekg(t.progress_read);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  t.progress_read += std::streamoff(bytes.size());
+  add_progress(t.view, bytes.data(), bytes.size());
+}
+
+// A task that has left the queue: ran if its artifact is complete, failed
+// otherwise, with Slurm's word on it; nullopt while the artifact of a task
+// Slurm calls COMPLETED may still be on its way through the file system.
+std::optional<JobOutcome> outcome_of(Task& t, const ArtifactStore& store, double now_s) {
+  const Job& job = *t.job;
+  std::string problem;
+  if (store.check(job, &problem) == ArtifactStore::State::kComplete) {
+    double wall_s = 0;
+    try {
+      wall_s = nlohmann::json::parse(read_file(store.dir(job) / "meta.json")).value("wall_s", 0.0);
+    } catch (const std::exception&) {
+      // The check just read it; a figure for the summary is not worth failing the job.
+    }
+    return JobOutcome{job.name, job.stage, Status::kRan, wall_s, ""};
+  }
+  const TaskEnd end = task_end(t.id);
+  if (end.state == "COMPLETED" && (t.completed_at_s < 0 || now_s - t.completed_at_s < kArtifactVisibleWaitS)) {
+    if (t.completed_at_s < 0) t.completed_at_s = now_s;
+    return std::nullopt;
+  }
+  std::string why = "slurm task " + t.id + " " +
+                    (end.state.empty() ? "ended (its state is no longer known to Slurm)" : end.state) +
+                    (end.exit_code.empty() ? "" : ", exit code " + end.exit_code);
+  if (end.state == "COMPLETED") why += ", but its artifact is incomplete: " + problem;
+  // Without a job log the task failed before the job (its setup, the
+  // runner's start): the Slurm log's last line says why.
+  const bool job_started = fs::exists(store.log_file(job));
+  const std::string tail = last_log_line(job_started ? store.log_file(job) : t.slurm_log);
+  const std::string msg = why + (job_started ? "; log: " + store.log_file(job).string() : "; the job did not start") +
+                          "; slurm log: " + t.slurm_log.string() + (tail.empty() ? "" : "; last line: " + tail);
+  return JobOutcome{job.name, job.stage, Status::kFailed, t.started ? seconds_since(t.view.started) : 0.0, msg};
+}
+
+class Submitter {
+ public:
+  Submitter(const ArtifactStore& store, const RunOptions& options)
+      : store_(store), options_(options), dir_(fs::absolute(store.run_dir()) / "slurm") {
+    fs::create_directories(dir_ / "logs");
+    fs::create_directories(dir_ / "progress");
+    fs::create_directories(dir_ / "lists");
+    script_ = dir_ / "task.sh";
+    write_file_atomic(script_, task_script(options.slurm));
+    if (fs::exists(arrays_file())) arrays_ = read_file(arrays_file());
+  }
+
+  fs::path arrays_file() const { return dir_ / "arrays.txt"; }
+
+  // Arrays of earlier runs of this folder that still have tasks in the queue.
+  std::set<std::string> arrays_live(const std::map<std::string, std::string>& queued) const {
+    std::set<std::string> ids;
+    std::istringstream lines(arrays_);
+    for (std::string id; lines >> id;) ids.insert(id);
+    std::set<std::string> live;
+    for (const auto& [task, state] : queued) {
+      if (ids.count(array_of(task))) live.insert(array_of(task));
+    }
+    return live;
+  }
+
+  // Submits the jobs (one stage) as one array; returns their tasks.
+  std::vector<Task> submit(const std::vector<const Job*>& jobs, const std::string& stage) {
+    std::vector<Task> tasks(jobs.size());
+    std::string list;
+    for (size_t i = 0; i < jobs.size(); ++i) {
+      // An earlier attempt's log would speak for a task that fails before its job starts.
+      fs::remove(store_.log_file(*jobs[i]));
+      tasks[i].job = jobs[i];
+      tasks[i].view.job = jobs[i];
+      tasks[i].progress_file = dir_ / "progress" / (jobs[i]->key.substr(0, 16) + ".jsonl");
+      list += fs::absolute(store_.job_file(*jobs[i])).string() + "\t" +
+              fs::absolute(store_.log_file(*jobs[i])).string() + "\t" + tasks[i].progress_file.string() + "\n";
+    }
+    // Named by content: a list that a queued task has yet to read is never
+    // rewritten with other jobs.
+    const fs::path list_file = dir_ / "lists" / (common::Sha256().update(list).hex_digest().substr(0, 16) + ".list");
+    write_file_atomic(list_file, list);
+
+    const SlurmOptions& o = options_.slurm;
+    std::string array = "--array=0-" + std::to_string(jobs.size() - 1);
+    if (options_.jobs > 0) array += "%" + std::to_string(options_.jobs);
+    std::vector<std::string> argv = {"sbatch", "--parsable", array, "--job-name=pernav-" + stage,
+                                     "--output=" + (dir_ / "logs" / "%A_%a.out").string(),
+                                     "--chdir=" + fs::absolute(store_.run_dir()).string(),
+                                     "--cpus-per-task=" + std::to_string(o.cpus_per_task)};
+    if (!o.partition.empty()) argv.push_back("--partition=" + o.partition);
+    if (!o.account.empty()) argv.push_back("--account=" + o.account);
+    if (!o.time_limit.empty()) argv.push_back("--time=" + o.time_limit);
+    if (!o.mem.empty()) argv.push_back("--mem=" + o.mem);
+    argv.insert(argv.end(), o.sbatch_args.begin(), o.sbatch_args.end());
+    argv.push_back(script_.string());
+    argv.push_back(list_file.string());
+    const CommandResult r = run_command(argv);
+    // The last line is "ID" or "ID;CLUSTER"; warnings may come before it.
+    const std::string out = trim(r.output);
+    const std::string last = out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+    const std::string id = trim(last.substr(0, last.find(';')));
+    if (r.exit_code != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
+      std::string cmd;
+      for (const std::string& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
+      throw std::runtime_error("sbatch failed (exit code " + std::to_string(r.exit_code) + "): " + trim(r.output) +
+                               "\n  command: " + cmd);
+    }
+    arrays_ += id + "\n";
+    write_file_atomic(arrays_file(), arrays_);
+    for (size_t i = 0; i < jobs.size(); ++i) {
+      tasks[i].id = id + "_" + std::to_string(i);
+      tasks[i].slurm_log = dir_ / "logs" / (tasks[i].id + ".out");
+    }
+    return tasks;
+  }
+
+  // scancel of every array this run submitted that still has tasks, then a
+  // wait until they have left the queue. Returns the arrays cancelled.
+  std::set<std::string> cancel_live(const std::vector<Task>& tasks) const {
+    std::set<std::string> live;
+    for (const Task& t : tasks) live.insert(array_of(t.id));
+    if (live.empty()) return live;
+    std::vector<std::string> argv = {"scancel"};
+    argv.insert(argv.end(), live.begin(), live.end());
+    const CommandResult r = run_command(argv);
+    if (r.exit_code != 0) std::fprintf(stderr, "scancel failed: %s\n", trim(r.output).c_str());
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string error;
+    while (seconds_since(t0) < kCancelWaitS) {
+      const auto queued = queued_tasks(&error);
+      bool any = false;
+      if (queued) {
+        for (const auto& [task, state] : *queued) any = any || live.count(array_of(task));
+        if (!any) break;
+      }
+      ::poll(nullptr, 0, 250);
+    }
+    return live;
+  }
+
+ private:
+  const ArtifactStore& store_;
+  const RunOptions& options_;
+  fs::path dir_, script_;
+  std::string arrays_;  // arrays.txt: every array ever submitted from this run folder
+};
+
+// Leaves the process the way the signal would have without the handler, after
+// cancelling (or, when told, leaving) what this run submitted.
+[[noreturn]] void die_of_signal(int sig, const Submitter& submitter, const std::vector<Task>& tasks,
+                                const RunOptions& options, Display& display) {
+  display.clear();
+  std::set<std::string> live;
+  for (const Task& t : tasks) live.insert(array_of(t.id));
+  if (options.slurm.leave_running) {
+    std::fprintf(stderr, "interrupted: Slurm arrays %s left in the queue (--slurm-leave-running); rerun when they are done\n",
+                 join(live, ", ").c_str());
+  } else {
+    live = submitter.cancel_live(tasks);
+    std::fprintf(stderr, "interrupted: cancelled Slurm arrays %s\n", live.empty() ? "(none)" : join(live, ", ").c_str());
+  }
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+  std::_Exit(128 + sig);
+}
+
+}  // namespace
+
+RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Display display(options.output, graph.jobs().size());
+  SignalGuard signals;
+  std::string error;
+  const auto queued_at_start = queued_tasks(&error);
+  if (!queued_at_start) throw std::runtime_error("squeue failed: " + error);
+  Submitter submitter(store, options);
+  // Two runners on one folder would run the same jobs twice, and the older
+  // one's temporary artifacts would look stale to this one.
+  if (const auto live = submitter.arrays_live(*queued_at_start); !live.empty()) {
+    throw std::runtime_error(submitter.arrays_file().string() + ": Slurm arrays " + join(live, ", ") +
+                             " of an earlier run of this folder are still queued; wait for them or scancel them");
+  }
+  remove_stale_temporaries(store);
+  fs::create_directories(store.run_dir() / "logs");
+
+  RunSummary summary;
+  std::map<std::string, Status> state;  // finished jobs
+  std::vector<const Job*> pending = jobs_to_run(graph, store, display, summary, state);
+  std::vector<Task> tasks;  // submitted, not finished
+  int squeue_failures = 0;
+
+  try {
+    while (!pending.empty() || !tasks.empty()) {
+      if (g_signal) die_of_signal(g_signal, submitter, tasks, options, display);
+
+      // Every job whose inputs are done goes out now, one array per stage.
+      std::vector<std::string> stages;
+      std::map<std::string, std::vector<const Job*>> ready;
+      for (auto it = pending.begin(); it != pending.end();) {
+        const Job& job = **it;
+        const Readiness r = readiness(job, state);
+        if (r == Readiness::kWaiting) {
+          ++it;
+          continue;
+        }
+        if (r == Readiness::kBlocked) {
+          state[job.name] = Status::kSkipped;
+          summary.outcomes.push_back({job.name, job.stage, Status::kSkipped, 0.0, "an input failed"});
+          display.event("skipped", job, "an input failed");
+        } else {
+          write_job_file(graph, job, store, options.manifest_dir);
+          if (!ready.count(job.stage)) stages.push_back(job.stage);
+          ready[job.stage].push_back(&job);
+        }
+        it = pending.erase(it);
+      }
+      for (const std::string& stage : stages) {
+        const std::vector<const Job*>& jobs = ready[stage];
+        for (size_t first = 0; first < jobs.size(); first += kMaxArrayTasks) {
+          const std::vector<const Job*> chunk(jobs.begin() + long(first),
+                                              jobs.begin() + long(std::min(jobs.size(), first + kMaxArrayTasks)));
+          for (Task& t : submitter.submit(chunk, stage)) {
+            display.event("queued", *t.job, "slurm " + t.id);
+            tasks.push_back(std::move(t));
+          }
+        }
+      }
+      if (tasks.empty()) {
+        if (!pending.empty()) throw std::logic_error("job graph has jobs that can never start");
+        break;
+      }
+
+      ::poll(nullptr, 0, int(options.slurm.poll_s * 1000));  // a signal ends it early
+      if (g_signal) continue;
+      const auto queued = queued_tasks(&error);
+      if (!queued) {
+        if (++squeue_failures > kSqueueFailuresAllowed) {
+          throw std::runtime_error("squeue failed " + std::to_string(squeue_failures) + " times in a row: " + error);
+        }
+        continue;
+      }
+      squeue_failures = 0;
+
+      for (auto it = tasks.begin(); it != tasks.end();) {
+        Task& t = *it;
+        const Job& job = *t.job;
+        if (auto q = queued->find(t.id); q != queued->end()) {
+          if (q->second == "RUNNING" && !t.started) {
+            t.started = true;
+            t.view.started = std::chrono::steady_clock::now();
+            display.event("started", job, "slurm " + t.id);
+          }
+          if (t.started) read_progress_file(t);
+          ++it;
+          continue;
+        }
+        const std::optional<JobOutcome> outcome = outcome_of(t, store, seconds_since(t0));
+        if (!outcome) {
+          ++it;
+          continue;
+        }
+        state[job.name] = outcome->status;
+        summary.outcomes.push_back(*outcome);
+        if (outcome->status == Status::kRan) {
+          char extra[64];
+          std::snprintf(extra, sizeof extra, "%.1f s", outcome->wall_s);
+          display.event("done", job, extra);
+          fs::remove(t.progress_file);
+        } else {
+          display.event("failed", job, outcome->message);
+        }
+        it = tasks.erase(it);
+      }
+      std::vector<Running> running;
+      for (const Task& t : tasks) {
+        if (t.started) running.push_back(t.view);
+      }
+      display.progress(running, state.size());
+    }
+  } catch (...) {
+    // A signal also kills the squeue or sbatch that was running.
+    if (g_signal) die_of_signal(g_signal, submitter, tasks, options, display);
+    if (!options.slurm.leave_running) submitter.cancel_live(tasks);
+    throw;
+  }
+  display.clear();
+  summary.wall_s = seconds_since(t0);
+  return summary;
+}
+
+void add_backend_options(CLI::App* cmd, RunOptions& options) {
+  static const std::map<std::string, Backend> kBackends = {{"local", Backend::kLocal}, {"slurm", Backend::kSlurm}};
+  SlurmOptions& s = options.slurm;
+  cmd->add_option("--backend", options.backend, "where jobs run: local (default) or slurm (sbatch job arrays)")
+      ->transform(CLI::CheckedTransformer(kBackends, CLI::ignore_case));
+  cmd->add_option("--slurm-partition", s.partition, "sbatch --partition");
+  cmd->add_option("--slurm-account", s.account, "sbatch --account");
+  cmd->add_option("--slurm-time", s.time_limit, "time limit per job (sbatch --time), e.g. 2:00:00");
+  cmd->add_option("--slurm-cpus", s.cpus_per_task, "CPUs per job (sbatch --cpus-per-task)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--slurm-mem", s.mem, "memory per job (sbatch --mem), e.g. 4G");
+  cmd->add_option("--slurm-arg", s.sbatch_args, "one more sbatch argument, e.g. --slurm-arg=--qos=short (repeatable)");
+  cmd->add_option("--slurm-setup", s.setup,
+                  "a shell line each job runs first, e.g. --slurm-setup 'module load gcc/12' (repeatable)");
+  cmd->add_option("--slurm-runner", s.runner_command,
+                  "the command that starts the runner on a node (default: this runner's absolute path), "
+                  "e.g. 'apptainer exec pernav.sif runner'");
+  cmd->add_option("--slurm-poll", s.poll_s, "seconds between squeue calls")->check(CLI::Range(0.1, 3600.0));
+  cmd->add_flag("--slurm-leave-running", s.leave_running,
+                "on SIGINT/SIGTERM/SIGHUP leave the submitted jobs in the queue instead of scancel");
+}
+
+}  // namespace runner

@@ -1,0 +1,93 @@
+// Golden files (golden.h): job name -> artifact content hash.
+#include "engine/golden.h"
+
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+namespace runner {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// The content hash of every job's artifact; null when some are not complete.
+json content_hashes(const Graph& g, const ArtifactStore& store) {
+  json actual = json::object();
+  int incomplete = 0;
+  for (const Job& job : g.jobs()) {
+    std::string problem;
+    if (store.check(job, &problem) != ArtifactStore::State::kComplete) {
+      std::fprintf(stderr, "%s: not complete in %s%s%s\n", job.name.c_str(), store.run_dir().c_str(),
+                   problem.empty() ? "" : ": ", problem.c_str());
+      ++incomplete;
+      continue;
+    }
+    actual[job.name] = store.content_hash(job);
+  }
+  if (incomplete) {
+    std::fprintf(stderr, "%d jobs not complete: run the manifest first\n", incomplete);
+    return nullptr;
+  }
+  return actual;
+}
+
+// Prints every difference between the two; returns how many.
+int count_differences(const json& actual, const json& expected, const fs::path& golden) {
+  int differ = 0;
+  for (const auto& [name, hash] : actual.items()) {
+    if (!expected.contains(name)) {
+      std::printf("%s: not in %s\n", name.c_str(), golden.c_str());
+      ++differ;
+    } else if (expected.at(name) != hash) {
+      std::printf("%s: content %s, golden %s\n", name.c_str(), hash.get<std::string>().c_str(),
+                  expected.at(name).get<std::string>().c_str());
+      ++differ;
+    }
+  }
+  for (const auto& [name, hash] : expected.items()) {
+    if (!actual.contains(name)) {
+      std::printf("%s: in %s but not planned by the manifest\n", name.c_str(), golden.c_str());
+      ++differ;
+    }
+  }
+  return differ;
+}
+
+}  // namespace
+
+fs::path golden_path(const fs::path& manifest) {
+  return manifest.parent_path() / (manifest.stem().string() + ".golden.json");
+}
+
+bool check_golden(const Graph& g, const ArtifactStore& store, const fs::path& golden, const std::string& manifest_arg,
+                  bool write) {
+  const json actual = content_hashes(g, store);
+  if (actual.is_null()) return false;
+  if (write) {
+    write_file_atomic(golden, json{{"manifest", fs::path(manifest_arg).filename().string()}, {"artifacts", actual}}
+                                      .dump(1) + "\n");
+    std::printf("wrote %zu artifact hashes to %s\n", actual.size(), golden.c_str());
+    return true;
+  }
+  if (!fs::exists(golden)) {
+    std::fprintf(stderr, "%s: no golden file (write one with --write)\n", golden.c_str());
+    return false;
+  }
+  json expected;
+  try {
+    expected = json::parse(read_file(golden)).at("artifacts");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: not a golden file: %s\n", golden.c_str(), e.what());
+    return false;
+  }
+  if (const int differ = count_differences(actual, expected, golden)) {
+    std::printf("%d of %zu artifacts differ from %s; if the change is deliberate: runner golden %s --out %s --write\n",
+                differ, actual.size(), golden.c_str(), manifest_arg.c_str(), store.run_dir().c_str());
+    return false;
+  }
+  std::printf("all %zu artifacts match %s\n", actual.size(), golden.c_str());
+  return true;
+}
+
+}  // namespace runner

@@ -1,0 +1,31 @@
+// The names of the pipeline's jobs, written once: the planner names its jobs
+// with these, and tune finds a controller's jobs by them. A name is unique in
+// its graph, and `runner golden` compares artifacts by name, so changing one
+// is a change of every golden file.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace runner::job_names {
+
+// The tag of a camera's field of view, "fov87.0".
+inline std::string fov_tag(double fov_deg) { return "fov" + nlohmann::json(fov_deg).dump(); }
+
+// A controller's training with seed index i.
+inline std::string train(const std::string& controller, int seed_index) {
+  return "train/" + controller + "/seed" + std::to_string(seed_index);
+}
+
+// A controller's evaluation on random episodes with seed index i.
+inline std::string eval(const std::string& controller, int seed_index) {
+  return "eval/" + controller + "/seed" + std::to_string(seed_index);
+}
+
+// Its scenario evaluation, and with an ablation (empty: none) its scene changed.
+inline std::string scenario_eval(const std::string& controller, int seed_index, const std::string& ablation = "") {
+  return eval(controller, seed_index) + "/scenarios" + (ablation.empty() ? "" : "/" + ablation);
+}
+
+}  // namespace runner::job_names

@@ -1,0 +1,81 @@
+// From a manifest to its job graph: which stage instances exist and what
+// each reads. The parameters given to a job are everything that can change its
+// result (file contents enter by their hash), and nothing else.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine/graph.h"
+#include "engine/manifest.h"
+#include "pipeline/pipeline.h"
+#include "world2d/world2d.h"
+
+namespace runner {
+
+// What the stage planners share while a manifest becomes its graph: the
+// manifest, the graph so far, and the jobs a later stage reads. Each stage's
+// planner (plan_* in its stages/*.cpp, registered in table.cpp) adds its jobs.
+struct Planner {
+  explicit Planner(const Manifest& manifest, Graph& graph);
+
+  const Manifest& m;
+  Graph& g;
+  int64_t seed;
+  std::vector<std::string> scenes, controllers;
+  // Every field of view a controller needs has its own sim datasets and VAE
+  // (VAE-FOV-120); the jobs of sim.camera_hfov_deg keep the plain names.
+  double sim_fov;
+  std::vector<double> fovs;
+  nlohmann::json scene_refs;  // every scene of scenes.use, as scene_ref gives it
+  nlohmann::json demo_files;  // the demonstrations of demos.use (demonstration_refs)
+  std::map<double, std::vector<std::string>> sim_jobs;  // per field of view
+  std::map<double, std::string> datactl_jobs, vae_jobs, predictor_jobs;
+
+  double own_fov(const std::string& controller) const;
+  bool predicts(const std::string& controller) const;  // S-LSTM (LSTM-HP)
+  // The controller whose training it evaluates (train_as), else itself.
+  std::string trained_as(const std::string& controller) const;
+  // The inputs that make a controller's state: its VAE, for S-LSTM the predictor.
+  std::vector<std::string> state_inputs(const std::string& trained) const;
+  // The parameters train and eval jobs share.
+  nlohmann::json nav_params(const std::string& name, const std::string& trained, uint64_t job_seed) const;
+  // The reward terms (paper Sec. III-D) as training episodes see them.
+  nlohmann::json training_reward() const;
+  // The demonstration buffer's name for a controller's state space.
+  std::string demos_job(const std::string& controller) const;
+  // A ManifestError at the place where `key` was set.
+  ManifestError error_at(const std::string& key, const std::string& problem) const;
+};
+
+// A stage kind with its planner: plan_per_camera is called once per field of
+// view (datactl, sim, vae, predictor), plan once (the others); either may be null.
+struct PipelineStage {
+  StageKind kind;
+  void (*plan_per_camera)(Planner& planner, double fov_deg);
+  void (*plan)(Planner& planner);
+};
+
+// Every stage in planning order (table.cpp).
+const std::vector<PipelineStage>& pipeline_stages();
+
+// A scene as a job parameter: {name, file (relative to the manifest), sha256}.
+nlohmann::json scene_ref(const Manifest& manifest, const std::string& name);
+
+// The demonstration files of the named scenarios of demos.index (none named:
+// every scenario), each as {file, sha256, scenario, scene}, what demos and
+// eval jobs take; `key` is the manifest key that named them, for errors.
+// Empty when demos.index is.
+nlohmann::json demonstration_refs(const Manifest& manifest, const std::vector<std::string>& scenarios,
+                                  const std::string& key);
+
+// The file a job parameter names as {file, sha256} (relative to
+// manifest_dir), after checking that it did not change since planning.
+std::filesystem::path planned_file(const nlohmann::json& ref, const std::filesystem::path& manifest_dir);
+
+// Loads a scene named in job parameters as {name, file, sha256}, the file
+// relative to manifest_dir; throws if the file changed since planning.
+world2d::Scene load_scene_ref(const nlohmann::json& ref, const std::filesystem::path& manifest_dir);
+
+}  // namespace runner

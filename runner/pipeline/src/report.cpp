@@ -1,0 +1,70 @@
+#include "pipeline/report.h"
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <stdexcept>
+
+#include "common/hash.h"
+
+#ifndef PERNAV_SOURCE_DIR
+#error "PERNAV_SOURCE_DIR must name the source tree (it holds experiments/report)"
+#endif
+
+namespace runner {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+fs::path write_report(const Manifest& manifest, const Graph& graph, const ArtifactStore& store,
+                      const RunSummary& summary) {
+  const Job* analysis = graph.find("analysis");
+  if (!analysis) throw std::logic_error("write_report: the graph has no analysis job");
+  const fs::path input = store.run_dir() / "report-input";
+  fs::remove_all(input);
+  fs::create_directories(input);
+  for (const char* f : {"rates.json", "frechet.json", "social.json", "trajectories.json", "claims.json"}) {
+    fs::copy_file(store.dir(*analysis) / f, input / f);
+  }
+  // Compute time per stage from the artifacts (reused ones keep the time they took when made).
+  std::map<std::string, std::pair<int, double>> stages;
+  std::vector<std::string> order;
+  for (const Job& job : graph.jobs()) {
+    if (!stages.count(job.stage)) order.push_back(job.stage);
+    const json meta = json::parse(read_file(store.dir(job) / "meta.json"));
+    stages[job.stage].first += 1;
+    stages[job.stage].second += meta.value("wall_s", 0.0);
+  }
+  json stage_rows = json::array();
+  for (const std::string& s : order) stage_rows.push_back({{"stage", s}, {"jobs", stages[s].first}, {"wall_s", stages[s].second}});
+  const json run = {{"manifest", manifest.file().filename().string()},
+                    {"manifest_hash", common::sha256_hex(manifest.canonical())},
+                    {"seed", manifest.get<int64_t>("run.seed")},
+                    {"code_version", "pernav " PERNAV_VERSION},
+                    {"frechet", "continuous"},
+                    {"wall_time_s", summary.wall_s},
+                    {"stages", stage_rows}};
+  write_file_atomic(input / "run.json", run.dump(2) + "\n");
+
+  const fs::path out = store.run_dir() / "report";
+  const fs::path renderer = fs::path(PERNAV_SOURCE_DIR) / "experiments" / "report" / "render.mjs";
+  const fs::path log = store.run_dir() / "logs" / "report.log";
+  fs::create_directories(log.parent_path());
+  const std::string cmd = "node '" + renderer.string() + "' '" + input.string() + "' '" + out.string() + "' > '" +
+                          log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  if (status != 0) {
+    std::string why;
+    try {
+      why = read_file(log);
+    } catch (const std::exception&) {
+    }
+    throw std::runtime_error("the report renderer failed (exit " +
+                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + "): " + why +
+                             " (log: " + log.string() + ")");
+  }
+  return out / "index.html";
+}
+
+}  // namespace runner

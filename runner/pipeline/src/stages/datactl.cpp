@@ -1,0 +1,138 @@
+// The `datactl` stage: the TD3 obstacle-avoidance controller that records
+// the depth datasets (datactl.h says why its state is what it is). Outputs as
+// a train job's: agent.ckpt, training.csv, episodes.csv, episodes.mcap.
+#include "datactl.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "common/hash.h"
+#include "engine/graph.h"
+#include "plan.h"
+#include "sim.h"
+#include "job_names.h"
+
+namespace runner {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::vector<float> datactl_state(const Observation& obs, const raycast::CameraSpec& camera, const DatactlState& st) {
+  const int w = camera.width, h = camera.height;
+  const double tan_half_v = std::tan(camera.hfov_deg * std::numbers::pi / 360.0) * h / w;
+  std::vector<float> s(size_t(st.bins), 1.0f);
+  for (int row = 0; row < h; ++row) {
+    // The ray's rise per metre of depth, as the camera casts it.
+    const double up = (1.0 - 2.0 * (row + 0.5) / h) * tan_half_v;
+    for (int col = 0; col < w; ++col) {
+      const float z = obs.depth_m[size_t(row) * size_t(w) + size_t(col)];
+      const double height_m = camera.mount_height_m + z * up;
+      if (height_m < st.floor_margin_m || height_m > st.max_height_m) continue;
+      float& bin = s[size_t(col * st.bins / w)];
+      bin = std::min(bin, std::min(z, st.range_m) / st.range_m);
+    }
+  }
+  s.push_back(float(obs.goal.distance_m) / st.range_m);
+  s.push_back(float(obs.goal.bearing_rad / std::numbers::pi));
+  return s;
+}
+
+DatactlSpec datactl_spec_from_params(const json& p, const fs::path& manifest_dir) {
+  DatactlSpec d;
+  NavSpec& n = d.train.nav;
+  for (const json& ref : p.at("scenes")) n.scenes.push_back(load_scene_ref(ref, manifest_dir));
+  n.human_modes = p.at("human_modes").get<std::vector<int>>();
+  n.seed = p.at("seed").get<uint64_t>();
+  n.controller = "datactl";
+  n.camera_hfov_deg = p.at("camera_hfov_deg").get<double>();
+  n.max_steps = p.at("max_steps").get<int>();
+  n.reward = reward_from_params(p.at("reward"));
+  d.state.bins = p.at("bins").get<int>();
+  d.progress_reward = p.at("progress_reward").get<double>();
+  d.train.td3 = td3_config_from_params(p.at("td3"));
+  d.train.td3.state_dim = d.state.dim();
+  d.train.td3.seed = common::stream_key(n.seed, "datactl/agent");
+  d.train.steps = p.at("steps").get<int>();
+  d.train.warmup_steps = p.at("warmup_steps").get<int>();
+  d.train.scene_change_every = p.at("scene_change_every").get<int>();
+  return d;
+}
+
+Controller datactl_controller(learn::Td3Agent& agent, const DatactlSpec& spec) {
+  const raycast::CameraSpec camera = camera_spec(spec.train.nav);
+  return [&agent, camera, state = spec.state](const world2d::Episode&, const Observation& obs) {
+    const std::vector<float> a = agent.act(datactl_state(obs, camera, state), nullptr);
+    return world2d::from_normalized(a[0], a[1]);
+  };
+}
+
+TrainedDatactl load_datactl(const fs::path& dir, const fs::path& manifest_dir) {
+  TrainedDatactl t{datactl_spec_from_params(json::parse(read_file(dir / "meta.json")).at("params"), manifest_dir),
+                   nullptr};
+  t.agent = std::make_unique<learn::Td3Agent>(t.spec.train.td3);
+  t.agent->load(dir / "agent.ckpt");
+  return t;
+}
+
+DatactlRates evaluate_datactl(const DatactlSpec& spec, uint64_t seed, int episodes, const Controller& controller) {
+  DatactlRates rates;
+  for (const world2d::Scene& scene : spec.train.nav.scenes) {
+    for (int mode : spec.train.nav.human_modes) {
+      SimSpec sim;
+      sim.scene = scene;
+      sim.seed = seed;
+      sim.human_mode = mode;
+      sim.max_steps = spec.train.nav.max_steps;
+      sim.camera_hfov_deg = spec.train.nav.camera_hfov_deg;
+      for (int k = 0; k < episodes; ++k) {
+        const world2d::Termination outcome = simulate_one(sim, k, {}, controller).outcome;
+        ++rates.episodes;
+        rates.success += outcome == world2d::Termination::goal;
+        rates.collision += outcome == world2d::Termination::collision;
+        rates.timeout += outcome == world2d::Termination::timeout;
+      }
+    }
+  }
+  return rates;
+}
+
+void run_datactl_stage(StageContext& ctx) {
+  const DatactlSpec spec = datactl_spec_from_params(ctx.job.params, ctx.manifest_dir);
+  learn::Td3Agent agent(spec.train.td3);
+  const raycast::CameraSpec camera = camera_spec(spec.train.nav);
+  train_agent(
+      ctx, spec.train, agent, [&](const Observation& obs, const world2d::Action&, bool) { return datactl_state(obs, camera, spec.state); },
+      [&](const StepRecord& step, const world2d::Episode& episode) {
+        return spec.progress_reward * (step.goal.distance_m - episode.relative_goal().distance_m);
+      });
+}
+
+// One data controller per field of view (sim.controller = "td3"), for the
+// sim jobs of that camera to drive with.
+void plan_datactl(Planner& p, double fov) {
+  const Manifest& m = p.m;
+  if (m.get<int>("sim.episodes") == 0 || m.get<std::string>("sim.controller") != "td3") return;
+  Job job;
+  job.stage = "datactl";
+  job.name = fov == p.sim_fov ? "datactl" : "datactl/" + job_names::fov_tag(fov);
+  // The agent's keys go to td3 (as a train job's), the others stay outside.
+  json td3 = m.subtree("datactl");
+  for (const char* k : {"steps", "warmup_steps", "scene_change_every", "max_steps", "bins", "progress_reward"}) {
+    job.params[k] = td3.at(k);
+    td3.erase(k);
+  }
+  td3["batch_experience"] = td3.at("batch");
+  td3.erase("batch");
+  td3["lambda_rl"] = 1.0;  // plain TD3: no BC loss, no demonstration batch
+  td3["lambda_bc"] = 0.0;
+  td3["batch_demo"] = 0;
+  job.params["td3"] = td3;
+  job.params["seed"] = p.seed;
+  job.params["scenes"] = p.scene_refs;
+  job.params["human_modes"] = m.at("sim.human_modes");
+  job.params["camera_hfov_deg"] = fov;
+  job.params["reward"] = p.training_reward();
+  p.datactl_jobs[fov] = p.g.add(std::move(job)).name;
+}
+
+}  // namespace runner

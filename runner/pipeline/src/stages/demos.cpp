@@ -1,0 +1,185 @@
+// The `demos` stage: the demonstration buffer (paper Sec. III-A, IV-B). Each
+// demonstration is driven with its analytic commands, checked (a colliding or
+// off-path one fails the job, naming the file and the time), and replayed
+// through the perception pipeline so that its (s, a, r, s') carry the
+// controller's state; rewards are the demonstration ones (goal +c, +c/100 per
+// state). Outputs: demos.bin (transitions), demos.csv, episodes.mcap.
+#include <cstdio>
+#include <cstring>
+
+#include "common/hash.h"
+#include "demos/demos.h"
+#include "episode_logging.h"
+#include "engine/graph.h"
+#include "nav.h"
+#include "plan.h"
+#include "job_names.h"
+
+namespace runner {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+constexpr char kMagic[8] = {'P', 'N', 'D', 'E', 'M', 'O', '0', '1'};
+template <class T>
+void put(std::string& s, T v) {
+  s.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+}  // namespace
+
+world2d::EpisodeSpec demonstration_episode_spec(const demos::Demonstration& demo, const json& params) {
+  world2d::EpisodeSpec spec = demos::episode_spec(demo, params.at("max_steps").get<int>());
+  spec.reward = reward_from_params(params.at("reward"));
+  return spec;
+}
+
+uint64_t demonstration_key(const fs::path& file) {
+  return common::stream_key(0, "demonstration", common::xxh64(file.filename().string()));
+}
+
+void write_demo_buffer(const fs::path& path, const DemoBuffer& b) {
+  std::string s(kMagic, 8);
+  put(s, uint32_t(b.state_dim));
+  put(s, uint64_t(b.rewards.size()));
+  s.append(reinterpret_cast<const char*>(b.states.data()), b.states.size() * sizeof(float));
+  s.append(reinterpret_cast<const char*>(b.actions.data()), b.actions.size() * sizeof(float));
+  s.append(reinterpret_cast<const char*>(b.rewards.data()), b.rewards.size() * sizeof(float));
+  s.append(reinterpret_cast<const char*>(b.next_states.data()), b.next_states.size() * sizeof(float));
+  s.append(reinterpret_cast<const char*>(b.dones.data()), b.dones.size());
+  write_file_atomic(path, s);
+}
+
+DemoBuffer read_demo_buffer(const fs::path& path) {
+  const std::string s = read_file(path);
+  DemoBuffer b;
+  uint32_t dim = 0;
+  uint64_t n = 0;
+  if (s.size() < 20 || s.compare(0, 8, kMagic, 8) != 0) {
+    throw std::runtime_error(path.string() + ": byte 0: not a demonstration buffer (magic PNDEMO01)");
+  }
+  std::memcpy(&dim, s.data() + 8, 4);
+  std::memcpy(&n, s.data() + 12, 8);
+  const uint64_t need = 20 + n * (uint64_t(dim) * 2 * 4 + 2 * 4 + 4 + 1);
+  if (dim == 0 || dim > 4096 || n > (s.size() / 9) || need != s.size()) {
+    throw std::runtime_error(path.string() + ": byte 8: sizes disagree with the file length");
+  }
+  b.state_dim = int(dim);
+  size_t pos = 20;
+  auto take = [&](auto& v, size_t count) {
+    v.resize(count);
+    std::memcpy(v.data(), s.data() + pos, count * sizeof(v[0]));
+    pos += count * sizeof(v[0]);
+  };
+  take(b.states, n * dim);
+  take(b.actions, n * 2);
+  take(b.rewards, n);
+  take(b.next_states, n * dim);
+  take(b.dones, n);
+  return b;
+}
+
+void run_demos_stage(StageContext& ctx) {
+  const json& p = ctx.job.params;
+  const auto vae_dir = ctx.input_of("vae");
+  auto vae = load_vae(vae_dir);
+  StateSpec state;
+  state.goal_distance = p.at("goal_distance").get<bool>();
+  state.latent = p.at("latent").get<int>();
+  state.predicted_pose = p.value("predictor", false);
+  const auto predictor = state.predicted_pose ? load_predictor(ctx.input_of("predictor")) : nullptr;
+  StateBuilder states(*vae, state, predictor.get());
+  raycast::CameraSpec camera_spec;
+  camera_spec.hfov_deg = p.at("camera_hfov_deg").get<double>();
+
+  DemoBuffer buffer;
+  buffer.state_dim = state.dim();
+  std::string csv = "demonstration,scenario,scene,steps,outcome,return\n";
+  EpisodeLogger logger(ctx.out_dir / "episodes.mcap",
+                       {{"stage", ctx.job.stage}, {"name", ctx.job.name}, {"key", ctx.job.key}, {"params", p}},
+                       "demonstration");
+  world2d::Episode episode;
+  const auto& files = p.at("files");
+  ctx.progress.start("demonstrations", int64_t(files.size()));
+  for (size_t i = 0; i < files.size(); ++i) {
+    const fs::path file = planned_file(files[i], ctx.manifest_dir);
+    const demos::Demonstration demo = demos::load_demonstration(file.string());
+    const world2d::Scene scene = load_scene_ref(files[i].at("scene"), ctx.manifest_dir);
+    const demos::DrivenDemonstration driven = demos::drive(demo, scene);
+    demos::check(demo, driven, scene);  // throws "FILE: t=T s (step K): problem"
+
+    raycast::DepthCamera camera(scene, camera_spec);
+    std::vector<float> prev;
+    size_t k = 0;
+    float reward = 0.0f;
+    auto add = [&](const std::vector<float>& s, const double* a, float r, const std::vector<float>& next, bool done) {
+      buffer.states.insert(buffer.states.end(), s.begin(), s.end());
+      buffer.actions.insert(buffer.actions.end(), {float(a[0]), float(a[1])});
+      buffer.rewards.push_back(r);
+      buffer.next_states.insert(buffer.next_states.end(), next.begin(), next.end());
+      buffer.dones.push_back(done ? 1 : 0);
+    };
+    states.reset();
+    const Controller commands = [&](const world2d::Episode&, const Observation& obs) {
+      std::vector<float> s = states.next(obs, k == 0 ? world2d::Action{} : driven.steps[k - 1].command);
+      if (!prev.empty()) add(prev, driven.steps[k - 1].normalized, reward, s, false);
+      prev = std::move(s);
+      return driven.steps.at(k++).command;
+    };
+    const uint64_t key = demonstration_key(file);
+    const world2d::EpisodeSpec spec = demonstration_episode_spec(demo, p);
+    EpisodeRecord r = rollout(
+        episode, camera, scene, int(i), key, spec, commands,
+        [&](const StepRecord& step, const Observation& obs) {
+          logger.step(step, obs, false);
+          reward = float(step.reward);
+          if (episode.done()) add(prev, driven.steps[k - 1].normalized, reward, prev, true);
+        },
+        [&](const EpisodeRecord& head) { logger.begin(head, scene, "demos"); });
+    logger.end(r);
+    if (r.outcome != world2d::Termination::goal) {
+      throw std::runtime_error(file.string() + ": replayed through the perception pipeline it ended in " +
+                               outcome_name(r.outcome) + " at t=" + std::to_string(double(r.steps.size()) * world2d::kControlDt_s) + " s");
+    }
+    char row[512];
+    std::snprintf(row, sizeof row, "%s,%s,%s,%zu,%s,%.6f\n", file.filename().c_str(), demo.scenario.c_str(),
+                  demo.scene.c_str(), r.steps.size(), outcome_name(r.outcome), r.return_sum);
+    csv += row;
+    ctx.progress.update(int64_t(i + 1));
+  }
+  logger.close();
+  write_demo_buffer(ctx.out_dir / "demos.bin", buffer);
+  write_file_atomic(ctx.out_dir / "demos.csv", csv);
+  std::printf("demos: %zu demonstrations, %zu transitions of state size %d\n", files.size(), buffer.rewards.size(),
+              buffer.state_dim);
+  ctx.progress.finish();
+}
+
+// One demonstration buffer per state space that a controller learning from
+// demonstrations uses (with or without d_G, S-VAE or S-LSTM, per field of view).
+void plan_demos(Planner& p) {
+  const Manifest& m = p.m;
+  if (p.demo_files.empty()) return;
+  for (const std::string& controller : p.controllers) {
+    if (!m.get<std::string>("controllers." + controller + ".train_as").empty()) continue;
+    if (!m.get<bool>("controllers." + controller + ".demonstrations")) continue;
+    if (p.vae_jobs.empty() || p.g.find(p.demos_job(controller))) continue;
+    Job job;
+    job.stage = "demos";
+    job.name = p.demos_job(controller);
+    job.params = {{"files", p.demo_files},
+                  {"goal_distance", m.get<bool>("controllers." + controller + ".goal_distance")},
+                  {"latent", m.get<int>("vae.latent")},
+                  {"camera_hfov_deg", p.own_fov(controller)},
+                  {"max_steps", m.get<int>("train.max_steps")},
+                  {"reward",
+                   {{"collision", m.get<double>("reward.collision")},
+                    {"goal", m.get<double>("reward.goal_demonstration")},
+                    {"timeout", m.get<double>("reward.timeout")},
+                    {"demonstration_state_bonus", m.get<double>("reward.demonstration_state_bonus")}}}};
+    if (p.predicts(controller)) job.params["predictor"] = true;
+    job.inputs = p.state_inputs(controller);
+    p.g.add(std::move(job));
+  }
+}
+
+}  // namespace runner

@@ -1,0 +1,152 @@
+// The `eval` stage: episodes of a trained controller with a fixed policy,
+// summarized per episode in episodes.json for the analysis.
+#include <algorithm>
+#include <cstdio>
+
+#include "common/hash.h"
+#include "episode_logging.h"
+#include "nav.h"
+#include "job_names.h"
+#include "plan.h"
+
+namespace runner {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json episode_summary(const EpisodeRecord& r, const NavSpec& nav, const PlannedEpisode& e) {
+  json robot = json::array(), yaw = json::array(), human = json::array(), in_view = json::array();
+  for (const auto& s : r.steps) {
+    robot.push_back({s.robot.x, s.robot.y});
+    yaw.push_back(s.robot.yaw);
+    if (s.human_present) human.push_back({s.human.x, s.human.y});
+    in_view.push_back(s.detection.k_H == 1);
+  }
+  robot.push_back({r.final_robot.x, r.final_robot.y});
+  yaw.push_back(r.final_robot.yaw);
+  in_view.push_back(false);
+  return {{"episode", r.index},
+          {"scene", nav.scenes[size_t(e.scene)].name},
+          {"human_mode", e.human_mode},
+          {"rng_key", common::to_hex(r.rng_key)},
+          {"start", {r.start.x, r.start.y, r.start.yaw}},
+          {"goal", {r.goal.x, r.goal.y}},
+          {"outcome", outcome_name(r.outcome)},
+          {"collided_with", world2d::to_string(r.collided_with.kind)},
+          {"steps", r.steps.size()},
+          {"return", r.return_sum},
+          {"robot", robot},
+          {"robot_yaw", yaw},
+          {"human", human},
+          {"human_in_view", in_view}};
+}
+
+
+}  // namespace
+
+void run_eval_stage(StageContext& ctx) {
+  const EvalSpec spec = eval_spec_from_params(ctx.job.params, ctx.manifest_dir);
+  std::unique_ptr<learn::BetaVae> vae = load_vae(ctx.input_of("vae"));
+  const std::unique_ptr<learn::Td3Agent> agent = load_agent(ctx.input_of("train"), ctx.manifest_dir);
+  const auto cameras = make_cameras(spec.nav);
+  world2d::Episode episode;
+  EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
+  const auto predictor = spec.nav.state.predicted_pose ? load_predictor(ctx.input_of("predictor")) : nullptr;
+  const Controller policy = policy_controller(*agent, *vae, spec.nav.state, predictor.get());
+  const int n = eval_episode_count(spec);
+  json summaries = json::array();
+  ctx.progress.start("episodes", n);
+  for (int k = 0; k < n; ++k) {
+    PlannedEpisode pe;
+    const world2d::EpisodeSpec ep_spec = eval_episode_spec(spec, k, pe);
+    const world2d::Scene& scene = spec.nav.scenes[size_t(pe.scene)];
+    EpisodeRecord r = rollout(
+        episode, *cameras[size_t(pe.scene)], scene, k, pe.key, ep_spec, policy,
+        [&](const StepRecord& step, const Observation& obs) { logger.step(step, obs, false); },
+        [&](const EpisodeRecord& head) { logger.begin(head, scene, "eval"); });
+    logger.end(r);
+    json summary = episode_summary(r, spec.nav, pe);
+    if (!spec.demos.empty()) {
+      const ScenarioDemo& d = spec.demos[size_t(k / spec.episodes_per_demo)];
+      summary["scenario"] = d.scenario;
+      summary["demonstration"] = d.file;
+    }
+    summaries.push_back(std::move(summary));
+    ctx.progress.update(k + 1);
+  }
+  logger.close();
+  write_file_atomic(ctx.out_dir / "episodes.json", summaries.dump() + "\n");
+  int goals = 0;
+  for (const auto& e : summaries) goals += e.at("outcome") == "success";
+  std::printf("eval %s (trained as %s): %d episodes, %d reached the goal\n",
+              ctx.job.params.value("evaluated_as", spec.nav.controller).c_str(), spec.nav.controller.c_str(), n, goals);
+  ctx.progress.finish();
+}
+
+namespace {
+
+// The scenario evaluations (paper Fig. 5, 8) of one controller and seed, and
+// their ablations (Fig. 8 D-H).
+void plan_scenario_evals(Planner& p, const std::string& name, int i, const std::vector<std::string>& variants) {
+  const std::string trained = p.trained_as(name);
+  for (const std::string& ablation : variants) {
+    Job job;
+    job.stage = "eval";
+    job.name = job_names::scenario_eval(name, i, ablation);
+    job.params = p.nav_params(name, trained, uint64_t(p.seed));
+    job.params["evaluated_as"] = ablation.empty() ? name : name + "/" + ablation;
+    job.params["human_modes"] = json::array();
+    job.params["episodes"] = 0;
+    job.params["scenario_demos"] = p.demo_files;
+    job.params["episodes_per_demo"] = p.m.get<int>("eval.episodes_per_demo");
+    if (!ablation.empty()) job.params["ablation"] = ablation;
+    job.inputs = p.state_inputs(trained);
+    job.inputs.push_back(job_names::train(trained, i));
+    p.g.add(std::move(job));
+  }
+}
+
+}  // namespace
+
+// One evaluation per controller and seed on random episodes, then the
+// scenario evaluations.
+void plan_eval(Planner& p) {
+  const Manifest& m = p.m;
+  const int seeds = m.get<int>("train.seeds");
+  if (m.get<int>("eval.episodes") > 0) {
+    for (const std::string& name : p.controllers) {
+      const std::string trained = p.trained_as(name);
+      for (int i = 0; i < seeds; ++i) {
+        Job job;
+        job.stage = "eval";
+        job.name = job_names::eval(name, i);
+        // The master seed, not the training seed: every controller meets the same episodes.
+        job.params = p.nav_params(name, trained, uint64_t(p.seed));
+        job.params["evaluated_as"] = name;
+        job.params["human_modes"] = m.at("eval.human_modes");
+        job.params["episodes"] = m.at("eval.episodes");
+        job.inputs = p.state_inputs(trained);
+        job.inputs.push_back(job_names::train(trained, i));
+        p.g.add(std::move(job));
+      }
+    }
+  }
+  const auto ablations = m.get<std::vector<std::string>>("eval.ablations");
+  const auto ablated = m.get<std::vector<std::string>>("eval.ablation_controllers");
+  for (const std::string& name : ablations.empty() ? std::vector<std::string>{} : ablated) {
+    if (std::find(p.controllers.begin(), p.controllers.end(), name) == p.controllers.end()) {
+      throw p.error_at("eval.ablation_controllers", "no controller named '" + name + "'");
+    }
+  }
+  if (m.get<int>("eval.episodes_per_demo") == 0 || p.demo_files.empty()) return;
+  for (const std::string& name : p.controllers) {
+    std::vector<std::string> variants = {""};
+    if (std::find(ablated.begin(), ablated.end(), name) != ablated.end()) {
+      variants.insert(variants.end(), ablations.begin(), ablations.end());
+    }
+    for (int i = 0; i < seeds; ++i) plan_scenario_evals(p, name, i, variants);
+  }
+}
+
+}  // namespace runner

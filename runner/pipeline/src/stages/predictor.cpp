@@ -1,0 +1,293 @@
+// The `predictor` stage: the LSTM of the paper's Sec. III-B trained on the
+// sim datasets. Each recorded step is encoded with the VAE's mean (as the
+// controller's state does); a sample is the window of an episode's last
+// `history` steps (navstate.h: pose, the action that led there, latent) and
+// its target is the next step's pose and latent. "Not seen" enters as the
+// state writes it: d_H = -1 m, delta-alpha_H = 0, in inputs and targets alike
+// (but see the training split below).
+// The model steps 0.1 s ahead, so every step must be recorded
+// (sim.dataset_every = 1). Whole episodes are held out for validation.
+// Outputs: predictor.ckpt, training.csv, metrics.json.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <map>
+
+#include "common/hash.h"
+#include "dataset.h"
+#include "engine/graph.h"
+#include "nav.h"
+#include "engine/stage.h"
+#include "job_names.h"
+#include "plan.h"
+
+namespace runner {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+learn::PredictorConfig predictor_config(const json& p) {
+  learn::PredictorConfig c;
+  c.latent = p.at("latent").get<int>();
+  c.history = p.at("history").get<int>();
+  c.hidden = p.at("hidden").get<int>();
+  c.layers = p.at("layers").get<int>();
+  c.pose_hidden = p.at("pose_hidden").get<int>();
+  c.lr = p.at("lr").get<double>();
+  c.pose_weight = p.at("pose_weight").get<double>();
+  c.seed = p.at("seed").get<uint64_t>();
+  return c;
+}
+
+std::unique_ptr<learn::Predictor> load_predictor(const fs::path& predictor_dir) {
+  auto predictor = std::make_unique<learn::Predictor>(
+      predictor_config(json::parse(read_file(predictor_dir / "meta.json")).at("params")));
+  predictor->load(predictor_dir / "predictor.ckpt");
+  return predictor;
+}
+
+namespace {
+
+// Every window of the datasets, one column each.
+struct Windows {
+  learn::MatF inputs, next_latent, next_pose, last_latent;
+  std::vector<int> episode;     // index into the list of (dataset, episode)
+  std::vector<uint8_t> tracked;  // the human seen at the last input step and at the target
+  std::vector<uint8_t> appears_or_leaves;  // seen at one of them only
+};
+
+struct Errors {
+  size_t windows = 0;
+  double d_model = 0, d_last = 0, a_model = 0, a_last = 0;  // mean squared errors, m^2 and rad^2
+  json to_json() const {
+    return {{"windows", windows},
+            {"d_H_rmse_m", std::sqrt(d_model)},
+            {"d_H_rmse_m_last_value", std::sqrt(d_last)},
+            {"delta_alpha_H_rmse_rad", std::sqrt(a_model)},
+            {"delta_alpha_H_rmse_rad_last_value", std::sqrt(a_last)}};
+  }
+};
+
+Errors pose_errors(const Windows& w, const std::vector<size_t>& cols, const learn::MatF& pose, bool tracked_only,
+                   int last_row) {
+  Errors e;
+  for (size_t j = 0; j < cols.size(); ++j) {
+    const int c = int(cols[j]);
+    if (tracked_only && !w.tracked[size_t(c)]) continue;
+    ++e.windows;
+    const double dm = pose(0, int(j)) - w.next_pose(0, c), am = pose(1, int(j)) - w.next_pose(1, c);
+    const double dl = w.inputs(last_row, c) - w.next_pose(0, c), al = w.inputs(last_row + 1, c) - w.next_pose(1, c);
+    e.d_model += dm * dm;
+    e.a_model += am * am;
+    e.d_last += dl * dl;
+    e.a_last += al * al;
+  }
+  if (e.windows > 0) {
+    for (double* v : {&e.d_model, &e.d_last, &e.a_model, &e.a_last}) *v /= double(e.windows);
+  }
+  return e;
+}
+
+learn::PredictorBatch gather(const Windows& w, const std::vector<size_t>& cols) {
+  learn::PredictorBatch b;
+  b.inputs.resize(w.inputs.rows(), long(cols.size()));
+  b.next_latent.resize(w.next_latent.rows(), long(cols.size()));
+  b.next_pose.resize(2, long(cols.size()));
+  for (size_t j = 0; j < cols.size(); ++j) {
+    b.inputs.col(long(j)) = w.inputs.col(long(cols[j]));
+    b.next_latent.col(long(j)) = w.next_latent.col(long(cols[j]));
+    b.next_pose.col(long(j)) = w.next_pose.col(long(cols[j]));
+  }
+  return b;
+}
+
+}  // namespace
+
+void run_predictor_stage(StageContext& ctx) {
+  const json& p = ctx.job.params;
+  const learn::PredictorConfig config = predictor_config(p);
+  const int steps = p.at("steps").get<int>(), batch = p.at("batch").get<int>();
+  const double validation = p.at("validation").get<double>();
+  const fs::path vae_dir = ctx.input_of("vae");
+  std::unique_ptr<learn::BetaVae> vae = load_vae(vae_dir);
+  const float range_m = float(json::parse(read_file(vae_dir / "meta.json")).at("params").at("range_m").get<double>());
+  if (vae->config().latent != config.latent) {
+    throw std::runtime_error(vae_dir.string() + ": the VAE's latent size " + std::to_string(vae->config().latent) +
+                             " is not the predictor's " + std::to_string(config.latent));
+  }
+
+  // Every episode of every input dataset (input-name order), its frames in step order.
+  std::deque<Dataset> sets;  // stays in place as it grows: episodes point into it
+  std::vector<std::vector<const DatasetFrame*>> episodes;
+  for (const auto& [name, dir] : ctx.inputs) {
+    const fs::path file = dir / "dataset.bin";
+    if (!fs::exists(file)) continue;
+    sets.push_back(read_dataset(file));
+    std::map<uint32_t, std::vector<const DatasetFrame*>> by_episode;
+    for (const DatasetFrame& f : sets.back().frames) by_episode[f.episode].push_back(&f);
+    for (auto& [k, frames] : by_episode) {
+      for (size_t i = 0; i < frames.size(); ++i) {
+        if (frames[i]->step != i) {
+          throw std::runtime_error(file.string() + ": episode " + std::to_string(k) + ": frame " + std::to_string(i) +
+                                   " is step " + std::to_string(frames[i]->step) +
+                                   "; the predictor needs every step of an episode (sim.dataset_every = 1)");
+        }
+      }
+      episodes.push_back(std::move(frames));
+    }
+  }
+  if (episodes.size() < 2) {
+    throw std::runtime_error("the predictor needs at least two recorded episodes (one held out), its inputs have " +
+                             std::to_string(episodes.size()));
+  }
+
+  // The windows: one per step that has a next step.
+  size_t n = 0;
+  for (const auto& e : episodes) n += e.size() - 1;
+  Windows w;
+  w.inputs.resize(config.input_size(), long(n));
+  w.next_latent.resize(config.latent, long(n));
+  w.last_latent.resize(config.latent, long(n));
+  w.next_pose.resize(2, long(n));
+  const int pixels = vae->frame_size();
+  size_t col = 0;
+  ctx.progress.start("episodes encoded", int64_t(episodes.size()));
+  for (size_t k = 0; k < episodes.size(); ++k) {
+    const auto& frames = episodes[k];
+    learn::MatF depth(pixels, long(frames.size()));
+    std::vector<float> depth_m(static_cast<size_t>(pixels));
+    for (size_t i = 0; i < frames.size(); ++i) {
+      for (int q = 0; q < pixels; ++q) depth_m[size_t(q)] = float(frames[i]->depth_mm[size_t(q)]) * 0.001f;
+      learn::normalize_depth(depth_m, range_m, std::span<float>(depth.col(long(i)).data(), size_t(pixels)));
+    }
+    const learn::MatF latents = vae->encode(depth);
+    std::deque<std::vector<float>> window;
+    for (size_t i = 0; i + 1 < frames.size(); ++i) {
+      const DatasetFrame& f = *frames[i];
+      const world2d::Action last = i == 0 ? world2d::Action{}
+                                          : world2d::from_normalized(frames[i - 1]->a0, frames[i - 1]->a1);
+      window.push_back(predictor_step(f.k_H == 1, f.d_H_m, f.delta_alpha_H_rad, last,
+                                      std::span<const float>(latents.col(long(i)).data(), size_t(config.latent))));
+      if (int(window.size()) > config.history) window.pop_front();
+      predictor_input(window, config.history, std::span<float>(w.inputs.col(long(col)).data(), size_t(w.inputs.rows())));
+      const DatasetFrame& g = *frames[i + 1];
+      const bool seen = g.k_H == 1;
+      w.next_pose(0, long(col)) = seen ? g.d_H_m : -1.0f;
+      w.next_pose(1, long(col)) = seen ? g.delta_alpha_H_rad : 0.0f;
+      w.next_latent.col(long(col)) = latents.col(long(i + 1));
+      w.last_latent.col(long(col)) = latents.col(long(i));
+      w.episode.push_back(int(k));
+      w.tracked.push_back(f.k_H == 1 && seen);
+      w.appears_or_leaves.push_back((f.k_H == 1) != seen);
+      ++col;
+    }
+    ctx.progress.update(int64_t(k + 1));
+  }
+
+  // A seeded split by whole episodes: windows of one episode overlap, so
+  // holding out single windows would measure memory.
+  std::vector<size_t> order(episodes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  common::Rng split_rng(config.seed, "predictor/split");
+  for (size_t i = order.size() - 1; i > 0; --i) std::swap(order[i], order[split_rng.below(i + 1)]);
+  const size_t held = std::clamp<size_t>(size_t(std::lround(validation * double(order.size()))), 1, order.size() - 1);
+  std::vector<uint8_t> is_val(episodes.size(), 0);
+  for (size_t i = 0; i < held; ++i) is_val[order[i]] = 1;
+  std::vector<size_t> train, val;
+  // Training leaves out the windows where the human enters or leaves the
+  // view: that jump (from or to -1 m) is not predictable from the window, and
+  // squared it outweighs the motion of every other window. Validation keeps them.
+  for (size_t c = 0; c < n; ++c) {
+    if (is_val[size_t(w.episode[c])]) val.push_back(c);
+    else if (!w.appears_or_leaves[c]) train.push_back(c);
+  }
+  if (train.empty() || val.empty()) throw std::runtime_error("the predictor's split left no training or no validation window");
+  const learn::PredictorBatch val_batch = gather(w, val);
+
+  learn::Predictor predictor(config);
+  common::Rng batch_rng(config.seed, "predictor/batches");
+  std::string csv = "step,loss,latent_nll,pose_sse,val_latent_nll,val_pose_sse\n";
+  std::vector<size_t> picked(static_cast<size_t>(batch));
+  ctx.progress.start("steps", steps);
+  learn::PredictorStats last;
+  for (int step = 1; step <= steps; ++step) {
+    for (auto& c : picked) c = train[batch_rng.below(train.size())];
+    last = predictor.train_step(gather(w, picked));
+    if (step % 50 == 0 || step == steps) {
+      const learn::PredictorStats v = predictor.evaluate(val_batch);
+      char row[200];
+      std::snprintf(row, sizeof row, "%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", step, last.loss, last.latent_nll, last.pose_sse,
+                    v.latent_nll, v.pose_sse);
+      csv += row;
+    }
+    ctx.progress.update(step);
+  }
+  predictor.save(ctx.out_dir / "predictor.ckpt");
+  write_file_atomic(ctx.out_dir / "training.csv", csv);
+
+  // Validation against the last-value baseline (the pose and latent carried forward).
+  const learn::Prediction pred = predictor.predict(val_batch.inputs);
+  const learn::PredictorStats v = predictor.evaluate(val_batch);
+  const int last_row = (config.history - 1) * config.step_size();
+  const Errors all = pose_errors(w, val, pred.pose, false, last_row);
+  const Errors tracked = pose_errors(w, val, pred.pose, true, last_row);
+  double latent_mse = 0, latent_mse_last = 0;
+  for (size_t j = 0; j < val.size(); ++j) {
+    latent_mse += double((pred.latent_mu.col(long(j)) - w.next_latent.col(long(val[j]))).squaredNorm());
+    latent_mse_last += double((w.last_latent.col(long(val[j])) - w.next_latent.col(long(val[j]))).squaredNorm());
+  }
+  latent_mse /= double(val.size());
+  latent_mse_last /= double(val.size());
+  const json metrics = {{"episodes", episodes.size()},
+                        {"validation_episodes", held},
+                        {"train_windows", train.size()},
+                        {"validation_windows", val.size()},
+                        {"sequences_trained", int64_t(steps) * batch},
+                        {"validation_all", all.to_json()},
+                        {"validation_tracked", tracked.to_json()},
+                        {"validation_latent_nll", v.latent_nll},
+                        {"validation_latent_sse", latent_mse},
+                        {"validation_latent_sse_last_value", latent_mse_last},
+                        {"final_train_loss", last.loss},
+                        {"weight_hash", common::to_hex(predictor.weight_hash())}};
+  write_file_atomic(ctx.out_dir / "metrics.json", metrics.dump(2) + "\n");
+  std::printf("predictor: %zu training windows; validation d_H RMSE %.4f m (last value %.4f), tracked %.4f m "
+              "(last value %.4f, %zu windows), latent NLL %.2f\n",
+              train.size(), std::sqrt(all.d_model), std::sqrt(all.d_last), std::sqrt(tracked.d_model),
+              std::sqrt(tracked.d_last), tracked.windows, v.latent_nll);
+  ctx.progress.finish();
+}
+
+// A predictor per field of view that an S-LSTM controller (LSTM-HP) uses, or
+// of sim.camera_hfov_deg when predictor.steps asks for one.
+void plan_predictor(Planner& p, double fov) {
+  const Manifest& m = p.m;
+  const auto predicts_here = [&](const std::string& c) { return p.predicts(c) && p.own_fov(c) == fov; };
+  const bool needed = (fov == p.sim_fov && m.get<int>("predictor.steps") > 0) ||
+                      std::any_of(p.controllers.begin(), p.controllers.end(), predicts_here);
+  if (!needed) return;
+  if (m.get<int>("predictor.steps") == 0) {
+    const std::string c = *std::find_if(p.controllers.begin(), p.controllers.end(),
+                                        [&](const std::string& name) { return p.predicts(name); });
+    throw p.error_at("controllers." + c + ".predictor", "the controller needs a trained predictor (predictor.steps > 0)");
+  }
+  if (!p.vae_jobs.count(fov)) {
+    throw ManifestError({m.file().string() + ": predictor.steps: the predictor stage needs the vae stage "
+                         "(vae.steps > 0)"});
+  }
+  if (m.get<int>("sim.dataset_every") != 1) {
+    throw ManifestError({m.file().string() + ": sim.dataset_every: the predictor predicts the next control step, "
+                         "so it needs every step recorded (sim.dataset_every = 1)"});
+  }
+  Job job;
+  job.stage = "predictor";
+  job.name = "predictor/" + job_names::fov_tag(fov);
+  job.params = m.subtree("predictor");
+  job.params["seed"] = p.seed;
+  job.params["latent"] = m.get<int>("vae.latent");
+  job.inputs = p.sim_jobs[fov];
+  job.inputs.insert(job.inputs.begin(), p.vae_jobs.at(fov));
+  p.predictor_jobs[fov] = p.g.add(std::move(job)).name;
+}
+
+}  // namespace runner
