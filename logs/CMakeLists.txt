@@ -3,6 +3,7 @@ set(PERNAV_LOGS_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/codec.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/crc32.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/episode.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/episode_reader.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/reader.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/writer.cpp)
 

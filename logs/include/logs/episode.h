@@ -17,20 +17,26 @@
 namespace logs::episode {
 
 // ---- Inputs (no dependency on world2d: the runner converts) ----
-struct Pose2 { double x_m = 0, y_m = 0, yaw_rad = 0; };  // world frame, yaw counter-clockwise
+struct Pose2 {  // world frame, yaw counter-clockwise
+  double x_m = 0, y_m = 0, yaw_rad = 0;
+  bool operator==(const Pose2&) const = default;
+};
 struct Block {  // a wall or piece of furniture: convex footprint extruded to a height
   std::string id;
   std::string kind;  // "wall", "furniture", ...
   std::vector<std::array<double, 2>> footprint_m;  // convex polygon, counter-clockwise
   double height_m = 0;
+  bool operator==(const Block&) const = default;
 };
 struct DepthFrame {
   uint32_t width = 128, height = 80;
   std::vector<uint16_t> depth_mm;  // row-major, width * height; 0 = no return
+  bool operator==(const DepthFrame&) const = default;
 };
 struct Action {
   double linear = 0, angular = 0;    // the policy's normalized action in [-1, 1]
   double v_mps = 0, omega_radps = 0;  // what the robot was commanded
+  bool operator==(const Action&) const = default;
 };
 struct EpisodeStart {
   uint64_t episode_index = 0;
@@ -38,12 +44,14 @@ struct EpisodeStart {
   std::string scene, configuration, stage;
   int human_mode = 0;  // paper section IV-C: 1..5
   Pose2 robot_start, goal;
+  bool operator==(const EpisodeStart&) const = default;
 };
 struct EpisodeEnd {
   uint64_t episode_index = 0;
   uint32_t steps = 0;
   std::string outcome;  // "success", "collision" or "timeout"
   double episode_return = 0;
+  bool operator==(const EpisodeEnd&) const = default;
 };
 struct Step {
   uint64_t time_ns = 0;
@@ -59,12 +67,14 @@ struct TrainingPoint {
   std::string stage, metric;  // e.g. "td3bc", "critic_loss"
   uint64_t iteration = 0;
   double value = 0;
+  bool operator==(const TrainingPoint&) const = default;
 };
 struct RunInfo {  // written as Metadata "pernav.run" and attachments
   std::string run_id, code_version, manifest_hash, configuration, checkpoint_hash;
   uint64_t seed = 0;
   std::string manifest_toml;                 // attached as "manifest.toml" when not empty
   std::vector<std::string> checkpoint_hashes;  // attached as "checkpoints.txt" when not empty
+  bool operator==(const RunInfo&) const = default;
 };
 
 // ---- Topics and their schemas ----
