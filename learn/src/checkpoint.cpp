@@ -4,12 +4,13 @@
 #include <fstream>
 #include <type_traits>
 
+#include "common/binary.h"
 #include "common/hash.h"
 
 namespace learn {
 
 namespace {
-constexpr char kMagic[8] = {'P', 'N', 'L', 'E', 'A', 'R', 'N', '1'};
+constexpr std::string_view kMagic = "PNLEARN1";
 enum : uint8_t { kF32 = 1, kF64 = 2, kU64 = 3, kBytes = 4 };
 
 const char* type_name(uint8_t t) {
@@ -26,12 +27,6 @@ const char* type_name(uint8_t t) {
   return "unknown";
 }
 
-template <class T>
-void append(std::string& out, const T& v) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  out.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-
 // An RNG record is its four 64-bit state words, little-endian.
 static_assert(sizeof(common::Rng::State) == 32, "an RNG state is 32 bytes");
 
@@ -43,34 +38,25 @@ constexpr uint8_t type_of() {
 
 CheckpointWriter::CheckpointWriter(std::string kind) : kind_(std::move(kind)) {}
 
-namespace {
-void append_header(std::string& out, const std::string& name, uint8_t type, uint64_t rows,
-                   uint64_t cols) {
-  append(out, uint32_t(name.size()));
-  out += name;
-  append(out, type);
-  append(out, rows);
-  append(out, cols);
+void CheckpointWriter::header(const std::string& name, uint8_t type, uint64_t rows, uint64_t cols) {
+  records_.put_string(name).put(type).put(rows).put(cols);
+  ++count_;
 }
-}  // namespace
 
 template <class S>
 void CheckpointWriter::put(const std::string& name, const Mat<S>& m) {
-  append_header(records_, name, type_of<S>(), uint64_t(m.rows()), uint64_t(m.cols()));
-  records_.append(reinterpret_cast<const char*>(m.data()), sizeof(S) * size_t(m.size()));
-  ++count_;
+  header(name, type_of<S>(), uint64_t(m.rows()), uint64_t(m.cols()));
+  records_.put_array(std::span<const S>(m.data(), size_t(m.size())));
 }
 
 void CheckpointWriter::put_u64(const std::string& name, std::span<const uint64_t> values) {
-  append_header(records_, name, kU64, values.size(), 1);
-  records_.append(reinterpret_cast<const char*>(values.data()), values.size_bytes());
-  ++count_;
+  header(name, kU64, values.size(), 1);
+  records_.put_array(values);
 }
 
 void CheckpointWriter::put_bytes(const std::string& name, std::span<const uint8_t> bytes) {
-  append_header(records_, name, kBytes, 1, bytes.size());
-  records_.append(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  ++count_;
+  header(name, kBytes, 1, bytes.size());
+  records_.put_array(bytes);
 }
 
 void CheckpointWriter::put_rng(const std::string& name, const common::Rng& rng) {
@@ -85,14 +71,10 @@ void CheckpointWriter::put_params(const std::string& prefix, const ParamList<flo
 }
 
 std::string CheckpointWriter::bytes() const {
-  std::string out(kMagic, sizeof kMagic);
-  append(out, kCheckpointVersion);
-  append(out, uint32_t(kind_.size()));
-  out += kind_;
-  append(out, count_);
-  out += records_;
-  append(out, common::xxh64(out.data(), out.size(), 0));
-  return out;
+  common::BinaryWriter out;
+  out.put_bytes(kMagic).put(kCheckpointVersion).put_string(kind_).put(count_).put_bytes(records_.bytes());
+  out.put(common::xxh64(out.bytes().data(), out.size(), 0));
+  return out.take();
 }
 
 void CheckpointWriter::write(const std::filesystem::path& path) const {
@@ -123,52 +105,43 @@ CheckpointReader::CheckpointReader(const std::filesystem::path& path, std::strin
     if (!f) fail("cannot open checkpoint");
     data_.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   }
-  size_t pos = 0;
-  auto need = [&](size_t n, const char* what) {
-    if (data_.size() < 8 || pos + n > data_.size() - 8)
-      fail(std::string("truncated: ") + what + " at byte offset " + std::to_string(pos) +
-           " runs past the end (file has " + std::to_string(data_.size()) + " bytes)");
-  };
-  auto read = [&](auto& v, const char* what) {
-    need(sizeof v, what);
-    std::memcpy(&v, data_.data() + pos, sizeof v);
-    pos += sizeof v;
-  };
-  if (data_.size() < sizeof kMagic || std::memcmp(data_.data(), kMagic, sizeof kMagic) != 0)
-    fail("not a pernav learn checkpoint (bad magic at byte offset 0)");
-  pos = sizeof kMagic;
-  uint32_t version = 0, kind_len = 0;
-  read(version, "version");
+  try {
+    parse(expected_kind);
+  } catch (const common::BinaryError& e) {
+    throw CheckpointError(e.what());
+  }
+}
+
+void CheckpointReader::parse(std::string_view expected_kind) {
+  common::BinaryReader head(data_, path_.string());
+  head.expect_magic(kMagic, "a pernav learn checkpoint");
+  const uint32_t version = head.get<uint32_t>("version");
   if (version != kCheckpointVersion)
     fail("unsupported format version " + std::to_string(version) + " at byte offset 8 (this build reads " +
          std::to_string(kCheckpointVersion) + ")");
   // The checksum covers everything, so verify it before trusting any length.
-  if (data_.size() < pos + 8) fail("truncated: no checksum");
-  uint64_t stored = 0;
-  std::memcpy(&stored, data_.data() + data_.size() - 8, 8);
-  const uint64_t actual = common::xxh64(data_.data(), data_.size() - 8, 0);
+  if (head.remaining() < 8) fail("truncated: no checksum");
+  const size_t body_size = data_.size() - 8;
+  common::BinaryReader tail(data_, path_.string());
+  tail.seek(body_size);
+  const uint64_t stored = tail.get<uint64_t>("checksum");
+  const uint64_t actual = common::xxh64(data_.data(), body_size, 0);
   if (stored != actual)
     fail("checksum mismatch (stored " + common::to_hex(stored) + ", computed " + common::to_hex(actual) +
          "): the file is truncated or corrupt");
-  read(kind_len, "kind length");
-  need(kind_len, "kind");
-  const std::string kind = data_.substr(pos, kind_len);
-  pos += kind_len;
+  common::BinaryReader in(std::string_view(data_).substr(0, body_size), path_.string());
+  in.seek(head.offset());
+  const std::string kind = in.get_string("kind");
   if (kind != expected_kind)
     fail("checkpoint holds a '" + kind + "', expected a '" + std::string(expected_kind) + "'");
-  uint64_t count = 0;
-  read(count, "record count");
+  const uint64_t count = in.get<uint64_t>("record count");
   for (uint64_t k = 0; k < count; ++k) {
-    const size_t at = pos;
-    uint32_t name_len = 0;
-    read(name_len, "record name length");
-    need(name_len, "record name");
-    std::string name = data_.substr(pos, name_len);
-    pos += name_len;
+    const size_t at = in.offset();
+    const std::string name = in.get_string("record name");
     Record r{};
-    read(r.type, "record type");
-    read(r.rows, "record rows");
-    read(r.cols, "record cols");
+    r.type = in.get<uint8_t>("record type");
+    r.rows = in.get<uint64_t>("record rows");
+    r.cols = in.get<uint64_t>("record cols");
     size_t elem = 0;
     switch (r.type) {
       case kF32:
@@ -185,17 +158,21 @@ CheckpointReader::CheckpointReader(const std::filesystem::path& path, std::strin
         fail("record '" + name + "' at byte offset " + std::to_string(at) + " has unknown type " +
              std::to_string(r.type));
     }
-    if (r.rows > (uint64_t(1) << 40) || r.cols > (uint64_t(1) << 40)) fail("record '" + name + "': absurd shape");
-    const size_t size = size_t(r.rows * r.cols) * elem;
-    need(size, "record data");
-    r.offset = pos;
-    pos += size;
+    if (r.rows > (uint64_t(1) << 40) || r.cols > (uint64_t(1) << 40) || (r.cols != 0 && r.rows > (uint64_t(1) << 40) / r.cols))
+      fail("record '" + name + "': absurd shape");
+    r.offset = in.offset();
+    in.get_bytes(r.rows * r.cols * elem, "record data");  // no overflow: both below 2^40, elem <= 8
     if (!records_.emplace(name, r).second)
       fail("duplicate record '" + name + "' at byte offset " + std::to_string(at));
   }
-  if (pos != data_.size() - 8)
-    fail(std::to_string(data_.size() - 8 - pos) + " unexpected bytes after the last record at byte offset " +
-         std::to_string(pos));
+  in.expect_end("the last record");
+}
+
+template <class S>
+void CheckpointReader::read_at(const Record& r, std::span<S> into) const {
+  common::BinaryReader in(data_, path_.string());
+  in.seek(r.offset);
+  in.get_array(into, "record data");
 }
 
 const CheckpointReader::Record& CheckpointReader::find(const std::string& name, uint8_t type) const {
@@ -212,20 +189,20 @@ void CheckpointReader::get(const std::string& name, Mat<S>& into) const {
   if (r.rows != uint64_t(into.rows()) || r.cols != uint64_t(into.cols()))
     fail("record '" + name + "' has shape " + std::to_string(r.rows) + "x" + std::to_string(r.cols) +
          ", expected " + std::to_string(into.rows()) + "x" + std::to_string(into.cols()));
-  std::memcpy(into.data(), data_.data() + r.offset, sizeof(S) * size_t(into.size()));
+  read_at(r, std::span<S>(into.data(), size_t(into.size())));
 }
 
 std::vector<uint64_t> CheckpointReader::get_u64(const std::string& name) const {
   const Record& r = find(name, kU64);
   std::vector<uint64_t> out(r.rows);
-  std::memcpy(out.data(), data_.data() + r.offset, 8 * out.size());
+  read_at(r, std::span<uint64_t>(out));
   return out;
 }
 
 std::vector<uint8_t> CheckpointReader::get_bytes(const std::string& name) const {
   const Record& r = find(name, kBytes);
   std::vector<uint8_t> out(r.cols);
-  std::memcpy(out.data(), data_.data() + r.offset, out.size());
+  read_at(r, std::span<uint8_t>(out));
   return out;
 }
 

@@ -69,11 +69,11 @@ TEST(DemosFormat, EachErrorNamesFileLineAndKey) {
       {"unknown key in a table", replace(g, "[human]", "colour = \"red\"\n[human]"), "demo.toml:9: robot.colour: unknown key"},
       {"unknown robot key", replace(g, "cruise_speed_mps = 0.4", "cruise_speed_mps = 0.4\nspeed = 1"),
        "demo.toml:8: robot.speed: unknown key"},
-      {"wrong type", replace(g, "scene = \"living_room\"", "scene = 3"), "demo.toml:1: scene: expected a string, found an integer"},
+      {"wrong type", replace(g, "scene = \"living_room\"", "scene = 3"), "demo.toml:1: scene: expected a string, got an integer"},
       {"multi-line description", replace(g, "\"Passes on the far side.\"", "\"\"\"two\nlines\"\"\""),
        "demo.toml:3: description: must be one line"},
-      {"bad point", replace(g, "[2.2, 2.85]", "[2.2, 2.85, 1.0]"), "demo.toml:6: robot.path[1]: expected a point [x, y], found 3 values"},
-      {"point not a number", replace(g, "[2.2, 2.85]", "[2.2, \"y\"]"), "demo.toml:6: robot.path[1]: expected a number, found a string"},
+      {"bad point", replace(g, "[2.2, 2.85]", "[2.2, 2.85, 1.0]"), "demo.toml:6: robot.path[1]: expected a point [x, y], got 3 values"},
+      {"point not a number", replace(g, "[2.2, 2.85]", "[2.2, \"y\"]"), "demo.toml:6: robot.path[1]: expected a float, got a string"},
       {"too few points", replace(g, "[[1.2, 2.0], [2.2, 2.85], [3.2, 3.15]]", "[[1.2, 2.0]]"),
        "demo.toml:6: robot.path: a path needs at least 2 points, found 1"},
       {"repeated point", replace(g, "[2.2, 2.85], [3.2, 3.15]", "[2.2, 2.85], [2.2, 2.85]"),
@@ -100,7 +100,7 @@ TEST(DemosFormat, EachErrorNamesFileLineAndKey) {
       {"negative time", replace(g, "position = [3.0, 1.3]", "trajectory = [[-1.0, 1.0, 1.0], [2.0, 2.0, 1.0]]"),
        "demo.toml:10: human.trajectory[0]: time must not be negative"},
       {"short timed point", replace(g, "position = [3.0, 1.3]", "trajectory = [[0.0, 1.0, 1.0], [2.0, 2.0]]"),
-       "demo.toml:10: human.trajectory[1]: expected a timed point [t, x, y], found 2 values"},
+       "demo.toml:10: human.trajectory[1]: expected a timed point [t, x, y], got 2 values"},
       {"one timed point", replace(g, "position = [3.0, 1.3]", "trajectory = [[0.0, 1.0, 1.0]]"),
        "demo.toml:10: human.trajectory: a human trajectory needs at least 2 points, found 1"},
   };
@@ -150,7 +150,7 @@ TEST(DemosFormat, IndexErrorsNameFileLineAndKey) {
   EXPECT_NE(index_error(replace(entry, "[\"a_1.toml\"]", "[]")).find(":8: scenario[0].files: must list at least one"),
             std::string::npos);
   EXPECT_NE(index_error(replace(entry, "showcased = false", "showcased = 1")).find(
-                ":7: scenario[0].showcased: expected true or false, found an integer"),
+                ":7: scenario[0].showcased: expected a boolean, got an integer"),
             std::string::npos);
   EXPECT_NE(index_error(replace(entry, "title = \"T\"\n", "")).find(":1: scenario[0].title: missing key"), std::string::npos)
       << index_error(replace(entry, "title = \"T\"\n", ""));

@@ -177,3 +177,23 @@ TEST_F(CheckpointTest, BufferRoundTripAndRingOrder) {
 }
 
 }  // namespace
+
+// The file's bytes are part of every golden hash: pinned to the bytes the
+// format has always produced (a layout change must be a new version).
+TEST_F(CheckpointTest, BytesArePinned) {
+  learn::CheckpointWriter w("sample");
+  learn::MatF f(3, 2);
+  f << 1, 2, 3, 4, 5, 6.5f;
+  learn::Mat<double> d(1, 2);
+  d << 0.1, -0.2;
+  w.put("f", f);
+  w.put("d", d);
+  const uint64_t u[3] = {1, 2, 0xFFFFFFFFFFFFFFFFull};
+  w.put_u64("u", u);
+  w.put_rng("rng", rng_);
+  const uint8_t b[5] = {9, 8, 7, 6, 5};
+  w.put_bytes("b", b);
+  const std::string bytes = w.bytes();
+  EXPECT_EQ(bytes.size(), 251u);
+  EXPECT_EQ(common::to_hex(common::xxh64(bytes.data(), bytes.size(), 0)), "85f2060d017c2b99");
+}

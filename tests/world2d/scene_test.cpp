@@ -203,7 +203,7 @@ TEST_F(BadScene, UnknownKeyInFurniture) {
 
 TEST_F(BadScene, WrongType) {
   expect_error(base("[[furniture]]\nname = \"t\"\nheight_m = \"tall\" # X\nbox = { center = [2, 2], size = [1, 1] }\n"),
-               "# X", "furniture[0].height_m", "expected a number");
+               "# X", "furniture[0].height_m", "expected a float, got a string");
 }
 
 TEST_F(BadScene, MissingKeyInFurniture) {

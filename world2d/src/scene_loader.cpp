@@ -11,6 +11,7 @@
 
 #include "geometry.h"
 #include "common/hash.h"
+#include "common/toml.h"
 #include "world2d/world2d.h"
 
 namespace world2d {
@@ -18,69 +19,14 @@ namespace {
 
 using namespace geom;
 
-class Parser {
+// The scene's own checks on top of the shared TOML reading (common/toml.h).
+class Parser : public common::TomlReader {
  public:
-  explicit Parser(std::string path) : path_(std::move(path)) {}
-
-  [[noreturn]] void fail(const toml::node* where, const std::string& key,
-                         const std::string& problem) const {
-    int line = 0;
-    // The root table has no line of its own; its keys belong to the file's start.
-    if (where != nullptr) line = std::max(1, static_cast<int>(where->source().begin.line));
-    fail_at(line, key, problem);
-  }
-  [[noreturn]] void fail_at(int line, const std::string& key, const std::string& problem) const {
-    std::ostringstream s;
-    s << path_ << ':' << line << ": " << key << ": " << problem;
-    throw SceneError(s.str());
-  }
-
-  void check_keys(const toml::table& t, const std::string& prefix,
-                  const std::set<std::string>& allowed) const {
-    for (auto&& [k, v] : t) {
-      const std::string name(k.str());
-      if (allowed.count(name) == 0) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(&v, prefix + name, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-
-  const toml::node& require(const toml::table& t, const std::string& prefix,
-                            const std::string& key) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) fail(&t, prefix + key, "missing key");
-    return *n;
-  }
-
-  double number(const toml::node& n, const std::string& key) const {
-    if (const auto* f = n.as_floating_point()) return f->get();
-    if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
-    fail(&n, key, std::string("expected a number, found ") + type_name(n));
-  }
-
-  std::string string(const toml::node& n, const std::string& key) const {
-    if (const auto* s = n.as_string()) return s->get();
-    fail(&n, key, std::string("expected a string, found ") + type_name(n));
-  }
-
-  const toml::table& table(const toml::node& n, const std::string& key) const {
-    if (const auto* t = n.as_table()) return *t;
-    fail(&n, key, std::string("expected a table, found ") + type_name(n));
-  }
-
-  const toml::array& array(const toml::node& n, const std::string& key) const {
-    if (const auto* a = n.as_array()) return *a;
-    fail(&n, key, std::string("expected an array, found ") + type_name(n));
-  }
+  using common::TomlReader::TomlReader;
 
   Vec2 point(const toml::node& n, const std::string& key) const {
-    const toml::array& a = array(n, key);
-    if (a.size() != 2) fail(&n, key, "expected a point [x, y], found " + std::to_string(a.size()) + " numbers");
-    const Vec2 p{number(*a.get(0), key), number(*a.get(1), key)};
-    if (!std::isfinite(p.x) || !std::isfinite(p.y)) fail(&n, key, "point is not finite");
-    return p;
+    const std::vector<double> v = numbers(n, key, 2, "a point [x, y]");
+    return {v[0], v[1]};
   }
 
   // A list of at least `min_points` points; a repeated first point at the end
@@ -118,26 +64,9 @@ class Parser {
 
   double positive(const toml::node& n, const std::string& key) const {
     const double v = number(n, key);
-    if (!(v > 0.0) || !std::isfinite(v)) fail(&n, key, "must be a positive number");
+    if (!(v > 0.0)) fail(&n, key, "must be a positive number");
     return v;
   }
-
-  static const char* type_name(const toml::node& n) {
-    switch (n.type()) {
-      case toml::node_type::table: return "a table";
-      case toml::node_type::array: return "an array";
-      case toml::node_type::string: return "a string";
-      case toml::node_type::integer: return "an integer";
-      case toml::node_type::floating_point: return "a float";
-      case toml::node_type::boolean: return "a boolean";
-      default: return "a date/time";
-    }
-  }
-
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
 };
 
 Polygon box_polygon(Vec2 c, double w, double d, double yaw_deg) {
@@ -200,17 +129,12 @@ bool inside_outline(const Polygon& outline, Vec2 p) {
 
 }  // namespace
 
-Scene load_scene(const std::string& path) {
-  Parser P(path);
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    const int line = static_cast<int>(e.source().begin.line);
-    if (!std::filesystem::exists(path)) P.fail_at(0, "(file)", "cannot open the scene file");
-    P.fail_at(line, "(syntax)", std::string(e.description()));
-  }
-  P.check_keys(root, "", {"name", "wall_height_m", "ceiling_height_m", "wall_thickness_m",
+namespace {
+
+Scene parse_scene(const std::string& path) {
+  const Parser P(path);
+  const toml::table root = P.parse_file();
+  P.only_keys(root, "", {"name", "wall_height_m", "ceiling_height_m", "wall_thickness_m",
                           "outline", "wall", "door", "room", "furniture"});
   Scene scene;
   scene.source_path = path;
@@ -232,7 +156,7 @@ Scene load_scene(const std::string& path) {
     for (size_t i = 0; i < arr.size(); ++i) {
       const std::string k = "door[" + std::to_string(i) + "].";
       const toml::table& t = P.table(*arr.get(i), "door[" + std::to_string(i) + "]");
-      P.check_keys(t, k, {"name", "center", "width_m"});
+      P.only_keys(t, k, {"name", "center", "width_m"});
       Door d;
       d.name = P.string(P.require(t, k, "name"), k + "name");
       d.center = P.point(P.require(t, k, "center"), k + "center");
@@ -266,7 +190,7 @@ Scene load_scene(const std::string& path) {
     for (size_t i = 0; i < arr.size(); ++i) {
       const std::string k = "wall[" + std::to_string(i) + "].";
       const toml::table& t = P.table(*arr.get(i), "wall[" + std::to_string(i) + "]");
-      P.check_keys(t, k, {"points", "thickness_m"});
+      P.only_keys(t, k, {"points", "thickness_m"});
       double wt = th;
       if (const toml::node* tn = t.get("thickness_m")) wt = P.positive(*tn, k + "thickness_m");
       const toml::node& pn = P.require(t, k, "points");
@@ -302,7 +226,7 @@ Scene load_scene(const std::string& path) {
     for (size_t i = 0; i < arr.size(); ++i) {
       const std::string k = "room[" + std::to_string(i) + "].";
       const toml::table& t = P.table(*arr.get(i), "room[" + std::to_string(i) + "]");
-      P.check_keys(t, k, {"name", "polygon"});
+      P.only_keys(t, k, {"name", "polygon"});
       Room r;
       r.name = P.string(P.require(t, k, "name"), k + "name");
       const toml::node& pn = P.require(t, k, "polygon");
@@ -324,7 +248,7 @@ Scene load_scene(const std::string& path) {
     for (size_t i = 0; i < arr.size(); ++i) {
       const std::string k = "furniture[" + std::to_string(i) + "].";
       const toml::table& t = P.table(*arr.get(i), "furniture[" + std::to_string(i) + "]");
-      P.check_keys(t, k, {"name", "height_m", "polygon", "box"});
+      P.only_keys(t, k, {"name", "height_m", "polygon", "box"});
       Block b;
       b.name = P.string(P.require(t, k, "name"), k + "name");
       if (b.name.empty() || b.name == "wall") P.fail(t.get("name"), k + "name", "needs a furniture name other than 'wall'");
@@ -343,7 +267,7 @@ Scene load_scene(const std::string& path) {
       } else {
         const std::string bk = shape_key + ".";
         const toml::table& bt = P.table(*box, shape_key);
-        P.check_keys(bt, bk, {"center", "size", "yaw_deg"});
+        P.only_keys(bt, bk, {"center", "size", "yaw_deg"});
         const Vec2 c = P.point(P.require(bt, bk, "center"), bk + "center");
         const toml::node& sn = P.require(bt, bk, "size");
         const Vec2 sz = P.point(sn, bk + "size");
@@ -375,6 +299,16 @@ Scene load_scene(const std::string& path) {
     }
   }
   return scene;
+}
+
+}  // namespace
+
+Scene load_scene(const std::string& path) {
+  try {
+    return parse_scene(path);
+  } catch (const common::TomlError& e) {
+    throw SceneError(e.what());
+  }
 }
 
 Scene load_scene_by_name(const std::string& scenes_dir, const std::string& name) {

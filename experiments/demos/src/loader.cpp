@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/toml.h"
 #include "demos/demos.h"
 #include "vec.h"
 
@@ -15,110 +16,21 @@ namespace demos {
 
 namespace {
 
-class Reader {
+// The demonstrations' own checks on top of the shared TOML reading (common/toml.h).
+class Reader : public common::TomlReader {
  public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+  using common::TomlReader::TomlReader;
 
-  [[noreturn]] void fail(const toml::node* where, const std::string& key, const std::string& problem) const {
-    const int line = where != nullptr ? static_cast<int>(where->source().begin.line) : 0;
-    std::ostringstream s;
-    s << file_ << ':' << line << ": " << key << ": " << problem;
-    throw DemonstrationError(s.str());
-  }
-
-  static const char* type_name(const toml::node& n) {
-    switch (n.type()) {
-      case toml::node_type::table: return "a table";
-      case toml::node_type::array: return "an array";
-      case toml::node_type::string: return "a string";
-      case toml::node_type::integer: return "an integer";
-      case toml::node_type::floating_point: return "a float";
-      case toml::node_type::boolean: return "a boolean";
-      default: return "a date/time";
-    }
-  }
-
-  void only_keys(const toml::table& t, const std::string& prefix, const std::set<std::string>& allowed) const {
-    for (auto&& [k, v] : t) {
-      const std::string name(k.str());
-      if (allowed.count(name) == 0) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(&v, prefix + name, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-  const toml::node& require(const toml::table& t, const std::string& prefix, const std::string& key) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) fail(&t, prefix + key, "missing key");
-    return *n;
-  }
-  double number(const toml::node& n, const std::string& key) const {
-    double v = 0.0;
-    if (const auto* f = n.as_floating_point()) {
-      v = f->get();
-    } else if (const auto* i = n.as_integer()) {
-      v = static_cast<double>(i->get());
-    } else {
-      fail(&n, key, std::string("expected a number, found ") + type_name(n));
-    }
-    if (!std::isfinite(v)) fail(&n, key, "number is not finite");
-    return v;
-  }
-  std::string string(const toml::node& n, const std::string& key) const {
-    const auto* s = n.as_string();
-    if (s == nullptr) fail(&n, key, std::string("expected a string, found ") + type_name(n));
-    return s->get();
-  }
   std::string line_of_text(const toml::node& n, const std::string& key) const {
     std::string s = string(n, key);
     if (s.empty()) fail(&n, key, "must not be empty");
     if (s.find('\n') != std::string::npos) fail(&n, key, "must be one line");
     return s;
   }
-  bool boolean(const toml::node& n, const std::string& key) const {
-    const auto* b = n.as_boolean();
-    if (b == nullptr) fail(&n, key, std::string("expected true or false, found ") + type_name(n));
-    return b->get();
-  }
-  const toml::table& table(const toml::node& n, const std::string& key) const {
-    const auto* t = n.as_table();
-    if (t == nullptr) fail(&n, key, std::string("expected a table, found ") + type_name(n));
-    return *t;
-  }
-  const toml::array& array(const toml::node& n, const std::string& key) const {
-    const auto* a = n.as_array();
-    if (a == nullptr) fail(&n, key, std::string("expected an array, found ") + type_name(n));
-    return *a;
-  }
-  std::vector<double> tuple(const toml::node& n, const std::string& key, size_t size, const char* form) const {
-    const toml::array& a = array(n, key);
-    if (a.size() != size) {
-      fail(&n, key, std::string("expected ") + form + ", found " + std::to_string(a.size()) + " values");
-    }
-    std::vector<double> out;
-    for (size_t i = 0; i < size; ++i) out.push_back(number(*a.get(i), key));
-    return out;
-  }
   Vec2 point(const toml::node& n, const std::string& key) const {
-    const auto v = tuple(n, key, 2, "a point [x, y]");
+    const auto v = numbers(n, key, 2, "a point [x, y]");
     return {v[0], v[1]};
   }
-
-  toml::table parse(const std::string& text) const {
-    try {
-      return toml::parse(text, file_);
-    } catch (const toml::parse_error& e) {
-      std::ostringstream s;
-      s << file_ << ':' << e.source().begin.line << ": (syntax): " << e.description();
-      throw DemonstrationError(s.str());
-    }
-  }
-
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
 };
 
 std::string read_text(const std::string& path) {
@@ -138,7 +50,9 @@ Pose2 Demonstration::start_pose() const {
 
 Vec2 Demonstration::goal() const { return path.position_at(path.length_m()); }
 
-Demonstration parse_demonstration(const std::string& text, const std::string& source_name) {
+namespace {
+
+Demonstration parse_checked(const std::string& text, const std::string& source_name) {
   const Reader r(source_name);
   const toml::table root = r.parse(text);
   r.only_keys(root, "", {"scene", "scenario", "description", "robot", "human"});
@@ -203,7 +117,7 @@ Demonstration parse_demonstration(const std::string& text, const std::string& so
     std::vector<TimedPoint> tp;
     for (size_t i = 0; i < a.size(); ++i) {
       const std::string key = "human.trajectory[" + std::to_string(i) + "]";
-      const auto v = r.tuple(*a.get(i), key, 3, "a timed point [t, x, y]");
+      const auto v = r.numbers(*a.get(i), key, 3, "a timed point [t, x, y]");
       if (v[0] < 0.0) r.fail(a.get(i), key, "time must not be negative");
       if (i > 0 && !(v[0] > tp.back().t_s)) r.fail(a.get(i), key, "time must increase");
       tp.push_back({v[0], v[1], v[2]});
@@ -217,11 +131,9 @@ Demonstration parse_demonstration(const std::string& text, const std::string& so
   return d;
 }
 
-Demonstration load_demonstration(const std::string& path) { return parse_demonstration(read_text(path), path); }
-
-std::vector<Scenario> load_index(const std::string& path) {
+std::vector<Scenario> load_index_checked(const std::string& path, const std::string& text) {
   const Reader r(path);
-  const toml::table root = r.parse(read_text(path));
+  const toml::table root = r.parse(text);
   r.only_keys(root, "", {"scenario"});
   const toml::array& list = r.array(r.require(root, "", "scenario"), "scenario");
   std::vector<Scenario> out;
@@ -250,6 +162,27 @@ std::vector<Scenario> load_index(const std::string& path) {
     out.push_back(std::move(s));
   }
   return out;
+}
+
+}  // namespace
+
+Demonstration parse_demonstration(const std::string& text, const std::string& source_name) {
+  try {
+    return parse_checked(text, source_name);
+  } catch (const common::TomlError& e) {
+    throw DemonstrationError(e.what());
+  }
+}
+
+Demonstration load_demonstration(const std::string& path) { return parse_demonstration(read_text(path), path); }
+
+std::vector<Scenario> load_index(const std::string& path) {
+  const std::string text = read_text(path);
+  try {
+    return load_index_checked(path, text);
+  } catch (const common::TomlError& e) {
+    throw DemonstrationError(e.what());
+  }
 }
 
 std::vector<ScenarioDemonstrations> load_all(const std::string& index_path) {

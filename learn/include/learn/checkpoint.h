@@ -19,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/binary.h"
 #include "common/rng.h"
 #include "learn/nn.h"
 
@@ -46,8 +47,9 @@ class CheckpointWriter {
   std::string bytes() const;  // the complete file contents
 
  private:
+  void header(const std::string& name, uint8_t type, uint64_t rows, uint64_t cols);
   std::string kind_;
-  std::string records_;
+  common::BinaryWriter records_;
   uint64_t count_ = 0;
 };
 
@@ -73,6 +75,9 @@ class CheckpointReader {
     uint64_t rows, cols;
     size_t offset;  // of the data, in data_
   };
+  void parse(std::string_view expected_kind);
+  template <class S>
+  void read_at(const Record& r, std::span<S> into) const;
   const Record& find(const std::string& name, uint8_t type) const;
   [[noreturn]] void fail(const std::string& what) const;
   std::filesystem::path path_;
