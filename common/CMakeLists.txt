@@ -1,4 +1,6 @@
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 add_library(pernav_common STATIC src/hash.cpp src/rng.cpp src/toml.cpp src/binary.cpp)
 target_include_directories(pernav_common PUBLIC include)
-target_link_libraries(pernav_common PUBLIC tomlplusplus::tomlplusplus)
+target_link_libraries(pernav_common PUBLIC tomlplusplus::tomlplusplus PRIVATE OpenSSL::Crypto PkgConfig::XXHASH)
 add_library(pernav::common ALIAS pernav_common)

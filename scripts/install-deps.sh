@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libbox2d-dev libembree-dev libeigen3-dev libnlopt-cxx-dev libsundials-dev
   libzstd-dev liblz4-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
+  libxxhash-dev libssl-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nodejs npm
 )

@@ -1,6 +1,7 @@
 // Stable hashes for content keys, golden hashes and per-step observation
 // hashes. Both are defined by their published algorithms, so a value computed
-// here matches any other implementation on any machine.
+// here matches any other implementation on any machine; the implementations
+// are libxxhash's XXH64 and libcrypto's SHA-256.
 #pragma once
 
 #include <array>
@@ -26,17 +27,17 @@ uint64_t xxh64_span(std::span<const T> values, uint64_t seed = 0) {
 class Sha256 {
  public:
   Sha256();
+  ~Sha256();
+  Sha256(Sha256&& other) noexcept;
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
   Sha256& update(const void* data, size_t size);
   Sha256& update(std::string_view s) { return update(s.data(), s.size()); }
   std::array<uint8_t, 32> digest();  // finishes; the object must not be updated after
   std::string hex_digest();
 
  private:
-  void compress(const uint8_t* block);
-  std::array<uint32_t, 8> state_;
-  std::array<uint8_t, 64> block_{};
-  uint64_t total_bytes_ = 0;
-  size_t block_fill_ = 0;
+  void* ctx_;  // libcrypto's EVP_MD_CTX, kept out of this header
 };
 
 std::string sha256_hex(std::string_view data);
