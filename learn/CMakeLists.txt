@@ -1,5 +1,10 @@
 add_library(pernav_learn STATIC
   src/nn.cpp
+  src/nn_dense.cpp
+  src/nn_conv.cpp
+  src/nn_lstm.cpp
+  src/nn_losses.cpp
+  src/nn_adam.cpp
   src/checkpoint.cpp
   src/buffers.cpp
   src/td3.cpp

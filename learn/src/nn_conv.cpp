@@ -1,0 +1,171 @@
+// Convolutions: im2col / col2im, Conv2d and ConvTranspose2d.
+#include "learn/nn.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "nn_internal.h"
+
+namespace learn {
+
+using detail::make_param;
+using detail::shape_error;
+
+// ---------------------------------------------------------- im2col, conv
+template <class S>
+void im2col(const ConvGeometry& g, const Mat<S>& x, Mat<S>& cols) {
+  const int oh = g.out_height(), ow = g.out_width(), c = g.in_channels, k = g.kernel;
+  const Eigen::Index batch = x.cols();
+  const Eigen::Index positions = Eigen::Index(oh) * ow;
+  cols.resize(g.patch_size(), positions * batch);
+  for (Eigen::Index n = 0; n < batch; ++n) {
+    const S* img = x.data() + n * x.rows();
+    for (int oy = 0; oy < oh; ++oy)
+      for (int ox = 0; ox < ow; ++ox) {
+        S* col = cols.data() + (n * positions + Eigen::Index(oy) * ow + ox) * cols.rows();
+        for (int ky = 0; ky < k; ++ky) {
+          const int iy = oy * g.stride - g.padding + ky;
+          for (int kx = 0; kx < k; ++kx) {
+            const int ix = ox * g.stride - g.padding + kx;
+            S* dst = col + (ky * k + kx) * c;
+            if (iy < 0 || iy >= g.in_height || ix < 0 || ix >= g.in_width)
+              std::fill(dst, dst + c, S(0));
+            else
+              std::memcpy(dst, img + (Eigen::Index(iy) * g.in_width + ix) * c, sizeof(S) * size_t(c));
+          }
+        }
+      }
+  }
+}
+
+template <class S>
+void col2im(const ConvGeometry& g, const Mat<S>& cols, int batch, Mat<S>& x) {
+  const int oh = g.out_height(), ow = g.out_width(), c = g.in_channels, k = g.kernel;
+  const Eigen::Index positions = Eigen::Index(oh) * ow;
+  x.setZero(g.in_size(), batch);
+  for (Eigen::Index n = 0; n < batch; ++n) {
+    S* img = x.data() + n * x.rows();
+    for (int oy = 0; oy < oh; ++oy)
+      for (int ox = 0; ox < ow; ++ox) {
+        const S* col = cols.data() + (n * positions + Eigen::Index(oy) * ow + ox) * cols.rows();
+        for (int ky = 0; ky < k; ++ky) {
+          const int iy = oy * g.stride - g.padding + ky;
+          if (iy < 0 || iy >= g.in_height) continue;
+          for (int kx = 0; kx < k; ++kx) {
+            const int ix = ox * g.stride - g.padding + kx;
+            if (ix < 0 || ix >= g.in_width) continue;
+            const S* src = col + (ky * k + kx) * c;
+            S* dst = img + (Eigen::Index(iy) * g.in_width + ix) * c;
+            for (int ch = 0; ch < c; ++ch) dst[ch] += src[ch];
+          }
+        }
+      }
+  }
+}
+
+namespace {
+void check_geometry(const ConvGeometry& g, const std::string& name) {
+  if (g.kernel < 1 || g.stride < 1 || g.padding < 0 || g.in_channels < 1 || g.out_channels < 1 ||
+      g.out_height() < 1 || g.out_width() < 1)
+    throw std::invalid_argument(name + ": invalid convolution geometry");
+}
+}  // namespace
+
+template <class S>
+Conv2d<S>::Conv2d(const ConvGeometry& g, Init init, common::Rng& rng, const std::string& name)
+    : weight(make_param<S>(name + ".weight", g.out_channels, g.patch_size())),
+      bias(make_param<S>(name + ".bias", g.out_channels, 1)),
+      g_(g) {
+  fix_eigen_cache_sizes();
+  check_geometry(g, name);
+  init_weights(weight.value, g.patch_size(), g.out_channels * g.kernel * g.kernel, init, rng);
+}
+
+template <class S>
+const Mat<S>& Conv2d<S>::forward(const Mat<S>& x) {
+  if (x.rows() != g_.in_size()) shape_error(weight.name, "input rows", x.rows(), g_.in_size());
+  batch_ = int(x.cols());
+  im2col(g_, x, cols_);
+  y_.resize(g_.out_size(), batch_);
+  Eigen::Map<Mat<S>> y(y_.data(), g_.out_channels, cols_.cols());
+  y.noalias() = weight.value * cols_;
+  y.colwise() += bias.value.col(0);
+  return y_;
+}
+
+template <class S>
+const Mat<S>& Conv2d<S>::backward(const Mat<S>& dy, bool need_dx) {
+  if (dy.rows() != g_.out_size() || dy.cols() != batch_)
+    shape_error(weight.name, "gradient columns", dy.cols(), batch_);
+  Eigen::Map<const Mat<S>> d(dy.data(), g_.out_channels, cols_.cols());
+  weight.grad.noalias() += d * cols_.transpose();
+  bias.grad += d.rowwise().sum();
+  if (need_dx) {
+    dcols_.resize(cols_.rows(), cols_.cols());
+    dcols_.noalias() = weight.value.transpose() * d;
+    col2im(g_, dcols_, batch_, dx_);
+  } else {
+    dx_.resize(0, 0);
+  }
+  return dx_;
+}
+
+template <class S>
+ConvTranspose2d<S>::ConvTranspose2d(const ConvGeometry& g, Init init, common::Rng& rng,
+                                    const std::string& name)
+    : weight(make_param<S>(name + ".weight", g.out_channels, g.patch_size())),
+      bias(make_param<S>(name + ".bias", g.in_channels, 1)),
+      g_(g) {
+  fix_eigen_cache_sizes();
+  check_geometry(g, name);
+  // Fan-in of an output pixel: the small-side channels times the taps that
+  // reach it, about kernel^2 / stride^2 of them.
+  const int taps = std::max(1, (g.kernel * g.kernel) / (g.stride * g.stride));
+  init_weights(weight.value, g.out_channels * taps, g.in_channels * taps, init, rng);
+}
+
+template <class S>
+const Mat<S>& ConvTranspose2d<S>::forward(const Mat<S>& x) {
+  if (x.rows() != g_.out_size()) shape_error(weight.name, "input rows", x.rows(), g_.out_size());
+  batch_ = int(x.cols());
+  x_ = x;
+  Eigen::Map<const Mat<S>> xm(x_.data(), g_.out_channels,
+                              Eigen::Index(g_.out_height()) * g_.out_width() * batch_);
+  cols_.resize(g_.patch_size(), xm.cols());
+  cols_.noalias() = weight.value.transpose() * xm;
+  col2im(g_, cols_, batch_, y_);
+  Eigen::Map<Mat<S>> y(y_.data(), g_.in_channels, Eigen::Index(g_.in_height) * g_.in_width * batch_);
+  y.colwise() += bias.value.col(0);
+  return y_;
+}
+
+template <class S>
+const Mat<S>& ConvTranspose2d<S>::backward(const Mat<S>& dy, bool need_dx) {
+  if (dy.rows() != g_.in_size() || dy.cols() != batch_)
+    shape_error(weight.name, "gradient columns", dy.cols(), batch_);
+  Eigen::Map<const Mat<S>> d(dy.data(), g_.in_channels, Eigen::Index(g_.in_height) * g_.in_width * batch_);
+  bias.grad += d.rowwise().sum();
+  im2col(g_, dy, cols_);  // reuse the buffer: the forward's cols are not needed any more
+  Eigen::Map<const Mat<S>> xm(x_.data(), g_.out_channels, cols_.cols());
+  weight.grad.noalias() += xm * cols_.transpose();
+  if (need_dx) {
+    dx_.resize(g_.out_size(), batch_);
+    Eigen::Map<Mat<S>> dxm(dx_.data(), g_.out_channels, cols_.cols());
+    dxm.noalias() = weight.value * cols_;
+  } else {
+    dx_.resize(0, 0);
+  }
+  return dx_;
+}
+
+#define LEARN_INSTANTIATE(S) \
+  template void im2col<S>(const ConvGeometry&, const Mat<S>&, Mat<S>&); \
+  template void col2im<S>(const ConvGeometry&, const Mat<S>&, int, Mat<S>&); \
+  template class Conv2d<S>; \
+  template class ConvTranspose2d<S>;
+
+LEARN_INSTANTIATE(float)
+LEARN_INSTANTIATE(double)
+#undef LEARN_INSTANTIATE
+
+}  // namespace learn
