@@ -1,4 +1,4 @@
-# MCAP logs (DESIGN.md section 8): our own writer and reader, and the episode topics.
+# MCAP logs (docs/design.md section 7): our own writer and reader, and the episode topics.
 set(PERNAV_LOGS_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/codec.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/crc32.cpp
@@ -22,3 +22,10 @@ if(PERNAV_FUZZ)
   target_link_options(logs_reader_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(logs_reader_fuzz PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json pernav::common)
 endif()
+
+# Synthetic episode content (a room, depth frames) for the tests and the
+# benchmark; not part of the library.
+add_library(pernav_logs_testing INTERFACE)
+target_include_directories(pernav_logs_testing INTERFACE testing/include)
+target_link_libraries(pernav_logs_testing INTERFACE pernav::logs)
+add_library(pernav::logs_testing ALIAS pernav_logs_testing)

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "../../tests/logs/synthetic.h"
+#include "logs/testing/synthetic.h"
 #include "logs/episode.h"
 #include "logs/mcap.h"
 

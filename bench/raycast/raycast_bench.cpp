@@ -1,4 +1,4 @@
-// Depth-camera speed (DESIGN.md section 9): frames/s of DepthCamera::render
+// Depth-camera speed (docs/design.md section 8): frames/s of DepthCamera::render
 // for each packet size, of a bare Embree packet loop over the same scene and
 // rays, their ratio, and the cost of detect_human. Prints figures; never a test.
 //
@@ -22,7 +22,7 @@
 #include "common/rng.h"
 #include "raycast/mesh.h"
 #include "raycast/raycast.h"
-#include "test_scenes.h"
+#include "world2d/testing/scenes.h"
 #include "world2d/world2d.h"
 
 namespace {

@@ -1,4 +1,4 @@
-// Environment steps per second as training sees them (DESIGN.md section 9:
+// Environment steps per second as training sees them (docs/design.md section 8:
 // >= 800 /s on one core): world2d physics and the walking human, the depth
 // frame, human detection, and the VAE encoding of the state. Also each part
 // alone, so the budget is visible. Prints medians of 5 repeats.

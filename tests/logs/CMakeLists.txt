@@ -3,7 +3,7 @@ pernav_add_test(logs_conformance_tests SOURCES conformance_test.cpp
 pernav_add_test(logs_mcap_tests SOURCES mcap_test.cpp LIBS pernav::logs)
 pernav_add_test(logs_mutation_tests SOURCES mutation_test.cpp LIBS pernav::logs pernav::common)
 pernav_add_test(logs_episode_tests SOURCES episode_test.cpp
-  LIBS pernav::logs pernav::common nlohmann_json::nlohmann_json)
+  LIBS pernav::logs pernav::logs_testing pernav::common nlohmann_json::nlohmann_json)
 
 # The episode test leaves its files here for the Node check below.
 set(PERNAV_LOGS_CHECK_DIR ${CMAKE_CURRENT_BINARY_DIR}/check-files)
@@ -26,4 +26,4 @@ if(PERNAV_NODE)
 else()
   message(STATUS "node not found: the MCAP checks with the official implementation are not registered")
 endif()
-pernav_add_test(logs_episode_reader_tests SOURCES episode_reader_test.cpp LIBS pernav::logs pernav::common)
+pernav_add_test(logs_episode_reader_tests SOURCES episode_reader_test.cpp LIBS pernav::logs pernav::logs_testing pernav::common)

@@ -13,7 +13,7 @@
 #include "logs/episode.h"
 #include "logs/episode_reader.h"
 #include "logs/mcap.h"
-#include "synthetic.h"
+#include "logs/testing/synthetic.h"
 
 namespace fs = std::filesystem;
 using namespace logs;

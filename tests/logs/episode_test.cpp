@@ -13,7 +13,7 @@
 #include "common/hash.h"
 #include "logs/episode.h"
 #include "logs/mcap.h"
-#include "synthetic.h"
+#include "logs/testing/synthetic.h"
 
 namespace fs = std::filesystem;
 using namespace logs;

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "raycast/mesh.h"
-#include "test_scenes.h"
+#include "world2d/testing/scenes.h"
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include "common/hash.h"
 #include "common/rng.h"
 #include "raycast/raycast.h"
-#include "test_scenes.h"
+#include "world2d/testing/scenes.h"
 #include "world2d/world2d.h"
 
 namespace {

@@ -1,4 +1,4 @@
-// Seeded random streams (DESIGN.md section 7). Every stream is derived from
+// Seeded random streams (docs/design.md section 6). Every stream is derived from
 // (master seed, purpose, index) by hashing, so stream k of a stage can be
 // re-created alone, in any order, on any machine. There is no global RNG.
 #pragma once

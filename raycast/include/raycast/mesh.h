@@ -12,7 +12,7 @@
 
 namespace raycast {
 
-// The human as the camera sees it (DESIGN.md section 3): a closed 32-sided
+// The human as the camera sees it (docs/design.md section 2): a closed 32-sided
 // prism whose vertices lie on world2d's cylinder (0.25 m radius, 1.75 m tall).
 inline constexpr double kHumanRadius_m = world2d::kHumanRadius_m;
 inline constexpr double kHumanHeight_m = world2d::kHumanHeight_m;

@@ -1,4 +1,4 @@
-// The simulated 2D world (DESIGN.md section 3): scene loading, the free-space
+// The simulated 2D world (docs/design.md section 2): scene loading, the free-space
 // grid and its A* planner, and the Episode (Box2D world, robot, human, reward).
 // Units: metres, seconds, radians; world frame x right, y up, yaw CCW.
 #pragma once
@@ -115,7 +115,7 @@ Action from_normalized(double a0, double a1);
 // Clips to the robot's limits; a negative v (reversing) becomes 0.
 Action clip_action(Action a);
 
-// DESIGN.md section 4 with c_rew = 10.
+// docs/design.md section 3 with c_rew = 10.
 struct RewardParams {
   double collision = -5.0;  // -c/2
   double goal = 5.0;        // +c/2 in training, +c in demonstration data

@@ -1,4 +1,4 @@
-// User demonstrations (DESIGN.md section 5, paper section IV-B): a drawn robot
+// User demonstrations (docs/design.md section 4, paper section IV-B): a drawn robot
 // path, a speed along it and the human's timed trajectory, driven in the
 // simulator with analytically computed (v, omega) and checked for collisions.
 // Units: metres, seconds, radians; world frame as in world2d.

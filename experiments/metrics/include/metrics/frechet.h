@@ -1,5 +1,5 @@
 // Fréchet distances of planar polygonal curves and the paper's
-// deviation-aware Fréchet metric f(A, B, t*) (paper Sec. V-D, DESIGN.md §6).
+// deviation-aware Fréchet metric f(A, B, t*) (paper Sec. V-D, docs/design.md section 5).
 //
 // Conventions (all functions):
 // - A curve is a sequence of points in metres, visited in order.

@@ -1,5 +1,5 @@
 // Outcome rates and social-navigation metrics over evaluation episodes
-// (paper Sec. V, DESIGN.md §6). Plain structs in, plain structs out.
+// (paper Sec. V, docs/design.md section 5). Plain structs in, plain structs out.
 //
 // Definitions (also in experiments/metrics/README.md):
 // - Rates: share of episodes per outcome, with the Wilson score interval at

@@ -20,7 +20,7 @@ inline world2d::Block box(std::string name, double x0, double y0, double x1, dou
 inline world2d::Scene living_room() {
   world2d::Scene s;
   s.name = "living_room_in_code";
-  s.source_path = "tests/raycast/test_scenes.h";
+  s.source_path = "world2d/testing/include/world2d/testing/scenes.h";
   const double t = 0.1, h = 2.5;
   s.walls.push_back(box("wall", -t, -t, 7.0 + t, 0.0, h));         // south
   s.walls.push_back(box("wall", -t, 5.0, 7.0 + t, 5.0 + t, h));    // north
