@@ -4,8 +4,9 @@ pernav_add_test(logs_mcap_tests SOURCES mcap_test.cpp LIBS pernav::logs)
 pernav_add_test(logs_mutation_tests SOURCES mutation_test.cpp LIBS pernav::logs pernav::common)
 # WritesCheckFilesThatReadBack is registered once, below, as the fixture of the Node checks.
 pernav_add_test(logs_episode_tests SOURCES episode_test.cpp
-  LIBS pernav::logs pernav::common nlohmann_json::nlohmann_json
+  LIBS pernav::logs pernav::logs_testing pernav::common nlohmann_json::nlohmann_json
   EXCLUDE EpisodeLog.WritesCheckFilesThatReadBack)
+pernav_add_test(logs_episode_reader_tests SOURCES episode_reader_test.cpp LIBS pernav::logs pernav::logs_testing pernav::common)
 
 # The episode test leaves its files here for the Node check below.
 set(PERNAV_LOGS_CHECK_DIR ${CMAKE_CURRENT_BINARY_DIR}/check-files)
@@ -24,3 +25,4 @@ set_tests_properties(logs_mcap_check_official PROPERTIES FIXTURES_REQUIRED logs_
 pernav_tool_test(logs_mcap_check_detects_flipped_byte TOOLS node
   COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/check.mjs --expect-fail ${PERNAV_LOGS_CHECK_DIR}-corrupt)
 set_tests_properties(logs_mcap_check_detects_flipped_byte PROPERTIES FIXTURES_REQUIRED logs_check_files LABELS logs TIMEOUT 120)
+pernav_add_test(logs_episode_reader_tests SOURCES episode_reader_test.cpp LIBS pernav::logs pernav::logs_testing pernav::common)
