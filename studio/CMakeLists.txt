@@ -16,6 +16,3 @@ target_link_libraries(pernav_studio
           nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus PkgConfig::HTTPLIB Threads::Threads)
 add_library(pernav::studio ALIAS pernav_studio)
 
-# Until `runner studio` calls serve_studio, the studio has its own executable.
-add_executable(pernav-studio src/main.cpp)
-target_link_libraries(pernav-studio PRIVATE pernav::studio CLI11::CLI11)

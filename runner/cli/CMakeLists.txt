@@ -6,8 +6,9 @@ add_executable(runner
   replay.cpp
   run.cpp
   sim.cpp
+  studio.cpp
   tune.cpp)
-target_link_libraries(runner PRIVATE pernav::runner_pipeline pernav::runner_engine)
+target_link_libraries(runner PRIVATE pernav::runner_pipeline pernav::runner_engine pernav::studio)
 if(TARGET pernav_metrics)
   target_link_libraries(runner PRIVATE pernav::metrics)
 endif()

@@ -1,8 +1,7 @@
 // Each runner sub-command registers itself from its file in cli/ (run.cpp
 // holds run, status, clean, job and keys, which share the manifest options).
-// A command that lives in a library of its own (such as the planned
-// `runner studio`) declares its register_* function in that library's public
-// header and gets one line in main.cpp and one in cli/CMakeLists.txt.
+// A command whose work lives in a library of its own (`runner studio`, the
+// studio/ module) still gets its file here: the options, then one call.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -19,5 +18,6 @@ void register_replay(CLI::App& app);
 void register_frechet(CLI::App& app);
 void register_golden(CLI::App& app);
 void register_tune(CLI::App& app);
+void register_studio(CLI::App& app);
 
 }  // namespace runner

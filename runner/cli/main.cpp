@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   runner::register_frechet(app);
   runner::register_golden(app);
   runner::register_tune(app);
-  // Commands from other libraries register here too (commands.h).
+  runner::register_studio(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -26,13 +26,11 @@ constexpr Asset kAssets[] = {
     {"/studio.css", "studio.css", "text/css; charset=utf-8"},
 };
 
-fs::path runner_beside_executable() {
+// The studio runs inside `runner studio`, so "train on it" starts this program.
+fs::path this_runner() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return "runner";
-  const fs::path dir = self.parent_path();
-  if (fs::exists(dir / "runner")) return dir / "runner";
-  return dir.parent_path() / "runner" / "runner";
+  return ec ? fs::path("runner") : self;
 }
 
 // Requests whose Host is not this server's are a DNS-rebinding page talking
@@ -91,7 +89,7 @@ int serve_studio(const StudioDef& def) {
   httplib::Server server;
   server.set_payload_max_length(def.max_body_bytes);
   server.set_read_timeout(10, 0);
-  Training training(def.runner_path.empty() ? runner_beside_executable() : fs::path(def.runner_path), f);
+  Training training(def.runner_path.empty() ? this_runner() : fs::path(def.runner_path), f);
 
   int port = def.port;
   if (port == 0) {

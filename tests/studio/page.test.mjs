@@ -7,7 +7,7 @@
 // it and nothing is written; loading and re-saving unedited files keeps their
 // bytes; the depth preview's hash is the camera's for that pose. With
 // --runner, also "train on it" to the end and the playback of its episodes.
-//   node page.test.mjs --studio EXE --probe EXE --demos-preview EXE --source DIR --chromium EXE --work DIR [--runner EXE]
+//   node page.test.mjs --studio RUNNER --probe EXE --demos-preview EXE --source DIR --chromium EXE --work DIR [--chromium EXE] [--runner EXE]
 import { execFileSync, spawn } from 'node:child_process';
 import { cpSync, existsSync, mkdirSync, readdirSync, readFileSync, rmSync, statSync } from 'node:fs';
 import { join } from 'node:path';
@@ -15,6 +15,8 @@ import { chromium } from 'playwright-core';
 
 const args = {};
 for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
+// tests/need-tool.sh finds Chromium when the test runs; --chromium overrides it.
+args.chromium ??= process.env.PERNAV_CHROMIUM;
 for (const k of ['studio', 'probe', 'demos-preview', 'source', 'chromium', 'work']) {
   if (!args[k]) { process.stderr.write(`missing --${k}\n`); process.exit(2); }
 }
@@ -41,7 +43,7 @@ function snapshot() {
   return JSON.stringify(out);
 }
 
-const server = spawn(args.studio, ['--experiments', experiments, '--port', '0', '--runner', args.runner || '/nonexistent/runner'],
+const server = spawn(args.studio, ['studio', '--experiments', experiments, '--port', '0', '--runner', args.runner || '/nonexistent/runner'],
   { stdio: ['ignore', 'pipe', 'inherit'] });
 const url = await new Promise((resolve, reject) => {
   let buf = '';

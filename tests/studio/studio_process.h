@@ -1,4 +1,4 @@
-// The studio tests drive the real pernav-studio executable: a copy of the
+// The studio tests drive the real `runner studio`: a copy of the
 // experiments folder's scenes and demonstrations, the server on a free port,
 // and a fingerprint of every file to prove that a refused request wrote nothing.
 #pragma once
@@ -58,7 +58,7 @@ class StudioProcess {
     posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
     posix_spawn_file_actions_addclose(&actions, fds[0]);
     const std::string exe = PERNAV_STUDIO_EXE, exp = experiments.string();
-    const char* argv[] = {exe.c_str(), "--experiments", exp.c_str(), "--port", "0", "--runner", runner.c_str(), nullptr};
+    const char* argv[] = {exe.c_str(), "studio", "--experiments", exp.c_str(), "--port", "0", "--runner", runner.c_str(), nullptr};
     if (posix_spawn(&pid_, exe.c_str(), &actions, nullptr, const_cast<char**>(argv), environ) != 0) {
       throw std::runtime_error("cannot start " + exe);
     }

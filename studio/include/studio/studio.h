@@ -15,8 +15,7 @@ struct StudioDef {
   // 127.0.0.1 keeps the studio off the network; anything else must be asked for.
   std::string host = "127.0.0.1";
   int port = 8765;  // 0: any free port (the chosen one is printed)
-  // The runner that "train on it" starts; empty: `runner` beside this
-  // executable, else ../runner/runner from it (the build tree's layout).
+  // The runner that "train on it" starts; empty: this program (`runner studio`).
   std::string runner_path;
   // The page's files; empty: the repository's studio/web.
   std::string web_dir;
