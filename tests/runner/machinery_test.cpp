@@ -419,3 +419,47 @@ TEST(Machinery, RunEndsWithAReportFromTheAnalysis) {
   EXPECT_EQ(runner::read_file(dir / "run" / "report" / "tables" / "frechet.json"), before);
   fs::remove_all(dir);
 }
+
+namespace {
+// The SHA-256 that VAE-HA's train artifact records for one of its files.
+std::string output_sha(const fs::path& run_dir, const std::string& file) {
+  for (const auto& e : fs::directory_iterator(run_dir / "artifacts" / "train")) {
+    if (!fs::exists(e.path() / "meta.json")) continue;
+    const json meta = json::parse(runner::read_file(e.path() / "meta.json"));
+    if (meta.at("name") == "train/VAE-HA/seed0") return meta.at("outputs").at(file).get<std::string>();
+  }
+  return "no VAE-HA training in " + run_dir.string();
+}
+}  // namespace
+
+// Issue 14's validation: a train job with train.eval_every records its
+// policy's validation episodes, and validating leaves the training as it was.
+TEST(Machinery, ValidationIsRecordedAndLeavesTrainingUnchanged) {
+  const fs::path plain = fresh_dir("validation_off"), validated = fresh_dir("validation_on");
+  const runner::Graph off = runner::plan(runner::load_manifest(kControllers));
+  const runner::Graph on =
+      runner::plan(runner::load_manifest(kControllers, {"train.eval_every=100", "train.validation_episodes=1"}));
+  // Absent at its default: the keys of jobs planned before the option stay as they were.
+  EXPECT_FALSE(off.at("train/VAE-HA/seed0").params.contains("validation"));
+  EXPECT_FALSE(off.at("train/VAE-HA/seed0").params.at("td3").contains("eval_every"));
+  ASSERT_TRUE(on.at("train/VAE-HA/seed0").params.contains("validation"));
+  // Training only (no evaluation, no analysis, no report).
+  const std::string train_only = " --set eval.episodes=0 --quiet --out ";
+  ASSERT_EQ(run("run " + kControllers.string() + train_only + plain.string()).exit_code, 0);
+  const Result r = run("run " + kControllers.string() + " --set train.eval_every=100 --set train.validation_episodes=1" +
+                       train_only + validated.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(output_sha(plain, "agent.ckpt"), output_sha(validated, "agent.ckpt"));
+  // (episodes.mcap differs: it attaches the job's parameters.)
+  EXPECT_EQ(output_sha(plain, "episodes.csv"), output_sha(validated, "episodes.csv"));
+  EXPECT_EQ(output_sha(plain, "training.csv"), output_sha(validated, "training.csv"));
+  const std::string csv = runner::read_file(artifact_of(validated, "train", "validation.csv"));
+  EXPECT_TRUE(artifact_of(plain, "train", "validation.csv").empty());
+  // Validations after steps 100 and 200 and at the end (260): one random-mode row each, 2 scenes x 2 modes.
+  int rows = 0;
+  for (size_t p = csv.find("\n"); p != std::string::npos && p + 1 < csv.size(); p = csv.find("\n", p + 1)) ++rows;
+  EXPECT_EQ(rows, 3) << csv;
+  EXPECT_NE(csv.find(",random,4,"), std::string::npos) << csv;
+  fs::remove_all(plain);
+  fs::remove_all(validated);
+}

@@ -54,6 +54,8 @@ std::vector<ScenarioDemo> scenario_demos_from_params(const json& refs, const Nav
   return out;
 }
 
+}  // namespace
+
 // A start around the demonstrated one, clear of obstacles (the paper
 // randomizes the start and keeps the goal); the demonstrated start if 50
 // draws find none.
@@ -71,8 +73,6 @@ world2d::Pose2 jittered_start(const world2d::Scene& scene, const world2d::Pose2&
   }
   return demo_start;
 }
-
-}  // namespace
 
 world2d::RewardParams reward_from_params(const json& r) {
   return {r.at("collision").get<double>(), r.at("goal").get<double>(), r.at("timeout").get<double>(),
@@ -103,6 +103,10 @@ TrainSpec train_spec_from_params(const json& p, const fs::path& manifest_dir) {
   s.warmup_steps = p.at("warmup_steps").get<int>();
   s.scene_change_every = p.at("scene_change_every").get<int>();
   if (p.contains("replay_demos")) s.replay_demos = scenario_demos_from_params(p.at("replay_demos"), s.nav, manifest_dir);
+  s.updates_per_step = p.value("updates_per_step", s.updates_per_step);
+  s.timeout_bootstrap = p.value("timeout_bootstrap", s.timeout_bootstrap);
+  s.progress_reward = p.value("progress_reward", s.progress_reward);
+  s.validation = validation_from_params(p);
   return s;
 }
 
@@ -121,6 +125,7 @@ learn::Td3Config td3_config_from_params(const json& t) {
   c.batch_experience = t.at("batch_experience").get<int>();
   c.batch_demo = t.at("batch_demo").get<int>();
   c.replay_capacity = t.at("replay_capacity").get<size_t>();
+  c.q_filter = t.value("q_filter", c.q_filter);
   return c;
 }
 

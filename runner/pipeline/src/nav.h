@@ -16,6 +16,7 @@
 #include "learn/vae.h"
 #include "navstate.h"
 #include "rollout.h"
+#include "validation.h"
 #include "engine/stage.h"
 
 namespace demos {
@@ -71,6 +72,12 @@ struct TrainSpec {
   // demonstrations): the episode takes a demonstration's scene, goal, human
   // and a start randomized around its start.
   std::vector<ScenarioDemo> replay_demos;
+  // The diagnosis' knobs (docs/diagnosis.md), absent from job parameters at
+  // their defaults so that the job keys stay as they were.
+  int updates_per_step = 1;        // the replay ratio: TD3 updates per environment step
+  bool timeout_bootstrap = false;  // a timeout's target bootstraps from the next state (not terminal)
+  double progress_reward = 0.0;    // shaping per metre closer to the goal (not the paper's)
+  ValidationSpec validation;
 };
 TrainSpec train_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
 // The agent's part of the parameters (td3 = {hidden, lr_actor, ...}); state_dim and seed are the caller's.
@@ -98,6 +105,8 @@ int eval_episode_count(const EvalSpec& spec);
 world2d::EpisodeSpec eval_episode_spec(const EvalSpec& spec, int k, PlannedEpisode& planned);
 
 world2d::EpisodeSpec episode_spec(const NavSpec& nav, const PlannedEpisode& e);
+// A start around a demonstration's start, clear of obstacles (key: the episode's stream).
+world2d::Pose2 jittered_start(const world2d::Scene& scene, const world2d::Pose2& demo_start, uint64_t key);
 raycast::CameraSpec camera_spec(const NavSpec& nav);
 
 // A deterministic policy from an actor checkpoint and the state's models
@@ -119,8 +128,9 @@ void write_demo_buffer(const std::filesystem::path& path, const DemoBuffer& buff
 DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws naming the file and byte
 
 void run_train_stage(StageContext& ctx);
-// The train stage's loop for any state: warm-up, exploration, one update a
-// step; writes agent.ckpt, training.csv, episodes.csv and episodes.mcap.
+// The train stage's loop for any state: warm-up, exploration, `updates_per_step`
+// updates a step; writes agent.ckpt, training.csv, episodes.csv, episodes.mcap
+// and, with validation, validation.csv.
 // `shaping` (optional) adds to the reward the agent learns from, after the
 // step (the episode is past it); logs and returns keep the world's reward.
 // `state_of(obs, last_action, episode_start)`: the state of an observation,

@@ -12,6 +12,15 @@ uint64_t observation_hash(const Observation& obs) {
   return common::xxh64(goal, sizeof goal, h);
 }
 
+void observe(const world2d::Episode& episode, raycast::DepthCamera& camera, Observation& obs) {
+  const world2d::Pose2 pose = episode.robot_pose();
+  const raycast::HumanInView human{episode.human_present(), episode.human_position().x, episode.human_position().y};
+  obs.depth_m.resize(size_t(camera.pixel_count()));
+  camera.render(pose, human, obs.depth_m);
+  obs.human = camera.detect_human(pose, human);
+  obs.goal = episode.relative_goal();
+}
+
 EpisodeRecord rollout(world2d::Episode& episode, raycast::DepthCamera& camera, const world2d::Scene& scene,
                       int index, uint64_t rng_key, const world2d::EpisodeSpec& spec, const Controller& controller,
                       const StepHook& hook, const StartHook& on_start) {
@@ -24,19 +33,14 @@ EpisodeRecord rollout(world2d::Episode& episode, raycast::DepthCamera& camera, c
   rec.goal = episode.goal();
   if (on_start) on_start(rec);
   Observation obs;
-  obs.depth_m.resize(size_t(camera.pixel_count()));
   while (!episode.done()) {
+    observe(episode, camera, obs);
     const world2d::Pose2 pose = episode.robot_pose();
-    const raycast::HumanInView human{episode.human_present(), episode.human_position().x,
-                                     episode.human_position().y};
-    camera.render(pose, human, obs.depth_m);
-    obs.human = camera.detect_human(pose, human);
-    obs.goal = episode.relative_goal();
 
     StepRecord step;
     step.t_s = episode.time_s();
     step.robot = pose;
-    step.human_present = human.present;
+    step.human_present = episode.human_present();
     step.human = episode.human_position();
     step.detection = obs.human;
     step.goal = obs.goal;

@@ -63,6 +63,10 @@ using StepHook = std::function<void(const StepRecord&, const Observation&)>;
 // Called once after the reset, with the episode's start, goal, mode and key.
 using StartHook = std::function<void(const EpisodeRecord&)>;
 
+// What the robot perceives in the episode's present state (also after its
+// last step: the next state of a transition that a time limit cut off).
+void observe(const world2d::Episode& episode, raycast::DepthCamera& camera, Observation& obs);
+
 // Resets `episode` with (scene, rng key, spec) and runs it to its end; the
 // record (and what the start hook sees) carries the episode's index in its job.
 EpisodeRecord rollout(world2d::Episode& episode, raycast::DepthCamera& camera, const world2d::Scene& scene,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "common/hash.h"
 #include "episode_logging.h"
@@ -37,10 +38,19 @@ void run_train_stage(StageContext& ctx) {
     }
     std::printf("train %s: %zu demonstration transitions\n", spec.nav.controller.c_str(), demos.rewards.size());
   }
-  train_agent(ctx, spec, agent, [&](const Observation& obs, const world2d::Action& last, bool episode_start) {
-    if (episode_start) states.reset();
-    return states.next(obs, last);
-  });
+  RewardShaping progress;
+  if (spec.progress_reward != 0.0) {
+    progress = [&](const StepRecord& step, const world2d::Episode& episode) {
+      return spec.progress_reward * (step.goal.distance_m - episode.relative_goal().distance_m);
+    };
+  }
+  train_agent(
+      ctx, spec, agent,
+      [&](const Observation& obs, const world2d::Action& last, bool episode_start) {
+        if (episode_start) states.reset();
+        return states.next(obs, last);
+      },
+      progress);
 }
 
 void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of,
@@ -56,6 +66,8 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
   std::vector<double> returns;
   int total = 0;
   learn::Td3UpdateStats last;
+  std::string validation_csv = validation_header();
+  int next_validation = spec.validation.every_steps;
   ctx.progress.start("steps", spec.steps);
   for (int k = 0; total < spec.steps; ++k) {
     const PlannedEpisode pe = train_episode(spec, k);
@@ -77,9 +89,19 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
         [&](const StepRecord& step, const Observation& obs) {
           logger.step(step, obs, false);
           reward = float(step.reward + (shaping ? shaping(step, episode) : 0.0));
-          if (episode.done()) agent.add_experience({state, action, reward, state, true});
+          if (episode.done()) {
+            // A time limit ends the episode, not the world: its target can
+            // bootstrap from the state it cut off (rendered only for that).
+            if (spec.timeout_bootstrap && episode.termination() == world2d::Termination::timeout) {
+              Observation final_obs;
+              observe(episode, *cameras[size_t(pe.scene)], final_obs);
+              agent.add_experience({state, action, reward, state_of(final_obs, to_action(action), false), false});
+            } else {
+              agent.add_experience({state, action, reward, state, true});
+            }
+          }
           ++total;
-          if (total > spec.warmup_steps) {
+          for (int u = 0; total > spec.warmup_steps && u < spec.updates_per_step; ++u) {
             last = agent.update();
             if (agent.updates() % 100 == 0) {
               char row[200];
@@ -106,8 +128,13 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
                   outcome_name(r.outcome), world2d::to_string(r.collided_with.kind), r.steps.size(), r.return_sum,
                   total);
     episodes_csv += row;
+    if (spec.validation.every_steps > 0 && (total >= next_validation || total >= spec.steps)) {
+      validation_csv += validate(spec, cameras, agent, state_of, total, k, last);
+      while (next_validation <= total) next_validation += spec.validation.every_steps;
+    }
   }
   logger.close();
+  if (spec.validation.every_steps > 0) write_file_atomic(ctx.out_dir / "validation.csv", validation_csv);
   agent.save(ctx.out_dir / "agent.ckpt");
   write_file_atomic(ctx.out_dir / "training.csv", curve);
   write_file_atomic(ctx.out_dir / "episodes.csv", episodes_csv);
@@ -117,6 +144,33 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
 }
 
 namespace {
+
+// The train keys that issue 14's diagnosis added (docs/diagnosis.md) enter a
+// train job only when they differ from their defaults, so that the keys of
+// every job planned before them stay as they were. The loop's knobs and the
+// validation go to the job's parameters, q_filter to the agent's.
+void add_diagnosis_keys(const Manifest& m, uint64_t master_seed, json& td3, json& params) {
+  auto is_default = [&](const std::string& key) {
+    for (const KeySpec& k : manifest_schema()) {
+      if (k.path == key) return m.at(key) == k.default_value;
+    }
+    throw std::logic_error("add_diagnosis_keys: no key " + key);
+  };
+  for (const char* k : {"updates_per_step", "timeout_bootstrap", "progress_reward", "eval_every",
+                        "validation_episodes", "validation_per_demo", "q_filter"}) {
+    const std::string key = std::string("train.") + k;
+    if (std::string(k) == "q_filter" && !is_default(key)) continue;  // stays in the agent's parameters
+    td3.erase(k);
+    if (std::string(k).rfind("eval", 0) == 0 || std::string(k).rfind("validation", 0) == 0) continue;
+    if (!is_default(key)) params[k] = m.at(key);
+  }
+  if (m.get<int>("train.eval_every") > 0) {
+    params["validation"] = {{"every_steps", m.at("train.eval_every")},
+                            {"episodes", m.at("train.validation_episodes")},
+                            {"per_demo", m.at("train.validation_per_demo")},
+                            {"seed", master_seed}};
+  }
+}
 
 // A train job's TD3 configuration: train.* without the keys that are not the
 // agent's (or, seeds, not this job's at all); plain TD3 (VAE-ND) without
@@ -162,6 +216,7 @@ void plan_train(Planner& p) {
       if (replays_demos) job.params["replay_demos"] = p.demo_files;
       job.params["td3"] = td3_params(m, learns_from_demos);
       for (const char* k : {"steps", "warmup_steps", "scene_change_every"}) job.params[k] = m.at(std::string("train.") + k);
+      add_diagnosis_keys(m, uint64_t(p.seed), job.params["td3"], job.params);
       job.inputs = p.state_inputs(name);
       if (learns_from_demos && !p.demo_files.empty()) job.inputs.push_back(p.demos_job(name));
       p.g.add(std::move(job));
