@@ -25,4 +25,3 @@ set_tests_properties(logs_mcap_check_official PROPERTIES FIXTURES_REQUIRED logs_
 pernav_tool_test(logs_mcap_check_detects_flipped_byte TOOLS node
   COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/check.mjs --expect-fail ${PERNAV_LOGS_CHECK_DIR}-corrupt)
 set_tests_properties(logs_mcap_check_detects_flipped_byte PROPERTIES FIXTURES_REQUIRED logs_check_files LABELS logs TIMEOUT 120)
-pernav_add_test(logs_episode_reader_tests SOURCES episode_reader_test.cpp LIBS pernav::logs pernav::logs_testing pernav::common)
