@@ -4,6 +4,7 @@
 // is a change of every golden file.
 #pragma once
 
+#include <stdexcept>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +27,19 @@ inline std::string eval(const std::string& controller, int seed_index) {
 // Its scenario evaluation, and with an ablation (empty: none) its scene changed.
 inline std::string scenario_eval(const std::string& controller, int seed_index, const std::string& ablation = "") {
   return eval(controller, seed_index) + "/scenarios" + (ablation.empty() ? "" : "/" + ablation);
+}
+
+// The seed index I of an evaluation job's name (eval/NAME/seedI[/...]): its
+// training seed, which the analysis groups by (the jobs' params.seed is the
+// master seed they all share).
+inline int eval_seed_index(const std::string& job_name) {
+  const std::string marker = "/seed";
+  for (size_t at = job_name.find(marker); at != std::string::npos; at = job_name.find(marker, at + 1)) {
+    const size_t digits = at + marker.size(), end = job_name.find('/', digits);
+    const std::string index = job_name.substr(digits, end == std::string::npos ? end : end - digits);
+    if (!index.empty() && index.find_first_not_of("0123456789") == std::string::npos) return std::stoi(index);
+  }
+  throw std::invalid_argument("job '" + job_name + "' has no seedI component");
 }
 
 }  // namespace runner::job_names

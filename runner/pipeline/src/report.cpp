@@ -24,7 +24,7 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
   const fs::path input = store.run_dir() / "report-input";
   fs::remove_all(input);
   fs::create_directories(input);
-  for (const char* f : {"rates.json", "frechet.json", "social.json", "trajectories.json", "claims.json"}) {
+  for (const char* f : {"rates.json", "frechet.json", "social.json", "trajectories.json", "claims.json", "aggregates.json"}) {
     fs::copy_file(store.dir(*analysis) / f, input / f);
   }
   // Compute time per stage from the artifacts (reused ones keep the time they took when made).

@@ -134,6 +134,10 @@ const std::vector<KeySpec>& manifest_schema() {
       {"eval.ablation_controllers", K::kStringList, json::array({"VAE-HA"}),
        "controllers whose scenario evaluation is repeated for each of eval.ablations"},
 
+      {"analysis.claims", K::kString, "claims/paper.toml",
+       "the claims file the analysis decides across training seeds (experiments/claims/README.md), relative to the "
+       "manifest", {}, {}, {}, true},
+
       // runner tune (runner/README.md, "runner tune"); `runner run` ignores these.
       {"tune.algorithm", K::kString, "LN_BOBYQA",
        "NLopt algorithm of the search: LN_BOBYQA or LN_SBPLX (local), GN_DIRECT_L or GN_CRS2_LM (global); "

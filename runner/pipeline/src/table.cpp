@@ -43,7 +43,9 @@ const std::vector<PipelineStage>& pipeline_stages() {
       {{"train", 1, "a navigation controller trained with TD3 (+BC) on VAE states", &run_train_stage}, nullptr,
        &plan_train},
       {{"eval", 1, "episodes of a trained controller with a fixed policy", &run_eval_stage}, nullptr, &plan_eval},
-      {{"analysis", 5, "rates, the deviation-aware Fréchet metric, social metrics, trajectories and the paper's claims",
+      {{"analysis", 6,
+        "rates per training seed, the deviation-aware Fréchet metric, social metrics, trajectories, the claims file "
+        "decided across seeds and the aggregate table",
         &run_analysis_stage},
        nullptr, &plan_analysis},
       {{"tune_synthetic", 1,

@@ -353,7 +353,7 @@ Graph candidate_graph(const Manifest& m, const TuneSpec& spec, std::vector<std::
     Job job;
     job.stage = "analysis";
     job.name = "analysis/seed" + std::to_string(i);
-    job.params = {{"frechet", "continuous"}};
+    job.params = full.at("analysis").params;  // as the run's analysis: the same metric and claims file
     job.inputs = evals[size_t(i)];
     objective_jobs.push_back(g.add(std::move(job)).name);
   }

@@ -2,15 +2,16 @@
 // the rates with Wilson intervals (Fig. 6), the deviation-aware Fréchet
 // metric of every scenario episode against its demonstration (Fig. 7), the
 // social metrics, the trajectories of every scenario and configuration
-// (Fig. 5, 8) and the paper's qualitative claims checked against our figures.
-// Writes the report's input files (experiments/report/README.md), except
-// run.json, which `runner run` adds with the run's wall times.
+// (Fig. 5, 8), and the claims file of analysis.claims decided across training
+// seeds by the claims module (experiments/claims/README.md). Writes the
+// report's input files (experiments/report/README.md), except run.json, which `runner run` adds with the run's wall times.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <optional>
 
+#include "claims/claims.h"
 #include "demos/demos.h"
 #include "world2d/world2d.h"
 #include "engine/graph.h"
@@ -26,9 +27,14 @@ using nlohmann::json;
 
 namespace {
 
+using RateKey = std::tuple<std::string, int, int, std::string, std::string>;  // config, seed, mode, scene, scenario
+using SocialKey = std::tuple<std::string, int, std::string, std::string>;     // config, mode, scene, scenario
+
 struct Episode {
   std::string config;
-  json data;  // one entry of an eval job's episodes.json
+  int seed = 0;      // the training seed (eval/NAME/seedI)
+  size_t run = 0;    // its eval job's claims::EvaluatedRun
+  json data;         // one entry of an eval job's episodes.json
 };
 
 metrics::EpisodeRecord to_metrics(const json& e) {
@@ -81,10 +87,87 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? NAN : s / double(v.size());
 }
 
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", v);
-  return buf;
+// The per-episode social metrics under social.json's names, as the claims
+// module takes them; a metric undefined for the episode is absent.
+std::map<std::string, double> social_of(const metrics::EpisodeMetrics& m) {
+  std::map<std::string, double> out = {{"path_length_m", m.path_length_m},
+                                       {"path_irregularity", m.path_irregularity_rad_per_m}};
+  if (m.time_to_goal_s) out["time_to_goal_s"] = *m.time_to_goal_s;
+  if (m.min_centre_distance_m) out["min_human_distance_m"] = *m.min_centre_distance_m;
+  // The zone shares are of the steps with a human, as social.json averages them.
+  if (m.min_clearance_m) {
+    out["intimate_share"] = m.intimate_share;
+    out["personal_share"] = m.personal_share;
+  }
+  if (m.mean_jerk_m_per_s3) out["mean_jerk"] = *m.mean_jerk_m_per_s3;
+  return out;
+}
+
+// The claims file the planner named by {file, sha256}, decided on the runs;
+// its path in the output is the planned (manifest-relative) one, so the
+// artifact does not depend on where the checkout is.
+void write_claims(const StageContext& ctx, const std::vector<claims::EvaluatedRun>& runs) {
+  const json& ref = ctx.job.params.at("claims");
+  claims::ClaimsFile file = claims::load_claims(planned_file(ref, ctx.manifest_dir).string());
+  file.path = ref.at("file").get<std::string>();
+  const claims::Table table = claims::make_table(runs);
+  write_file_atomic(ctx.out_dir / "claims.json", claims::results_json(file, claims::evaluate(file, table)));
+  write_file_atomic(ctx.out_dir / "aggregates.json",
+                    claims::aggregates_json(file.statistics, claims::aggregate_table(table, file.statistics)));
+}
+
+// One rates.json row per (config, training seed, human mode, scene, scenario).
+json rates_json(const std::map<RateKey, std::vector<metrics::EpisodeRecord>>& groups) {
+  json rates = json::array();
+  for (const auto& [key, records] : groups) {
+    const auto& [config, seed, mode, scene, scenario] = key;
+    const metrics::EpisodeSummary s = metrics::summarize(records);
+    rates.push_back({{"config", config},
+                     {"seed", seed},
+                     {"human_mode", mode},
+                     {"scene", scene},
+                     {"scenario", scenario.empty() ? json(nullptr) : json(scenario)},
+                     {"episodes", s.episodes},
+                     {"success", s.success.rate},
+                     {"collision", s.collision.rate},
+                     {"timeout", s.timeout.rate},
+                     {"success_ci", ci(s.success)},
+                     {"collision_ci", ci(s.collision)},
+                     {"timeout_ci", ci(s.timeout)},
+                     {"collisions_by_kind",
+                      {{"wall", s.collision_wall.count},
+                       {"furniture", s.collision_furniture.count},
+                       {"human", s.collision_human.count}}}});
+  }
+  return rates;
+}
+
+// One social.json row per (config, human mode, scene, scenario), over every seed.
+json social_json(const std::map<SocialKey, std::vector<metrics::EpisodeRecord>>& groups) {
+  json social = json::array();
+  for (const auto& [key, records] : groups) {
+    const auto& [config, mode, scene, scenario] = key;
+    const metrics::EpisodeSummary s = metrics::summarize(records);
+    auto stat_or_null = [](const metrics::Stat& st) { return st.n ? json(st.mean) : json(nullptr); };
+    // Centre to centre, as the report's column is defined; the clearance (surface to surface) is that minus 0.43 m.
+    std::vector<double> min_centre;
+    for (size_t i = 0; i < records.size(); ++i) {
+      const auto m = metrics::episode_metrics(records[i], i);
+      if (m.min_centre_distance_m) min_centre.push_back(*m.min_centre_distance_m);
+    }
+    social.push_back({{"config", config},
+                      {"scenario", scenario.empty() ? json(nullptr) : json(scenario)},
+                      {"human_mode", mode},
+                      {"episodes", s.episodes},
+                      {"path_length_m", s.path_length_m.mean},
+                      {"time_to_goal_s", stat_or_null(s.time_to_goal_s)},
+                      {"min_human_distance_m", min_centre.empty() ? json(nullptr) : json(mean(min_centre))},
+                      {"intimate_share", s.intimate_share.n ? s.intimate_share.mean : 0.0},
+                      {"personal_share", s.personal_share.n ? s.personal_share.mean : 0.0},
+                      {"path_irregularity", s.path_irregularity_rad_per_m.mean},
+                      {"mean_jerk", s.mean_jerk_m_per_s3.n ? s.mean_jerk_m_per_s3.mean : 0.0}});
+  }
+  return social;
 }
 
 }  // namespace
@@ -99,11 +182,16 @@ void run_analysis_stage(StageContext& ctx) {
   };
   std::map<std::string, ScenarioInfo> scenarios;
   std::vector<std::string> scenario_order;
+  std::vector<claims::EvaluatedRun> runs;  // one per eval job, for the claims file
   for (const auto& [name, dir] : ctx.inputs) {
     const json meta = json::parse(read_file(dir / "meta.json"));
     const json& p = meta.at("params");
     const std::string config = p.value("evaluated_as", p.at("controller").get<std::string>());
-    for (const json& e : json::parse(read_file(dir / "episodes.json"))) episodes.push_back({config, e});
+    const int seed = job_names::eval_seed_index(name);
+    runs.push_back({config, std::to_string(seed), p.contains("ablation"), {}});
+    for (const json& e : json::parse(read_file(dir / "episodes.json"))) {
+      episodes.push_back({config, seed, runs.size() - 1, e});
+    }
     if (!p.contains("scenario_demos")) continue;
     for (const json& d : p.at("scenario_demos")) {
       const std::string sc = d.at("scenario").get<std::string>();
@@ -125,22 +213,28 @@ void run_analysis_stage(StageContext& ctx) {
   }
   ctx.progress.start("episodes", int64_t(episodes.size()));
 
-  // Rates and social metrics per (config, human mode, scene, scenario).
-  struct Group {
-    std::vector<metrics::EpisodeRecord> records;
-  };
-  std::map<std::tuple<std::string, int, std::string, std::string>, Group> groups;
+  // Rates per (config, training seed, human mode, scene, scenario); social
+  // metrics per (config, human mode, scene, scenario), over the seeds.
+  std::map<RateKey, std::vector<metrics::EpisodeRecord>> by_seed;
+  std::map<SocialKey, std::vector<metrics::EpisodeRecord>> groups;
   json frechet = json::array();
-  std::map<std::string, std::vector<double>> f_star_by_config;
-  std::map<std::pair<std::string, std::string>, std::vector<double>> t_star_by_config_scenario;
+  std::map<std::tuple<std::string, std::string, int>, int> frechet_episodes;  // per (scenario, config, seed)
   for (size_t i = 0; i < episodes.size(); ++i) {
     const json& e = episodes[i].data;
     const std::string scenario = e.value("scenario", "");
     // A scenario episode's human does what the demonstration's did (standing
     // or walking): the paper's "demo behaviour", mode 5, in Fig. 6.
     const int mode = scenario.empty() ? e.at("human_mode").get<int>() : 5;
-    groups[{episodes[i].config, mode, e.at("scene").get<std::string>(), scenario}]
-        .records.push_back(to_metrics(e));
+    const std::string scene = e.at("scene").get<std::string>();
+    const metrics::EpisodeRecord record = to_metrics(e);
+    by_seed[{episodes[i].config, episodes[i].seed, mode, scene, scenario}].push_back(record);
+    groups[{episodes[i].config, mode, scene, scenario}].push_back(record);
+    claims::EvaluatedEpisode& evaluated = runs[episodes[i].run].episodes.emplace_back();
+    evaluated.human_mode = mode;
+    evaluated.scenario = scenario;
+    evaluated.outcome = e.at("outcome").get<std::string>();
+    if (evaluated.outcome == "collision") evaluated.collided_with = e.at("collided_with").get<std::string>();
+    evaluated.social = social_of(metrics::episode_metrics(record, i));
     if (!scenario.empty()) {
       metrics::Curve a, b;
       for (const auto& pt : e.at("robot")) a.push_back({pt[0].get<double>(), pt[1].get<double>()});
@@ -151,80 +245,24 @@ void run_analysis_stage(StageContext& ctx) {
       const double full = metrics::frechet_distance(a, b), discrete = metrics::discrete_frechet_distance(a, b);
       // f(t*) <= F <= F_discrete hold exactly; min() only absorbs the last-bit
       // differences of three separate bisections, which the report checks.
+      evaluated.t_star = dev.t_star;
+      evaluated.f_t_star_m = std::min(dev.f_star_m, full);
+      evaluated.frechet_m = std::min(full, discrete);
+      evaluated.discrete_frechet_m = discrete;
       frechet.push_back({{"scenario", scenario},
                          {"config", episodes[i].config},
-                         {"episode", e.at("episode")},
+                         {"seed", episodes[i].seed},
+                         {"episode", frechet_episodes[{scenario, episodes[i].config, episodes[i].seed}]++},
                          {"t_star", dev.t_star},
-                         {"f_t_star_m", std::min(dev.f_star_m, full)},
-                         {"frechet_m", std::min(full, discrete)},
+                         {"f_t_star_m", *evaluated.f_t_star_m},
+                         {"frechet_m", *evaluated.frechet_m},
                          {"discrete_frechet_m", discrete},
                          {"direction", metrics::to_string(dev.direction)}});
-      // The ablations ("NAME/ablation") are not configurations of their own.
-      if (episodes[i].config.find('/') == std::string::npos) f_star_by_config[episodes[i].config].push_back(dev.f_star_m);
-      t_star_by_config_scenario[{episodes[i].config, scenario}].push_back(dev.t_star);
     }
     ctx.progress.update(int64_t(i + 1));
   }
 
-  json rates = json::array(), social = json::array();
-  // Random episodes (human modes 1-4) and scenario episodes (the
-  // demonstration's human, "demo behaviour"): (goals, total) per config.
-  std::map<std::string, std::pair<size_t, size_t>> success_by_config, scenario_success_by_config;
-  std::map<std::string, std::pair<size_t, size_t>> collision_by_config, human_collision_by_config;
-  size_t collisions = 0, timeouts = 0;
-  for (const auto& [key, group] : groups) {
-    const auto& [config, mode, scene, scenario] = key;
-    const metrics::EpisodeSummary s = metrics::summarize(group.records);
-    const json scenario_json = scenario.empty() ? json(nullptr) : json(scenario);
-    rates.push_back({{"config", config},
-                     {"human_mode", mode},
-                     {"scene", scene},
-                     {"scenario", scenario_json},
-                     {"episodes", s.episodes},
-                     {"success", s.success.rate},
-                     {"collision", s.collision.rate},
-                     {"timeout", s.timeout.rate},
-                     {"success_ci", ci(s.success)},
-                     {"collision_ci", ci(s.collision)},
-                     {"timeout_ci", ci(s.timeout)},
-                     {"collisions_by_kind",
-                      {{"wall", s.collision_wall.count},
-                       {"furniture", s.collision_furniture.count},
-                       {"human", s.collision_human.count}}}});
-    auto stat_or_null = [](const metrics::Stat& st) { return st.n ? json(st.mean) : json(nullptr); };
-    // Centre to centre, as the report's column is defined; the clearance (surface to surface) is that minus 0.43 m.
-    std::vector<double> min_centre;
-    for (size_t i = 0; i < group.records.size(); ++i) {
-      const auto m = metrics::episode_metrics(group.records[i], i);
-      if (m.min_centre_distance_m) min_centre.push_back(*m.min_centre_distance_m);
-    }
-    social.push_back({{"config", config},
-                      {"scenario", scenario_json},
-                      {"human_mode", mode},
-                      {"episodes", s.episodes},
-                      {"path_length_m", s.path_length_m.mean},
-                      {"time_to_goal_s", stat_or_null(s.time_to_goal_s)},
-                      {"min_human_distance_m", min_centre.empty() ? json(nullptr) : json(mean(min_centre))},
-                      {"intimate_share", s.intimate_share.n ? s.intimate_share.mean : 0.0},
-                      {"personal_share", s.personal_share.n ? s.personal_share.mean : 0.0},
-                      {"path_irregularity", s.path_irregularity_rad_per_m.mean},
-                      {"mean_jerk", s.mean_jerk_m_per_s3.n ? s.mean_jerk_m_per_s3.mean : 0.0}});
-    // An init-capture, not [&]: C++20 lets a lambda capture a structured
-    // binding, but clang 14 does not.
-    auto add = [&s, &group_config = config](std::map<std::string, std::pair<size_t, size_t>>& to, size_t count) {
-      to[group_config].first += count;
-      to[group_config].second += s.episodes;
-    };
-    if (scenario.empty()) {
-      add(success_by_config, s.success.count);
-      add(collision_by_config, s.collision.count);
-    } else {
-      add(scenario_success_by_config, s.success.count);
-      add(human_collision_by_config, s.collision_human.count);
-    }
-    collisions += s.collision.count;
-    timeouts += s.timeout.count;
-  }
+  const json rates = rates_json(by_seed), social = social_json(groups);
 
   // Trajectories: every scenario and configuration.
   json plots = json::array();
@@ -272,162 +310,40 @@ void run_analysis_stage(StageContext& ctx) {
     }
   }
 
-  // The paper's qualitative claims (Sec. V), checked where we have the data.
-  json claims = json::array();
-  auto success = [&](const std::string& c) -> std::optional<double> {
-    auto it = success_by_config.find(c);
-    if (it == success_by_config.end() || it->second.second == 0) return std::nullopt;
-    return double(it->second.first) / double(it->second.second);
-  };
-  auto claim = [&](const std::string& text, const std::string& paper, const std::string& ours, json holds) {
-    claims.push_back({{"claim", text}, {"paper", paper}, {"ours", ours}, {"holds", holds}});
-  };
-  {
-    std::string ours, best_config;
-    double best = -1;
-    for (const auto& [c, n] : success_by_config) {
-      const double s = double(n.first) / double(std::max<size_t>(1, n.second));
-      ours += (ours.empty() ? "" : ", ") + c + " " + fmt(s);
-      if (s > best) best = s, best_config = c;
-    }
-    claim("The highest success rate belongs to a demonstration-aware VAE controller (VAE-HA, -HU or -NG)",
-          "the demonstration-aware VAE architectures (VAE-HA, -HU, -NG) are most capable of avoiding collisions "
-          "[Fig. 6: they have the highest success rates]",
-          ours.empty() ? "no random-mode episodes" : "success rate (random human modes): " + ours,
-          // A tie at zero (no controller reached the goal) is no evidence for the claim.
-          ours.empty() ? json(nullptr)
-                       : json(best > 0 && (best_config == "VAE-HA" || best_config == "VAE-HU" || best_config == "VAE-NG")));
-    const auto nd = success("VAE-ND");
-    std::optional<double> demo_min;
-    for (const char* c : {"VAE-HA", "VAE-HU", "VAE-NG"}) {
-      if (auto s = success(c)) demo_min = demo_min ? std::min(*demo_min, *s) : *s;
-    }
-    claim("VAE-ND succeeds less often than the demonstration-based VAE controllers",
-          "both the VAE-ND without demonstration access and the LSTM-HP controller perform worse",
-          nd && demo_min ? "VAE-ND " + fmt(*nd) + " vs the lowest of VAE-HA/HU/NG " + fmt(*demo_min)
-                         : "not evaluated",
-          nd && demo_min ? json(*nd < *demo_min) : json(nullptr));
-  }
-  {
-    std::string ours, best_config, worst_config;
-    double best = 1e9, worst = -1;
-    for (const auto& [c, v] : f_star_by_config) {
-      const double m = mean(v);
-      ours += (ours.empty() ? "" : ", ") + c + " " + fmt(m) + " m";
-      if (m < best) best = m, best_config = c;
-      if (m > worst) worst = m, worst_config = c;
-    }
-    const bool have = !f_star_by_config.empty();
-    claim("VAE-HA has the smallest deviation-aware Fréchet distance f(t*)",
-          "over all four navigation scenarios, VAE-HA exhibits the smallest deviation-aware Fréchet distance",
-          have ? "mean f(t*): " + ours : "no scenario episodes", have && f_star_by_config.count("VAE-HA")
-                                                                     ? json(best_config == "VAE-HA")
-                                                                     : json(nullptr));
-    claim("VAE-ND reflects the preference worst (largest f(t*))",
-          "the worst preference-reflection can be assigned to the plain TD3 architecture VAE-ND",
-          have ? "largest mean f(t*): " + worst_config : "no scenario episodes",
-          have && f_star_by_config.count("VAE-ND") ? json(worst_config == "VAE-ND") : json(nullptr));
-  }
-  {
-    std::vector<double> followed;
-    for (const char* sc : {"couch_static", "desk_static", "armchair_encounter"}) {
-      auto it = t_star_by_config_scenario.find({"VAE-HA", sc});
-      if (it != t_star_by_config_scenario.end()) followed.insert(followed.end(), it->second.begin(), it->second.end());
-    }
-    std::sort(followed.begin(), followed.end());
-    const bool have = !followed.empty();
-    const double median = have ? followed[followed.size() / 2] : 0;
-    claim("t* is near 100 % where the robot follows the demonstration (scenarios 1-3, VAE-HA)",
-          "the majority of navigation scenarios in Fig. 8.1-3 fully follow the demonstration, t* close to 100 %",
-          have ? "median t* " + fmt(median) + " over " + std::to_string(followed.size()) + " episodes" : "not evaluated",
-          have ? json(median >= 0.9) : json(nullptr));
-  }
-  claim("Collisions are more frequent than timeouts", "generally, we observe more collision than timeout events",
-        std::to_string(collisions) + " collisions, " + std::to_string(timeouts) + " timeouts",
-        collisions + timeouts ? json(collisions > timeouts) : json(nullptr));
-  auto rate_of = [](const std::map<std::string, std::pair<size_t, size_t>>& by, const std::string& c)
-      -> std::optional<metrics::Rate> {
-    auto it = by.find(c);
-    if (it == by.end() || it->second.second == 0) return std::nullopt;
-    return metrics::wilson_rate(it->second.first, it->second.second);
-  };
-  auto with_ci = [](const metrics::Rate& r) {
-    return fmt(r.rate) + " [" + fmt(r.lo95) + ", " + fmt(r.hi95) + "] of " + std::to_string(r.total);
-  };
-  {
-    std::string ours, lowest;
-    double low = 2.0;
-    for (const auto& [c, n] : collision_by_config) {
-      const double r = double(n.first) / double(std::max<size_t>(1, n.second));
-      ours += (ours.empty() ? "" : ", ") + c + " " + fmt(r);
-      if (r < low) low = r, lowest = c;
-    }
-    claim("The lowest collision rate belongs to a demonstration-aware VAE controller (VAE-HA, -HU or -NG)",
-          "we determine the demonstration-aware VAE architectures (VAE-HA, -HU, -NG) most capable of avoiding "
-          "collisions with scene objects and the dynamic user",
-          ours.empty() ? "no random-mode episodes" : "collision rate (random human modes): " + ours,
-          ours.empty() ? json(nullptr) : json(lowest == "VAE-HA" || lowest == "VAE-HU" || lowest == "VAE-NG"));
-  }
-  {
-    const auto random = rate_of(success_by_config, "VAE-HA"), demo = rate_of(scenario_success_by_config, "VAE-HA");
-    claim("Demonstration-behaviour humans (mode 5) give the best success",
-          "as expected the demonstration-related mode 5 perform best",
-          random && demo ? "VAE-HA success: demo behaviour " + with_ci(*demo) + ", random behaviour " + with_ci(*random)
-                         : "not evaluated (VAE-HA needs random and scenario episodes)",
-          random && demo ? json(demo->rate > random->rate) : json(nullptr));
-  }
-  {
-    const auto wide = rate_of(collision_by_config, "VAE-FOV-120"), base = rate_of(collision_by_config, "VAE-HA");
-    claim("The wider field of view (VAE-FOV-120) does not improve collision avoidance",
-          "increasing the field of view does not lead to better collision avoidance",
-          wide && base ? "collision rate: VAE-FOV-120 " + with_ci(*wide) + ", VAE-HA " + with_ci(*base)
-                       : "not evaluated",
-          // "Does not improve": its collision rate is not clearly below VAE-HA's (intervals overlap or above).
-          wide && base ? json(wide->hi95 >= base->lo95) : json(nullptr));
-  }
-  {
-    const auto lstm = success("LSTM-HP");
-    std::optional<double> demo_min;
-    for (const char* c : {"VAE-HA", "VAE-HU", "VAE-NG"}) {
-      if (auto s = success(c)) demo_min = demo_min ? std::min(*demo_min, *s) : *s;
-    }
-    claim("LSTM-HP succeeds less often than the demonstration-based VAE controllers",
-          "both the VAE-ND without demonstration access and the LSTM-HP controller perform worse",
-          lstm && demo_min ? "LSTM-HP " + fmt(*lstm) + " vs the lowest of VAE-HA/HU/NG " + fmt(*demo_min)
-                           : "not evaluated",
-          lstm && demo_min ? json(*lstm < *demo_min) : json(nullptr));
-  }
-  {
-    const auto ng = rate_of(success_by_config, "VAE-NG"), ha = rate_of(success_by_config, "VAE-HA");
-    claim("Removing d_G (VAE-NG) does not deteriorate the performance",
-          "removing the goal distance (VAE-NG) interestingly does not deteriorate the performance",
-          ng && ha ? "success: VAE-NG " + with_ci(*ng) + ", VAE-HA " + with_ci(*ha) : "not evaluated",
-          // Not clearly worse: VAE-NG's interval reaches VAE-HA's.
-          ng && ha ? json(ng->hi95 >= ha->lo95) : json(nullptr));
-  }
-  {
-    const auto opposite = rate_of(human_collision_by_config, "VAE-HA/opposite_human");
-    const auto passed = rate_of(scenario_success_by_config, "VAE-HA/opposite_human");
-    // Giving way means meeting the human and still reaching the goal, not
-    // crashing elsewhere before the two meet.
-    claim("With the human walking towards it on A*, the robot mostly gives way (Fig. 8 D)",
-          "in most cases, the robot intuitively gives way to the approaching human",
-          opposite ? "VAE-HA collisions with the human " + with_ci(*opposite) + "; reached the goal " + with_ci(*passed)
-                   : "not evaluated",
-          opposite ? json(opposite->rate < 0.5 && passed->rate >= 0.5) : json(nullptr));
-  }
-
   write_file_atomic(ctx.out_dir / "rates.json", rates.dump(1) + "\n");
   write_file_atomic(ctx.out_dir / "frechet.json", frechet.dump(1) + "\n");
   write_file_atomic(ctx.out_dir / "social.json", social.dump(1) + "\n");
   write_file_atomic(ctx.out_dir / "trajectories.json", json{{"scenarios", plots}}.dump() + "\n");
-  write_file_atomic(ctx.out_dir / "claims.json", claims.dump(1) + "\n");
+  write_claims(ctx, runs);
   std::printf("analysis: %zu episodes, %zu rate rows, %zu Fréchet rows, %zu trajectory plots\n", episodes.size(),
               rates.size(), frechet.size(), plots.size());
   ctx.progress.finish();
 }
 
-// The analysis reads every evaluation.
+namespace {
+
+// The claims file of analysis.claims as a job parameter {file, sha256},
+// checked when the run is planned: a malformed file fails before any job runs.
+json claims_ref(const Planner& p) {
+  const std::string key = "analysis.claims";
+  const fs::path file = p.m.path(key);
+  if (!fs::is_regular_file(file)) {
+    const std::string problem = "no claims file " + file.string();
+    // Left at its default, the key has no line of the manifest to point at.
+    if (p.m.values().at(key).file == "default") throw ManifestError({p.m.file().string() + ": " + key + ": " + problem});
+    throw p.error_at(key, problem);
+  }
+  try {
+    claims::load_claims(file.string());
+  } catch (const claims::ClaimsError& e) {
+    throw ManifestError(e.errors());
+  }
+  return {{"file", fs::relative(file, p.m.dir()).lexically_normal().string()}, {"sha256", sha256_file(file)}};
+}
+
+}  // namespace
+
+// The analysis reads every evaluation and the claims file.
 void plan_analysis(Planner& p) {
   std::vector<std::string> evals;
   for (const Job& j : p.g.jobs()) {
@@ -437,7 +353,7 @@ void plan_analysis(Planner& p) {
   Job job;
   job.stage = "analysis";
   job.name = "analysis";
-  job.params = {{"frechet", "continuous"}};
+  job.params = {{"frechet", "continuous"}, {"claims", claims_ref(p)}};
   job.inputs = evals;
   p.g.add(std::move(job));
 }
