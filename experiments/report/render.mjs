@@ -156,7 +156,7 @@ export async function renderReport(analysisDir, outDir) {
       writeAtomic(join(tablesDir, 'run_stages.csv'), t.csv);
       continue;
     }
-    const empty = name === 'claims' && a.claims.legacy ? ['claim', 'paper', 'ours', 'verdict'] : EMPTY_COLUMNS[name];
+    const empty = EMPTY_COLUMNS[name];
     writeAtomic(join(tablesDir, `${name}.csv`), toCsv(t, t.length ? Object.keys(t[0]) : empty));
     writeAtomic(join(tablesDir, `${name}.json`), JSON.stringify(t, null, 1) + '\n');
   }

@@ -38,26 +38,18 @@ pernav_tool_test(report_units TOOLS node
   COMMAND node --test ${here}/tables.test.mjs)
 set_tests_properties(report_units PROPERTIES LABELS report TIMEOUT 60)
 
-# One training seed (intervals over episodes, "one seed" notes) and the old claims.json
-# list without seeds or aggregates (what the analysis stage writes until it calls the claims module).
-foreach(variant one_seed legacy)
-  if(variant STREQUAL one_seed)
-    set(seeds 1)
-  else()
-    set(seeds legacy)
-  endif()
-  pernav_tool_test(report_fixture_${variant} TOOLS node
-    COMMAND node ${here}/make-fixture.mjs ${work}/analysis_${variant} 1 8 ${seeds})
-  set_tests_properties(report_fixture_${variant} PROPERTIES FIXTURES_SETUP report_analysis_${variant} LABELS report TIMEOUT 60)
-  pernav_tool_test(report_render_${variant} TOOLS node
-    COMMAND node ${report_src}/render.mjs ${work}/analysis_${variant} ${work}/out_${variant})
-  set_tests_properties(report_render_${variant} PROPERTIES
-    FIXTURES_REQUIRED report_analysis_${variant} FIXTURES_SETUP report_page_${variant} LABELS report TIMEOUT 60)
-  pernav_tool_test(report_browser_${variant} TOOLS node,chromium
-    COMMAND node ${here}/check-page.mjs ${work}/analysis_${variant} ${work}/out_${variant} ${work}/report_${variant}.png)
-  set_tests_properties(report_browser_${variant} PROPERTIES
-    FIXTURES_REQUIRED "report_analysis_${variant};report_page_${variant}" LABELS report TIMEOUT 90)
-endforeach()
+# One training seed: intervals over episodes, "one seed" notes.
+pernav_tool_test(report_fixture_one_seed TOOLS node
+  COMMAND node ${here}/make-fixture.mjs ${work}/analysis_one_seed 1 8 1)
+set_tests_properties(report_fixture_one_seed PROPERTIES FIXTURES_SETUP report_analysis_one_seed LABELS report TIMEOUT 60)
+pernav_tool_test(report_render_one_seed TOOLS node
+  COMMAND node ${report_src}/render.mjs ${work}/analysis_one_seed ${work}/out_one_seed)
+set_tests_properties(report_render_one_seed PROPERTIES
+  FIXTURES_REQUIRED report_analysis_one_seed FIXTURES_SETUP report_page_one_seed LABELS report TIMEOUT 60)
+pernav_tool_test(report_browser_one_seed TOOLS node,chromium
+  COMMAND node ${here}/check-page.mjs ${work}/analysis_one_seed ${work}/out_one_seed ${work}/report_one_seed.png)
+set_tests_properties(report_browser_one_seed PROPERTIES
+  FIXTURES_REQUIRED "report_analysis_one_seed;report_page_one_seed" LABELS report TIMEOUT 90)
 
 # check-page must catch a verdict drawn wrong, missing per-seed dots, a missing aggregate section and one-seed note.
 pernav_tool_test(report_browser_breaks TOOLS node,chromium

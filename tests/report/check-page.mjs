@@ -22,9 +22,8 @@ const frechet = input('frechet.json');
 const traj = input('trajectories.json');
 const claimsDoc = input('claims.json');
 // The old claims.json is a list; the claims module's results are {statistics, claims}.
-const legacy = Array.isArray(claimsDoc);
-const claims = legacy ? claimsDoc : claimsDoc.claims;
-const aggregates = legacy ? null : input('aggregates.json');
+const claims = claimsDoc.claims;
+const aggregates = input('aggregates.json');
 const social = input('social.json');
 const seeded = rates.some((r) => r.seed !== undefined);
 // How each verdict of the claims module is drawn: class and text.
@@ -67,7 +66,7 @@ try {
   expect(counts.scripts === 0, `page has ${counts.scripts} script elements`);
   expect(counts.remote.length === 0, `page refers to remote resources: ${counts.remote.join(', ')}`);
   for (const href of counts.links) expect(existsSync(join(reportDir, href)), `link ${href} points to a missing file`);
-  for (const t of ['rates', 'rates_summary', 'frechet', 'frechet_summary', 'social', 'social_summary', 'claims', ...(legacy ? [] : ['aggregates'])]) {
+  for (const t of ['rates', 'rates_summary', 'frechet', 'frechet_summary', 'social', 'social_summary', 'claims', 'aggregates']) {
     expect(counts.links.includes(`tables/${t}.csv`) && counts.links.includes(`tables/${t}.json`), `no links to tables/${t}.csv and .json`);
   }
 
@@ -182,18 +181,15 @@ try {
   expect(rows['table-social-all'] === social.length + 1, `table-social-all: ${rows['table-social-all']} rows`);
   const fCells = new Set(frechet.map((r) => `${r.scenario}/${r.config}`)).size + new Set(frechet.map((r) => r.config)).size;
   expect(rows['table-frechet'] === fCells + 1, `table-frechet: ${rows['table-frechet']} rows`);
-  if (legacy) await checkLegacyClaims(page);
-  else {
-    await checkClaims(page);
-    await checkAggregates(page);
-  }
+  await checkClaims(page);
+  await checkAggregates(page);
 
   // Fonts: the text of the header, a table and a Vega axis label is drawn with a real font face.
   const cdp = await browser.newCDPSession(page);
   await cdp.send('DOM.enable');
   await cdp.send('CSS.enable');
   const { root } = await cdp.send('DOM.getDocument', { depth: -1 });
-  for (const selector of ['#run-facts h1', '#table-claims .verdict', ...(legacy ? [] : ['#table-aggregates td.tstar']), '#fig-rates svg g.mark-text text', '#fig-tstar svg .role-axis-label text', 'svg.traj text.furniture-name']) {
+  for (const selector of ['#run-facts h1', '#table-claims .verdict', '#table-aggregates td.tstar', '#fig-rates svg g.mark-text text', '#fig-tstar svg .role-axis-label text', 'svg.traj text.furniture-name']) {
     const { nodeId } = await cdp.send('DOM.querySelector', { nodeId: root.nodeId, selector });
     if (!nodeId) { fail(`font check: no node ${selector}`); continue; }
     const { fonts } = await cdp.send('CSS.getPlatformFontsForNode', { nodeId });
@@ -224,17 +220,6 @@ try {
 } finally {
   await browser.close();
   rmSync(profile, { recursive: true, force: true });
-}
-
-// The old claims table: holds / does not hold / not evaluated, each its own colour.
-async function checkLegacyClaims(page) {
-  const n = await page.evaluate(() => document.querySelectorAll('#table-claims tr').length);
-  expect(n === claims.length + 1, `table-claims: ${n} rows`);
-  const verdicts = await page.evaluate(() => [...document.querySelectorAll('#table-claims .verdict')].map((v) => `${v.className}|${v.textContent}`));
-  const want = claims.map((c) => (c.holds === true ? 'verdict holds|✔ holds' : c.holds === false ? 'verdict fails|✘ does not hold' : 'verdict not-evaluated|– not evaluated'));
-  expect(JSON.stringify(verdicts) === JSON.stringify(want), `claims verdicts ${JSON.stringify(verdicts)}`);
-  const legacyNote = await page.evaluate(() => document.querySelector('#sec-claims p.legacy') !== null);
-  expect(legacyNote, 'old claims.json without the note that it is one seed and point estimates');
 }
 
 // The claims module's verdicts: per claim a badge of its verdict's class, symbol and text, each verdict its

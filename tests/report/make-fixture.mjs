@@ -1,10 +1,9 @@
 #!/usr/bin/env node
 // Writes a realistic synthetic ANALYSIS_DIR for the report renderer's tests:
-// node tests/report/make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT] [TRAINING_SEEDS | legacy]
+// node tests/report/make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT] [TRAINING_SEEDS]
 // TRAINING_SEEDS (default 3) training seeds per configuration, with claims.json and
 // aggregates.json in the claims module's format (experiments/claims/src/output.cpp,
-// aggregates.cpp) decided here by the same statistics; "legacy": one seed, no seed
-// fields, the old claims.json list and no aggregates.json. Six configurations and four ablations of VAE-HA (long names, as the runner's
+// aggregates.cpp) decided here by the same statistics. Six configurations and four ablations of VAE-HA (long names, as the runner's
 // "NAME/ablation"), four showcased scenarios in a living-room-like floor plan
 // with a hall behind a door, seeded pseudo-random trajectories whose
 // human_in_view is computed from the camera's field of view. Same seed, same bytes.
@@ -16,11 +15,10 @@ const [outDir, seedArg = '1', episodesArg = '8', seedsArg = '3'] = process.argv.
 const SEED = Number(seedArg);
 // Episodes drawn per trajectory plot; the paper's manifest has 50 per combination.
 const EPISODES_SHOWN = Number(episodesArg);
-const LEGACY = seedsArg === 'legacy';
-const TRAINING_SEEDS = LEGACY ? [null] : Array.from({ length: Number(seedsArg) }, (_, k) => k + 1);
+const TRAINING_SEEDS = Array.from({ length: Number(seedsArg) }, (_, k) => k + 1);
 if (!outDir || !Number.isInteger(SEED) || !Number.isInteger(EPISODES_SHOWN) || EPISODES_SHOWN < 1
-  || (!LEGACY && !(Number.isInteger(Number(seedsArg)) && Number(seedsArg) >= 1))) {
-  process.stderr.write('usage: node make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT] [TRAINING_SEEDS | legacy]\n');
+  || !(Number.isInteger(Number(seedsArg)) && Number(seedsArg) >= 1)) {
+  process.stderr.write('usage: node make-fixture.mjs OUT_DIR [SEED] [EPISODES_PER_PLOT] [TRAINING_SEEDS]\n');
   process.exit(2);
 }
 
@@ -244,9 +242,9 @@ function rates() {
     if (!ABLATIONS.includes(config)) for (const scene of SCENES) for (const mode of [1, 2, 3, 4]) combos.push({ scene, mode, scenario: null });
     for (const sc of SCENARIOS) combos.push({ scene: 'living_room', mode: 5, scenario: sc.scenario });
     for (const seed of TRAINING_SEEDS) for (const { scene, mode, scenario } of combos) {
-      const r = stream(`rates/${config}/${scene}/${mode}/${scenario}${seed === null ? '' : `/seed${seed}`}`);
+      const r = stream(`rates/${config}/${scene}/${mode}/${scenario}/seed${seed}`);
       // A training seed makes its network better or worse everywhere (the seed effect).
-      const seedEffect = seed === null ? 1 : Math.exp(stream(`seed-effect/${config}`, seed).normal(0, 0.3));
+      const seedEffect = Math.exp(stream(`seed-effect/${config}`, seed).normal(0, 0.3));
       const n = 50;
       // Mode 4 (no human) is easiest, mode 5 (the demonstrated human) next, as in the paper.
       const easier = mode === 4 ? 0.5 : mode === 5 ? 0.7 : 1;
@@ -264,7 +262,7 @@ function rates() {
         else s++;
       }
       rows.push({
-        config, ...(seed === null ? {} : { seed }), human_mode: mode, scene, scenario, episodes: n,
+        config, seed, human_mode: mode, scene, scenario, episodes: n,
         success: s / n, collision: col / n, timeout: to / n,
         success_ci: wilson(s, n), collision_ci: wilson(col, n), timeout_ci: wilson(to, n),
         collisions_by_kind: kinds,
@@ -279,15 +277,15 @@ function frechet() {
   for (const sc of SCENARIOS) {
     for (const config of [...CONFIGS, ...ABLATIONS]) {
       const b = BEHAVIOUR[config];
-      for (const seed of TRAINING_SEEDS) for (let episode = 0; episode < (seed === null ? 12 : 8); episode++) {
-        const r = stream(`frechet/${sc.scenario}/${config}${seed === null ? '' : `/seed${seed}`}`, episode);
-        const seedEffect = seed === null ? 1 : Math.exp(stream(`seed-effect/${config}`, seed).normal(0, 0.3));
+      for (const seed of TRAINING_SEEDS) for (let episode = 0; episode < 8; episode++) {
+        const r = stream(`frechet/${sc.scenario}/${config}/seed${seed}`, episode);
+        const seedEffect = Math.exp(stream(`seed-effect/${config}`, seed).normal(0, 0.3));
         const tMean = sc.scenario === 'room_exit_walking' ? 0.6 : 0.93;
         const t = Math.min(1, Math.max(0.05, r.normal(tMean, sc.scenario === 'room_exit_walking' ? 0.15 : 0.06)));
         const f = b.f * seedEffect * Math.exp(r.normal(0, 0.35));
         const full = f + Math.abs(r.normal(0.4, 0.3)) * (1 - t) + 0.02;
         rows.push({
-          scenario: sc.scenario, config, ...(seed === null ? {} : { seed }), episode, t_star: round(t), f_t_star_m: round(f),
+          scenario: sc.scenario, config, seed, episode, t_star: round(t), f_t_star_m: round(f),
           frechet_m: round(full), discrete_frechet_m: round(full + Math.abs(r.normal(0.02, 0.015))),
           direction: sc.scenario === 'couch_static' ? 'reversed' : 'forward',
         });
@@ -322,54 +320,6 @@ function social() {
   return rows;
 }
 
-function legacyClaims(rateRows, frechetRows) {
-  const pooled = (config, pred = () => true) => {
-    const sel = rateRows.filter((r) => r.config === config && pred(r));
-    const n = sel.reduce((a, r) => a + r.episodes, 0);
-    return sel.reduce((a, r) => a + r.success * r.episodes, 0) / n;
-  };
-  const success = Object.fromEntries(CONFIGS.map((c) => [c, pooled(c)]));
-  const bestOther = Math.max(...CONFIGS.filter((c) => c !== 'VAE-HA').map((c) => success[c]));
-  const median = (v) => { const s = [...v].sort((a, b) => a - b); return s[Math.floor(s.length / 2)]; };
-  const fMed = Object.fromEntries(CONFIGS.map((c) => [c, median(frechetRows.filter((r) => r.config === c).map((r) => r.f_t_star_m))]));
-  const worstF = CONFIGS.reduce((w, c) => (fMed[c] > fMed[w] ? c : w), CONFIGS[0]);
-  const demo = pooled('VAE-HA', (r) => r.human_mode === 5);
-  const random = pooled('VAE-HA', (r) => r.human_mode !== 5);
-  const episodes = rateRows.reduce((a, r) => a + r.episodes, 0);
-  const col = rateRows.reduce((a, r) => a + r.collision * r.episodes, 0) / episodes;
-  const to = rateRows.reduce((a, r) => a + r.timeout * r.episodes, 0) / episodes;
-  return [
-    {
-      claim: 'VAE-HA has the best success rate', paper: 'Demonstration-aware VAE architectures (VAE-HA, -HU, -NG) are most capable of avoiding collisions (Fig. 6).',
-      ours: `VAE-HA ${success['VAE-HA'].toFixed(2)} vs best other ${bestOther.toFixed(2)}`, holds: success['VAE-HA'] > bestOther,
-    },
-    {
-      claim: 'Demo behaviour (mode 5) beats random behaviour (modes 1-4) for VAE-HA', paper: 'As expected the demonstration-related mode 5 performs best.',
-      ours: `success ${demo.toFixed(2)} (mode 5) vs ${random.toFixed(2)} (modes 1-4)`, holds: demo > random,
-    },
-    {
-      claim: 'More collisions than timeouts', paper: 'Generally, we observe more collision than timeout events.',
-      ours: `all configurations: collision ${col.toFixed(3)}, timeout ${to.toFixed(3)}`, holds: col > to,
-    },
-    {
-      claim: 'VAE-FOV-120 does not improve collision avoidance', paper: 'Increasing the field of view does not lead to better collision avoidance.',
-      ours: `success VAE-FOV-120 ${success['VAE-FOV-120'].toFixed(2)} vs VAE-HA ${success['VAE-HA'].toFixed(2)}`, holds: success['VAE-FOV-120'] <= success['VAE-HA'],
-    },
-    {
-      claim: 'VAE-HA has the smallest f(t*)', paper: 'Over all four scenarios, VAE-HA exhibits the smallest deviation-aware Fréchet distance (Fig. 7d).',
-      ours: `median f(t*) VAE-HA ${fMed['VAE-HA'].toFixed(3)} m`, holds: CONFIGS.every((c) => fMed['VAE-HA'] <= fMed[c]),
-    },
-    {
-      claim: 'LSTM-HP reflects the preference worst', paper: 'Fig. 7 caption: best and worst preference reflection are VAE-HA and LSTM-HP.',
-      ours: `worst median f(t*): ${worstF} ${fMed[worstF].toFixed(3)} m`, holds: worstF === 'LSTM-HP',
-    },
-    {
-      claim: 'VAE-HU avoids the static human as VAE-HA does (Fig. 5 A1 vs B1)', paper: 'Only little difference in the trajectory shape between VAE-HA and VAE-HU.',
-      ours: 'qualitative: see the trajectory grid', holds: null,
-    },
-  ];
-}
-
 function writeJson(name, value) {
   const path = join(outDir, name);
   writeFileSync(`${path}.tmp`, JSON.stringify(value) + '\n');
@@ -390,12 +340,7 @@ writeJson('rates.json', rateRows);
 writeJson('frechet.json', frechetRows);
 writeJson('social.json', social());
 writeJson('trajectories.json', trajectories());
-if (LEGACY) {
-  writeJson('claims.json', legacyClaims(rateRows, frechetRows));
-  process.stdout.write(`fixture: wrote 6 files (legacy claims) to ${outDir}\n`);
-} else {
-  const table = episodeTable(rateRows, frechetRows);
-  writeJson('claims.json', claimsResults(table));
-  writeJson('aggregates.json', aggregates(table));
-  process.stdout.write(`fixture: wrote 7 files (${TRAINING_SEEDS.length} training seeds) to ${outDir}\n`);
-}
+const table = episodeTable(rateRows, frechetRows);
+writeJson('claims.json', claimsResults(table));
+writeJson('aggregates.json', aggregates(table));
+process.stdout.write(`fixture: wrote 7 files (${TRAINING_SEEDS.length} training seeds) to ${outDir}\n`);

@@ -65,11 +65,7 @@ const cases = [
     mutate: (d) => { const r = load(d, 'frechet.json'); r[7].f_t_star_m = r[7].frechet_m + 0.5; save(d, 'frechet.json', r); },
   },
   {
-    name: 'bad verdict (old claims format)', expect: ['claims.json', '[0].holds', 'true or false'],
-    mutate: (d) => save(d, 'claims.json', [{ claim: 'c', paper: 'p', ours: 'o', holds: 'yes' }]),
-  },
-  {
-    name: 'old claims format with training seeds', expect: ['rates.json', '[0].seed', 'old format'],
+    name: 'old claims format (a list)', expect: ['claims.json', 'old claims format'],
     mutate: (d) => save(d, 'claims.json', [{ claim: 'c', paper: 'p', ours: 'o', holds: null }]),
   },
   {

@@ -133,7 +133,7 @@ test('per-seed Fréchet figures: mean per scenario, over all scenarios the mean 
 
 test('claims table: one row per test, not-evaluated tests without figures; aggregates keep t* beside f(t*)', () => {
   const iv = (point, lo, hi) => ({ point, ci: [lo, hi] });
-  const claims = { legacy: false, claims: [{ id: 'x', claim: 'c', paper: 'p', verdict: 'inconclusive', tests: [
+  const claims = { claims: [{ id: 'x', claim: 'c', paper: 'p', verdict: 'inconclusive', tests: [
     { compare: 'less', aggregate: 'mean', verdict: 'supported', summary: 's', statement: 'st', value: iv(-0.1, -0.2, -0.05), boundary: 0,
       claimed_side: 'below', unit: 'episode', seeds: 2, episodes: 40, fewest_seeds: 1, probability_of_improvement: iv(0.7, 0.6, 0.8), figures: [] },
     { compare: 'at_least', aggregate: 'mean', verdict: 'not evaluated', summary: 'not evaluated: r', reason: 'r' }] }] };

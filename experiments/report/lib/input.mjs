@@ -327,21 +327,6 @@ function checkTrajectories(doc) {
   return doc;
 }
 
-// The old claims.json (a list of {claim, paper, ours, holds}: one seed, point
-// estimates) is read only until the analysis stage writes the claims module's
-// results; it switches the report to its legacy form (README: "Input schema").
-function checkLegacyClaims(rows) {
-  const c = checker('claims.json');
-  rows.forEach((r, k) => {
-    const p = `[${k}]`;
-    c.string(...c.field(r, 'claim', p));
-    c.string(...c.field(r, 'paper', p));
-    c.string(...c.field(r, 'ours', p), false);
-    c.nullable(...c.field(r, 'holds', p), c.bool);
-  });
-  return { legacy: true, statistics: null, claims: rows };
-}
-
 export const VERDICTS = ['supported', 'contradicted', 'inconclusive', 'not evaluated'];
 const COMPARES = ['best_of_set', 'less', 'greater', 'not_worse', 'at_least', 'at_most'];
 
@@ -413,7 +398,8 @@ function checkTest(c, t, p) {
 // claims.json: the claims module's results_json (experiments/claims/src/output.cpp).
 function checkClaims(doc) {
   const c = checker('claims.json');
-  if (Array.isArray(doc)) return checkLegacyClaims(doc);
+  // The old format (a list of {claim, paper, ours, holds}: one seed's point estimates) is no longer read.
+  if (Array.isArray(doc)) c.err('', 'a list (the old claims format); expected the claims module\'s results {statistics, claims}');
   const [stats, sp] = c.field(doc, 'statistics', '');
   c.string(...c.field(stats, 'claims_file', sp));
   c.number(...c.field(stats, 'resamples', sp), { min: 1, integer: true });
@@ -439,7 +425,7 @@ function checkClaims(doc) {
     const expected = verdict === 'supported' ? true : verdict === 'contradicted' ? false : null;
     if (holds !== expected) c.err(`${p}.holds`, `${holds} does not match the verdict "${verdict}"`);
   });
-  return { legacy: false, statistics: stats, claims };
+  return { statistics: stats, claims };
 }
 
 // aggregates.json: the claims module's aggregates_json (experiments/claims/src/aggregates.cpp).
@@ -472,14 +458,13 @@ function checkAggregates(doc) {
   return doc;
 }
 
-// The training seed of a rates or frechet row: required with the new claims.json, absent with the legacy one.
-function checkSeeds(file, rows, required) {
+// The training seed of a rates or frechet row (eval/NAME/seedI), required.
+function checkSeeds(file, rows) {
   const c = checker(file);
   rows.forEach((r, k) => {
     const has = Object.prototype.hasOwnProperty.call(r, 'seed');
-    if (required && !has) c.err(`[${k}].seed`, 'field is missing (the training seed; claims.json is in the claims module\'s format)');
-    if (!required && has) c.err(`[${k}].seed`, 'a training seed, but claims.json is in the old format (a list): write both new or neither');
-    if (has) c.number(r.seed, `[${k}].seed`, { integer: true });
+    if (!has) c.err(`[${k}].seed`, 'field is missing (the training seed)');
+    else c.number(r.seed, `[${k}].seed`, { integer: true });
   });
 }
 
@@ -488,9 +473,9 @@ export function loadAnalysis(dir) {
   const run = checkRun(readJson(dir, 'run.json'));
   const claims = checkClaims(readJson(dir, 'claims.json'));
   const rates = readJson(dir, 'rates.json');
-  checkSeeds('rates.json', checker('rates.json').array(rates, '', 1), !claims.legacy);
+  checkSeeds('rates.json', checker('rates.json').array(rates, '', 1));
   const frechet = readJson(dir, 'frechet.json');
-  checkSeeds('frechet.json', checker('frechet.json').array(frechet, ''), !claims.legacy);
+  checkSeeds('frechet.json', checker('frechet.json').array(frechet, ''));
   return {
     run,
     claims,
@@ -498,7 +483,6 @@ export function loadAnalysis(dir) {
     frechet: checkFrechet(frechet, run.frechet),
     social: checkSocial(readJson(dir, 'social.json')),
     trajectories: checkTrajectories(readJson(dir, 'trajectories.json')),
-    // With the legacy claims.json there is no aggregate table yet.
-    aggregates: claims.legacy ? null : checkAggregates(readJson(dir, 'aggregates.json')),
+    aggregates: checkAggregates(readJson(dir, 'aggregates.json')),
   };
 }

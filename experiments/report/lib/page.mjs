@@ -68,7 +68,6 @@ table.claims tr.claim-first td { border-top: 2px solid #9aa; }
 table.claims .statement { font-family: "DejaVu Sans Mono", monospace; font-size: 12px; color: #333; }
 .one-seed { color: #8a4b00; font-style: italic; }
 .few-seeds { color: #555; }
-p.legacy { border-left: 3px solid #c9a227; padding-left: 8px; }
 table.aggregates tr.metric th { background: #20303f; color: #f3f3f3; text-align: left; font-size: 13px; }
 table.aggregates tr.metric th.pop { background: #3a4e61; text-align: center; font-weight: normal; }
 table.aggregates tr.sub th { background: #eef1f4; font-weight: normal; font-size: 12px; }
@@ -103,22 +102,6 @@ const VERDICT_BADGE = {
 };
 const verdictBadge = (v) => `<span class="verdict ${VERDICT_BADGE[v][0]}" data-verdict="${esc(v)}">${VERDICT_BADGE[v][1]}</span>`;
 
-// The old claims.json (one seed, point estimates): shown as it was, marked as such.
-function legacyClaimsSection(claims) {
-  const verdict = (h) => (h === true ? '<span class="verdict holds">✔ holds</span>'
-    : h === false ? '<span class="verdict fails">✘ does not hold</span>'
-      : '<span class="verdict not-evaluated">– not evaluated</span>');
-  const counts = [claims.filter((c) => c.holds === true).length, claims.filter((c) => c.holds === false).length,
-    claims.filter((c) => c.holds === null).length];
-  return `<section id="sec-claims" data-claims-format="legacy"><h2>Paper vs us</h2>
-<p class="note legacy">claims.json is in the old format: each claim decided on point estimates of one training seed, without intervals.
-The analysis stage has not yet written the claims module's results (verdicts over training seeds).</p>
-<p class="note">${counts[0]} of ${claims.length} claims hold, ${counts[1]} do not, ${counts[2]} not evaluated.</p>
-<table class="data claims" id="table-claims"><tr><th class="t">claim</th><th class="t">paper</th><th class="t">ours</th><th class="t">verdict</th></tr>
-${claims.map((c) => `<tr><td>${esc(c.claim)}</td><td>${esc(c.paper)}</td><td>${esc(c.ours)}</td><td class="v">${verdict(c.holds)}</td></tr>`).join('\n')}
-</table>${links('claims')}</section>`;
-}
-
 const signed = (v) => (v === null ? '–' : (v >= 0 ? '+' : '−') + Math.abs(v).toFixed(3));
 const plain = (v) => (v === null ? '–' : v < 0 ? `−${Math.abs(v).toFixed(3)}` : v.toFixed(3));
 
@@ -140,7 +123,6 @@ function testCells(t) {
 }
 
 function claimsSection(doc) {
-  if (doc.legacy) return legacyClaimsSection(doc.claims);
   const { claims, statistics: st } = doc;
   const count = (v) => claims.filter((c) => c.verdict === v).length;
   const rows = claims.map((c) => {

@@ -204,12 +204,6 @@ export function frechetSeeds(rows, field) {
 
 // tables/claims: one row per test of a claim (a claim is the conjunction of its tests).
 export function claimRows(claims) {
-  if (claims.legacy) {
-    return claims.claims.map((c) => ({
-      claim: c.claim, paper: c.paper, ours: c.ours,
-      verdict: c.holds === true ? 'holds' : c.holds === false ? 'does not hold' : 'not evaluated',
-    }));
-  }
   const rows = [];
   for (const c of claims.claims) {
     c.tests.forEach((t, k) => {
