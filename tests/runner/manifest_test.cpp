@@ -5,6 +5,7 @@
 #include <string>
 
 #include "engine/manifest.h"
+#include "job_names.h"
 #include "pipeline/pipeline.h"
 #include "plan.h"
 
@@ -172,4 +173,32 @@ TEST_F(ManifestTest, ManifestNamedWithoutAFolderResolvesAgainstTheWorkingDirecto
   fs::current_path(before);
   EXPECT_TRUE(m.dir().is_absolute());
   EXPECT_EQ(fs::weakly_canonical(m.path("scenes.dir")), fs::weakly_canonical(dir_ / "scenes"));
+}
+
+// The analysis names its claims file by content hash, so editing the claims reruns it.
+TEST_F(ManifestTest, AnalysisJobNamesTheClaimsFileByItsHash) {
+  const fs::path experiments = fs::path(PERNAV_SOURCE_DIR) / "experiments";
+  const runner::Graph g = runner::plan(load_manifest(experiments / "ci.toml"));
+  const nlohmann::json& ref = g.at("analysis").params.at("claims");
+  EXPECT_EQ(ref.at("file"), "claims/paper.toml");
+  EXPECT_EQ(ref.at("sha256"), runner::sha256_file(experiments / "claims" / "paper.toml"));
+}
+
+TEST_F(ManifestTest, MalformedClaimsFileFailsPlanningWithFileAndLine) {
+  const fs::path bad = write("bad_claims.toml", "[[claim]]\nid = \"x\"\ntext = \"t\"\n");
+  const Manifest m = load_manifest(fs::path(PERNAV_SOURCE_DIR) / "experiments" / "ci.toml",
+                                   {"analysis.claims=\"" + bad.string() + "\""});
+  try {
+    runner::plan(m);
+    ADD_FAILURE() << "a malformed claims file was planned";
+  } catch (const ManifestError& e) {
+    EXPECT_TRUE(contains(e.problems(), "bad_claims.toml:1: claim[1].compare: missing key")) << e.what();
+  }
+}
+
+TEST(JobNames, EvalSeedIndexIsTheTrainingSeedOfTheName) {
+  EXPECT_EQ(runner::job_names::eval_seed_index(runner::job_names::eval("VAE-HA", 0)), 0);
+  EXPECT_EQ(runner::job_names::eval_seed_index(runner::job_names::scenario_eval("VAE-HA", 12, "no_human")), 12);
+  EXPECT_EQ(runner::job_names::eval_seed_index("eval/seedling/seed3/scenarios"), 3);
+  EXPECT_THROW(runner::job_names::eval_seed_index("analysis"), std::invalid_argument);
 }

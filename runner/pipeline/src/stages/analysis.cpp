@@ -4,7 +4,8 @@
 // social metrics, the trajectories of every scenario and configuration
 // (Fig. 5, 8), and the claims file of analysis.claims decided across training
 // seeds by the claims module (experiments/claims/README.md). Writes the
-// report's input files (experiments/report/README.md), except run.json, which `runner run` adds with the run's wall times.
+// report's input files (experiments/report/README.md), except run.json,
+// which `runner run` adds with the run's wall times.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
