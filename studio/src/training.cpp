@@ -41,6 +41,7 @@ std::string manifest_text(const std::string& name, const std::vector<std::string
     << "[demos]\nindex = \"../../demonstrations/index.toml\"\nuse = " << toml_list(scenarios) << "\n\n"
     << "[train]\nsteps = 300\nwarmup_steps = 100\nhidden = [32, 32]\nhuman_modes = [1, 3, 5]\n\n"
     << "[eval]\nepisodes = 1\nhuman_modes = [3]\nepisodes_per_demo = 1\n\n"
+    << "[analysis]\nclaims = \"../../claims/paper.toml\"\n\n"
     << "[controllers.VAE-HA]\n";
   return o.str();
 }

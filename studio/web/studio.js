@@ -525,13 +525,15 @@ async function save(overwrite = false) {
   const out = $('save-result');
   try {
     const r = await api('POST', '/api/save', body);
-    out.className = 'small';
-    out.textContent = r.message;
+    // The page's state is brought up to date before the result is shown: a
+    // demonstration loaded meanwhile must not get this one's scenario.
     state.scenarios = await api('GET', '/api/scenarios');
     state.loaded = { file: r.file.replace(/\.toml$/, ''), demo: body.demo };
     fillScenarios();
     $('scenario').value = r.scenario;
     onScenario();
+    out.className = 'small';
+    out.textContent = r.message;
   } catch (e) {
     if (e.status === 409 && !overwrite && window.confirm(`${e.message}. Overwrite it?`)) return save(true);
     out.className = 'small error';

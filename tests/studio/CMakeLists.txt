@@ -20,11 +20,12 @@ set(studio_page_args
   --source ${PROJECT_SOURCE_DIR})
 pernav_tool_test(studio_page TOOLS node,chromium
   COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/page.test.mjs ${studio_page_args} --work ${CMAKE_CURRENT_BINARY_DIR}/page)
-set_tests_properties(studio_page PROPERTIES LABELS studio TIMEOUT 240)
+# Alone on the machine: the page's checks answer within the waits' limits.
+set_tests_properties(studio_page PROPERTIES LABELS studio TIMEOUT 240 RUN_SERIAL TRUE)
 
 # The same, then "train on it" through the real runner at the CI manifest's
 # scale and the playback of its evaluation episodes (minutes, not seconds).
 pernav_tool_test(studio_train TOOLS node,chromium
   COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/page.test.mjs ${studio_page_args} --work ${CMAKE_CURRENT_BINARY_DIR}/train
           --runner $<TARGET_FILE:runner>)
-set_tests_properties(studio_train PROPERTIES LABELS studio TIMEOUT 1500)
+set_tests_properties(studio_train PROPERTIES LABELS studio TIMEOUT 1500 RUN_SERIAL TRUE)

@@ -29,7 +29,7 @@ const step = (msg) => process.stdout.write(`-- ${msg}\n`);
 const experiments = join(args.work, 'experiments');
 rmSync(args.work, { recursive: true, force: true });
 mkdirSync(experiments, { recursive: true });
-for (const d of ['scenes', 'demonstrations']) cpSync(join(args.source, 'experiments', d), join(experiments, d), { recursive: true });
+for (const d of ['scenes', 'demonstrations', 'claims']) cpSync(join(args.source, 'experiments', d), join(experiments, d), { recursive: true });
 const demonstrations = join(experiments, 'demonstrations');
 function snapshot() {
   const out = {};
@@ -90,6 +90,14 @@ async function stroke(points, stepsPerLeg = 12) {
   await page.mouse.up();
 }
 const verdict = () => page.$eval('#verdict', (e) => ({ cls: e.className, text: e.textContent }));
+// Selecting a file reloads it even when it is already selected: wait until the
+// load has ended and its own check has answered.
+async function loadForEditing(file) {
+  await page.evaluate(() => { document.getElementById('save-result').textContent = ''; });
+  await page.selectOption('#load', file);
+  await page.waitForFunction((f) => document.getElementById('save-result').textContent === `editing ${f}.toml`, file);
+  return waitVerdict('ok');
+}
 async function waitVerdict(cls) {
   await page.waitForFunction((c) => document.getElementById('verdict').className === c, cls, { timeout: 15000 });
   return verdict();
@@ -198,16 +206,13 @@ try {
   step('load and re-save unchanged: the bytes stay');
   for (const file of ['couch_static_1', 'armchair_encounter_2', 'my_armchair_1']) {
     const bytes = snapshot();
-    await page.selectOption('#load', file);
-    await page.waitForFunction((f) => document.getElementById('save-result').textContent === `editing ${f}.toml`, file);
-    await waitVerdict('ok');
+    await loadForEditing(file);
     await page.click('#save');
     await page.waitForFunction(() => /unchanged/.test(document.getElementById('save-result').textContent), null, { timeout: 15000 });
     expect(snapshot() === bytes, `re-saving ${file} unchanged changed the folder`);
   }
   step('edit and save over an existing file: asks first');
-  await page.selectOption('#load', 'my_armchair_1');
-  await waitVerdict('ok');
+  await loadForEditing('my_armchair_1');
   await page.fill('#cruise', '0.35');
   await page.dispatchEvent('#cruise', 'change');
   await waitVerdict('ok');
@@ -221,8 +226,7 @@ try {
 
   if (args.runner) {
     step('train on it, then play back the evaluation');
-    await page.selectOption('#load', 'my_armchair_1');
-    await waitVerdict('ok');
+    await loadForEditing('my_armchair_1');
     await page.click('#train');
     await page.waitForFunction(() => document.getElementById('train-status').dataset.exit !== undefined, null, { timeout: 900000 });
     const status = await page.$eval('#train-status', (e) => ({ exit: e.dataset.exit, text: e.textContent }));
