@@ -4,7 +4,7 @@ to the same pixels? `scripts/png-pixels-equal.py A B`; exit 1 if any differ
 or is missing on one side. Used to show that the libspng encoder
 (runner/pipeline/src/images.cpp) writes the pictures the earlier
 uncompressed writer wrote: compare a run folder of each, e.g.
-`scripts/png-pixels-equal.py /work/baseline/ci/artifacts RUN/artifacts`.
+`scripts/png-pixels-equal.py OLD_RUN/artifacts NEW_RUN/artifacts`.
 A decoder of its own (zlib and the five PNG filters of the standard), so the
 check does not trust the encoder's library: 8-bit grey, RGB or RGBA, no
 interlace, the only kinds the runner writes."""

@@ -4,7 +4,7 @@
 # Installs slurm-wlm and munge from Debian's packages if they are missing.
 # Prints the slurm.conf path; clients need SLURM_CONF set to it.
 #   scripts/slurm-start.sh STATE_DIR      (stop with scripts/slurm-stop.sh STATE_DIR)
-# Facts behind the recipe: /work/shared/notes/slurm.md.
+# Facts behind the recipe: ../shared/notes/slurm.md (beside the repository).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 state=${1:?usage: slurm-start.sh STATE_DIR}

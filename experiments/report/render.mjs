@@ -94,7 +94,7 @@ export async function renderReport(analysisDir, outDir) {
   const { distributionChart, ratesChart } = charts;
 
   // One colour per configuration over every file, so each figure shows it alike.
-  const colours = configColourMap(orderConfigs([a.rates, a.frechet, a.social, a.trajectories.scenarios, a.aggregates?.rows ?? []]
+  const colours = configColourMap(orderConfigs([a.rates, a.frechet, a.social, a.trajectories.scenarios, a.aggregates.rows]
     .flatMap((rows) => rows.map((r) => r.config))));
   const rates = rateSummary(a.rates);
   const rateConfigs = orderConfigs(a.rates.map((r) => r.config));
@@ -110,7 +110,7 @@ export async function renderReport(analysisDir, outDir) {
     social: socialRowsFlat(a.social),
     social_summary: socialSummary(a.social),
     claims: claimRows(a.claims),
-    ...(a.aggregates ? { aggregates: aggregateRows(a.aggregates) } : {}),
+    aggregates: aggregateRows(a.aggregates),
   };
   const distribution = (field, title, domain) => distributionChart(a.frechet, {
     field, title, domain, scenarios: fScenarios, configs: fConfigs, colours, seeds: frechetSeeds(a.frechet, field),
@@ -118,9 +118,8 @@ export async function renderReport(analysisDir, outDir) {
   const html = page({
     run: a.run,
     claims: a.claims,
-    aggregateRows: tables.aggregates ?? [],
-    aggregateStats: a.aggregates?.statistics ?? null,
-    seeded: a.rates.some((r) => r.seed !== undefined),
+    aggregateRows: tables.aggregates,
+    aggregateStats: a.aggregates.statistics,
     colours,
     grid: trajectoryGrid(a.trajectories),
     legend: legendSvg(),

@@ -24,8 +24,8 @@ class CheckpointTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   fs::path file(const std::string& name) const { return dir_ / name; }
 
-  fs::path write_sample(const std::string& name) {
-    learn::CheckpointWriter w("sample");
+  // The sample's sections: a float and a double matrix, u64s and an RNG.
+  void put_sample(learn::CheckpointWriter& w) {
     learn::MatF f(3, 2);
     f << 1, 2, 3, 4, 5, 6.5f;
     learn::Mat<double> d(1, 2);
@@ -35,6 +35,10 @@ class CheckpointTest : public ::testing::Test {
     const uint64_t u[3] = {1, 2, 0xFFFFFFFFFFFFFFFFull};
     w.put_u64("u", u);
     w.put_rng("rng", rng_);
+  }
+  fs::path write_sample(const std::string& name) {
+    learn::CheckpointWriter w("sample");
+    put_sample(w);
     const fs::path p = file(name);
     w.write(p);
     return p;
@@ -182,15 +186,7 @@ TEST_F(CheckpointTest, BufferRoundTripAndRingOrder) {
 // format has always produced (a layout change must be a new version).
 TEST_F(CheckpointTest, BytesArePinned) {
   learn::CheckpointWriter w("sample");
-  learn::MatF f(3, 2);
-  f << 1, 2, 3, 4, 5, 6.5f;
-  learn::Mat<double> d(1, 2);
-  d << 0.1, -0.2;
-  w.put("f", f);
-  w.put("d", d);
-  const uint64_t u[3] = {1, 2, 0xFFFFFFFFFFFFFFFFull};
-  w.put_u64("u", u);
-  w.put_rng("rng", rng_);
+  put_sample(w);
   const uint8_t b[5] = {9, 8, 7, 6, 5};
   w.put_bytes("b", b);
   const std::string bytes = w.bytes();

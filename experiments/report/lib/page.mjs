@@ -157,9 +157,6 @@ const AGGREGATE_LABELS = {
 const MAIN_AGGREGATES = ['success', 'collision', 'timeout', 't_star', 'f_t_star_m'];
 
 function aggregateSection(rows, stats, colours) {
-  if (stats === null) {
-    return '<section id="sec-aggregates"><h2>Aggregates over training seeds</h2><p class="note empty" id="no-aggregates">This analysis wrote no aggregates.json (claims.json in the old format).</p></section>';
-  }
   const iv = (v, lo, hi, d) => (v === null ? '–' : `${num(v, d)} <span class="ci">[${num(lo, d)}, ${num(hi, d)}]</span>`);
   const POPULATIONS = [['random', 'random human modes 1-4'], ['scenario', 'demonstration scenarios (mode 5)']];
   // Per metric a block: configurations as rows, each population's figures side by side.
@@ -225,7 +222,7 @@ The demonstration is orange; the human red (circle: static, dashed line with arr
 The robot's trajectory is shaded red where the human is in the camera's field of view. Start: black dot; goal: blue star; × ends a collision, ○ a timeout.</figcaption></figure></section>`;
 }
 
-function ratesSection(svg, summary, flat, colours, seeded) {
+function ratesSection(svg, summary, flat, colours) {
   const body = summary.map((r, k) => {
     const sep = k > 0 && summary[k - 1].config !== r.config ? ' class="sep"' : '';
     return `<tr${sep}><td class="t">${configName(r.config, colours)}</td><td class="t">${esc(r.behaviour_label)}</td><td>${r.episodes}</td>`
@@ -240,7 +237,7 @@ function ratesSection(svg, summary, flat, colours, seeded) {
 <figure id="fig-rates">${svg}<figcaption>Outcomes of the evaluation episodes per configuration, pooled over scenes, scenarios and human modes, and split by human behaviour:
 “random” is modes 1–4, “demo” is mode 5. The success rate is printed on the bars. Whiskers: Wilson 95 % intervals of the success rate (at the success|collision boundary)
 and of the timeout rate (at the collision|timeout boundary); the collision intervals are in the table.
-${seeded ? 'Open dots: each training seed’s own success rate (at the success|collision boundary) and timeout rate (at the collision|timeout boundary); intervals across seeds are in the aggregate table.' : 'The rows carry no training seed, so no per-seed dots are drawn.'}</figcaption></figure>
+Open dots: each training seed’s own success rate (at the success|collision boundary) and timeout rate (at the collision|timeout boundary); intervals across seeds are in the aggregate table.</figcaption></figure>
 <table class="data" id="table-rates"><tr><th class="t">config</th><th class="t">human behaviour</th>${cols}</tr>
 ${body}</table>
 <p class="note">Pooled rows: counts are rate × episodes of each analysis row; intervals are recomputed (Wilson, 95 %) on the pooled counts. Collisions by kind: first contact.</p>
@@ -250,8 +247,8 @@ ${links('rates_summary', 'pooled table')}
 ${detail}</table></details>${links('rates', 'all rows')}</section>`;
 }
 
-function frechetSection(tSvg, fSvg, summary, run, colours, seeded) {
-  const seedNote = seeded ? ' Open diamonds: each training seed’s mean over its episodes (in the last panel: over its scenarios’ means).' : '';
+function frechetSection(tSvg, fSvg, summary, run, colours) {
+  const seedNote = ' Open diamonds: each training seed’s mean over its episodes (in the last panel: over its scenarios’ means).';
   const body = summary.map((r, k) => {
     const sep = k > 0 && summary[k - 1].scenario !== r.scenario ? ' class="sep"' : '';
     return `<tr${sep}><td class="t">${esc(r.scenario)}</td><td class="t">${configName(r.config, colours)}</td><td>${r.episodes}</td><td>${r.reversed}</td>`
@@ -299,8 +296,8 @@ ${header(run)}
 ${claimsSection(parts.claims)}
 ${aggregateSection(parts.aggregateRows, parts.aggregateStats, parts.colours)}
 ${trajectorySection(parts.grid, parts.legend, parts.colours)}
-${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows, parts.colours, parts.seeded)}
-${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run, parts.colours, parts.seeded)}
+${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows, parts.colours)}
+${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run, parts.colours)}
 ${socialSection(parts.socialSummary, parts.socialRows, parts.colours)}
 </main></body></html>
 `;
