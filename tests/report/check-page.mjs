@@ -251,7 +251,7 @@ async function checkClaims(page) {
       expect(row.text.includes(t.reason), `${where}: not evaluated without its reason`);
       return;
     }
-    for (const part of [t.statement, fixed(t.value.point), fixed(t.value.ci[0]), fixed(t.value.ci[1]), `${t.seeds} seeds, ${t.episodes} episodes`]) {
+    for (const part of [t.statement, fixed(t.value.point), fixed(t.value.ci[0]), fixed(t.value.ci[1]), `${t.seeds} training runs, ${t.episodes} episodes`]) {
       expect(row.text.includes(part), `${where}: ${JSON.stringify(part)} not shown`);
     }
     if (t.probability_of_improvement) expect(row.text.includes(t.probability_of_improvement.point.toFixed(2)), `${where}: P(improvement) not shown`);

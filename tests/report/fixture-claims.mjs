@@ -200,7 +200,7 @@ function evaluateTest(episodes, id, index, t) {
   const nEpisodes = [...a, ...b].reduce((x, c) => x + c.episodes, 0);
   let summary = `${statement} = ${fmt(value.point)} [${fmt(lo)}, ${fmt(hi)}], claimed ${rule.above ? '> ' : '< '}${fmt(rule.boundary)}`;
   if (poi) summary += `; P(improvement) ${fmt(poi.point)}`;
-  summary += `; ${seeds} seeds, ${nEpisodes} episodes`;
+  summary += `; ${seeds} training runs (fewest seeds of a configuration: ${fewest}), ${nEpisodes} episodes`;
   if (byEpisode) summary += ' (one seed: interval over episodes)';
   else if (fewest < 10) summary += ` (${fewest} seeds: the interval is narrower than its confidence says)`;
   const figure = (c, i, side) => ({

@@ -43,7 +43,10 @@ std::string summary(const TestResult& t) {
   std::string s = t.statement + " = " + fmt(t.value.point) + " [" + fmt(t.value.lo) + ", " + fmt(t.value.hi) +
                   "], claimed " + (t.claimed_above ? "> " : "< ") + fmt(t.boundary);
   if (t.probability_of_improvement) s += "; P(improvement) " + fmt(t.probability_of_improvement->point);
-  s += "; " + std::to_string(t.seeds) + " seeds, " + std::to_string(t.episodes) + " episodes";
+  // t.seeds counts training runs over every configuration of the test; the
+  // interval's unit is a configuration's seed, so name its fewest too.
+  s += "; " + std::to_string(t.seeds) + " training runs (fewest seeds of a configuration: " +
+       std::to_string(t.fewest_seeds) + "), " + std::to_string(t.episodes) + " episodes";
   if (t.unit == "episode") s += " (one seed: interval over episodes)";
   // Measured by claims_coverage (README): the percentile bootstrap over so few seeds undercovers.
   if (t.unit == "seed" && t.fewest_seeds < 10) {

@@ -119,7 +119,7 @@ function testCells(t) {
     ? `<span class="one-seed">one seed: interval over episodes</span>`
     : `${t.fewest_seeds < 10 ? `<span class="few-seeds" title="fewer than 10 seeds: the interval is narrower than its confidence says">${t.fewest_seeds} seeds per configuration*</span>` : `${t.fewest_seeds} seeds per configuration`}`;
   return `<td class="t fig"><span class="statement">${esc(t.statement)}</span><br><b>${signed(t.value.point)}</b> <span class="ci">[${signed(lo)}, ${signed(hi)}]</span>, claimed ${claimed}</td>`
-    + `<td>${poi}</td><td class="t n">${t.seeds} seeds, ${t.episodes} episodes<br>${unit}</td>`;
+    + `<td>${poi}</td><td class="t n">${t.seeds} training runs, ${t.episodes} episodes<br>${unit}</td>`;
 }
 
 function claimsSection(doc) {
