@@ -9,7 +9,7 @@ import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { InputError, loadAnalysis } from './lib/input.mjs';
 import {
-  aggregateRows, claimRows, frechetSeeds, frechetSummary, rateSeeds, orderConfigs, orderOf, PAPER_CONFIGS, rateRowsFlat, rateSummary, SOCIAL_METRICS, socialRowsFlat, socialSummary, toCsv,
+  aggregateRows, claimRows, frechetSeeds, learningSummary, frechetSummary, rateSeeds, orderConfigs, orderOf, PAPER_CONFIGS, rateRowsFlat, rateSummary, SOCIAL_METRICS, socialRowsFlat, socialSummary, toCsv,
 } from './lib/tables.mjs';
 import { extentM, legendSvg, rowBounds, trajectoryCell } from './lib/trajectories.mjs';
 import { configColourMap } from './lib/colours.mjs';
@@ -27,6 +27,9 @@ const EMPTY_COLUMNS = {
     'probability_of_improvement_ci_hi', 'unit', 'seeds', 'episodes', 'fewest_seeds', 'reason', 'summary'],
   aggregates: ['metric', 'population', 'config', 'unit', 'seeds', 'episodes', 'mean', 'mean_ci_lo', 'mean_ci_hi',
     'iqm', 'iqm_ci_lo', 'iqm_ci_hi', 't_star', 't_star_ci_lo', 't_star_ci_hi'],
+  learning_curves: ['config', 'seed', 'step', 'split', 'episodes', 'success', 'collision', 'timeout', 'mean_speed_mps', 'mean_return'],
+  learning_summary: ['config', 'split', 'validation', 'seeds', 'step', 'episodes', 'success_mean', 'success_min', 'success_max',
+    'collision_mean', 'timeout_mean', 'mean_speed_mps'],
 };
 
 class SetupError extends Error {}
@@ -91,10 +94,10 @@ export async function renderReport(analysisDir, outDir) {
     if (e.code !== 'ERR_MODULE_NOT_FOUND') throw e;
     throw new SetupError(`${e.message.split('\n')[0]}: run \`npm ci\` in ${dirname(fileURLToPath(import.meta.url))}`);
   }
-  const { distributionChart, ratesChart } = charts;
+  const { distributionChart, learningChart, ratesChart } = charts;
 
   // One colour per configuration over every file, so each figure shows it alike.
-  const colours = configColourMap(orderConfigs([a.rates, a.frechet, a.social, a.trajectories.scenarios, a.aggregates.rows]
+  const colours = configColourMap(orderConfigs([a.rates, a.frechet, a.social, a.trajectories.scenarios, a.aggregates.rows, a.learningCurves]
     .flatMap((rows) => rows.map((r) => r.config))));
   const rates = rateSummary(a.rates);
   const rateConfigs = orderConfigs(a.rates.map((r) => r.config));
@@ -111,6 +114,11 @@ export async function renderReport(analysisDir, outDir) {
     social_summary: socialSummary(a.social),
     claims: claimRows(a.claims),
     aggregates: aggregateRows(a.aggregates),
+    // Projected on the schema's columns, in the page's order.
+    learning_curves: orderConfigs(a.learningCurves.map((r) => r.config)).flatMap((config) => a.learningCurves
+      .filter((r) => r.config === config).sort((p, q) => p.seed - q.seed || p.split.localeCompare(q.split) || p.step - q.step)
+      .map((r) => Object.fromEntries(EMPTY_COLUMNS.learning_curves.map((c) => [c, r[c]])))),
+    learning_summary: learningSummary(a.learningCurves),
   };
   const distribution = (field, title, domain) => distributionChart(a.frechet, {
     field, title, domain, scenarios: fScenarios, configs: fConfigs, colours, seeds: frechetSeeds(a.frechet, field),
@@ -132,6 +140,9 @@ export async function renderReport(analysisDir, outDir) {
     frechetSummary: tables.frechet_summary,
     socialSummary: tables.social_summary,
     socialRows: tables.social,
+    learningSvg: a.learningCurves.length
+      ? await learningChart(tables.learning_summary, orderConfigs(a.learningCurves.map((r) => r.config)), colours) : null,
+    learningSummary: tables.learning_summary,
   });
 
   const tablesDir = join(outDir, 'tables');
@@ -166,7 +177,8 @@ export async function renderReport(analysisDir, outDir) {
 async function main(argv) {
   if (argv.length !== 2 || argv.includes('--help') || argv.includes('-h')) {
     process.stderr.write('usage: node experiments/report/render.mjs ANALYSIS_DIR OUT_DIR\n'
-      + '  reads run.json, rates.json, frechet.json, social.json, trajectories.json, claims.json, aggregates.json from ANALYSIS_DIR;\n'
+      + '  reads run.json, rates.json, frechet.json, social.json, trajectories.json, claims.json, aggregates.json,\n'
+      + '  learning_curves.json from ANALYSIS_DIR;\n'
       + '  writes OUT_DIR/index.html and OUT_DIR/tables/*.csv, *.json\n');
     return 2;
   }

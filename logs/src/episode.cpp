@@ -61,6 +61,15 @@ constexpr std::string_view kSchemaTrainingPoint =
     R"({"title":"pernav.TrainingPoint","type":"object","properties":{"timestamp":)" PERNAV_TIME
     R"(,"stage":{"type":"string"},"metric":{"type":"string"},"iteration":{"type":"integer","minimum":0},"value":{"type":"number"}},"required":["timestamp","stage","metric","iteration","value"],"additionalProperties":false})";
 
+// Losses are null before the first update (JSON has no NaN).
+#define PERNAV_LOSS R"({"type":["number","null"]})"
+constexpr std::string_view kSchemaValidationPoint =
+    R"({"title":"pernav.ValidationPoint","type":"object","properties":{"timestamp":)" PERNAV_TIME
+    R"(,"step":{"type":"integer","minimum":0},"episode":{"type":"integer","minimum":0},"split":{"enum":["random","scenario"]},"episodes":{"type":"integer","minimum":0},"success":{"type":"number","minimum":0,"maximum":1},"collision":{"type":"number","minimum":0,"maximum":1},"timeout":{"type":"number","minimum":0,"maximum":1},"mean_speed_mps":{"type":"number"},"mean_return":{"type":"number"},"critic_loss":)" PERNAV_LOSS
+    R"(,"actor_loss":)" PERNAV_LOSS R"(,"bc_loss":)" PERNAV_LOSS R"(,"q_mean":)" PERNAV_LOSS
+    R"(},"required":["timestamp","step","episode","split","episodes","success","collision","timeout","mean_speed_mps","mean_return","critic_loss","actor_loss","bc_loss","q_mean"],"additionalProperties":false})";
+
+#undef PERNAV_LOSS
 #undef PERNAV_TIME
 #undef PERNAV_VEC3
 #undef PERNAV_QUAT
@@ -94,7 +103,8 @@ std::string_view json_schema(std::string_view name) {
       {"foxglove.PoseInFrame", kSchemaPoseInFrame}, {"foxglove.SceneUpdate", kSchemaSceneUpdate},
       {"pernav.Action", kSchemaAction},             {"pernav.Reward", kSchemaReward},
       {"pernav.EpisodeStart", kSchemaEpisodeStart}, {"pernav.EpisodeEnd", kSchemaEpisodeEnd},
-      {"pernav.ObservationHash", kSchemaObservationHash}, {"pernav.TrainingPoint", kSchemaTrainingPoint}};
+      {"pernav.ObservationHash", kSchemaObservationHash}, {"pernav.TrainingPoint", kSchemaTrainingPoint},
+      {"pernav.ValidationPoint", kSchemaValidationPoint}};
   return schemas.at(name);
 }
 
@@ -239,6 +249,15 @@ std::string training_point_json(uint64_t time_ns, const TrainingPoint& p) {
                {"value", p.value}});
 }
 
+std::string validation_point_json(uint64_t time_ns, const ValidationPoint& p) {
+  auto loss = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return dump({{"timestamp", stamp(time_ns)}, {"step", p.step}, {"episode", p.episode}, {"split", p.split},
+               {"episodes", p.episodes}, {"success", p.success}, {"collision", p.collision}, {"timeout", p.timeout},
+               {"mean_speed_mps", p.mean_speed_mps}, {"mean_return", p.mean_return},
+               {"critic_loss", loss(p.critic_loss)}, {"actor_loss", loss(p.actor_loss)},
+               {"bc_loss", loss(p.bc_loss)}, {"q_mean", loss(p.q_mean)}});
+}
+
 EpisodeLog::EpisodeLog(Writer& writer) : w_(writer) {
   for (const TopicDef* t : {&kDepth, &kRobotTf, &kHumanTf, &kCameraTf, &kRobotPose, &kHumanPose, &kGoalPose, &kScene,
                             &kHumanMarker, &kAction, &kReward, &kEpisodeStart, &kEpisodeEnd, &kObservationHash,
@@ -305,5 +324,13 @@ void EpisodeLog::step(const Step& s) {
 void EpisodeLog::end(uint64_t time_ns, const EpisodeEnd& e) { put(kEpisodeEnd, time_ns, episode_end_json(time_ns, e)); }
 
 void EpisodeLog::training(uint64_t time_ns, const TrainingPoint& p) { put(kTraining, time_ns, training_point_json(time_ns, p)); }
+
+void EpisodeLog::validation(uint64_t time_ns, const ValidationPoint& p) {
+  if (!channel_.count(kValidation.topic)) {
+    const uint16_t schema = w_.add_schema(kValidation.schema_name, "jsonschema", json_schema(kValidation.schema_name));
+    channel_[kValidation.topic] = w_.add_channel(schema, kValidation.topic, "json");
+  }
+  put(kValidation, time_ns, validation_point_json(time_ns, p));
+}
 
 }  // namespace logs::episode

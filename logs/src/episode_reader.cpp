@@ -169,6 +169,25 @@ TrainingPoint training_point(const json& j) {
   return {str(j, "stage"), str(j, "metric"), unsigned_int(j, "iteration"), num(j, "value")};
 }
 
+ValidationPoint validation_point(const json& j) {
+  auto loss = [&](const char* key) { return at(j, key).is_null() ? NAN : num(j, key); };
+  ValidationPoint p;
+  p.step = unsigned_int(j, "step");
+  p.episode = unsigned_int(j, "episode");
+  p.split = str(j, "split");
+  p.episodes = unsigned_int(j, "episodes");
+  p.success = num(j, "success");
+  p.collision = num(j, "collision");
+  p.timeout = num(j, "timeout");
+  p.mean_speed_mps = num(j, "mean_speed_mps");
+  p.mean_return = num(j, "mean_return");
+  p.critic_loss = loss("critic_loss");
+  p.actor_loss = loss("actor_loss");
+  p.bc_loss = loss("bc_loss");
+  p.q_mean = loss("q_mean");
+  return p;
+}
+
 // What one step's messages said, checked and folded when the step is complete.
 struct PendingStep {
   uint64_t time_ns = 0;
@@ -214,6 +233,10 @@ class Decoder {
     if (topic == kEpisodeStart.topic) return start(t, episode_start(parse(text)));
     if (topic == kTraining.topic) {
       out_.training.push_back({t, training_point(parse(text))});
+      return;
+    }
+    if (topic == kValidation.topic) {
+      out_.validation.push_back({t, validation_point(parse(text))});
       return;
     }
     if (out_.episodes.empty()) fail("before the first /episode/start");

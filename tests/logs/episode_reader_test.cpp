@@ -71,6 +71,7 @@ LoggedEpisode make_episode(uint64_t e, uint64_t offset_ns) {
 struct Written {
   std::vector<LoggedEpisode> episodes;
   std::vector<LoggedTrainingPoint> training;
+  std::vector<LoggedValidationPoint> validation;
 };
 
 Written write_log(Writer& w, int episodes) {
@@ -93,6 +94,10 @@ Written write_log(Writer& w, int episodes) {
       }
     }
     log.end(ep.end_time_ns, *ep.end);
+    const LoggedValidationPoint v{ep.end_time_ns + 5, {uint64_t(100 * (e + 1)), uint64_t(e), e % 2 ? "scenario" : "random",
+                                                       16, 0.25 * e, 0.5, 0.5 - 0.25 * e, 0.3, -1.5 + e, 0.1, -2, 0.5, 3}};
+    log.validation(v.time_ns, v.point);
+    out.validation.push_back(v);
     offset = ep.end_time_ns + 1'000'000'000;
     out.episodes.push_back(std::move(ep));
   }
@@ -122,6 +127,7 @@ void expect_equal(EpisodeLogContents got, const Written& want) {
     EXPECT_TRUE(got.episodes[e] == want.episodes[e]) << "episode " << e;
   }
   EXPECT_TRUE(got.training == want.training);
+  EXPECT_TRUE(got.validation == want.validation);
   ASSERT_TRUE(got.run);
   EXPECT_TRUE(*got.run == run_info());
   ASSERT_NE(got.attachment("job.json"), nullptr);

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "common/hash.h"
 #include "logs/episode.h"
@@ -64,6 +65,9 @@ std::map<std::string, uint64_t> write_episode(const fs::path& path, WriterOption
   log.end(uint64_t(steps + 1) * kDt_ns, EpisodeEnd{3, steps, "success", 5.0});
   for (int i = 0; i < 5; ++i) log.training(uint64_t(i + 1) * kDt_ns, TrainingPoint{"td3bc", "critic_loss", uint64_t(i), 1.0 / (i + 1)});
   EXPECT_THROW(log.training(kDt_ns, TrainingPoint{"td3bc", "critic_loss", 9, 0}), std::logic_error);
+  // Validations, the second before any loss (null in the message).
+  log.validation(2 * kDt_ns, ValidationPoint{1000, 7, "random", 16, 0.25, 0.5, 0.25, 0.31, -1.5, 0.2, -3.1, 0.04, 2.5});
+  log.validation(3 * kDt_ns, ValidationPoint{1000, 7, "scenario", 24, 0.5, 0.5, 0, 0.4, 2.0, NAN, NAN, NAN, NAN});
   w.close();
   return log.message_counts();
 }
@@ -73,7 +77,8 @@ void write_sidecar(const fs::path& mcap, const std::map<std::string, uint64_t>& 
   j["message_counts"] = counts;
   j["validated_schemas"] = {"foxglove.RawImage", "foxglove.FrameTransform", "foxglove.PoseInFrame",
                             "foxglove.SceneUpdate", "pernav.Action", "pernav.Reward", "pernav.EpisodeStart",
-                            "pernav.EpisodeEnd", "pernav.ObservationHash", "pernav.TrainingPoint"};
+                            "pernav.EpisodeEnd", "pernav.ObservationHash", "pernav.TrainingPoint",
+                            "pernav.ValidationPoint"};
   fs::path side = mcap;
   side.replace_extension(".expect.json");
   // Temp name + rename: the Node check may be reading the previous one.
@@ -118,6 +123,7 @@ TEST(EpisodeLog, WritesCheckFilesThatReadBack) {
     write_sidecar(p, counts);
     EXPECT_EQ(counts.at("/camera/depth"), 60u);
     EXPECT_EQ(counts.at("/human/pose"), 40u);
+    EXPECT_EQ(counts.at("/training/validation"), 2u);
 
     const Reader r(p);
     for (auto mode : {ReadMode::streamed, ReadMode::indexed}) {
@@ -177,9 +183,38 @@ TEST(EpisodeMessages, FieldsFollowTheSchemas) {
   EXPECT_EQ(base64(std::vector<uint8_t>{'M'}), "TQ==");
   EXPECT_THROW(raw_image_json(0, DepthFrame{4, 4, {1, 2}}), std::invalid_argument);
   for (const TopicDef* t : {&kDepth, &kRobotTf, &kRobotPose, &kScene, &kAction, &kReward, &kEpisodeStart, &kEpisodeEnd,
-                            &kObservationHash, &kTraining})
+                            &kObservationHash, &kTraining, &kValidation})
     EXPECT_TRUE(json::parse(json_schema(t->schema_name)).is_object()) << t->schema_name;
   EXPECT_THROW(json_schema("pernav.Nope"), std::out_of_range);
+  const json v = json::parse(validation_point_json(5, ValidationPoint{8000, 80, "scenario", 24, 0.75, 0.25, 0, 0.4, 3, NAN, 1, 2, 3}));
+  EXPECT_EQ(v["step"], 8000);
+  EXPECT_EQ(v["split"], "scenario");
+  EXPECT_TRUE(v["critic_loss"].is_null());
+  EXPECT_EQ(v["q_mean"], 3.0);
+}
+
+// A log without validations has no validation channel: the logs of jobs that
+// do not validate keep their bytes.
+TEST(EpisodeLog, ValidationChannelOnlyWhenUsed) {
+  const fs::path dir = fs::path(PERNAV_LOGS_CHECK_DIR "-validation");
+  fs::create_directories(dir);
+  auto topics = [&](bool validate) {
+    const fs::path p = dir / (validate ? "with.mcap" : "without.mcap");
+    {
+      Writer w(p);
+      EpisodeLog log(w);
+      log.training(1, TrainingPoint{"td3", "critic_loss", 1, 0.5});
+      if (validate) log.validation(2, ValidationPoint{100, 1, "random", 4, 0.25, 0.25, 0.5, 0.3, -1, 1, 2, 3, 4});
+      w.close();
+    }
+    std::set<std::string> out;
+    for (const auto& [id, ch] : Reader(p).read(ReadMode::indexed).channels) out.insert(ch.topic);
+    return out;
+  };
+  EXPECT_FALSE(topics(false).count("/training/validation"));
+  EXPECT_TRUE(topics(true).count("/training/validation"));
+  EXPECT_EQ(topics(true).size(), topics(false).size() + 1);
+  fs::remove_all(dir);
 }
 
 }  // namespace

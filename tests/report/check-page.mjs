@@ -25,6 +25,7 @@ const claimsDoc = input('claims.json');
 const claims = claimsDoc.claims;
 const aggregates = input('aggregates.json');
 const social = input('social.json');
+const learning = input('learning_curves.json');
 const seeded = rates.some((r) => r.seed !== undefined);
 // How each verdict of the claims module is drawn: class and text.
 const BADGES = { supported: ['supported', '✔ supported'], contradicted: ['contradicted', '✘ contradicted'],
@@ -172,6 +173,8 @@ try {
     expect(m.rect >= cells, `#${id}: ${m.rect} boxes, expected at least ${cells}`);
   }
 
+  await checkLearning(page);
+
   // Tables.
   const rows = await page.evaluate(() => Object.fromEntries(
     ['table-rates', 'table-rates-all', 'table-social-all', 'table-claims', 'table-frechet']
@@ -220,6 +223,52 @@ try {
 } finally {
   await browser.close();
   rmSync(profile, { recursive: true, force: true });
+}
+
+// Learning curves: per (configuration, split) a line and a band in the
+// configuration's colour, a dot per pooled validation, a table row; a note
+// when no training validated.
+async function checkLearning(page) {
+  const drawn = await page.evaluate(() => {
+    const svg = document.querySelector('#fig-learning svg');
+    const swatches = [...document.querySelectorAll('#table-learning tr')].slice(1).map((tr) => ({
+      config: tr.querySelector('td')?.textContent.trim(), colour: tr.querySelector('.swatch')?.style.background,
+    }));
+    if (!svg) return { figure: false, note: document.getElementById('no-learning') !== null, swatches };
+    const marks = (sel) => [...svg.querySelectorAll(`${sel} > path`)];
+    return {
+      figure: true,
+      lines: marks('g.mark-line.learning_line_marks').map((p) => p.getAttribute('stroke')),
+      bands: marks('g.mark-area.learning_band_marks').length,
+      dots: svg.querySelectorAll('g.mark-symbol.role-mark > path').length,
+      swatches,
+    };
+  });
+  if (learning.length === 0) {
+    expect(!drawn.figure && drawn.note, 'learning_curves.json is empty but the page has no #no-learning note (or draws #fig-learning)');
+    return;
+  }
+  if (!drawn.figure) { fail('missing figure #fig-learning'); return; }
+  const series = new Map();
+  for (const r of learning) {
+    const key = `${r.config}/${r.split}`;
+    const perSeed = series.get(key) ?? new Map();
+    perSeed.set(r.seed, (perSeed.get(r.seed) ?? 0) + 1);
+    series.set(key, perSeed);
+  }
+  const points = [...series.values()].reduce((a, perSeed) => a + Math.max(...perSeed.values()), 0);
+  expect(drawn.lines.length === series.size, `#fig-learning: ${drawn.lines.length} lines, expected ${series.size} (one per configuration and split)`);
+  expect(drawn.bands === series.size, `#fig-learning: ${drawn.bands} seed bands, expected ${series.size}`);
+  expect(drawn.dots === points, `#fig-learning: ${drawn.dots} validation dots, expected ${points}`);
+  expect(drawn.swatches.length === series.size, `table-learning: ${drawn.swatches.length} rows, expected ${series.size}`);
+  // The lines take the configurations' page colours (the swatches of the table beside them).
+  const hex = (c) => {
+    const m = /rgb\((\d+), (\d+), (\d+)\)/.exec(c ?? '');
+    return m ? '#' + m.slice(1).map((v) => Number(v).toString(16).padStart(2, '0')).join('') : (c ?? '').toLowerCase();
+  };
+  const want = [...new Set(drawn.swatches.map((s) => hex(s.colour)))].sort();
+  const got = [...new Set(drawn.lines.map(hex))].sort();
+  expect(JSON.stringify(want) === JSON.stringify(got), `#fig-learning: line colours ${got.join(' ')}, the configurations' ${want.join(' ')}`);
 }
 
 // The claims module's verdicts: per claim a badge of its verdict's class, symbol and text, each verdict its

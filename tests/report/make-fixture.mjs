@@ -320,6 +320,36 @@ function social() {
   return rows;
 }
 
+// Validation during training (learning_curves.json): every trained
+// configuration (VAE-HU evaluates VAE-HA's training), 5 validations, each
+// after the training episode passing a multiple of 2000 steps, then one at the
+// end; success saturating towards a per-configuration level, counts of 16
+// random and 24 scenario episodes.
+const LEARNED = { 'VAE-HA': [0.7, 0.85], 'VAE-ND': [0.15, 0.05], 'LSTM-HP': [0.5, 0.6], 'VAE-FOV-120': [0.55, 0.7], 'VAE-NG': [0.6, 0.75] };
+function learningCurves() {
+  const rows = [];
+  for (const [config, levels] of Object.entries(LEARNED)) {
+    for (const seed of TRAINING_SEEDS) {
+      const seedEffect = stream(`learning-seed/${config}`, seed).normal(0, 0.08);
+      for (const [s, split] of ['random', 'scenario'].entries()) {
+        const n = split === 'random' ? 16 : 24;
+        for (let k = 1; k <= 5; k++) {
+          const r = stream(`learning/${config}/${split}/seed${seed}`, k);
+          const step = k === 5 ? 10000 : 2000 * k + Math.floor(r.uniform(0, 150));
+          const p = Math.min(1, Math.max(0, (levels[s] + seedEffect) * (1 - Math.exp(-step / 3500)) + r.normal(0, 0.04)));
+          const success = Math.round(p * n);
+          const collision = Math.round((n - success) * r.uniform(0.3, 0.7));
+          rows.push({
+            config, seed, step, split, episodes: n, success: round(success / n), collision: round(collision / n),
+            timeout: round((n - success - collision) / n), mean_speed_mps: round(r.uniform(0.15, 0.4)), mean_return: round(r.normal(2, 3)),
+          });
+        }
+      }
+    }
+  }
+  return rows;
+}
+
 function writeJson(name, value) {
   const path = join(outDir, name);
   writeFileSync(`${path}.tmp`, JSON.stringify(value) + '\n');
@@ -343,4 +373,5 @@ writeJson('trajectories.json', trajectories());
 const table = episodeTable(rateRows, frechetRows);
 writeJson('claims.json', claimsResults(table));
 writeJson('aggregates.json', aggregates(table));
-process.stdout.write(`fixture: wrote 7 files (${TRAINING_SEEDS.length} training seeds) to ${outDir}\n`);
+writeJson('learning_curves.json', learningCurves());
+process.stdout.write(`fixture: wrote 8 files (${TRAINING_SEEDS.length} training seeds) to ${outDir}\n`);

@@ -110,6 +110,22 @@ const cases = [
     mutate: (d) => rmSync(join(d, 'aggregates.json')),
   },
   {
+    name: 'missing learning_curves.json', expect: ['learning_curves.json', 'missing'],
+    mutate: (d) => rmSync(join(d, 'learning_curves.json')),
+  },
+  {
+    name: 'learning-curve rates not adding up', expect: ['learning_curves.json', '[2]', 'expected 1'],
+    mutate: (d) => { const r = load(d, 'learning_curves.json'); r[2].timeout += 0.25; r[2].timeout = Math.min(1, r[2].timeout); r[2].success = Math.min(1, r[2].success + 0.25); save(d, 'learning_curves.json', r); },
+  },
+  {
+    name: 'learning-curve split unknown', expect: ['learning_curves.json', '[0].split', 'random'],
+    mutate: (d) => { const r = load(d, 'learning_curves.json'); r[0].split = 'demo'; save(d, 'learning_curves.json', r); },
+  },
+  {
+    name: 'duplicate validation', expect: ['learning_curves.json', '[1]', 'duplicate'],
+    mutate: (d) => { const r = load(d, 'learning_curves.json'); r[1] = { ...r[0] }; save(d, 'learning_curves.json', r); },
+  },
+  {
     name: 'f(t*) without t* in the aggregates', expect: ['aggregates.json', '.t_star', 'without the t*'],
     mutate: (d) => {
       const r = load(d, 'aggregates.json');

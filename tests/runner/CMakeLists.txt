@@ -36,3 +36,12 @@ target_compile_definitions(runner_predictor_tests PRIVATE
 add_dependencies(runner_predictor_tests runner)
 
 pernav_add_test(runner_png_tests SOURCES png_test.cpp LIBS pernav::runner_core PkgConfig::SPNG)
+
+# Issue 14: a short training whose validation success must rise, its curves in
+# validation.csv and on the MCAP log, the validation set apart from the evaluation's.
+pernav_add_test(runner_learning_tests SOURCES learning_test.cpp LIBS pernav::runner_core)
+target_compile_definitions(runner_learning_tests PRIVATE
+  PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>"
+  PERNAV_LEARNING_MANIFEST="${CMAKE_CURRENT_SOURCE_DIR}/data/learning.toml"
+  PERNAV_QUICK_MANIFEST="${PROJECT_SOURCE_DIR}/experiments/quick.toml")
+add_dependencies(runner_learning_tests runner)

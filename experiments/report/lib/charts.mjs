@@ -217,3 +217,56 @@ export async function distributionChart(rows, { field, title, domain, scenarios,
   };
   return toSvg(spec);
 }
+
+export const LEARNING_SPLITS = { random: 'random episodes (human modes 1–4)', scenario: 'demonstration scenarios (jittered starts)' };
+
+// Validation success over training steps, one panel per split: per
+// configuration (its page colour) the mean over training seeds as a line with
+// a dot per validation, and the band from the lowest to the highest seed.
+// summary: learningSummary()'s rows.
+export async function learningChart(summary, configs, colours) {
+  const values = summary.map((r) => ({ ...r, panel: LEARNING_SPLITS[r.split] }));
+  const panels = Object.keys(LEARNING_SPLITS).filter((s) => summary.some((r) => r.split === s)).map((s) => LEARNING_SPLITS[s]);
+  const present = configs.filter((c) => summary.some((r) => r.config === c));
+  const color = {
+    field: 'config', type: 'nominal', title: null, sort: present,
+    scale: { domain: present, range: present.map((c) => colours.get(c)) },
+    // One legend for both layers (the band's opacity would fade its symbols otherwise).
+    legend: { orient: 'top', direction: 'horizontal', symbolType: 'stroke', symbolStrokeWidth: 3, symbolOpacity: 1, labelLimit: 0 },
+  };
+  const x = { field: 'step', type: 'quantitative', title: 'training steps', axis: { format: '~s', grid: false, tickCount: 5 } };
+  const spec = {
+    $schema: 'https://vega.github.io/schema/vega-lite/v6.json',
+    data: { values },
+    facet: { column: { field: 'panel', type: 'nominal', sort: panels, title: null, header: { labelFontSize: 11 } } },
+    spacing: 16,
+    spec: {
+      width: 300,
+      height: 190,
+      layer: [
+        {
+          name: 'learning_band',
+          mark: { type: 'area', opacity: 0.18, line: false },
+          encoding: {
+            x, y: { field: 'success_min', type: 'quantitative', scale: { domain: [0, 1], nice: false } },
+            y2: { field: 'success_max' }, color,
+          },
+        },
+        {
+          name: 'learning_line',
+          mark: { type: 'line', strokeWidth: 2, point: { filled: true, size: 28 } },
+          encoding: {
+            x,
+            y: { field: 'success_mean', type: 'quantitative', title: 'validation success', axis: { format: '.0%', tickCount: 5 } },
+            color,
+            tooltip: [{ field: 'config' }, { field: 'step' }, { field: 'seeds', title: 'training seeds' },
+              { field: 'success_mean', title: 'mean', format: '.2f' }, { field: 'success_min', title: 'min', format: '.2f' },
+              { field: 'success_max', title: 'max', format: '.2f' }],
+          },
+        },
+      ],
+    },
+    config: baseConfig,
+  };
+  return toSvg(spec);
+}

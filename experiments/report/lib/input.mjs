@@ -458,6 +458,31 @@ function checkAggregates(doc) {
   return doc;
 }
 
+// learning_curves.json: the validations during training (runner/pipeline/src/report.cpp
+// reads them from the train jobs' validation.csv); empty when no training validated.
+function checkLearningCurves(rows) {
+  const c = checker('learning_curves.json');
+  const seen = new Set();
+  c.array(rows, '').forEach((r, k) => {
+    const p = `[${k}]`;
+    const config = c.string(...c.field(r, 'config', p));
+    const seed = c.number(...c.field(r, 'seed', p), { integer: true, min: 0 });
+    const step = c.number(...c.field(r, 'step', p), { integer: true, min: 0 });
+    const split = c.oneOf(...c.field(r, 'split', p), ['random', 'scenario']);
+    c.number(...c.field(r, 'episodes', p), { integer: true, min: 1 });
+    let sum = 0;
+    for (const outcome of ['success', 'collision', 'timeout']) sum += c.number(...c.field(r, outcome, p), { min: 0, max: 1 });
+    // validation.csv holds 4 decimals.
+    if (Math.abs(sum - 1) > 3e-4) c.err(p, `success + collision + timeout = ${sum}, expected 1`);
+    c.number(...c.field(r, 'mean_speed_mps', p), { min: 0 });
+    c.number(...c.field(r, 'mean_return', p));
+    const key = JSON.stringify([config, seed, step, split]);
+    if (seen.has(key)) c.err(p, `duplicate row for config ${config}, seed ${seed}, step ${step}, split ${split}`);
+    seen.add(key);
+  });
+  return rows;
+}
+
 // The training seed of a rates or frechet row (eval/NAME/seedI), required.
 function checkSeeds(file, rows) {
   const c = checker(file);
@@ -484,5 +509,6 @@ export function loadAnalysis(dir) {
     social: checkSocial(readJson(dir, 'social.json')),
     trajectories: checkTrajectories(readJson(dir, 'trajectories.json')),
     aggregates: checkAggregates(readJson(dir, 'aggregates.json')),
+    learningCurves: checkLearningCurves(readJson(dir, 'learning_curves.json')),
   };
 }

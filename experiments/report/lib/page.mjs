@@ -265,6 +265,35 @@ ${body}</table>
 ${links('frechet_summary', 'summary')}${links('frechet', 'per episode')}</section>`;
 }
 
+// Learning curves (issue 14): validation during training, per configuration.
+function learningSection(svg, summary, colours) {
+  if (svg === null) {
+    return `<section id="sec-learning"><h2>Learning curves (validation during training)</h2>
+<p class="note empty" id="no-learning">No training validated (train.eval_every = 0): learning_curves.json has no rows.</p></section>`;
+  }
+  // Per configuration and split: the first and the last validation.
+  const ends = [];
+  for (const r of summary) {
+    const last = ends[ends.length - 1];
+    if (last && last.config === r.config && last.split === r.split) last.last = r;
+    else ends.push({ config: r.config, split: r.split, first: r, last: r });
+  }
+  const band = (r) => `${pct(r.success_mean)} <span class="ci">[${pct(r.success_min)}, ${pct(r.success_max)}]</span>`;
+  const body = ends.map((e, k) => {
+    const sep = k > 0 && ends[k - 1].config !== e.config ? ' class="sep"' : '';
+    return `<tr${sep}><td class="t">${configName(e.config, colours)}</td><td class="t">${esc(e.split)}</td><td>${e.last.seeds}</td>`
+      + `<td>${e.last.validation}</td><td>${e.first.step}</td><td>${band(e.first)}</td><td>${e.last.step}</td><td>${band(e.last)}</td>`
+      + `<td>${pct(e.last.collision_mean)}</td><td>${pct(e.last.timeout_mean)}</td><td>${num(e.last.mean_speed_mps, 2)}</td></tr>`;
+  }).join('\n');
+  return `<section id="sec-learning"><h2>Learning curves (validation during training)</h2>
+<figure id="fig-learning">${svg}<figcaption>Validation success over training steps, per configuration: line and dots, the mean over training seeds; shaded band, the range from the lowest to the highest seed (min–max, not an interval).
+Every train.eval_every steps (after the training episode that passes them) and at the end, the policy drives, without exploration noise, a fixed seeded validation set that is the same for every configuration and seed and disjoint from the evaluation’s:
+random episodes per scene and human mode 1–4, and jittered starts around every demonstration. A configuration evaluated with another’s training (train_as, e.g. VAE-HU) has no curve of its own.</figcaption></figure>
+<table class="data" id="table-learning"><tr><th class="t">config</th><th class="t">split</th><th>seeds</th><th>validations</th><th>first at step</th><th>success [min, max]</th><th>last at step</th><th>success [min, max]</th><th>collision</th><th>timeout</th><th>speed / m/s</th></tr>
+${body}</table>
+${links('learning_summary', 'per validation, pooled over seeds')}${links('learning_curves', 'per seed')}</section>`;
+}
+
 function socialSection(summary, flat, colours) {
   const head = '<th>episodes</th><th>path length / m</th><th>time to goal / s</th><th>min. human distance / m</th><th>intimate (&lt; 0.45 m)</th><th>personal (&lt; 1.2 m)</th><th>path irregularity</th><th>mean jerk</th>';
   const cells = (r) => `<td>${r.episodes}</td><td>${num(r.path_length_m, 2)}</td><td>${num(r.time_to_goal_s, 1)}</td><td>${num(r.min_human_distance_m, 2)}</td>`
@@ -292,13 +321,14 @@ export function page(parts) {
 <body>
 ${header(run)}
 <main>
-<nav><a href="#sec-claims">Paper vs us</a><a href="#sec-aggregates">Aggregates</a><a href="#sec-trajectories">Trajectories</a><a href="#sec-rates">Rates</a><a href="#sec-frechet">Fréchet</a><a href="#sec-social">Social metrics</a><a href="tables/run.json">run.json</a></nav>
+<nav><a href="#sec-claims">Paper vs us</a><a href="#sec-aggregates">Aggregates</a><a href="#sec-trajectories">Trajectories</a><a href="#sec-rates">Rates</a><a href="#sec-frechet">Fréchet</a><a href="#sec-social">Social metrics</a><a href="#sec-learning">Learning curves</a><a href="tables/run.json">run.json</a></nav>
 ${claimsSection(parts.claims)}
 ${aggregateSection(parts.aggregateRows, parts.aggregateStats, parts.colours)}
 ${trajectorySection(parts.grid, parts.legend, parts.colours)}
 ${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows, parts.colours)}
 ${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run, parts.colours)}
 ${socialSection(parts.socialSummary, parts.socialRows, parts.colours)}
+${learningSection(parts.learningSvg, parts.learningSummary, parts.colours)}
 </main></body></html>
 `;
 }

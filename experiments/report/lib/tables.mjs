@@ -254,3 +254,43 @@ export function toCsv(rows, columns = rows.length ? Object.keys(rows[0]) : []) {
   };
   return [columns.join(','), ...rows.map((r) => columns.map((c) => cell(r[c])).join(','))].join('\r\n') + '\r\n';
 }
+
+// Learning curves per (config, split): the k-th validation of every training
+// seed pooled into one point (the seeds validate after the training episode
+// that passes each multiple of train.eval_every, so their steps differ by less
+// than an episode; `step` is their mean). Success: mean over the seeds and
+// the band from the lowest to the highest seed. Sorted by config (page
+// order), split, step.
+export function learningSummary(rows) {
+  const series = new Map();
+  for (const r of rows) {
+    const key = JSON.stringify([r.config, r.split, r.seed]);
+    if (!series.has(key)) series.set(key, []);
+    series.get(key).push(r);
+  }
+  const points = new Map();
+  for (const list of series.values()) {
+    list.sort((a, b) => a.step - b.step);
+    list.forEach((r, k) => {
+      const key = JSON.stringify([r.config, r.split, k]);
+      if (!points.has(key)) points.set(key, { config: r.config, split: r.split, index: k, rows: [] });
+      points.get(key).rows.push(r);
+    });
+  }
+  // Fixed decimals: the tables are compared byte for byte.
+  const mean = (xs) => Math.round(1e4 * (xs.reduce((a, x) => a + x, 0) / xs.length)) / 1e4;
+  const order = orderConfigs(rows.map((r) => r.config));
+  const splitOrder = ['random', 'scenario'];
+  return [...points.values()].map((p) => {
+    const success = p.rows.map((r) => r.success);
+    return {
+      config: p.config, split: p.split, validation: p.index + 1, seeds: p.rows.length,
+      step: Math.round(mean(p.rows.map((r) => r.step))),
+      episodes: p.rows.reduce((a, r) => a + r.episodes, 0),
+      success_mean: mean(success), success_min: Math.min(...success), success_max: Math.max(...success),
+      collision_mean: mean(p.rows.map((r) => r.collision)), timeout_mean: mean(p.rows.map((r) => r.timeout)),
+      mean_speed_mps: mean(p.rows.map((r) => r.mean_speed_mps)),
+    };
+  }).sort((a, b) => order.indexOf(a.config) - order.indexOf(b.config)
+    || splitOrder.indexOf(a.split) - splitOrder.indexOf(b.split) || a.validation - b.validation);
+}

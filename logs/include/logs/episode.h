@@ -69,6 +69,18 @@ struct TrainingPoint {
   double value = 0;
   bool operator==(const TrainingPoint&) const = default;
 };
+// One validation of a policy during training (issue 14's learning curves):
+// its rates over one split of the validation episodes at environment step
+// `step`, and the losses of the latest update then.
+struct ValidationPoint {
+  uint64_t step = 0, episode = 0;  // environment steps so far; the training episode just ended
+  std::string split;               // "random" (human modes 1-4) or "scenario" (around the demonstrations)
+  uint64_t episodes = 0;
+  double success = 0, collision = 0, timeout = 0;  // fractions of `episodes`
+  double mean_speed_mps = 0, mean_return = 0;
+  double critic_loss = 0, actor_loss = 0, bc_loss = 0, q_mean = 0;
+  bool operator==(const ValidationPoint&) const = default;
+};
 struct RunInfo {  // written as Metadata "pernav.run" and attachments
   std::string run_id, code_version, manifest_hash, configuration, checkpoint_hash;
   uint64_t seed = 0;
@@ -97,6 +109,8 @@ inline constexpr TopicDef kEpisodeStart{"/episode/start", "pernav.EpisodeStart"}
 inline constexpr TopicDef kEpisodeEnd{"/episode/end", "pernav.EpisodeEnd"};
 inline constexpr TopicDef kObservationHash{"/observation_hash", "pernav.ObservationHash"};
 inline constexpr TopicDef kTraining{"/training", "pernav.TrainingPoint"};
+// Registered by the first validation written: logs without one keep their bytes.
+inline constexpr TopicDef kValidation{"/training/validation", "pernav.ValidationPoint"};
 
 // JSON schema text (encoding "jsonschema") for a schema name above; throws
 // std::out_of_range for an unknown name.
@@ -120,6 +134,7 @@ std::string episode_start_json(uint64_t time_ns, const EpisodeStart& e);
 std::string episode_end_json(uint64_t time_ns, const EpisodeEnd& e);
 std::string observation_hash_json(uint64_t time_ns, uint32_t step, uint64_t hash);
 std::string training_point_json(uint64_t time_ns, const TrainingPoint& p);
+std::string validation_point_json(uint64_t time_ns, const ValidationPoint& p);
 
 std::string base64(std::span<const uint8_t> bytes);
 
@@ -133,6 +148,7 @@ class EpisodeLog {
   void step(const Step& s);
   void end(uint64_t time_ns, const EpisodeEnd& e);
   void training(uint64_t time_ns, const TrainingPoint& p);
+  void validation(uint64_t time_ns, const ValidationPoint& p);
   // Messages written per topic so far (the Node check compares these).
   const std::map<std::string, uint64_t>& message_counts() const { return counts_; }
 

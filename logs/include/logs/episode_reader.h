@@ -67,6 +67,12 @@ struct LoggedTrainingPoint {
   bool operator==(const LoggedTrainingPoint&) const = default;
 };
 
+struct LoggedValidationPoint {
+  uint64_t time_ns = 0;
+  ValidationPoint point;  // a null loss comes back as NaN
+  bool operator==(const LoggedValidationPoint&) const = default;
+};
+
 struct EpisodeLogContents {
   // Metadata "pernav.run" with the "manifest.toml" and "checkpoints.txt"
   // attachments folded in; absent when the log has no such metadata.
@@ -74,6 +80,7 @@ struct EpisodeLogContents {
   std::vector<Attachment> attachments;  // all of them, in file order (job.json included)
   std::vector<LoggedEpisode> episodes;  // in time order
   std::vector<LoggedTrainingPoint> training;
+  std::vector<LoggedValidationPoint> validation;  // /training/validation, in time order
   bool complete = true;  // false: ReadMode::recover stopped before the footer
   std::vector<std::string> problems;  // what recover mode skipped
 

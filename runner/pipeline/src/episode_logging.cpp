@@ -104,6 +104,11 @@ void EpisodeLogger::training(const logs::episode::TrainingPoint& point) {
   log_.training(training_time_ns_, point);
 }
 
+void EpisodeLogger::validation(const logs::episode::ValidationPoint& point) {
+  validation_time_ns_ = std::max(validation_time_ns_ + 1, last_time_ns_);
+  log_.validation(validation_time_ns_, point);
+}
+
 void EpisodeLogger::close() { writer_.close(); }
 
 }  // namespace runner

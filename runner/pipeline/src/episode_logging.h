@@ -25,6 +25,8 @@ class EpisodeLogger {
   void end(const EpisodeRecord& rec);
   // A training-curve point, stamped just after the last logged step.
   void training(const logs::episode::TrainingPoint& point);
+  // A validation's point (/training/validation), stamped the same way.
+  void validation(const logs::episode::ValidationPoint& point);
   void close();
   const std::map<std::string, uint64_t>& message_counts() const { return log_.message_counts(); }
 
@@ -34,7 +36,7 @@ class EpisodeLogger {
   logs::episode::EpisodeLog log_;
   std::string configuration_;
   double offset_s_ = 0.0;
-  uint64_t last_time_ns_ = 0, training_time_ns_ = 0;
+  uint64_t last_time_ns_ = 0, training_time_ns_ = 0, validation_time_ns_ = 0;
 };
 
 const char* outcome_name(world2d::Termination t);  // "success", "collision", "timeout"

@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "common/hash.h"
+#include "job_names.h"
+#include "validation.h"
 
 #ifndef PERNAV_SOURCE_DIR
 #error "PERNAV_SOURCE_DIR must name the source tree (it holds experiments/report)"
@@ -16,6 +18,28 @@
 namespace runner {
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+namespace {
+
+// The learning curves: every validation.csv of the run's train jobs, one row
+// per (configuration, training seed, step, split); empty when none validated.
+json learning_curves(const Graph& graph, const ArtifactStore& store) {
+  json rows = json::array();
+  for (const Job& job : graph.jobs()) {
+    const fs::path csv = store.dir(job) / "validation.csv";
+    if (job.stage != "train" || !fs::exists(csv)) continue;
+    const std::string config = job.params.at("controller").get<std::string>();
+    const int seed = job_names::eval_seed_index(job.name);
+    for (const logs::episode::ValidationPoint& p : read_validation_csv(csv)) {
+      rows.push_back({{"config", config}, {"seed", seed}, {"step", p.step}, {"split", p.split},
+                      {"episodes", p.episodes}, {"success", p.success}, {"collision", p.collision},
+                      {"timeout", p.timeout}, {"mean_speed_mps", p.mean_speed_mps}, {"mean_return", p.mean_return}});
+    }
+  }
+  return rows;
+}
+
+}  // namespace
 
 fs::path write_report(const Manifest& manifest, const Graph& graph, const ArtifactStore& store,
                       const RunSummary& summary) {
@@ -46,6 +70,7 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
                     {"wall_time_s", summary.wall_s},
                     {"stages", stage_rows}};
   write_file_atomic(input / "run.json", run.dump(2) + "\n");
+  write_file_atomic(input / "learning_curves.json", learning_curves(graph, store).dump(1) + "\n");
 
   const fs::path out = store.run_dir() / "report";
   const fs::path renderer = fs::path(PERNAV_SOURCE_DIR) / "experiments" / "report" / "render.mjs";

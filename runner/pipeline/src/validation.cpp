@@ -1,9 +1,14 @@
 #include "validation.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
+#include <stdexcept>
 
 #include "common/rng.h"
+#include "engine/graph.h"
+#include "episode_logging.h"
 #include "nav.h"
 
 namespace runner {
@@ -17,11 +22,6 @@ ValidationSpec validation_from_params(const nlohmann::json& p) {
   v.per_demo = j.at("per_demo").get<int>();
   v.seed = j.at("seed").get<uint64_t>();
   return v;
-}
-
-std::string validation_header() {
-  return "step,episode,split,episodes,success,collision,timeout,mean_speed_mps,mean_return,critic_loss,actor_loss,"
-         "bc_loss,q_mean\n";
 }
 
 namespace {
@@ -44,23 +44,50 @@ struct Tally {
     if (!r.steps.empty()) speed_sum += path_m / (double(r.steps.size()) * world2d::kControlDt_s);
     return_sum += r.return_sum;
   }
-};
 
-std::string row(int step, int episode, const char* split, const Tally& t, const learn::Td3UpdateStats& last) {
-  const double n = std::max(1, t.episodes);
-  char buf[320];
-  std::snprintf(buf, sizeof buf, "%d,%d,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.6g,%.6g,%.6g,%.6g\n", step, episode, split,
-                t.episodes, t.success / n, t.collision / n, t.timeout / n, t.speed_sum / n, t.return_sum / n,
-                last.critic_loss, last.actor_loss, last.bc_loss, last.q_mean);
-  return buf;
-}
+  logs::episode::ValidationPoint point(int step, int episode, const char* split,
+                                       const learn::Td3UpdateStats& last) const {
+    const double n = std::max(1, episodes);
+    return {uint64_t(step), uint64_t(episode), split, uint64_t(episodes), success / n, collision / n, timeout / n,
+            speed_sum / n, return_sum / n, last.critic_loss, last.actor_loss, last.bc_loss, last.q_mean};
+  }
+};
 
 }  // namespace
 
-std::string validate(const TrainSpec& spec, const std::vector<std::unique_ptr<raycast::DepthCamera>>& cameras,
-                     learn::Td3Agent& agent, const PolicyState& state_of, int step, int episode,
-                     const learn::Td3UpdateStats& last) {
+std::vector<ValidationEpisode> validation_episodes(const TrainSpec& spec) {
   const ValidationSpec& v = spec.validation;
+  std::vector<ValidationEpisode> out;
+  for (size_t s = 0; s < spec.nav.scenes.size(); ++s) {
+    for (int mode : v.human_modes) {
+      const std::string purpose = "validation/" + spec.nav.scenes[s].name + "/mode" + std::to_string(mode);
+      for (int i = 0; i < v.episodes; ++i) {
+        PlannedEpisode pe;
+        pe.scene = int(s);
+        pe.human_mode = mode;
+        pe.key = common::stream_key(v.seed, purpose, uint64_t(i));
+        out.push_back({int(s), "random", i, pe.key, episode_spec(spec.nav, pe)});
+      }
+    }
+  }
+  // Always jittered: the evaluation's first scenario episode starts where the demonstration did.
+  for (const ScenarioDemo& d : spec.replay_demos) {
+    for (int j = 0; j < v.per_demo; ++j) {
+      const uint64_t key = common::stream_key(v.seed, "validation-scenario/" + d.file, uint64_t(j));
+      world2d::EpisodeSpec es = d.spec;
+      es.start = jittered_start(spec.nav.scenes[size_t(d.scene)], *d.spec.start, key);
+      out.push_back({d.scene, "scenario", j, key, es});
+    }
+  }
+  return out;
+}
+
+std::vector<logs::episode::ValidationPoint> validate(const TrainSpec& spec,
+                                                     const std::vector<std::unique_ptr<raycast::DepthCamera>>& cameras,
+                                                     learn::Td3Agent& agent, const PolicyState& state_of, int step,
+                                                     int episode, const learn::Td3UpdateStats& last,
+                                                     EpisodeLogger& logger) {
+  const auto began = std::chrono::steady_clock::now();
   world2d::Episode world;
   std::vector<float> action;
   const Controller policy = [&](const world2d::Episode& e, const Observation& obs) {
@@ -70,28 +97,67 @@ std::string validate(const TrainSpec& spec, const std::vector<std::unique_ptr<ra
     return world2d::from_normalized(action[0], action[1]);
   };
   Tally random, scenario;
-  for (size_t s = 0; s < spec.nav.scenes.size(); ++s) {
-    for (int mode : v.human_modes) {
-      const std::string purpose = "validation/" + spec.nav.scenes[s].name + "/mode" + std::to_string(mode);
-      for (int i = 0; i < v.episodes; ++i) {
-        PlannedEpisode pe;
-        pe.scene = int(s);
-        pe.human_mode = mode;
-        pe.key = common::stream_key(v.seed, purpose, uint64_t(i));
-        random.add(rollout(world, *cameras[s], spec.nav.scenes[s], i, pe.key, episode_spec(spec.nav, pe), policy));
+  for (const ValidationEpisode& ve : validation_episodes(spec)) {
+    const world2d::Scene& scene = spec.nav.scenes[size_t(ve.scene)];
+    const EpisodeRecord r = rollout(world, *cameras[size_t(ve.scene)], scene, ve.index, ve.key, ve.spec, policy);
+    (ve.split == "random" ? random : scenario).add(r);
+  }
+  std::vector<logs::episode::ValidationPoint> points{random.point(step, episode, "random", last)};
+  if (scenario.episodes > 0) points.push_back(scenario.point(step, episode, "scenario", last));
+  for (const auto& p : points) logger.validation(p);
+  // The job log's wall time of each validation: what validating costs (docs/diagnosis.md).
+  std::printf("validation at step %d: %d episodes in %.1f s\n", step, random.episodes + scenario.episodes,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count());
+  return points;
+}
+
+std::string validation_header() {
+  return "step,episode,split,episodes,success,collision,timeout,mean_speed_mps,mean_return,critic_loss,actor_loss,"
+         "bc_loss,q_mean\n";
+}
+
+std::string validation_rows(const std::vector<logs::episode::ValidationPoint>& points) {
+  std::string out;
+  for (const auto& p : points) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf, "%llu,%llu,%s,%llu,%.4f,%.4f,%.4f,%.4f,%.4f,%.6g,%.6g,%.6g,%.6g\n",
+                  (unsigned long long)p.step, (unsigned long long)p.episode, p.split.c_str(),
+                  (unsigned long long)p.episodes, p.success, p.collision, p.timeout, p.mean_speed_mps, p.mean_return,
+                  p.critic_loss, p.actor_loss, p.bc_loss, p.q_mean);
+    out += buf;
+  }
+  return out;
+}
+
+std::vector<logs::episode::ValidationPoint> read_validation_csv(const std::filesystem::path& path) {
+  const std::string text = read_file(path);
+  std::istringstream lines(text);
+  std::string line;
+  auto fail = [&](int at, const std::string& what) {
+    throw std::runtime_error(path.string() + ":" + std::to_string(at) + ": " + what);
+  };
+  if (!std::getline(lines, line) || line + "\n" != validation_header()) fail(1, "not validation.csv's header");
+  std::vector<logs::episode::ValidationPoint> out;
+  for (int at = 2; std::getline(lines, line); ++at) {
+    std::vector<std::string> f;
+    std::istringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) f.push_back(c);
+    if (f.size() != 13) fail(at, std::to_string(f.size()) + " fields, expected 13");
+    auto number = [&](size_t i) {
+      size_t used = 0;
+      double v = 0;
+      try {
+        v = std::stod(f[i], &used);
+      } catch (const std::exception&) {
       }
-    }
+      if (used == 0 || used != f[i].size()) fail(at, "field " + std::to_string(i + 1) + " '" + f[i] + "' is not a number");
+      return v;
+    };
+    if (f[2] != "random" && f[2] != "scenario") fail(at, "split '" + f[2] + "', expected random or scenario");
+    out.push_back({uint64_t(number(0)), uint64_t(number(1)), f[2], uint64_t(number(3)), number(4), number(5),
+                   number(6), number(7), number(8), number(9), number(10), number(11), number(12)});
   }
-  for (const ScenarioDemo& d : spec.replay_demos) {
-    for (int j = 0; j < v.per_demo; ++j) {
-      const uint64_t key = common::stream_key(v.seed, "validation-scenario/" + d.file, uint64_t(j));
-      world2d::EpisodeSpec es = d.spec;
-      es.start = jittered_start(spec.nav.scenes[size_t(d.scene)], *d.spec.start, key);
-      scenario.add(rollout(world, *cameras[size_t(d.scene)], spec.nav.scenes[size_t(d.scene)], j, key, es, policy));
-    }
-  }
-  return row(step, episode, "random", random, last) +
-         (scenario.episodes > 0 ? row(step, episode, "scenario", scenario, last) : std::string());
+  return out;
 }
 
 }  // namespace runner

@@ -129,7 +129,7 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
                   total);
     episodes_csv += row;
     if (spec.validation.every_steps > 0 && (total >= next_validation || total >= spec.steps)) {
-      validation_csv += validate(spec, cameras, agent, state_of, total, k, last);
+      validation_csv += validation_rows(validate(spec, cameras, agent, state_of, total, k, last, logger));
       while (next_validation <= total) next_validation += spec.validation.every_steps;
     }
   }
