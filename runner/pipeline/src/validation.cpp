@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -88,6 +89,7 @@ std::vector<logs::episode::ValidationPoint> validate(const TrainSpec& spec,
                                                      int episode, const learn::Td3UpdateStats& last,
                                                      EpisodeLogger& logger) {
   const auto began = std::chrono::steady_clock::now();
+  const std::clock_t began_cpu = std::clock();
   world2d::Episode world;
   std::vector<float> action;
   const Controller policy = [&](const world2d::Episode& e, const Observation& obs) {
@@ -105,9 +107,13 @@ std::vector<logs::episode::ValidationPoint> validate(const TrainSpec& spec,
   std::vector<logs::episode::ValidationPoint> points{random.point(step, episode, "random", last)};
   if (scenario.episodes > 0) points.push_back(scenario.point(step, episode, "scenario", last));
   for (const auto& p : points) logger.validation(p);
-  // The job log's wall time of each validation: what validating costs (docs/diagnosis.md).
-  std::printf("validation at step %d: %d episodes in %.1f s\n", step, random.episodes + scenario.episodes,
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count());
+  // The job log's wall and CPU time of each validation, and the job's CPU time
+  // so far: what validating costs against training (docs/diagnosis.md).
+  const std::clock_t now_cpu = std::clock();
+  std::printf("validation at step %d: %d episodes in %.1f s (%.1f s CPU; the job so far: %.1f s CPU)\n", step,
+              random.episodes + scenario.episodes,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count(),
+              double(now_cpu - began_cpu) / CLOCKS_PER_SEC, double(now_cpu) / CLOCKS_PER_SEC);
   return points;
 }
 
