@@ -180,13 +180,14 @@ struct PendingStep {
   std::map<std::string_view, uint32_t> step_of;  // step number per topic that carries one
 
   bool complete() const { return robot_tf && robot_pose && action && reward && hash; }
-  LoggedStep fold() const {
+  LoggedStep fold(bool agreement) const {
     if (!robot_tf || !robot_pose) fail("the step lacks /tf/robot or /robot/pose");
     if (!action || !reward || !hash) fail("the step lacks its /action, /reward or /observation_hash");
-    if (!robot_tf->same_plane_pose(*robot_pose)) fail("/robot/pose and /tf/robot disagree");
+    if (agreement && !robot_tf->same_plane_pose(*robot_pose)) fail("/robot/pose and /tf/robot disagree");
     const int humans = int(bool(human_tf)) + int(bool(human_pose)) + int(bool(human_marker));
-    if (humans != 0 && humans != 3) fail("the human is on only some of /tf/human, /human/pose, /human/marker");
-    if (human_tf && (!human_tf->same_plane_pose(*human_pose) || !human_tf->same_plane_pose(*human_marker)))
+    if (agreement && humans != 0 && humans != 3) fail("the human is on only some of /tf/human, /human/pose, /human/marker");
+    if (agreement && human_tf &&
+        (!human_tf->same_plane_pose(*human_pose) || !human_tf->same_plane_pose(*human_marker)))
       fail("/tf/human, /human/pose and /human/marker disagree");
     LoggedStep s;
     s.time_ns = time_ns;
@@ -252,8 +253,8 @@ class Decoder {
     if (topic_ == kScene.topic) {
       if (o_.scene) ep.scene = scene_update(parse(text));
     } else if (topic_ == kCameraTf.topic) {
-      if (text != camera_transform_json(t)) fail("not the camera mounting EpisodeLog writes");
-    } else if (text != pose_in_frame_json(t, "world", ep.start.goal)) {
+      if (o_.agreement && text != camera_transform_json(t)) fail("not the camera mounting EpisodeLog writes");
+    } else if (o_.agreement && text != pose_in_frame_json(t, "world", ep.start.goal)) {
       fail("not the goal of the episode's /episode/start");
     }
   }
@@ -291,7 +292,7 @@ class Decoder {
     LoggedEpisode& ep = out_.episodes.back();
     LoggedStep s;
     try {
-      s = pending_->fold();
+      s = pending_->fold(o_.agreement);
     } catch (const EpisodeReadError& e) {
       fail("the step at log_time " + std::to_string(pending_->time_ns) + ": " + e.what());
     }

@@ -1,4 +1,4 @@
-// runner replay LOG --episode K: re-simulate one logged episode, check every step.
+// runner replay LOG --episode K: re-simulate one logged episode, compare every message.
 #include <cstdio>
 #include <cstdlib>
 
@@ -11,7 +11,7 @@ void register_replay(CLI::App& app) {
   static std::string log, manifest_dir, detail;
   static int episode = 0;
   static bool last = false;
-  CLI::App* cmd = app.add_subcommand("replay", "re-simulate an episode of a job's MCAP log and check it bit for bit");
+  CLI::App* cmd = app.add_subcommand("replay", "re-simulate an episode of a job's MCAP log and compare every message of it byte for byte");
   cmd->add_option("log", log, "MCAP log of a job")->required()->check(CLI::ExistingFile);
   cmd->add_option("--episode", episode, "episode index in the log")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--last", last, "the last episode in the log (instead of --episode)");
@@ -20,10 +20,11 @@ void register_replay(CLI::App& app) {
   cmd->callback([] {
     const ReplayResult r = replay_episode(log, last ? -1 : episode, manifest_dir, detail);
     if (r.bit_exact) {
-      std::printf("episode %d: bit-exact (%d steps)\n", r.episode, r.steps_compared);
+      std::printf("episode %d: bit-exact (%d steps, every one of its %d messages)\n", r.episode, r.steps_compared,
+                  r.messages_compared);
     } else {
-      std::printf("episode %d: differs at step %d in %s: %s\n", r.episode, r.first_differing_step, r.field.c_str(),
-                  r.detail.c_str());
+      std::printf("episode %d: differs at step %d in %s (%s): %s\n", r.episode, r.first_differing_step,
+                  r.topic.c_str(), r.field.c_str(), r.detail.c_str());
     }
     if (!detail.empty()) std::printf("wrote %s\n", detail.c_str());
     if (!r.bit_exact) std::exit(3);

@@ -36,3 +36,10 @@ target_compile_definitions(runner_predictor_tests PRIVATE
 add_dependencies(runner_predictor_tests runner)
 
 pernav_add_test(runner_png_tests SOURCES png_test.cpp LIBS pernav::runner_core PkgConfig::SPNG)
+
+# Replay against rewritten copies of a real sim job's log.
+pernav_add_test(runner_replay_tests SOURCES replay_test.cpp LIBS pernav::runner_core)
+target_compile_definitions(runner_replay_tests PRIVATE
+  PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>"
+  PERNAV_TEST_MANIFEST="${CMAKE_CURRENT_SOURCE_DIR}/data/machinery.toml")
+add_dependencies(runner_replay_tests runner)

@@ -270,7 +270,7 @@ TEST(Machinery, ReplayIsBitExactAndFindsTheFirstDifference) {
   }
   Result r = run("replay " + modified.string() + " --episode 1 --manifest-dir " + kManifest.parent_path().string());
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("differs at step 5 in observation: logged 0123456789abcdef"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("differs at step 5 in /observation_hash (xxh64): logged 0123456789abcdef"), std::string::npos) << r.output;
   Result other = run("replay " + modified.string() + " --episode 0 --manifest-dir " + kManifest.parent_path().string());
   EXPECT_EQ(other.exit_code, 0) << other.output;
   fs::remove_all(dir);

@@ -86,6 +86,10 @@ struct EpisodeReadOptions {
   bool depth = true;  // the depth frames are most of a log's bytes
   bool scene = true;
   bool check_crcs = true;
+  // false: the duplicated topics may disagree (a step's pose is /tf/robot's,
+  // the human's /tf/human's). Replay turns it off: it compares every message
+  // with its re-creation and names the one that differs.
+  bool agreement = true;
 };
 
 EpisodeLogContents read_episode_log(const Reader& reader, const EpisodeReadOptions& options = {});

@@ -95,8 +95,12 @@ void EpisodeLogger::end(const EpisodeRecord& rec) {
   e.outcome = outcome_name(rec.outcome);
   e.episode_return = rec.return_sum;
   log_.end(time_ns(duration_s) + 2, e);
+  skip(rec.steps.size());
+}
+
+void EpisodeLogger::skip(size_t steps) {
   // The next episode starts a second after this one ended.
-  offset_s_ += duration_s + 1.0;
+  offset_s_ += double(steps) * world2d::kControlDt_s + 1.0;
 }
 
 void EpisodeLogger::training(const logs::episode::TrainingPoint& point) {

@@ -23,6 +23,10 @@ class EpisodeLogger {
   void begin(const EpisodeRecord& start, const world2d::Scene& scene, const std::string& stage);
   void step(const StepRecord& step, const Observation& obs, bool with_depth);
   void end(const EpisodeRecord& rec);
+  // Moves the clock past an episode of `steps` steps without writing it, as
+  // end() does after writing one: replay re-creates episode k at the times
+  // the job wrote it by skipping the k episodes before it.
+  void skip(size_t steps);
   // A training-curve point, stamped just after the last logged step.
   void training(const logs::episode::TrainingPoint& point);
   void close();

@@ -1,5 +1,7 @@
 #include "pipeline/replay.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -7,12 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/hash.h"
 #include "datactl.h"
-#include "episode_logging.h"
-#include "engine/graph.h"
-#include "logs/mcap.h"
 #include "demos/demos.h"
+#include "engine/graph.h"
+#include "episode_logging.h"
+#include "logs/episode_reader.h"
+#include "logs/mcap.h"
 #include "nav.h"
 #include "plan.h"
 #include "sim.h"
@@ -20,17 +22,29 @@
 namespace runner {
 namespace fs = std::filesystem;
 using nlohmann::json;
+namespace episode_log = logs::episode;
 
 namespace {
 
-// What the log says about one step.
-struct LoggedStep {
-  std::optional<std::string> observation;
-  std::optional<std::pair<double, double>> robot, human, action;
-  std::optional<double> reward;
-};
+// What replay needs of the job that wrote the log.
+struct JobContext {
+  fs::path log;
+  json job;       // the job.json attachment
+  json job_file;  // RUN/jobs/KEY16.json when the log is inside its run folder, else null
+  fs::path manifest_dir;
+  std::string stage;
 
-json parse(const logs::Message& m) { return json::parse(m.data.begin(), m.data.end()); }
+  fs::path input_dir(const std::string& stage_name) const {
+    if (job_file.is_null()) {
+      throw std::runtime_error(log.string() + ": replaying a " + stage + " episode needs the job's inputs; keep the "
+                               "log inside its run folder");
+    }
+    for (const auto& [name, dir] : job_file.at("input_dirs").items()) {
+      if (name == stage_name || name.rfind(stage_name + "/", 0) == 0) return dir.get<std::string>();
+    }
+    throw std::runtime_error(log.string() + ": the job has no " + stage_name + " input");
+  }
+};
 
 // The job file of a log inside a run folder: RUN/artifacts/STAGE/KEY16/x.mcap
 // -> RUN/jobs/KEY16.json (it holds the manifest folder and the input paths).
@@ -45,199 +59,329 @@ json find_job_file(const fs::path& log, const json& job) {
   return json();
 }
 
-std::string pair_text(const std::pair<double, double>& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%.17g, %.17g)", p.first, p.second);
-  return buf;
+// Every planned file (an object with "file" and "sha256") in a job's parameters.
+void planned_files(const json& j, std::vector<std::string>& out) {
+  if (j.is_object() && j.contains("file") && j.contains("sha256") && j.at("file").is_string()) {
+    out.push_back(j.at("file").get<std::string>());
+  }
+  if (j.is_structured()) {
+    for (const auto& item : j) planned_files(item, out);
+  }
+}
+
+JobContext job_context(const fs::path& log, const episode_log::EpisodeLogContents& contents,
+                       const fs::path& manifest_dir) {
+  JobContext c;
+  c.log = log;
+  const logs::Attachment* a = contents.attachment("job.json");
+  if (!a) throw std::runtime_error(log.string() + ": no job.json attachment: not a runner job log");
+  c.job = json::parse(a->data.begin(), a->data.end());
+  c.stage = c.job.at("stage").get<std::string>();
+  c.job_file = find_job_file(log, c.job);
+  c.manifest_dir = !manifest_dir.empty() ? manifest_dir
+                   : c.job_file.is_null() ? fs::current_path()
+                                          : fs::path(c.job_file.at("manifest_dir").get<std::string>());
+  std::vector<std::string> files;
+  planned_files(c.job.value("params", json::object()), files);
+  for (const std::string& f : files) {
+    if (fs::exists(c.manifest_dir / f)) continue;
+    throw std::runtime_error(log.string() + ": the job's file " + f + " is not found from " + c.manifest_dir.string() +
+                             (manifest_dir.empty() ? "" : " (--manifest-dir)") +
+                             ": pass --manifest-dir with the folder of the manifest that planned the job");
+  }
+  return c;
+}
+
+// One episode re-run from the job's description.
+struct Recreated {
+  EpisodeRecord rec;
+  std::vector<std::pair<StepRecord, Observation>> steps;
+  world2d::Scene scene;
+  std::string configuration;  // as the stage names it in its log
+  int depth_every = 0;        // depth frames logged every k-th step (0: none)
+};
+
+StepHook keep_steps(Recreated& r) {
+  return [&r](const StepRecord& s, const Observation& obs) { r.steps.emplace_back(s, obs); };
+}
+
+Recreated recreate_sim(const JobContext& c, int episode) {
+  const SimSpec sim = sim_spec_from_params(c.job.at("params"), c.manifest_dir);
+  Recreated r;
+  r.scene = sim.scene;
+  r.configuration = sim.controller;
+  r.depth_every = sim.depth_every;
+  if (sim.controller == "td3") {
+    const TrainedDatactl datactl = load_datactl(c.input_dir("datactl"), c.manifest_dir);
+    r.rec = simulate_one(sim, episode, keep_steps(r), datactl_controller(*datactl.agent, datactl.spec));
+  } else {
+    r.rec = simulate_one(sim, episode, keep_steps(r));
+  }
+  return r;
+}
+
+// The policy changed while it trained: drive with the logged commands and
+// check that the world, the camera and the detection reproduce.
+Recreated recreate_training(const JobContext& c, int episode, const episode_log::LoggedEpisode& logged) {
+  const TrainSpec train = c.stage == "train" ? train_spec_from_params(c.job.at("params"), c.manifest_dir)
+                                             : datactl_spec_from_params(c.job.at("params"), c.manifest_dir).train;
+  const PlannedEpisode pe = train_episode(train, episode);
+  Recreated r;
+  r.scene = train.nav.scenes[size_t(pe.scene)];
+  r.configuration = train.nav.controller;
+  world2d::Episode ep;
+  raycast::DepthCamera camera(r.scene, camera_spec(train.nav));
+  size_t k = 0;
+  const Controller logged_commands = [&](const world2d::Episode&, const Observation&) {
+    if (k >= logged.steps.size()) return world2d::Action{};
+    const episode_log::Action& a = logged.steps[k++].action;
+    return world2d::Action{a.v_mps, a.omega_radps};
+  };
+  r.rec = rollout(ep, camera, r.scene, episode, pe.key, train_episode_spec(train, pe), logged_commands, keep_steps(r));
+  return r;
+}
+
+// A demonstration replays its own analytic commands.
+Recreated recreate_demonstration(const JobContext& c, int episode) {
+  const json& params = c.job.at("params");
+  const json& files = params.at("files");
+  if (episode >= int(files.size())) throw std::runtime_error(c.log.string() + ": no demonstration " + std::to_string(episode));
+  const fs::path file = c.manifest_dir / files[size_t(episode)].at("file").get<std::string>();
+  const demos::Demonstration demo = demos::load_demonstration(file.string());
+  Recreated r;
+  r.scene = load_scene_ref(files[size_t(episode)].at("scene"), c.manifest_dir);
+  r.configuration = "demonstration";
+  const demos::DrivenDemonstration driven = demos::drive(demo, r.scene);
+  raycast::CameraSpec cs;
+  cs.hfov_deg = params.at("camera_hfov_deg").get<double>();
+  raycast::DepthCamera camera(r.scene, cs);
+  world2d::Episode ep;
+  size_t k = 0;
+  const Controller commands = [&](const world2d::Episode&, const Observation&) { return driven.steps.at(k++).command; };
+  r.rec = rollout(ep, camera, r.scene, episode, demonstration_key(file), demonstration_episode_spec(demo, params),
+                  commands, keep_steps(r));
+  return r;
+}
+
+Recreated recreate_evaluation(const JobContext& c, int episode) {
+  const EvalSpec eval = eval_spec_from_params(c.job.at("params"), c.manifest_dir);
+  PlannedEpisode pe;
+  const world2d::EpisodeSpec ep_spec = eval_episode_spec(eval, episode, pe);
+  Recreated r;
+  r.scene = eval.nav.scenes[size_t(pe.scene)];
+  r.configuration = eval.nav.controller;
+  auto vae = load_vae(c.input_dir("vae"));
+  const auto agent = load_agent(c.input_dir("train"), c.manifest_dir);
+  world2d::Episode ep;
+  raycast::DepthCamera camera(r.scene, camera_spec(eval.nav));
+  const auto predictor = eval.nav.state.predicted_pose ? load_predictor(c.input_dir("predictor")) : nullptr;
+  r.rec = rollout(ep, camera, r.scene, episode, pe.key, ep_spec,
+                  policy_controller(*agent, *vae, eval.nav.state, predictor.get()), keep_steps(r));
+  return r;
+}
+
+Recreated recreate(const JobContext& c, int episode, const episode_log::LoggedEpisode& logged) {
+  if (c.stage == "sim") return recreate_sim(c, episode);
+  if (c.stage == "train" || c.stage == "datactl") return recreate_training(c, episode, logged);
+  if (c.stage == "demos") return recreate_demonstration(c, episode);
+  if (c.stage == "eval") return recreate_evaluation(c, episode);
+  throw std::runtime_error(c.log.string() + ": replay of stage '" + c.stage + "' is not supported");
+}
+
+// Writes the re-created episode as its stage did: after `before` (the step
+// counts of the episodes the log holds before it), so that its messages carry
+// the times the job gave them.
+void write_recreation(const fs::path& path, const JobContext& c, const Recreated& r,
+                      const std::vector<size_t>& before, bool every_depth) {
+  EpisodeLogger logger(path, c.job, r.configuration);
+  for (size_t steps : before) logger.skip(steps);
+  logger.begin(r.rec, r.scene, c.stage);
+  for (const auto& [s, obs] : r.steps) {
+    const long step = std::lround(s.t_s / world2d::kControlDt_s);
+    logger.step(s, obs, every_depth || (r.depth_every > 0 && step % r.depth_every == 0));
+  }
+  logger.end(r.rec);
+  logger.close();
+}
+
+// A file removed when replay is done with it.
+struct ScratchFile {
+  fs::path path;
+  explicit ScratchFile(const std::string& what)
+      : path(fs::temp_directory_path() / ("pernav-replay-" + std::to_string(::getpid()) + "-" + what + ".mcap")) {}
+  ~ScratchFile() {
+    std::error_code ec;
+    fs::remove(path, ec);
+  }
+};
+
+// One message of an episode, named by its log time and topic (a topic holds
+// one message per log time).
+struct Entry {
+  uint64_t time_ns = 0;
+  std::string topic;
+  const std::vector<uint8_t>* data = nullptr;
+  bool operator<(const Entry& o) const { return std::tie(time_ns, topic) < std::tie(o.time_ns, o.topic); }
+};
+
+std::vector<Entry> entries(const logs::ReadResult& all, uint64_t from_ns, uint64_t to_ns) {
+  std::map<uint16_t, std::string> topic;
+  for (const auto& [id, ch] : all.channels) topic[id] = ch.topic;
+  std::vector<Entry> out;
+  for (const logs::Message& m : all.messages) {
+    if (m.log_time_ns < from_ns || m.log_time_ns >= to_ns) continue;
+    const std::string& t = topic[m.channel_id];
+    if (t == episode_log::kTraining.topic) continue;  // training curves belong to the job, not the episode
+    out.push_back({m.log_time_ns, t, &m.data});
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The step numbers of an episode's log times (its start messages: step 0).
+std::map<uint64_t, int> step_times(const episode_log::LoggedEpisode& e) {
+  std::map<uint64_t, int> m;
+  for (const auto& s : e.steps) m[s.time_ns] = int(s.step);
+  return m;
+}
+
+int step_at(const std::map<uint64_t, int>& steps, uint64_t time_ns) {
+  auto it = steps.upper_bound(time_ns);
+  if (it == steps.begin()) return 0;
+  --it;
+  return it->first == time_ns ? it->second : it->second + 1;
+}
+
+std::string text_of(const std::vector<uint8_t>* d) { return d ? std::string(d->begin(), d->end()) : std::string(); }
+
+// The first leaf where two JSON values differ, as a path (`pose.position.x`),
+// with both values; depth images are compared pixel by pixel.
+std::string value_text(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+bool first_difference(const json& a, const json& b, const std::string& path, ReplayResult& r) {
+  auto found = [&](const std::string& where, const std::string& logged, const std::string& replayed) {
+    r.field = where.empty() ? "message" : where;
+    r.detail = "logged " + logged + ", replayed " + replayed;
+    return true;
+  };
+  if (a.type() != b.type()) return found(path, value_text(a), value_text(b));
+  if (a.is_object()) {
+    for (const auto& [key, value] : a.items()) {
+      const std::string p = path.empty() ? key : path + "." + key;
+      if (!b.contains(key)) return found(p, value.dump(), "nothing");
+      if (first_difference(value, b.at(key), p, r)) return true;
+    }
+    for (const auto& [key, value] : b.items()) {
+      if (!a.contains(key)) return found(path.empty() ? key : path + "." + key, "nothing", value.dump());
+    }
+    return false;
+  }
+  if (a.is_array()) {
+    for (size_t i = 0; i < a.size() && i < b.size(); ++i) {
+      if (first_difference(a[i], b[i], path + "[" + std::to_string(i) + "]", r)) return true;
+    }
+    if (a.size() != b.size()) {
+      return found(path, std::to_string(a.size()) + " items", std::to_string(b.size()) + " items");
+    }
+    return false;
+  }
+  if (a == b) return false;
+  if (path == "data" && a.is_string()) {
+    // A RawImage's pixels: name the first one that differs (16UC1, little-endian).
+    try {
+      const auto pa = episode_log::unbase64(a.get<std::string>()), pb = episode_log::unbase64(b.get<std::string>());
+      for (size_t i = 0; i < pa.size() && i < pb.size(); ++i) {
+        if (pa[i] == pb[i]) continue;
+        const size_t px = i / 2;
+        auto mm = [&](const std::vector<uint8_t>& d) { return std::to_string(d[2 * px] | d[2 * px + 1] << 8) + " mm"; };
+        return found("data, pixel " + std::to_string(px), mm(pa), mm(pb));
+      }
+    } catch (const episode_log::EpisodeReadError&) {
+    }
+  }
+  return found(path, value_text(a), value_text(b));
+}
+
+// Names what differs between two messages at the same time and topic.
+void describe_difference(const std::string& logged, const std::string& replayed, ReplayResult& r) {
+  const json a = json::parse(logged, nullptr, false), b = json::parse(replayed, nullptr, false);
+  if (!a.is_discarded() && !b.is_discarded() && first_difference(a, b, "", r)) return;
+  size_t i = 0;
+  while (i < logged.size() && i < replayed.size() && logged[i] == replayed[i]) ++i;
+  r.field = "byte " + std::to_string(i);
+  r.detail = "the JSON is " + std::string(a == b ? "equal" : "unreadable") + ", the bytes differ";
+}
+
+
+// Walks both episodes' messages in (time, topic) order to the first that
+// differs or that one side lacks.
+void compare(const std::vector<Entry>& a, const std::vector<Entry>& b, const std::map<uint64_t, int>& steps,
+             ReplayResult& result) {
+  size_t i = 0, j = 0;
+  for (; i < a.size() && j < b.size(); ++i, ++j) {
+    if (a[i] < b[j] || b[j] < a[i]) break;
+    if (*a[i].data != *b[j].data) {
+      result.first_differing_step = step_at(steps, a[i].time_ns);
+      result.topic = a[i].topic;
+      describe_difference(text_of(a[i].data), text_of(b[j].data), result);
+      return;
+    }
+    ++result.messages_compared;
+  }
+  if (i == a.size() && j == b.size()) {
+    result.bit_exact = true;
+    return;
+  }
+  const bool logged_extra = j == b.size() || (i < a.size() && a[i] < b[j]);
+  const Entry& e = logged_extra ? a[i] : b[j];
+  result.first_differing_step = step_at(steps, e.time_ns);
+  result.topic = e.topic;
+  result.field = "message";
+  result.detail = logged_extra ? "logged at " + std::to_string(e.time_ns) + " ns, not replayed"
+                               : "replayed at " + std::to_string(e.time_ns) + " ns, not in the log";
 }
 
 }  // namespace
 
-ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& manifest_dir_in,
+ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& manifest_dir,
                             const fs::path& detail_log) {
+  episode_log::EpisodeReadOptions options;
+  options.depth = false;
+  options.agreement = false;  // a disagreement is found below as the message that differs
   const logs::Reader reader(log);
-  const logs::ReadResult all = reader.read(logs::ReadMode::indexed);
-  json job;
-  for (const auto& a : all.attachments) {
-    if (a.name == "job.json") job = json::parse(a.data.begin(), a.data.end());
+  const episode_log::EpisodeLogContents contents = episode_log::read_episode_log(reader, options);
+  if (contents.episodes.empty()) throw std::runtime_error(log.string() + ": no episode in the log");
+  if (episode < 0) episode = int(contents.episodes.back().start.episode_index);
+  std::vector<size_t> before;  // the step counts of the episodes before it
+  size_t at = 0;
+  for (; at < contents.episodes.size() && contents.episodes[at].start.episode_index != uint64_t(episode); ++at) {
+    const auto& e = contents.episodes[at];
+    before.push_back(e.end ? e.end->steps : e.steps.size());
   }
-  if (job.is_null()) throw std::runtime_error(log.string() + ": no job.json attachment: not a runner job log");
-  const std::string stage = job.at("stage").get<std::string>();
-
-  // The episode's time window: from its start message to the next one.
-  std::map<uint16_t, std::string> topic;
-  for (const auto& [id, ch] : all.channels) topic[id] = ch.topic;
-  uint64_t t0 = UINT64_MAX, t1 = UINT64_MAX;
-  int episodes_in_log = 0;
-  if (episode < 0) {  // the last episode of the log
-    for (const auto& m : all.messages) {
-      if (topic[m.channel_id] == logs::episode::kEpisodeStart.topic) {
-        episode = std::max(episode, parse(m).at("episode_index").get<int>());
-      }
-    }
-  }
-  for (const auto& m : all.messages) {
-    if (topic[m.channel_id] != logs::episode::kEpisodeStart.topic) continue;
-    const int k = parse(m).at("episode_index").get<int>();
-    ++episodes_in_log;
-    if (k == episode) t0 = m.log_time_ns;
-    else if (k == episode + 1) t1 = m.log_time_ns;
-  }
-  if (t0 == UINT64_MAX) {
+  if (at == contents.episodes.size()) {
     throw std::runtime_error(log.string() + ": no episode " + std::to_string(episode) + " (the log has " +
-                             std::to_string(episodes_in_log) + ")");
+                             std::to_string(contents.episodes.size()) + ")");
   }
-  std::map<int, LoggedStep> logged;
-  for (const auto& m : all.messages) {
-    if (m.log_time_ns < t0 || m.log_time_ns >= t1) continue;
-    const std::string& t = topic[m.channel_id];
-    if (t == logs::episode::kObservationHash.topic) {
-      const json j = parse(m);
-      logged[j.at("step").get<int>()].observation = j.at("xxh64").get<std::string>();
-    } else if (t == logs::episode::kAction.topic) {
-      const json j = parse(m);
-      logged[j.at("step").get<int>()].action = {j.at("v_mps").get<double>(), j.at("omega_radps").get<double>()};
-    } else if (t == logs::episode::kReward.topic) {
-      const json j = parse(m);
-      logged[j.at("step").get<int>()].reward = j.at("reward").get<double>();
-    }
-  }
-  // Poses carry no step number: their times do (step k at t0 + k dt + 1 ns).
-  for (const auto& m : all.messages) {
-    if (m.log_time_ns < t0 || m.log_time_ns >= t1) continue;
-    const std::string& t = topic[m.channel_id];
-    const bool robot = t == logs::episode::kRobotTf.topic, human = t == logs::episode::kHumanTf.topic;
-    if (!robot && !human) continue;
-    const json j = parse(m);
-    const int k = int(std::llround(double(m.log_time_ns - t0 - 1) * 1e-9 / world2d::kControlDt_s));
-    const std::pair<double, double> xy{j.at("translation").at("x").get<double>(),
-                                       j.at("translation").at("y").get<double>()};
-    (robot ? logged[k].robot : logged[k].human) = xy;
-  }
+  const episode_log::LoggedEpisode& logged = contents.episodes[at];
+  const JobContext context = job_context(log, contents, manifest_dir);
+  const Recreated r = recreate(context, episode, logged);
+  if (!detail_log.empty()) write_recreation(detail_log, context, r, {}, true);
 
-  const json job_file = find_job_file(log, job);
-  const fs::path manifest_dir = !manifest_dir_in.empty()   ? manifest_dir_in
-                                : job_file.is_null() ? fs::current_path()
-                                                     : fs::path(job_file.at("manifest_dir").get<std::string>());
-  auto input_dir = [&](const std::string& stage_name) -> fs::path {
-    if (job_file.is_null()) {
-      throw std::runtime_error(log.string() + ": replaying a " + stage + " episode needs the job's inputs; keep the "
-                               "log inside its run folder");
-    }
-    for (const auto& [name, dir] : job_file.at("input_dirs").items()) {
-      if (name == stage_name || name.rfind(stage_name + "/", 0) == 0) return dir.get<std::string>();
-    }
-    throw std::runtime_error(log.string() + ": the job has no " + stage_name + " input");
-  };
+  const ScratchFile scratch(std::to_string(episode));
+  write_recreation(scratch.path, context, r, before, false);
+  const logs::Reader replayed_reader(scratch.path);
+  const episode_log::LoggedEpisode replayed =
+      episode_log::read_episode_log(replayed_reader, options).episodes.at(0);
 
+  const uint64_t to_ns = at + 1 < contents.episodes.size() ? contents.episodes[at + 1].start_time_ns : UINT64_MAX;
+  const logs::ReadResult logged_all = reader.read(logs::ReadMode::indexed);
+  const logs::ReadResult replayed_all = replayed_reader.read(logs::ReadMode::indexed);
+  const std::vector<Entry> a = entries(logged_all, logged.start_time_ns, to_ns);
+  const std::vector<Entry> b = entries(replayed_all, 0, UINT64_MAX);
   ReplayResult result;
   result.episode = episode;
-  std::vector<std::pair<StepRecord, Observation>> replayed;
-  const StepHook keep = [&](const StepRecord& s, const Observation& obs) { replayed.emplace_back(s, obs); };
-  EpisodeRecord rec;
-  const world2d::Scene* scene = nullptr;
-  std::unique_ptr<SimSpec> sim;
-  std::unique_ptr<TrainSpec> train;
-  std::unique_ptr<EvalSpec> eval;
-  std::unique_ptr<world2d::Scene> owned_scene;
-  if (stage == "sim") {
-    sim = std::make_unique<SimSpec>(sim_spec_from_params(job.at("params"), manifest_dir));
-    if (sim->controller == "td3") {
-      const TrainedDatactl datactl = load_datactl(input_dir("datactl"), manifest_dir);
-      rec = simulate_one(*sim, episode, keep, datactl_controller(*datactl.agent, datactl.spec));
-    } else {
-      rec = simulate_one(*sim, episode, keep);
-    }
-    scene = &sim->scene;
-  } else if (stage == "train" || stage == "datactl") {
-    // The policy changed while it trained: drive with the logged actions and
-    // check that the world, the camera and the detection reproduce.
-    train = std::make_unique<TrainSpec>(stage == "train"
-                                            ? train_spec_from_params(job.at("params"), manifest_dir)
-                                            : datactl_spec_from_params(job.at("params"), manifest_dir).train);
-    const PlannedEpisode pe = train_episode(*train, episode);
-    scene = &train->nav.scenes[size_t(pe.scene)];
-    world2d::Episode ep;
-    raycast::DepthCamera camera(*scene, camera_spec(train->nav));
-    int k = 0;
-    const Controller logged_actions = [&](const world2d::Episode&, const Observation&) {
-      auto it = logged.find(k++);
-      if (it == logged.end() || !it->second.action) return world2d::Action{};
-      return world2d::Action{it->second.action->first, it->second.action->second};
-    };
-    rec = rollout(ep, camera, *scene, episode, pe.key, train_episode_spec(*train, pe), logged_actions, keep);
-  } else if (stage == "demos") {
-    // A demonstration replays its own analytic commands.
-    const json& files = job.at("params").at("files");
-    if (episode >= int(files.size())) throw std::runtime_error(log.string() + ": no demonstration " + std::to_string(episode));
-    const fs::path file = manifest_dir / files[size_t(episode)].at("file").get<std::string>();
-    const demos::Demonstration demo = demos::load_demonstration(file.string());
-    owned_scene = std::make_unique<world2d::Scene>(load_scene_ref(files[size_t(episode)].at("scene"), manifest_dir));
-    scene = owned_scene.get();
-    const demos::DrivenDemonstration driven = demos::drive(demo, *scene);
-    raycast::CameraSpec cs;
-    cs.hfov_deg = job.at("params").at("camera_hfov_deg").get<double>();
-    raycast::DepthCamera camera(*scene, cs);
-    world2d::Episode ep;
-    size_t k = 0;
-    const Controller commands = [&](const world2d::Episode&, const Observation&) { return driven.steps.at(k++).command; };
-    rec = rollout(ep, camera, *scene, episode, demonstration_key(file),
-                  demonstration_episode_spec(demo, job.at("params")), commands, keep);
-  } else if (stage == "eval") {
-    eval = std::make_unique<EvalSpec>(eval_spec_from_params(job.at("params"), manifest_dir));
-    PlannedEpisode pe;
-    const world2d::EpisodeSpec ep_spec = eval_episode_spec(*eval, episode, pe);
-    scene = &eval->nav.scenes[size_t(pe.scene)];
-    const fs::path vae_dir = input_dir("vae"), train_dir = input_dir("train");
-    auto vae = load_vae(vae_dir);
-    const auto agent = load_agent(train_dir, manifest_dir);
-    world2d::Episode ep;
-    raycast::DepthCamera camera(*scene, camera_spec(eval->nav));
-    const auto predictor = eval->nav.state.predicted_pose ? load_predictor(input_dir("predictor")) : nullptr;
-    rec = rollout(ep, camera, *scene, episode, pe.key, ep_spec,
-                  policy_controller(*agent, *vae, eval->nav.state, predictor.get()), keep);
-  } else {
-    throw std::runtime_error(log.string() + ": replay of stage '" + stage + "' is not supported");
-  }
-  if (!detail_log.empty()) {
-    EpisodeLogger d(detail_log, job, "replay of " + log.filename().string());
-    d.begin(rec, *scene, stage);
-    for (const auto& [s, obs] : replayed) d.step(s, obs, true);
-    d.end(rec);
-    d.close();
-  }
-
-  if (replayed.size() != logged.size()) {
-    result.first_differing_step = int(std::min(replayed.size(), logged.size()));
-    result.field = "episode length";
-    result.detail = "logged " + std::to_string(logged.size()) + " steps, replayed " + std::to_string(replayed.size());
-  }
-  for (size_t k = 0; k < replayed.size() && k < logged.size(); ++k) {
-    const StepRecord& s = replayed[k].first;
-    const LoggedStep& l = logged[int(k)];
-    auto differ = [&](const std::string& field, const std::string& a, const std::string& b) {
-      if (result.field.empty() || int(k) < result.first_differing_step) {
-        result.first_differing_step = int(k);
-        result.field = field;
-        result.detail = "logged " + a + ", replayed " + b;
-      }
-      return true;
-    };
-    ++result.steps_compared;
-    const std::string obs = common::to_hex(s.observation_hash);
-    const std::pair<double, double> robot{s.robot.x, s.robot.y}, human{s.human.x, s.human.y},
-        action{s.action.v_mps, s.action.omega_rps};
-    if (l.observation != obs && differ("observation", l.observation.value_or("none"), obs)) break;
-    if (l.robot != robot && differ("robot position", l.robot ? pair_text(*l.robot) : "none", pair_text(robot))) break;
-    if (s.human_present && l.human != human &&
-        differ("human position", l.human ? pair_text(*l.human) : "none", pair_text(human)))
-      break;
-    if (l.action != action && differ("action", l.action ? pair_text(*l.action) : "none", pair_text(action))) break;
-    if (l.reward != s.reward &&
-        differ("reward", l.reward ? std::to_string(*l.reward) : "none", std::to_string(s.reward)))
-      break;
-  }
-  result.bit_exact = result.field.empty();
+  result.steps_compared = int(r.steps.size());
+  compare(a, b, step_times(replayed), result);
   return result;
 }
 

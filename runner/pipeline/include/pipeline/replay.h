@@ -1,6 +1,8 @@
 // Replay: re-create one episode of a job's log from what the log says (the
-// job description attached as job.json, the episode's index), re-simulate it
-// and compare every logged step.
+// job description attached as job.json, the episode's index), re-simulate it,
+// write it as the job did and compare every message of the episode's time
+// window byte for byte, topic by topic (the /training curve points excepted:
+// they come from the learner, not the episode).
 #pragma once
 
 #include <filesystem>
@@ -12,9 +14,11 @@ namespace runner {
 struct ReplayResult {
   int episode = 0;  // the episode replayed
   bool bit_exact = false;
-  int steps_compared = 0;
-  int first_differing_step = -1;
-  std::string field;   // what differed first: "observation", "robot position", "action", ...
+  int steps_compared = 0;     // steps re-created
+  int messages_compared = 0;  // messages found equal
+  int first_differing_step = -1;  // the episode-start messages count as step 0, its end as the step after the last
+  std::string topic;   // where the first difference is: "/robot/pose", "/camera/depth", ...
+  std::string field;   // the JSON field in it ("pose.position.x", "data, pixel 517") or "message" (one side lacks it)
   std::string detail;  // logged vs replayed values
 };
 
