@@ -38,9 +38,11 @@ struct Loaded {
   fs::path run_dir;
 };
 
-Loaded load(const ManifestArgs& a) {
+// check_inputs: parse the scenes and demonstrations the jobs read first (run, status).
+Loaded load(const ManifestArgs& a, bool check_inputs = false) {
   Manifest m = load_manifest(a.manifest, a.overrides);
   Graph g = plan(m);
+  if (check_inputs) check_job_inputs(g, m.dir());
   fs::path run_dir = a.out.empty() ? fs::path("runs") / m.get<std::string>("run.name") : fs::path(a.out);
   return {std::move(m), std::move(g), run_dir};
 }
@@ -68,7 +70,7 @@ void register_run(CLI::App& app) {
   cmd->add_flag("--json", json, "machine-readable JSON lines on stdout");
   cmd->add_flag("--plain", plain, "progress as plain lines every 10 s (no terminal redraws)");
   cmd->callback([] {
-    Loaded l = load(args);
+    Loaded l = load(args, true);
     ArtifactStore store(l.run_dir);
     fs::create_directories(l.run_dir);
     write_file_atomic(l.run_dir / "manifest.resolved.txt", l.manifest.canonical());
@@ -93,7 +95,7 @@ void register_status(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("status", "show done / pending / failed jobs per stage");
   add_manifest_args(cmd, args);
   cmd->callback([] {
-    Loaded l = load(args);
+    Loaded l = load(args, true);
     ArtifactStore store(l.run_dir);
     struct Counts { int done = 0, pending = 0, damaged = 0, failed = 0; };
     std::map<std::string, Counts> per_stage;

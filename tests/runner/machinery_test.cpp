@@ -366,18 +366,73 @@ TEST(Machinery, DemonstrationBufferFeedsBehaviourCloning) {
   fs::remove_all(dir);
 }
 
-TEST(Machinery, ACollidingDemonstrationFailsItsJobWithFileAndTime) {
+namespace {
+// `run` and `status` of a manifest whose inputs are bad: both exit 2 with
+// `message` before anything is written.
+void expect_refused_up_front(const std::string& manifest_and_sets, const fs::path& out, const std::string& message) {
+  for (const std::string command : {"run --plain ", "status "}) {
+    Result r = run(command + manifest_and_sets + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << command << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << command << r.output;
+    EXPECT_EQ(r.output.find("started"), std::string::npos) << command << r.output;
+    EXPECT_FALSE(fs::exists(out)) << command << r.output;
+  }
+}
+
+std::string demonstration_text() {
+  return runner::read_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml");
+}
+}  // namespace
+
+TEST(Machinery, ACollidingDemonstrationStopsTheRunBeforeAnyJobWithFileAndTime) {
   const fs::path dir = fresh_dir("bad_demo");
   fs::create_directories(dir);
-  std::string text = runner::read_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml");
+  std::string text = demonstration_text();
   // The person now stands on the drawn path.
   text.replace(text.find("position = [1.1, 3.7]"), 21, "position = [2.95, 3.0]");
   std::ofstream(dir / "bad.toml") << text;
   const fs::path manifest = demos_manifest(dir, {"bad.toml"});
-  Result r = run("run " + manifest.string() + " --out " + (dir / "run").string() + " --plain");
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("FAILED demos/with_goal_distance"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("bad.toml: t="), std::string::npos) << r.output;
+  expect_refused_up_front(manifest.string(), dir / "run", (dir / "bad.toml").string() + ": t=");
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, ADemonstrationThroughAWallStopsTheRunBeforeAnyJob) {
+  const fs::path dir = fresh_dir("wall_demo");
+  fs::create_directories(dir);
+  std::string text = demonstration_text();
+  // Eastwards out of the office, between the bookshelf and the cabinet.
+  const size_t at = text.find("path = [");
+  text.replace(at, text.find('\n', at) - at, "path = [[1.9, 4.45], [3.0, 4.0], [4.5, 4.0], [5.5, 4.0], [6.6, 4.0]]");
+  std::ofstream(dir / "wall.toml") << text;
+  const fs::path manifest = demos_manifest(dir, {"wall.toml"});
+  expect_refused_up_front(manifest.string(), dir / "run",
+                          (dir / "wall.toml").string() + ": t=10.50 s (step 104): collision with wall");
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, FurnitureOutsideTheWallsStopsTheRunBeforeAnyJob) {
+  const fs::path dir = fresh_dir("bad_scene");
+  fs::create_directories(dir / "scenes");
+  std::string text = runner::read_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/scenes/office.toml");
+  text.replace(text.find("center = [5.75, 2.8]"), 20, "center = [6.5, 2.8]");  // the bookshelf, through the east wall
+  std::ofstream(dir / "scenes" / "office.toml") << text;
+  expect_refused_up_front(kManifest.string() + " --set scenes.dir=" + (dir / "scenes").string(), dir / "run",
+                          (dir / "scenes" / "office.toml").string() +
+                              ":29: furniture[2].box: 'bookshelf' has vertex (6.25, 2) outside the walls");
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, AMissingSceneIsReportedWithTheOtherManifestErrorsAndItsLine) {
+  const fs::path dir = fresh_dir("missing_scene");
+  fs::create_directories(dir);
+  std::ofstream(dir / "m.toml") << "include = [\"" + kManifest.string() +
+                                       "\"]\n[scenes]\nuse = [\"office\", \"nowhere\"]\n[vae]\nlr = \"x\"\n";
+  expect_refused_up_front((dir / "m.toml").string(), dir / "run", (dir / "m.toml").string() + ":5: vae.lr: expected a number");
+  const Result r = run("run " + (dir / "m.toml").string() + " --out " + (dir / "run").string());
+  EXPECT_NE(r.output.find((dir / "m.toml").string() + ":3: scenes.use: no scene file " +
+                          (fs::path(PERNAV_SOURCE_DIR) / "experiments/scenes/nowhere.toml").lexically_normal().string()),
+            std::string::npos)
+      << r.output;
   fs::remove_all(dir);
 }
 

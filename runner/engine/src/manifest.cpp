@@ -225,7 +225,8 @@ std::string key_type_name(KeyType type) {
   return "?";
 }
 
-Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::vector<std::string>& overrides) {
+Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::vector<std::string>& overrides,
+                        const Check& owner_check) {
   Reader reader;
   reader.top_dir = fs::absolute(file).parent_path();
   reader.read(file, file.string());
@@ -341,6 +342,7 @@ Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::v
       }
     }
   }
+  if (owner_check) owner_check(m, problems);
   if (!problems.empty()) throw ManifestError(problems);
   return m;
 }

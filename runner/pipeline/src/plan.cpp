@@ -12,12 +12,30 @@ namespace runner {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json scene_ref(const Manifest& m, const std::string& name) {
-  const fs::path rel = fs::path(m.get<std::string>("scenes.dir")) / (name + ".toml");
-  const fs::path file = m.dir() / rel;
-  if (!fs::is_regular_file(file)) {
-    throw ManifestError({m.file().string() + ": scenes.use: no scene file " + file.string()});
+namespace {
+fs::path scene_file(const Manifest& m, const std::string& name) {
+  return fs::path(m.get<std::string>("scenes.dir")) / (name + ".toml");
+}
+std::string no_scene_file(const Manifest& m, const fs::path& file) {
+  const ManifestValue& v = m.values().at("scenes.use");
+  return v.file + (v.line ? ":" + std::to_string(v.line) : "") + ": scenes.use: no scene file " + file.lexically_normal().string();
+}
+}  // namespace
+
+void missing_scenes(const Manifest& m, std::vector<std::string>& problems) {
+  if (!m.has("scenes.use") || !m.has("scenes.dir")) return;
+  // A scenes.dir that failed validation left its default here, which may not exist: its own error says it.
+  if (!fs::is_directory(m.dir() / m.get<std::string>("scenes.dir"))) return;
+  for (const std::string& name : m.get<std::vector<std::string>>("scenes.use")) {
+    const fs::path file = m.dir() / scene_file(m, name);
+    if (!fs::is_regular_file(file)) problems.push_back(no_scene_file(m, file));
   }
+}
+
+json scene_ref(const Manifest& m, const std::string& name) {
+  const fs::path rel = scene_file(m, name);
+  const fs::path file = m.dir() / rel;
+  if (!fs::is_regular_file(file)) throw ManifestError({no_scene_file(m, file)});
   return {{"name", name}, {"file", rel.lexically_normal().string()}, {"sha256", sha256_file(file)}};
 }
 
@@ -31,6 +49,16 @@ fs::path planned_file(const json& ref, const fs::path& manifest_dir) {
 
 world2d::Scene load_scene_ref(const json& ref, const fs::path& manifest_dir) {
   return world2d::load_scene(planned_file(ref, manifest_dir).string());
+}
+
+DrivenFile drive_demonstration(const json& ref, const fs::path& manifest_dir) {
+  DrivenFile d;
+  d.file = planned_file(ref, manifest_dir);
+  d.demo = demos::load_demonstration(d.file.string());
+  d.scene = load_scene_ref(ref.at("scene"), manifest_dir);
+  d.driven = demos::drive(d.demo, d.scene);
+  demos::check(d.demo, d.driven, d.scene);
+  return d;
 }
 
 json demonstration_refs(const Manifest& m, const std::vector<std::string>& wanted, const std::string& key) {

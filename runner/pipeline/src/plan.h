@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "demos/demos.h"
 #include "engine/graph.h"
 #include "engine/manifest.h"
 #include "pipeline/pipeline.h"
@@ -77,5 +78,21 @@ std::filesystem::path planned_file(const nlohmann::json& ref, const std::filesys
 // Loads a scene named in job parameters as {name, file, sha256}, the file
 // relative to manifest_dir; throws if the file changed since planning.
 world2d::Scene load_scene_ref(const nlohmann::json& ref, const std::filesystem::path& manifest_dir);
+
+// Manifest::Check: every scenes.use name without its file in scenes.dir,
+// at the line of scenes.use (reported with the manifest's other problems).
+void missing_scenes(const Manifest& m, std::vector<std::string>& problems);
+
+// A planned demonstration ({file, sha256, scene}) loaded, driven through its
+// scene with its analytic commands and checked (demos::check): what the demos
+// stage learns from, and what check_job_inputs() tries before a run starts.
+// Throws "FILE: t=T s (step K): problem".
+struct DrivenFile {
+  std::filesystem::path file;
+  demos::Demonstration demo;
+  world2d::Scene scene;
+  demos::DrivenDemonstration driven;
+};
+DrivenFile drive_demonstration(const nlohmann::json& ref, const std::filesystem::path& manifest_dir);
 
 }  // namespace runner

@@ -67,7 +67,7 @@ const StageTable& stage_table() {
 }
 
 Manifest load_manifest(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-  return Manifest::load(file, manifest_schema(), overrides);
+  return Manifest::load(file, manifest_schema(), overrides, missing_scenes);
 }
 
 }  // namespace runner

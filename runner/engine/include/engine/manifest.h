@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -56,8 +57,12 @@ class Manifest {
  public:
   // Reads, merges includes and overrides ("key=value", value in TOML syntax,
   // bare words taken as strings), validates. Throws ManifestError.
+  // `check` adds the problems only its owner can see (e.g. a named file that
+  // is missing) to the others, so that all are reported at once; it sees the
+  // values that passed validation (a failed one is absent, its default stands in).
+  using Check = std::function<void(const Manifest&, std::vector<std::string>& problems)>;
   static Manifest load(const std::filesystem::path& file, const Schema& schema,
-                       const std::vector<std::string>& overrides = {});
+                       const std::vector<std::string>& overrides = {}, const Check& check = {});
 
   const std::filesystem::path& file() const { return file_; }
   // Absolute (taken at load), so that a manifest named without a folder ("ci.toml") has one.

@@ -27,6 +27,13 @@ Manifest load_manifest(const std::filesystem::path& file, const std::vector<std:
 // The job graph of a manifest.
 Graph plan(const Manifest& manifest);
 
+// Parses every scene and demonstration file the graph's jobs name and drives
+// each demonstration through its scene as the demos stage does, so that bad
+// contents stop a run before anything is written: one ManifestError with
+// every problem ("FILE:LINE: ..." for a scene, "FILE: t=T s (step K): ..."
+// for a demonstration). `runner run` and `runner status` call it after plan().
+void check_job_inputs(const Graph& graph, const std::filesystem::path& manifest_dir);
+
 // `runner sim`: scripted-controller episodes of one scene file for a person
 // to look at, written as a sim job writes them (episodes.mcap with job.json,
 // so `runner replay` rebuilds them).

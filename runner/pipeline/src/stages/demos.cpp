@@ -101,11 +101,11 @@ void run_demos_stage(StageContext& ctx) {
   const auto& files = p.at("files");
   ctx.progress.start("demonstrations", int64_t(files.size()));
   for (size_t i = 0; i < files.size(); ++i) {
-    const fs::path file = planned_file(files[i], ctx.manifest_dir);
-    const demos::Demonstration demo = demos::load_demonstration(file.string());
-    const world2d::Scene scene = load_scene_ref(files[i].at("scene"), ctx.manifest_dir);
-    const demos::DrivenDemonstration driven = demos::drive(demo, scene);
-    demos::check(demo, driven, scene);  // throws "FILE: t=T s (step K): problem"
+    const DrivenFile checked = drive_demonstration(files[i], ctx.manifest_dir);
+    const fs::path& file = checked.file;
+    const demos::Demonstration& demo = checked.demo;
+    const world2d::Scene& scene = checked.scene;
+    const demos::DrivenDemonstration& driven = checked.driven;
 
     raycast::DepthCamera camera(scene, camera_spec);
     std::vector<float> prev;
