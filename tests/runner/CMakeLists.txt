@@ -6,20 +6,20 @@ target_compile_definitions(runner_machinery_tests PRIVATE
 add_dependencies(runner_machinery_tests runner)
 
 # A real episode log (runner sim) checked by the official MCAP implementation.
-pernav_add_test(runner_sim_log_tests SOURCES sim_log_test.cpp LIBS pernav::runner_core)
+# The test that writes it is registered once, as the check's fixture (it
+# removes what the check reads before writing it again).
+pernav_add_test(runner_sim_log_tests SOURCES sim_log_test.cpp LIBS pernav::runner_core
+  EXCLUDE SimLog.CountsFollowFromTheEpisodeTable)
 set(PERNAV_SIM_CHECK_DIR ${CMAKE_CURRENT_BINARY_DIR}/sim-check)
 target_compile_definitions(runner_sim_log_tests PRIVATE
   PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>" PERNAV_SIM_CHECK_DIR="${PERNAV_SIM_CHECK_DIR}")
 add_dependencies(runner_sim_log_tests runner)
-find_program(PERNAV_NODE node)
-if(PERNAV_NODE)
-  add_test(NAME runner_sim_log_produce COMMAND runner_sim_log_tests)
-  set_tests_properties(runner_sim_log_produce PROPERTIES FIXTURES_SETUP runner_sim_log LABELS runner)
-  add_test(NAME runner_sim_log_official_check
-    COMMAND ${PERNAV_NODE} ${PROJECT_SOURCE_DIR}/tests/logs/mcap-check/check.mjs ${PERNAV_SIM_CHECK_DIR})
-  set_tests_properties(runner_sim_log_official_check PROPERTIES
-    FIXTURES_REQUIRED runner_sim_log LABELS runner TIMEOUT 120)
-endif()
+add_test(NAME runner_sim_log_produce COMMAND runner_sim_log_tests --gtest_filter=SimLog.CountsFollowFromTheEpisodeTable)
+set_tests_properties(runner_sim_log_produce PROPERTIES FIXTURES_SETUP runner_sim_log LABELS runner)
+pernav_tool_test(runner_sim_log_official_check TOOLS node
+  COMMAND node ${PROJECT_SOURCE_DIR}/tests/logs/mcap-check/check.mjs ${PERNAV_SIM_CHECK_DIR})
+set_tests_properties(runner_sim_log_official_check PROPERTIES
+  FIXTURES_REQUIRED runner_sim_log LABELS runner TIMEOUT 120)
 
 pernav_add_test(runner_episode_golden_tests SOURCES episode_golden_test.cpp LIBS pernav::runner_core)
 

@@ -355,7 +355,14 @@ TEST(Machinery, DemonstrationBufferFeedsBehaviourCloning) {
   Result r = run("run " + manifest.string() + " --out " + (dir / "run").string() + " --plain");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string log = runner::read_file(dir / "run" / "logs" / (g.at("train/VAE-HA/seed0").key.substr(0, 16) + ".log"));
-  EXPECT_NE(log.find("demonstration transitions"), std::string::npos) << log;
+  // "train VAE-HA: N demonstration transitions", N the buffer's size: not 0.
+  const std::string prefix = "train VAE-HA: ";
+  const size_t at = log.find(prefix);
+  ASSERT_NE(at, std::string::npos) << log;
+  size_t digits = 0;
+  const long transitions = std::stol(log.substr(at + prefix.size()), &digits);
+  EXPECT_EQ(log.compare(at + prefix.size() + digits, 26, " demonstration transitions"), 0) << log;
+  EXPECT_GT(transitions, 0) << log;
   const std::string table = runner::read_file(artifact_of(dir / "run", "demos", "demos.csv"));
   EXPECT_NE(table.find("good.toml,desk_static,office,"), std::string::npos) << table;
   EXPECT_NE(table.find(",success,"), std::string::npos) << table;
@@ -517,4 +524,47 @@ TEST(Machinery, ValidationIsRecordedAndLeavesTrainingUnchanged) {
   EXPECT_NE(csv.find(",random,4,"), std::string::npos) << csv;
   fs::remove_all(plain);
   fs::remove_all(validated);
+}
+
+TEST(Machinery, GoldenRecomputesEveryContentHashFromTheFiles) {
+  const fs::path dir = fresh_dir("golden");
+  fs::create_directories(dir);
+  // A manifest of its own, so that its golden file (m.golden.json) is the test's.
+  std::ofstream(dir / "m.toml") << "include = [\"" + kManifest.string() + "\"]\n";
+  const std::string args = (dir / "m.toml").string() + " --out " + (dir / "run").string();
+  ASSERT_EQ(run("run " + args + " --quiet").exit_code, 0);
+  ASSERT_EQ(run("golden " + args + " --write").exit_code, 0);
+  Result same = run("golden " + args);
+  EXPECT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_NE(same.output.find("all 3 artifacts match"), std::string::npos) << same.output;
+
+  // One byte of the VAE's checkpoint changed, meta.json untouched.
+  const fs::path vae_dir = artifact_of(dir / "run", "vae", "meta.json").parent_path();
+  fs::path file;
+  for (const auto& e : fs::directory_iterator(vae_dir)) {
+    if (e.path().filename() != "meta.json" && e.is_regular_file()) file = e.path();
+  }
+  ASSERT_FALSE(file.empty());
+  const std::string original = runner::read_file(file);
+  std::string changed = original;
+  changed[changed.size() / 2] ^= 0x20;
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << changed;
+  Result tampered = run("golden " + args);
+  EXPECT_EQ(tampered.exit_code, 1) << tampered.output;
+  EXPECT_NE(tampered.output.find("vae/fov87.0: not complete"), std::string::npos) << tampered.output;
+  EXPECT_NE(tampered.output.find(file.filename().string() + " does not match its hash"), std::string::npos)
+      << tampered.output;
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << original;
+  ASSERT_EQ(run("golden " + args).exit_code, 0);
+
+  // A file meta.json does not list: only the recomputed hash sees it.
+  std::ofstream(vae_dir / "extra.txt") << "not the job's\n";
+  Result extra = run("golden " + args);
+  EXPECT_EQ(extra.exit_code, 1) << extra.output;
+  EXPECT_NE(extra.output.find("vae/fov87.0: the files of " + vae_dir.string() +
+                              " do not give meta.json's content hash (not listed: extra.txt)"),
+            std::string::npos)
+      << extra.output;
+  EXPECT_NE(extra.output.find("1 of 3 artifacts differ"), std::string::npos) << extra.output;
+  fs::remove_all(dir);
 }

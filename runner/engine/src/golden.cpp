@@ -11,7 +11,19 @@ using nlohmann::json;
 
 namespace {
 
-// The content hash of every job's artifact; null when some are not complete.
+// The files an artifact holds that its meta.json does not list.
+std::string unlisted(const ArtifactFiles& files, const fs::path& dir) {
+  const json listed = json::parse(read_file(dir / "meta.json")).value("outputs", json::object());
+  std::string out;
+  for (const auto& [file, hash] : files.outputs.items()) {
+    if (!listed.contains(file)) out += (out.empty() ? "not listed: " : ", ") + file;
+    else if (listed.at(file) != hash) out += (out.empty() ? "changed: " : ", ") + file;
+  }
+  return out.empty() ? "a listed file is missing" : out;
+}
+
+// The content hash of every job's artifact, recomputed from its files; null
+// when some are not complete.
 json content_hashes(const Graph& g, const ArtifactStore& store) {
   json actual = json::object();
   int incomplete = 0;
@@ -23,7 +35,14 @@ json content_hashes(const Graph& g, const ArtifactStore& store) {
       ++incomplete;
       continue;
     }
-    actual[job.name] = store.content_hash(job);
+    // Recomputed from the files: a file meta.json does not list, or a
+    // meta.json edited to match, must not pass for the golden result.
+    const ArtifactFiles files = hash_artifact_files(store.dir(job));
+    if (files.content_hash != store.content_hash(job)) {
+      std::fprintf(stderr, "%s: the files of %s do not give meta.json's content hash%s\n", job.name.c_str(),
+                   store.dir(job).c_str(), files.outputs.size() == 0 ? "" : (" (" + unlisted(files, store.dir(job)) + ")").c_str());
+    }
+    actual[job.name] = files.content_hash;
   }
   if (incomplete) {
     std::fprintf(stderr, "%d jobs not complete: run the manifest first\n", incomplete);

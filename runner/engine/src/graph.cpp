@@ -1,5 +1,6 @@
 #include "engine/graph.h"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -94,6 +95,25 @@ void write_file_atomic(const fs::path& path, const std::string& text) {
     if (!out) throw std::runtime_error("cannot write " + tmp.string());
   }
   fs::rename(tmp, path);
+}
+
+ArtifactFiles hash_artifact_files(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string rel = fs::relative(entry.path(), dir).string();
+    if (rel == "meta.json") continue;
+    files.emplace_back(rel, sha256_file(entry.path()));
+  }
+  std::sort(files.begin(), files.end());
+  common::Sha256 content;
+  ArtifactFiles out;
+  for (const auto& [rel, hash] : files) {
+    content.update(rel).update("\0", 1).update(hash).update("\n");
+    out.outputs[rel] = hash;
+  }
+  out.content_hash = content.hex_digest();
+  return out;
 }
 
 std::string read_file(const fs::path& path) {

@@ -72,28 +72,15 @@ void execute_job_file(const fs::path& job_file, const StageTable& stages) {
 
   // Every file the stage wrote is an output; the content hash covers their
   // names and hashes only, so timings never change it.
-  std::vector<std::pair<std::string, std::string>> outputs;
-  for (const auto& entry : fs::recursive_directory_iterator(tmp_dir)) {
-    if (!entry.is_regular_file()) continue;
-    const std::string rel = fs::relative(entry.path(), tmp_dir).string();
-    if (rel == "meta.json") continue;
-    outputs.emplace_back(rel, sha256_file(entry.path()));
-  }
-  std::sort(outputs.begin(), outputs.end());
-  common::Sha256 content;
-  json out_map = json::object();
-  for (const auto& [rel, hash] : outputs) {
-    content.update(rel).update("\0", 1).update(hash).update("\n");
-    out_map[rel] = hash;
-  }
+  const ArtifactFiles files = hash_artifact_files(tmp_dir);
   json meta = {{"key", job.key},
                {"stage", job.stage},
                {"stage_version", kind->version},
                {"name", job.name},
                {"params", job.params},
                {"inputs", spec.at("input_keys")},
-               {"outputs", out_map},
-               {"content_hash", content.hex_digest()},
+               {"outputs", files.outputs},
+               {"content_hash", files.content_hash},
                {"wall_s", wall_s}};
   write_file_atomic(tmp_dir / "meta.json", meta.dump(2) + "\n");
 

@@ -66,4 +66,13 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& tex
 std::string read_file(const std::filesystem::path& path);
 std::string sha256_file(const std::filesystem::path& path);
 
+// An artifact folder's files (every regular file but meta.json, relative
+// path -> sha256) and the content hash over their names and hashes, as the
+// job wrote them into meta.json; `runner golden` recomputes it from the files.
+struct ArtifactFiles {
+  nlohmann::json outputs = nlohmann::json::object();
+  std::string content_hash;
+};
+ArtifactFiles hash_artifact_files(const std::filesystem::path& dir);
+
 }  // namespace runner
