@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/graph.h"
+#include "logs/episode_reader.h"
 #include "logs/mcap.h"
 #include "engine/manifest.h"
 #include "pipeline/pipeline.h"
@@ -200,6 +201,23 @@ TEST(Machinery, ControllersTrainEvaluateAndReplayBitExact) {
       }
     }
   }
+  // Every controller meets the same evaluation episodes: start, goal, human
+  // mode, stream and the human where the episode starts.
+  std::map<std::string, std::vector<std::string>> episodes_of;
+  for (const auto& e : fs::directory_iterator(dir / "artifacts" / "eval")) {
+    const auto log = logs::episode::read_episode_log(e.path() / "episodes.mcap", {.depth = false, .scene = false});
+    const std::string name = json::parse(runner::read_file(e.path() / "meta.json")).at("name").get<std::string>();
+    for (const auto& ep : log.episodes) {
+      logs::episode::EpisodeStart start = ep.start;
+      start.configuration.clear();  // the controller's name
+      json human = ep.steps.empty() || !ep.steps[0].human ? json()
+                                                          : json{ep.steps[0].human->x_m, ep.steps[0].human->y_m};
+      episodes_of[name].push_back(logs::episode::episode_start_json(0, start) + human.dump());
+    }
+  }
+  ASSERT_EQ(episodes_of.size(), 3u);
+  EXPECT_FALSE(episodes_of.begin()->second.empty());
+  for (const auto& [name, episodes] : episodes_of) EXPECT_EQ(episodes, episodes_of.begin()->second) << name;
   // Detection off changes what VAE-HU sees, so its episodes differ from VAE-HA's.
   const auto hashes = content_hashes(dir);
   EXPECT_NE(hashes.at("eval/VAE-HU/seed0"), hashes.at("eval/VAE-HA/seed0"));
