@@ -23,7 +23,9 @@ std::string no_scene_file(const Manifest& m, const fs::path& file) {
 }  // namespace
 
 void missing_scenes(const Manifest& m, std::vector<std::string>& problems) {
-  if (!m.has("scenes.use") || !m.has("scenes.dir")) return;
+  // Alone, or for the default scene list, planning reports it (scene_ref), at the same line.
+  if (problems.empty() || !m.has("scenes.use") || !m.has("scenes.dir")) return;
+  if (m.values().at("scenes.use").file == "default") return;
   // A scenes.dir that failed validation left its default here, which may not exist: its own error says it.
   if (!fs::is_directory(m.dir() / m.get<std::string>("scenes.dir"))) return;
   for (const std::string& name : m.get<std::vector<std::string>>("scenes.use")) {

@@ -79,8 +79,9 @@ std::filesystem::path planned_file(const nlohmann::json& ref, const std::filesys
 // relative to manifest_dir; throws if the file changed since planning.
 world2d::Scene load_scene_ref(const nlohmann::json& ref, const std::filesystem::path& manifest_dir);
 
-// Manifest::Check: every scenes.use name without its file in scenes.dir,
-// at the line of scenes.use (reported with the manifest's other problems).
+// Manifest::Check: every scenes.use name without its file in scenes.dir, at
+// the line of scenes.use, added to the manifest's other problems (when there
+// are none, plan() reports it the same way).
 void missing_scenes(const Manifest& m, std::vector<std::string>& problems);
 
 // A planned demonstration ({file, sha256, scene}) loaded, driven through its
