@@ -583,6 +583,6 @@ TEST(Machinery, GoldenRecomputesEveryContentHashFromTheFiles) {
                               " do not give meta.json's content hash (not listed: extra.txt)"),
             std::string::npos)
       << extra.output;
-  EXPECT_NE(extra.output.find("1 of 3 artifacts differ"), std::string::npos) << extra.output;
+  EXPECT_NE(extra.output.find("1 artifacts changed after their job wrote them"), std::string::npos) << extra.output;
   fs::remove_all(dir);
 }

@@ -19,14 +19,14 @@ std::string unlisted(const ArtifactFiles& files, const fs::path& dir) {
     if (!listed.contains(file)) out += (out.empty() ? "not listed: " : ", ") + file;
     else if (listed.at(file) != hash) out += (out.empty() ? "changed: " : ", ") + file;
   }
-  return out.empty() ? "a listed file is missing" : out;
+  return out.empty() ? "its content_hash was edited" : out;
 }
 
 // The content hash of every job's artifact, recomputed from its files; null
 // when some are not complete.
 json content_hashes(const Graph& g, const ArtifactStore& store) {
   json actual = json::object();
-  int incomplete = 0;
+  int incomplete = 0, inconsistent = 0;
   for (const Job& job : g.jobs()) {
     std::string problem;
     if (store.check(job, &problem) != ArtifactStore::State::kComplete) {
@@ -36,18 +36,18 @@ json content_hashes(const Graph& g, const ArtifactStore& store) {
       continue;
     }
     // Recomputed from the files: a file meta.json does not list, or a
-    // meta.json edited to match, must not pass for the golden result.
+    // content hash edited in meta.json, must not pass for the golden result.
     const ArtifactFiles files = hash_artifact_files(store.dir(job));
     if (files.content_hash != store.content_hash(job)) {
-      std::fprintf(stderr, "%s: the files of %s do not give meta.json's content hash%s\n", job.name.c_str(),
-                   store.dir(job).c_str(), files.outputs.size() == 0 ? "" : (" (" + unlisted(files, store.dir(job)) + ")").c_str());
+      std::fprintf(stderr, "%s: the files of %s do not give meta.json's content hash (%s)\n", job.name.c_str(),
+                   store.dir(job).c_str(), unlisted(files, store.dir(job)).c_str());
+      ++inconsistent;
     }
     actual[job.name] = files.content_hash;
   }
-  if (incomplete) {
-    std::fprintf(stderr, "%d jobs not complete: run the manifest first\n", incomplete);
-    return nullptr;
-  }
+  if (incomplete) std::fprintf(stderr, "%d jobs not complete: run the manifest first\n", incomplete);
+  if (inconsistent) std::fprintf(stderr, "%d artifacts changed after their job wrote them\n", inconsistent);
+  if (incomplete || inconsistent) return nullptr;
   return actual;
 }
 

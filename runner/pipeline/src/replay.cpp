@@ -98,6 +98,7 @@ struct Recreated {
   std::vector<std::pair<StepRecord, Observation>> steps;
   world2d::Scene scene;
   std::string configuration;  // as the stage names it in its log
+  std::string stage;          // as its log names it (a datactl job's training episodes say "train")
   int depth_every = 0;        // depth frames logged every k-th step (0: none)
 };
 
@@ -110,6 +111,7 @@ Recreated recreate_sim(const JobContext& c, int episode) {
   Recreated r;
   r.scene = sim.scene;
   r.configuration = sim.controller;
+  r.stage = "sim";
   r.depth_every = sim.depth_every;
   if (sim.controller == "td3") {
     const TrainedDatactl datactl = load_datactl(c.input_dir("datactl"), c.manifest_dir);
@@ -129,6 +131,7 @@ Recreated recreate_training(const JobContext& c, int episode, const episode_log:
   Recreated r;
   r.scene = train.nav.scenes[size_t(pe.scene)];
   r.configuration = train.nav.controller;
+  r.stage = "train";  // train_agent's, for datactl jobs too
   world2d::Episode ep;
   raycast::DepthCamera camera(r.scene, camera_spec(train.nav));
   size_t k = 0;
@@ -151,6 +154,7 @@ Recreated recreate_demonstration(const JobContext& c, int episode) {
   Recreated r;
   r.scene = load_scene_ref(files[size_t(episode)].at("scene"), c.manifest_dir);
   r.configuration = "demonstration";
+  r.stage = "demos";
   const demos::DrivenDemonstration driven = demos::drive(demo, r.scene);
   raycast::CameraSpec cs;
   cs.hfov_deg = params.at("camera_hfov_deg").get<double>();
@@ -170,6 +174,7 @@ Recreated recreate_evaluation(const JobContext& c, int episode) {
   Recreated r;
   r.scene = eval.nav.scenes[size_t(pe.scene)];
   r.configuration = eval.nav.controller;
+  r.stage = "eval";
   auto vae = load_vae(c.input_dir("vae"));
   const auto agent = load_agent(c.input_dir("train"), c.manifest_dir);
   world2d::Episode ep;
@@ -195,7 +200,7 @@ void write_recreation(const fs::path& path, const JobContext& c, const Recreated
                       const std::vector<size_t>& before, bool every_depth) {
   EpisodeLogger logger(path, c.job, r.configuration);
   for (size_t steps : before) logger.skip(steps);
-  logger.begin(r.rec, r.scene, c.stage);
+  logger.begin(r.rec, r.scene, r.stage);
   for (const auto& [s, obs] : r.steps) {
     const long step = std::lround(s.t_s / world2d::kControlDt_s);
     logger.step(s, obs, every_depth || (r.depth_every > 0 && step % r.depth_every == 0));
