@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/graph.h"
+#include "logs/episode_reader.h"
 #include "logs/mcap.h"
 #include "engine/manifest.h"
 #include "pipeline/pipeline.h"
@@ -200,6 +201,23 @@ TEST(Machinery, ControllersTrainEvaluateAndReplayBitExact) {
       }
     }
   }
+  // Every controller meets the same evaluation episodes: start, goal, human
+  // mode, stream and the human where the episode starts.
+  std::map<std::string, std::vector<std::string>> episodes_of;
+  for (const auto& e : fs::directory_iterator(dir / "artifacts" / "eval")) {
+    const auto log = logs::episode::read_episode_log(e.path() / "episodes.mcap", {.depth = false, .scene = false});
+    const std::string name = json::parse(runner::read_file(e.path() / "meta.json")).at("name").get<std::string>();
+    for (const auto& ep : log.episodes) {
+      logs::episode::EpisodeStart start = ep.start;
+      start.configuration.clear();  // the controller's name
+      json human = ep.steps.empty() || !ep.steps[0].human ? json()
+                                                          : json{ep.steps[0].human->x_m, ep.steps[0].human->y_m};
+      episodes_of[name].push_back(logs::episode::episode_start_json(0, start) + human.dump());
+    }
+  }
+  ASSERT_EQ(episodes_of.size(), 3u);
+  EXPECT_FALSE(episodes_of.begin()->second.empty());
+  for (const auto& [name, episodes] : episodes_of) EXPECT_EQ(episodes, episodes_of.begin()->second) << name;
   // Detection off changes what VAE-HU sees, so its episodes differ from VAE-HA's.
   const auto hashes = content_hashes(dir);
   EXPECT_NE(hashes.at("eval/VAE-HU/seed0"), hashes.at("eval/VAE-HA/seed0"));
@@ -270,7 +288,7 @@ TEST(Machinery, ReplayIsBitExactAndFindsTheFirstDifference) {
   }
   Result r = run("replay " + modified.string() + " --episode 1 --manifest-dir " + kManifest.parent_path().string());
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("differs at step 5 in observation: logged 0123456789abcdef"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("differs at step 5 in /observation_hash (xxh64): logged 0123456789abcdef"), std::string::npos) << r.output;
   Result other = run("replay " + modified.string() + " --episode 0 --manifest-dir " + kManifest.parent_path().string());
   EXPECT_EQ(other.exit_code, 0) << other.output;
   fs::remove_all(dir);
@@ -355,7 +373,14 @@ TEST(Machinery, DemonstrationBufferFeedsBehaviourCloning) {
   Result r = run("run " + manifest.string() + " --out " + (dir / "run").string() + " --plain");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string log = runner::read_file(dir / "run" / "logs" / (g.at("train/VAE-HA/seed0").key.substr(0, 16) + ".log"));
-  EXPECT_NE(log.find("demonstration transitions"), std::string::npos) << log;
+  // "train VAE-HA: N demonstration transitions", N the buffer's size: not 0.
+  const std::string prefix = "train VAE-HA: ";
+  const size_t at = log.find(prefix);
+  ASSERT_NE(at, std::string::npos) << log;
+  size_t digits = 0;
+  const long transitions = std::stol(log.substr(at + prefix.size()), &digits);
+  EXPECT_EQ(log.compare(at + prefix.size() + digits, 26, " demonstration transitions"), 0) << log;
+  EXPECT_GT(transitions, 0) << log;
   const std::string table = runner::read_file(artifact_of(dir / "run", "demos", "demos.csv"));
   EXPECT_NE(table.find("good.toml,desk_static,office,"), std::string::npos) << table;
   EXPECT_NE(table.find(",success,"), std::string::npos) << table;
@@ -366,18 +391,73 @@ TEST(Machinery, DemonstrationBufferFeedsBehaviourCloning) {
   fs::remove_all(dir);
 }
 
-TEST(Machinery, ACollidingDemonstrationFailsItsJobWithFileAndTime) {
+namespace {
+// `run` and `status` of a manifest whose inputs are bad: both exit 2 with
+// `message` before anything is written.
+void expect_refused_up_front(const std::string& manifest_and_sets, const fs::path& out, const std::string& message) {
+  for (const std::string command : {"run --plain ", "status "}) {
+    Result r = run(command + manifest_and_sets + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << command << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << command << r.output;
+    EXPECT_EQ(r.output.find("started"), std::string::npos) << command << r.output;
+    EXPECT_FALSE(fs::exists(out)) << command << r.output;
+  }
+}
+
+std::string demonstration_text() {
+  return runner::read_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml");
+}
+}  // namespace
+
+TEST(Machinery, ACollidingDemonstrationStopsTheRunBeforeAnyJobWithFileAndTime) {
   const fs::path dir = fresh_dir("bad_demo");
   fs::create_directories(dir);
-  std::string text = runner::read_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml");
+  std::string text = demonstration_text();
   // The person now stands on the drawn path.
   text.replace(text.find("position = [1.1, 3.7]"), 21, "position = [2.95, 3.0]");
   std::ofstream(dir / "bad.toml") << text;
   const fs::path manifest = demos_manifest(dir, {"bad.toml"});
-  Result r = run("run " + manifest.string() + " --out " + (dir / "run").string() + " --plain");
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("FAILED demos/with_goal_distance"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("bad.toml: t="), std::string::npos) << r.output;
+  expect_refused_up_front(manifest.string(), dir / "run", (dir / "bad.toml").string() + ": t=");
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, ADemonstrationThroughAWallStopsTheRunBeforeAnyJob) {
+  const fs::path dir = fresh_dir("wall_demo");
+  fs::create_directories(dir);
+  std::string text = demonstration_text();
+  // Eastwards out of the office, between the bookshelf and the cabinet.
+  const size_t at = text.find("path = [");
+  text.replace(at, text.find('\n', at) - at, "path = [[1.9, 4.45], [3.0, 4.0], [4.5, 4.0], [5.5, 4.0], [6.6, 4.0]]");
+  std::ofstream(dir / "wall.toml") << text;
+  const fs::path manifest = demos_manifest(dir, {"wall.toml"});
+  expect_refused_up_front(manifest.string(), dir / "run",
+                          (dir / "wall.toml").string() + ": t=10.50 s (step 104): collision with wall");
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, FurnitureOutsideTheWallsStopsTheRunBeforeAnyJob) {
+  const fs::path dir = fresh_dir("bad_scene");
+  fs::create_directories(dir / "scenes");
+  std::string text = runner::read_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/scenes/office.toml");
+  text.replace(text.find("center = [5.75, 2.8]"), 20, "center = [6.5, 2.8]");  // the bookshelf, through the east wall
+  std::ofstream(dir / "scenes" / "office.toml") << text;
+  expect_refused_up_front(kManifest.string() + " --set scenes.dir=" + (dir / "scenes").string(), dir / "run",
+                          (dir / "scenes" / "office.toml").string() +
+                              ":29: furniture[2].box: 'bookshelf' has vertex (6.25, 2) outside the walls");
+  fs::remove_all(dir);
+}
+
+TEST(Machinery, AMissingSceneIsReportedWithTheOtherManifestErrorsAndItsLine) {
+  const fs::path dir = fresh_dir("missing_scene");
+  fs::create_directories(dir);
+  std::ofstream(dir / "m.toml") << "include = [\"" + kManifest.string() +
+                                       "\"]\n[scenes]\nuse = [\"office\", \"nowhere\"]\n[vae]\nlr = \"x\"\n";
+  expect_refused_up_front((dir / "m.toml").string(), dir / "run", (dir / "m.toml").string() + ":5: vae.lr: expected a number");
+  const Result r = run("run " + (dir / "m.toml").string() + " --out " + (dir / "run").string());
+  EXPECT_NE(r.output.find((dir / "m.toml").string() + ":3: scenes.use: no scene file " +
+                          (fs::path(PERNAV_SOURCE_DIR) / "experiments/scenes/nowhere.toml").lexically_normal().string()),
+            std::string::npos)
+      << r.output;
   fs::remove_all(dir);
 }
 
@@ -462,4 +542,47 @@ TEST(Machinery, ValidationIsRecordedAndLeavesTrainingUnchanged) {
   EXPECT_NE(csv.find(",random,4,"), std::string::npos) << csv;
   fs::remove_all(plain);
   fs::remove_all(validated);
+}
+
+TEST(Machinery, GoldenRecomputesEveryContentHashFromTheFiles) {
+  const fs::path dir = fresh_dir("golden");
+  fs::create_directories(dir);
+  // A manifest of its own, so that its golden file (m.golden.json) is the test's.
+  std::ofstream(dir / "m.toml") << "include = [\"" + kManifest.string() + "\"]\n";
+  const std::string args = (dir / "m.toml").string() + " --out " + (dir / "run").string();
+  ASSERT_EQ(run("run " + args + " --quiet").exit_code, 0);
+  ASSERT_EQ(run("golden " + args + " --write").exit_code, 0);
+  Result same = run("golden " + args);
+  EXPECT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_NE(same.output.find("all 3 artifacts match"), std::string::npos) << same.output;
+
+  // One byte of the VAE's checkpoint changed, meta.json untouched.
+  const fs::path vae_dir = artifact_of(dir / "run", "vae", "meta.json").parent_path();
+  fs::path file;
+  for (const auto& e : fs::directory_iterator(vae_dir)) {
+    if (e.path().filename() != "meta.json" && e.is_regular_file()) file = e.path();
+  }
+  ASSERT_FALSE(file.empty());
+  const std::string original = runner::read_file(file);
+  std::string changed = original;
+  changed[changed.size() / 2] ^= 0x20;
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << changed;
+  Result tampered = run("golden " + args);
+  EXPECT_EQ(tampered.exit_code, 1) << tampered.output;
+  EXPECT_NE(tampered.output.find("vae/fov87.0: not complete"), std::string::npos) << tampered.output;
+  EXPECT_NE(tampered.output.find(file.filename().string() + " does not match its hash"), std::string::npos)
+      << tampered.output;
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << original;
+  ASSERT_EQ(run("golden " + args).exit_code, 0);
+
+  // A file meta.json does not list: only the recomputed hash sees it.
+  std::ofstream(vae_dir / "extra.txt") << "not the job's\n";
+  Result extra = run("golden " + args);
+  EXPECT_EQ(extra.exit_code, 1) << extra.output;
+  EXPECT_NE(extra.output.find("vae/fov87.0: the files of " + vae_dir.string() +
+                              " do not give meta.json's content hash (not listed: extra.txt)"),
+            std::string::npos)
+      << extra.output;
+  EXPECT_NE(extra.output.find("1 artifacts changed after their job wrote them"), std::string::npos) << extra.output;
+  fs::remove_all(dir);
 }
