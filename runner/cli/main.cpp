@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "engine/manifest.h"  // ManifestError
+#include "engine/run_folder.h"  // RunFolderBusy
 
 int main(int argc, char** argv) {
   CLI::App app{"pernav runner: reproducible experiments for personalized robot navigation"};
@@ -20,10 +21,17 @@ int main(int argc, char** argv) {
   runner::register_golden(app);
   runner::register_tune(app);
   runner::register_studio(app);
+  runner::register_compare(app);
+  runner::register_recover(app);
+  runner::register_version_and_help(app);
   try {
-    app.parse(argc, argv);
+    std::vector<char*> args = runner::help_as_flag(argc, argv);
+    app.parse(int(args.size()), args.data());
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const runner::RunFolderBusy& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 4;
   } catch (const runner::ManifestError& e) {
     std::fprintf(stderr, "manifest errors:\n%s\n", e.what());
     return 2;

@@ -11,6 +11,7 @@
 #include "engine/backend.h"
 #include "commands.h"
 #include "engine/manifest.h"
+#include "engine/run_folder.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/report.h"
 #include "engine/stage.h"
@@ -70,7 +71,7 @@ void register_run(CLI::App& app) {
   cmd->callback([] {
     Loaded l = load(args);
     ArtifactStore store(l.run_dir);
-    fs::create_directories(l.run_dir);
+    lock_run_folder(l.run_dir, "run");
     write_file_atomic(l.run_dir / "manifest.resolved.txt", l.manifest.canonical());
     options.output = output_mode(quiet, json, plain);
     options.manifest_dir = fs::absolute(l.manifest.dir());
@@ -90,32 +91,15 @@ void register_run(CLI::App& app) {
 
 void register_status(CLI::App& app) {
   static ManifestArgs args;
-  CLI::App* cmd = app.add_subcommand("status", "show done / pending / failed jobs per stage");
+  static bool jobs = false;
+  CLI::App* cmd = app.add_subcommand(
+      "status", "show done / pending / failed / damaged / interrupted jobs per stage; exit 1 if any failed, is damaged or was interrupted");
   add_manifest_args(cmd, args);
+  cmd->add_flag("--jobs", jobs, "a line per job: name, stage, state, wall time, key, artifact folder");
   cmd->callback([] {
     Loaded l = load(args);
     ArtifactStore store(l.run_dir);
-    struct Counts { int done = 0, pending = 0, damaged = 0, failed = 0; };
-    std::map<std::string, Counts> per_stage;
-    std::vector<std::string> order;
-    for (const Job& job : l.graph.jobs()) {
-      if (!per_stage.count(job.stage)) order.push_back(job.stage);
-      Counts& c = per_stage[job.stage];
-      switch (store.check(job)) {
-        case ArtifactStore::State::kComplete: ++c.done; break;
-        case ArtifactStore::State::kDamaged: ++c.damaged; break;
-        case ArtifactStore::State::kMissing:
-          // A log without an artifact is a job that ran and did not finish.
-          (fs::exists(store.log_file(job)) ? c.failed : c.pending)++;
-          break;
-      }
-    }
-    std::printf("%-14s %6s %8s %8s %8s\n", "stage", "done", "pending", "failed", "damaged");
-    for (const std::string& s : order) {
-      const Counts& c = per_stage[s];
-      std::printf("%-14s %6d %8d %8d %8d\n", s.c_str(), c.done, c.pending, c.failed, c.damaged);
-    }
-    std::printf("run folder: %s\n", l.run_dir.c_str());
+    if (const int code = print_status(l.graph, store, jobs)) std::exit(code);
   });
 }
 
@@ -128,6 +112,7 @@ void register_clean(CLI::App& app) {
   cmd->callback([] {
     Loaded l = load(args);
     ArtifactStore store(l.run_dir);
+    if (!dry_run) lock_run_folder(l.run_dir, "clean");
     std::set<fs::path> keep;
     for (const Job& job : l.graph.jobs()) {
       keep.insert(store.dir(job));

@@ -9,17 +9,34 @@
 #include "pipeline/pipeline.h"
 #include "world2d/world2d.h"
 
+#ifndef PERNAV_SOURCE_DIR
+#error "PERNAV_SOURCE_DIR must name the source tree (it holds experiments/scenes)"
+#endif
+
 namespace runner {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The scene folder when --scenes is not given: the repository's the runner
+// was built from, wherever it runs, else the working directory's.
+std::string default_scenes_dir() {
+  const fs::path built_from = fs::path(PERNAV_SOURCE_DIR) / "experiments" / "scenes";
+  if (fs::is_directory(built_from)) return built_from.string();
+  return "experiments/scenes";
+}
+
+}  // namespace
+
 void register_sim(CLI::App& app) {
-  static std::string scene_name = "living_room", scenes_dir = "experiments/scenes", out = "out/sim";
+  static std::string scene_name = "living_room", scenes_dir = default_scenes_dir(), out = "out/sim";
   static int episodes = 3, mode = 1, depth_every = 1;
   static uint64_t seed = 1;
   static double hfov = 87.0;
   CLI::App* cmd = app.add_subcommand("sim", "run episodes with the scripted controller and draw them");
+  cmd->option_defaults()->always_capture_default();
   cmd->add_option("--scene", scene_name, "scene name (a file stem in --scenes)");
-  cmd->add_option("--scenes", scenes_dir, "folder of scene files");
+  cmd->add_option("--scenes", scenes_dir, "folder of scene files (default: the source tree's experiments/scenes, else ./experiments/scenes)");
   cmd->add_option("--episodes", episodes, "number of episodes")->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", seed, "master seed");
   cmd->add_option("--human-mode", mode, "human behaviour (paper IV-C): 1 towards the robot, 2 random walk, 3 static, 4 absent")
@@ -45,8 +62,8 @@ void register_sim(CLI::App& app) {
     }
     fs::remove(probe);
 
-    std::printf("%s, human mode %d, %d episodes, seed %llu\n", scene_name.c_str(), mode, episodes,
-                (unsigned long long)seed);
+    std::printf("%s (%s), human mode %d, %d episodes, seed %llu\n", scene_name.c_str(), file.c_str(), mode,
+                episodes, (unsigned long long)seed);
     run_scripted_episodes({file, scene_name, seed, mode, episodes, hfov, depth_every, out});
     std::printf("wrote %s/trajectories.svg, %s/depth_episode_*.png, %s/episodes.mcap, %s/episodes.csv\n",
                 out.c_str(), out.c_str(), out.c_str(), out.c_str());

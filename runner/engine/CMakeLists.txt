@@ -7,6 +7,7 @@ add_library(pernav_runner_engine STATIC
   src/graph.cpp
   src/manifest.cpp
   src/progress.cpp
+  src/run_folder.cpp
   src/stage.cpp)
 target_include_directories(pernav_runner_engine PUBLIC include PRIVATE src)
 target_link_libraries(pernav_runner_engine

@@ -3,8 +3,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 namespace runner {
 namespace fs = std::filesystem;
@@ -79,11 +81,90 @@ std::string line(const Running& r) {
 }
 }  // namespace
 
+OverallEta overall_eta(const std::map<std::string, StageTimes>& stages, const std::vector<RunningTime>& running,
+                       int slots) {
+  std::map<std::string, double> mean_s;
+  for (const auto& [stage, t] : stages) {
+    if (t.finished_wall_s.empty()) continue;
+    double sum = 0.0;
+    for (double w : t.finished_wall_s) sum += w;
+    mean_s[stage] = sum / double(t.finished_wall_s.size());
+  }
+  OverallEta eta;
+  std::set<std::string> unmeasured;
+  double job_seconds = 0.0, longest = 0.0;
+  auto add = [&](double s) {
+    job_seconds += s;
+    longest = std::max(longest, s);
+  };
+  for (const RunningTime& r : running) {
+    if (r.eta_s >= 0) add(r.eta_s);
+    else if (mean_s.count(r.stage)) add(std::max(0.0, mean_s[r.stage] - r.elapsed_s));
+    else unmeasured.insert(r.stage);
+  }
+  for (const auto& [stage, t] : stages) {
+    if (t.waiting == 0) continue;
+    if (!mean_s.count(stage)) {
+      unmeasured.insert(stage);
+      continue;
+    }
+    for (int i = 0; i < t.waiting; ++i) add(mean_s[stage]);
+  }
+  eta.unmeasured.assign(unmeasured.begin(), unmeasured.end());
+  const bool anything_measured = job_seconds > 0 || eta.unmeasured.empty();
+  eta.seconds = anything_measured ? std::max(job_seconds / double(std::max(1, slots)), longest) : -1.0;
+  return eta;
+}
+
+std::string eta_text(const OverallEta& eta) {
+  std::string names;
+  for (const std::string& s : eta.unmeasured) names += (names.empty() ? "" : ", ") + s;
+  if (eta.unmeasured.empty()) return "about " + format_duration(eta.seconds) + " left";
+  if (eta.seconds < 0) return "time left unknown (" + names + " not measured yet)";
+  return "at least " + format_duration(eta.seconds) + " left (" + names + " not measured yet)";
+}
+
 Display::Display(OutputMode mode, size_t total_jobs) : mode_(mode), total_(total_jobs) {
   if (mode_ == OutputMode::kAuto) mode_ = ::isatty(STDERR_FILENO) ? OutputMode::kTty : OutputMode::kPlain;
 }
 
+Display::Display(OutputMode mode, const Graph& graph, int slots, RunIndex* index)
+    : Display(mode, graph.jobs().size()) {
+  eta_ = true;
+  slots_ = slots;
+  index_ = index;
+  for (const Job& job : graph.jobs()) ++stages_[job.stage].waiting;
+}
+
+// The ETA's bookkeeping and the index, from the same events both backends report.
+void Display::record(const std::string& what, const Job& job, const std::string& extra) {
+  const auto now = std::chrono::steady_clock::now();
+  StageTimes& t = stages_[job.stage];
+  if (what == "reused" || what == "started" || what == "skipped") t.waiting = std::max(0, t.waiting - 1);
+  if (what == "started") started_[job.name] = now;
+  double wall = 0.0;
+  if (started_.count(job.name)) wall = std::chrono::duration<double>(now - started_[job.name]).count();
+  if (what == "done") t.finished_wall_s.push_back(wall);
+  if (!index_) return;
+  if (what == "reused") index_->set(job, JobState::kReused);
+  else if (what == "damaged") index_->set(job, JobState::kDamaged, 0.0, extra);
+  else if (what == "started") index_->set(job, JobState::kRunning);
+  else if (what == "done") index_->set(job, JobState::kDone);
+  else if (what == "failed") index_->set(job, JobState::kFailed, wall, extra);
+  else if (what == "skipped") index_->set(job, JobState::kSkipped, 0.0, extra);
+}
+
+std::string Display::overall(const std::vector<Running>& running, size_t finished, double t) const {
+  std::string text = std::to_string(finished) + "/" + std::to_string(total_) + " jobs done, " +
+                     format_duration(t) + " elapsed";
+  if (!eta_) return text;
+  std::vector<RunningTime> times;
+  for (const Running& r : running) times.push_back({r.job->stage, seconds_since(r.started), eta(r)});
+  return text + ", " + eta_text(overall_eta(stages_, times, slots_));
+}
+
 void Display::event(const std::string& what, const Job& job, const std::string& extra) {
+  record(what, job, extra);
   if (mode_ == OutputMode::kJson) {
     json j = {{"event", what}, {"job", job.name}, {"stage", job.stage}, {"key", job.key.substr(0, 16)}};
     if (!extra.empty()) j["detail"] = extra;
@@ -102,6 +183,13 @@ void Display::progress(const std::vector<Running>& running, size_t finished) {
   if (mode_ == OutputMode::kJson) {
     if (t - last_ < 1.0) return;
     last_ = t;
+    if (eta_) {
+      std::vector<RunningTime> times;
+      for (const Running& r : running) times.push_back({r.job->stage, seconds_since(r.started), eta(r)});
+      const OverallEta e = overall_eta(stages_, times, slots_);
+      std::printf("%s\n", json({{"event", "eta"}, {"finished", finished}, {"total", total_}, {"eta_s", e.seconds},
+                                {"unmeasured", e.unmeasured}}).dump().c_str());
+    }
     for (const Running& r : running) {
       json j = {{"event", "progress"}, {"job", r.job->name}, {"done", r.done}, {"total", r.total},
                 {"unit", r.unit}, {"rate", rate(r)}, {"eta_s", eta(r)}};
@@ -114,13 +202,14 @@ void Display::progress(const std::vector<Running>& running, size_t finished) {
   if (mode_ == OutputMode::kPlain) {
     if (t - last_ < 10.0) return;
     last_ = t;
+    std::fprintf(stderr, "[%s]\n", overall(running, finished, t).c_str());
     for (const Running& r : running) std::fprintf(stderr, "  %s\n", line(r).c_str());
     return;
   }
   if (t - last_ < 0.25) return;
   last_ = t;
   clear();
-  std::fprintf(stderr, "[%zu/%zu jobs done, %s elapsed]\n", finished, total_, format_duration(t).c_str());
+  std::fprintf(stderr, "[%s]\n", overall(running, finished, t).c_str());
   for (const Running& r : running) std::fprintf(stderr, "  %s\n", line(r).c_str());
   drawn_ = running.size() + 1;
 }

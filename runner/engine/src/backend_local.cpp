@@ -142,7 +142,8 @@ void read_progress(Running& r) {
 RunSummary run_local(const Graph& graph, const ArtifactStore& store, const RunOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const int max_jobs = options.jobs > 0 ? options.jobs : int(std::max(1u, std::thread::hardware_concurrency()));
-  Display display(options.output, graph.jobs().size());
+  RunIndex index(graph, store);
+  Display display(options.output, graph, max_jobs, &index);
   remove_stale_temporaries(store);
 
   RunSummary summary;

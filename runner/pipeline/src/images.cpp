@@ -89,8 +89,26 @@ RgbImage depth_mosaic(const std::vector<std::vector<float>>& frames, int w, int 
   return img;
 }
 
-std::string floorplan_svg(const world2d::Scene& scene, const std::vector<TrajectoryPlot>& plots,
-                          const std::string& title, const std::vector<world2d::Vec2>& demonstration) {
+namespace {
+
+// Where the floor plan goes on the page: world metres to SVG pixels (world y
+// is up, SVG y down), the title band above the plan, the legend below it.
+struct PlanFrame {
+  double x0 = 0, y0 = 0, x1 = 1, y1 = 1;
+  double scale = 80.0;    // pixels per metre
+  double top = 40.0;      // the title band
+  double width = 0, plan_bottom = 0, height = 0;
+  std::string X(double x) const { return fmt((x - x0) * scale); }
+  std::string Y(double y) const { return fmt((y1 - y) * scale + top); }
+  std::string points(const std::vector<world2d::Vec2>& pts) const {
+    std::string s;
+    for (const auto& p : pts) s += X(p.x) + "," + Y(p.y) + " ";
+    return s;
+  }
+};
+
+PlanFrame plan_frame(const world2d::Scene& scene) {
+  PlanFrame f;
   double x0 = std::numeric_limits<double>::max(), y0 = x0, x1 = -x0, y1 = -x0;
   auto grow = [&](const world2d::Vec2& p) {
     x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
@@ -98,88 +116,187 @@ std::string floorplan_svg(const world2d::Scene& scene, const std::vector<Traject
   for (const auto& b : scene.walls) for (const auto& p : b.footprint) grow(p);
   for (const auto& r : scene.rooms) for (const auto& p : r.area) grow(p);
   if (x0 > x1) x0 = y0 = 0, x1 = y1 = 1;
-  const double margin = 0.3, scale = 80.0;  // pixels per metre
-  x0 -= margin, y0 -= margin, x1 += margin, y1 += margin;
-  const double width = (x1 - x0) * scale, height = (y1 - y0) * scale + 40;
-  // World y is up; SVG y is down: flip inside one group.
-  auto X = [&](double x) { return fmt((x - x0) * scale); };
-  auto Y = [&](double y) { return fmt((y1 - y) * scale + 40); };
-  auto points = [&](const std::vector<world2d::Vec2>& pts) {
-    std::string s;
-    for (const auto& p : pts) s += X(p.x) + "," + Y(p.y) + " ";
-    return s;
-  };
+  const double margin = 0.3;
+  f.x0 = x0 - margin, f.y0 = y0 - margin, f.x1 = x1 + margin, f.y1 = y1 + margin;
+  f.width = (f.x1 - f.x0) * f.scale;
+  f.plan_bottom = (f.y1 - f.y0) * f.scale + f.top;
+  return f;
+}
 
-  std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + fmt(width) + "\" height=\"" +
-                    fmt(height) + "\" viewBox=\"0 0 " + fmt(width) + " " + fmt(height) +
-                    "\" font-family=\"sans-serif\">\n";
-  svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  svg += "<text x=\"10\" y=\"24\" font-size=\"16\">" + xml_escape(title) + "</text>\n";
-  for (const auto& r : scene.rooms) {
-    svg += "<polygon points=\"" + points(r.area) + "\" fill=\"#f4f1ea\" stroke=\"none\"/>\n";
+// A text's width in pixels, generously (sans-serif letters are ~0.55 em on
+// average): labels are placed so that this width stays on the page.
+double text_width(const std::string& text, double font_size) { return 0.6 * font_size * double(text.size()); }
+
+// A text centred on x, moved inwards where it would run off the page.
+std::string centred_text(double x, const std::string& y, const std::string& text, double font_size,
+                         double page_width, const std::string& fill) {
+  const double half = text_width(text, font_size) / 2 + 2;
+  const double cx = std::clamp(x, half, std::max(half, page_width - half));
+  return "<text x=\"" + fmt(cx) + "\" y=\"" + y + "\" font-size=\"" + fmt(font_size) +
+         "\" text-anchor=\"middle\" fill=\"" + fill + "\">" + xml_escape(text) + "</text>\n";
+}
+
+std::string scene_svg(const world2d::Scene& scene, const PlanFrame& f) {
+  std::string svg;
+  for (const auto& r : scene.rooms) svg += "<polygon points=\"" + f.points(r.area) + "\" fill=\"#f4f1ea\" stroke=\"none\"/>\n";
+  for (const auto& fu : scene.furniture) {
+    svg += "<polygon points=\"" + f.points(fu.footprint) + "\" fill=\"#c9a77c\" stroke=\"#8a6a44\" stroke-width=\"1\"/>\n";
   }
-  for (const auto& f : scene.furniture) {
-    svg += "<polygon points=\"" + points(f.footprint) + "\" fill=\"#c9a77c\" stroke=\"#8a6a44\" stroke-width=\"1\"/>\n";
-  }
-  for (const auto& w : scene.walls) {
-    svg += "<polygon points=\"" + points(w.footprint) + "\" fill=\"#555\" stroke=\"none\"/>\n";
-  }
-  // Labels last, so nothing covers them; one label per furniture name and place.
-  for (const auto& f : scene.furniture) {
+  for (const auto& w : scene.walls) svg += "<polygon points=\"" + f.points(w.footprint) + "\" fill=\"#555\" stroke=\"none\"/>\n";
+  return svg;
+}
+
+// Labels after the shapes, so nothing covers them; one per furniture name and place.
+std::string labels_svg(const world2d::Scene& scene, const PlanFrame& f) {
+  std::string svg;
+  for (const auto& fu : scene.furniture) {
     double cx = 0, cy = 0;
-    for (const auto& p : f.footprint) cx += p.x, cy += p.y;
-    cx /= double(f.footprint.size()), cy /= double(f.footprint.size());
-    svg += "<text x=\"" + X(cx) + "\" y=\"" + Y(cy) + "\" font-size=\"10\" text-anchor=\"middle\" fill=\"#4a3520\">" +
-           xml_escape(f.name) + "</text>\n";
+    for (const auto& p : fu.footprint) cx += p.x, cy += p.y;
+    cx /= double(fu.footprint.size()), cy /= double(fu.footprint.size());
+    svg += centred_text((cx - f.x0) * f.scale, f.Y(cy), fu.name, 10, f.width, "#4a3520");
   }
   for (const auto& r : scene.rooms) {
     double cx = 0, top = -1e9;
     for (const auto& p : r.area) cx += p.x, top = std::max(top, p.y);
     cx /= double(r.area.size());
-    svg += "<text x=\"" + X(cx) + "\" y=\"" + Y(top - 0.25) + "\" font-size=\"12\" text-anchor=\"middle\" fill=\"#999\">" +
-           xml_escape(r.name) + "</text>\n";
+    svg += centred_text((cx - f.x0) * f.scale, f.Y(top - 0.25), r.name, 12, f.width, "#999");
   }
-  if (!demonstration.empty()) {
-    svg += "<polyline points=\"" + points(demonstration) +
-           "\" fill=\"none\" stroke=\"#f28e2b\" stroke-width=\"4\" stroke-opacity=\"0.8\"/>\n";
-  }
-  for (const auto& p : plots) {
-    if (p.human.size() == 1) {
-      svg += "<circle cx=\"" + X(p.human[0].x) + "\" cy=\"" + Y(p.human[0].y) + "\" r=\"" + fmt(0.25 * scale) +
-             "\" fill=\"#e15759\" fill-opacity=\"0.6\"/>\n";
-    } else if (p.human.size() > 1) {
-      svg += "<polyline points=\"" + points(p.human) +
-             "\" fill=\"none\" stroke=\"#e15759\" stroke-width=\"2\" stroke-dasharray=\"6 3\"/>\n";
-      const auto& e = p.human.back();
-      svg += "<circle cx=\"" + X(e.x) + "\" cy=\"" + Y(e.y) + "\" r=\"4\" fill=\"#e15759\"/>\n";
-    }
-    svg += "<polyline points=\"" + points(p.robot) + "\" fill=\"none\" stroke=\"#4e79a7\" stroke-width=\"2\"/>\n";
-    // Where the human was in view, the robot's path is drawn over in red.
-    for (size_t i = 1; i < p.robot.size() && i < p.human_in_view.size(); ++i) {
-      if (!p.human_in_view[i]) continue;
-      svg += "<line x1=\"" + X(p.robot[i - 1].x) + "\" y1=\"" + Y(p.robot[i - 1].y) + "\" x2=\"" + X(p.robot[i].x) +
-             "\" y2=\"" + Y(p.robot[i].y) + "\" stroke=\"#e15759\" stroke-width=\"3\" stroke-opacity=\"0.7\"/>\n";
-    }
-    svg += "<circle cx=\"" + X(p.start.x) + "\" cy=\"" + Y(p.start.y) + "\" r=\"4\" fill=\"black\"/>\n";
-    // The goal: a five-pointed star.
-    std::string star;
-    for (int k = 0; k < 10; ++k) {
-      const double a = M_PI / 2 + k * M_PI / 5, r = (k % 2 ? 0.07 : 0.17);
-      star += X(p.goal.x + r * std::cos(a)) + "," + Y(p.goal.y + r * std::sin(a)) + " ";
-    }
-    svg += "<polygon points=\"" + star + "\" fill=\"#4e79a7\" stroke=\"#1f3b5a\"/>\n";
-    if (!p.label.empty()) {
-      svg += "<text x=\"" + X(p.start.x + 0.1) + "\" y=\"" + Y(p.start.y + 0.1) + "\" font-size=\"10\">" +
-             xml_escape(p.label) + "</text>\n";
-    }
-  }
-  // A 1 m scale bar.
-  svg += "<line x1=\"" + fmt(width - 20 - scale) + "\" y1=\"" + fmt(height - 12) + "\" x2=\"" + fmt(width - 20) +
-         "\" y2=\"" + fmt(height - 12) + "\" stroke=\"black\" stroke-width=\"2\"/>\n";
-  svg += "<text x=\"" + fmt(width - 20 - scale / 2) + "\" y=\"" + fmt(height - 16) +
-         "\" font-size=\"10\" text-anchor=\"middle\">1 m</text>\n";
-  svg += "</svg>\n";
   return svg;
+}
+
+std::string start_svg(const PlanFrame& f, const world2d::Vec2& p) {
+  return "<circle cx=\"" + f.X(p.x) + "\" cy=\"" + f.Y(p.y) + "\" r=\"4\" fill=\"black\"/>\n";
+}
+
+// The goal: a five-pointed star of outer radius r_m.
+std::string goal_svg(const PlanFrame& f, const world2d::Vec2& g, double r_m = 0.17) {
+  std::string star;
+  for (int k = 0; k < 10; ++k) {
+    const double a = M_PI / 2 + k * M_PI / 5, r = (k % 2 ? r_m * 0.41 : r_m);
+    star += f.X(g.x + r * std::cos(a)) + "," + f.Y(g.y + r * std::sin(a)) + " ";
+  }
+  return "<polygon points=\"" + star + "\" fill=\"#4e79a7\" stroke=\"#1f3b5a\"/>\n";
+}
+
+std::string human_svg(const PlanFrame& f, const std::vector<world2d::Vec2>& human) {
+  if (human.size() == 1) {
+    return "<circle cx=\"" + f.X(human[0].x) + "\" cy=\"" + f.Y(human[0].y) + "\" r=\"" + fmt(0.25 * f.scale) +
+           "\" fill=\"#e15759\" fill-opacity=\"0.6\"/>\n";
+  }
+  if (human.empty()) return "";
+  const auto& e = human.back();
+  return "<polyline points=\"" + f.points(human) +
+         "\" fill=\"none\" stroke=\"#e15759\" stroke-width=\"2\" stroke-dasharray=\"6 3\"/>\n" +
+         "<circle cx=\"" + f.X(e.x) + "\" cy=\"" + f.Y(e.y) + "\" r=\"4\" fill=\"#e15759\"/>\n";
+}
+
+std::string plot_svg(const TrajectoryPlot& p, const PlanFrame& f) {
+  std::string svg = human_svg(f, p.human);
+  svg += "<polyline points=\"" + f.points(p.robot) + "\" fill=\"none\" stroke=\"#4e79a7\" stroke-width=\"2\"/>\n";
+  // Where the human was in view, the robot's path is drawn over in red.
+  for (size_t i = 1; i < p.robot.size() && i < p.human_in_view.size(); ++i) {
+    if (!p.human_in_view[i]) continue;
+    svg += "<line x1=\"" + f.X(p.robot[i - 1].x) + "\" y1=\"" + f.Y(p.robot[i - 1].y) + "\" x2=\"" + f.X(p.robot[i].x) +
+           "\" y2=\"" + f.Y(p.robot[i].y) + "\" stroke=\"#e15759\" stroke-width=\"3\" stroke-opacity=\"0.7\"/>\n";
+  }
+  svg += start_svg(f, p.start) + goal_svg(f, p.goal);
+  if (!p.label.empty()) {
+    // Beside the start, on whichever side keeps it on the page.
+    const double x = (p.start.x + 0.1 - f.x0) * f.scale;
+    const bool fits = x + text_width(p.label, 10) <= f.width - 2;
+    svg += "<text x=\"" + fmt(fits ? x : (p.start.x - 0.1 - f.x0) * f.scale) + "\" y=\"" + f.Y(p.start.y + 0.1) +
+           "\" font-size=\"10\" text-anchor=\"" + (fits ? "start" : "end") + "\">" + xml_escape(p.label) + "</text>\n";
+  }
+  return svg;
+}
+
+// One legend entry: its symbol drawn in a 24 x 12 px box at (x, y), and its name.
+struct LegendEntry {
+  std::string name;
+  std::string (*symbol)(double x, double y);
+};
+
+std::string legend_line(double x, double y, const char* style) {
+  return "<line x1=\"" + fmt(x) + "\" y1=\"" + fmt(y + 6) + "\" x2=\"" + fmt(x + 24) + "\" y2=\"" + fmt(y + 6) + "\" " +
+         style + "/>\n";
+}
+
+const std::vector<LegendEntry>& legend_entries() {
+  static const std::vector<LegendEntry> entries = {
+      {"robot", [](double x, double y) { return legend_line(x, y, "stroke=\"#4e79a7\" stroke-width=\"2\""); }},
+      {"robot, human in view",
+       [](double x, double y) { return legend_line(x, y, "stroke=\"#e15759\" stroke-width=\"3\" stroke-opacity=\"0.7\""); }},
+      {"human (walk, end)",
+       [](double x, double y) {
+         return legend_line(x, y, "stroke=\"#e15759\" stroke-width=\"2\" stroke-dasharray=\"6 3\"") + "<circle cx=\"" +
+                fmt(x + 22) + "\" cy=\"" + fmt(y + 6) + "\" r=\"4\" fill=\"#e15759\"/>\n";
+       }},
+      {"human (static)",
+       [](double x, double y) {
+         return "<circle cx=\"" + fmt(x + 12) + "\" cy=\"" + fmt(y + 6) + "\" r=\"6\" fill=\"#e15759\" fill-opacity=\"0.6\"/>\n";
+       }},
+      {"start", [](double x, double y) { return "<circle cx=\"" + fmt(x + 12) + "\" cy=\"" + fmt(y + 6) + "\" r=\"4\" fill=\"black\"/>\n"; }},
+      {"goal",
+       [](double x, double y) {
+         PlanFrame unit;  // a frame whose metre is the legend's pixel
+         unit.scale = 1, unit.top = 0, unit.y1 = 0, unit.x0 = 0;
+         return goal_svg(unit, {x + 12, -(y + 6)}, 7.0);
+       }},
+      {"furniture",
+       [](double x, double y) {
+         return "<rect x=\"" + fmt(x + 4) + "\" y=\"" + fmt(y) + "\" width=\"16\" height=\"12\" fill=\"#c9a77c\" stroke=\"#8a6a44\"/>\n";
+       }},
+      {"wall", [](double x, double y) { return "<rect x=\"" + fmt(x + 4) + "\" y=\"" + fmt(y + 3) + "\" width=\"16\" height=\"6\" fill=\"#555\"/>\n"; }},
+      {"demonstration",
+       [](double x, double y) { return legend_line(x, y, "stroke=\"#f28e2b\" stroke-width=\"4\" stroke-opacity=\"0.8\""); }},
+  };
+  return entries;
+}
+
+// The legend below the plan, wrapped into rows that fit the page, and the
+// 1 m scale bar; sets the page height.
+std::string legend_svg(PlanFrame& f, bool demonstration) {
+  const double row_h = 18, font = 11, left = 10;
+  std::string svg;
+  double x = left, y = f.plan_bottom + 10;
+  for (const LegendEntry& e : legend_entries()) {
+    if (e.name == "demonstration" && !demonstration) continue;
+    const double w = 30 + text_width(e.name, font) + 14;
+    if (x > left && x + w > f.width - 10) x = left, y += row_h;
+    svg += e.symbol(x, y);
+    svg += "<text x=\"" + fmt(x + 30) + "\" y=\"" + fmt(y + 10) + "\" font-size=\"" + fmt(font) + "\">" + xml_escape(e.name) +
+           "</text>\n";
+    x += w;
+  }
+  y += row_h;
+  svg += "<line x1=\"" + fmt(f.width - 20 - f.scale) + "\" y1=\"" + fmt(y + 10) + "\" x2=\"" + fmt(f.width - 20) + "\" y2=\"" +
+         fmt(y + 10) + "\" stroke=\"black\" stroke-width=\"2\"/>\n";
+  svg += "<text x=\"" + fmt(f.width - 20 - f.scale / 2) + "\" y=\"" + fmt(y + 6) +
+         "\" font-size=\"10\" text-anchor=\"middle\">1 m</text>\n";
+  f.height = y + 18;
+  return svg;
+}
+
+}  // namespace
+
+std::string floorplan_svg(const world2d::Scene& scene, const std::vector<TrajectoryPlot>& plots,
+                          const std::string& title, const std::vector<world2d::Vec2>& demonstration) {
+  PlanFrame f = plan_frame(scene);
+  // The page is at least as wide as the title and a legend row need.
+  f.width = std::max({f.width, text_width(title, 16) + 20, 260.0});
+  std::string body = scene_svg(scene, f) + labels_svg(scene, f);
+  if (!demonstration.empty()) {
+    body += "<polyline points=\"" + f.points(demonstration) +
+            "\" fill=\"none\" stroke=\"#f28e2b\" stroke-width=\"4\" stroke-opacity=\"0.8\"/>\n";
+  }
+  for (const auto& p : plots) body += plot_svg(p, f);
+  body += legend_svg(f, !demonstration.empty());
+  std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + fmt(f.width) + "\" height=\"" +
+                    fmt(f.height) + "\" viewBox=\"0 0 " + fmt(f.width) + " " + fmt(f.height) +
+                    "\" font-family=\"sans-serif\">\n";
+  svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  svg += "<text x=\"10\" y=\"24\" font-size=\"16\">" + xml_escape(title) + "</text>\n";
+  return svg + body + "</svg>\n";
 }
 
 }  // namespace runner
