@@ -32,7 +32,7 @@ void register_recover(CLI::App& app);
 // --version and help (version.cpp).
 void register_version_and_help(CLI::App& app);
 // argv with `help [CMD]` as `[CMD] --help`.
-std::vector<char*> help_as_flag(int argc, char** argv);
+std::vector<char*> help_as_flag(CLI::App& app, int argc, char** argv);
 
 // The run folder's side of run, status and clean (status.cpp).
 // Prints runner status's report; returns its exit code (1: something failed,

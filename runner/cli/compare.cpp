@@ -50,7 +50,8 @@ std::map<std::string, Artifact> run_artifacts(const fs::path& run_dir) {
   std::map<std::string, Artifact> out;
   const fs::path index = RunIndex::path(run_dir);
   if (fs::exists(index)) {
-    for (const auto& [name, j] : json::parse(read_file(index)).at("jobs").items()) {
+    const json jobs = json::parse(read_file(index)).at("jobs");  // kept: items() refers into it
+    for (const auto& [name, j] : jobs.items()) {
       const fs::path dir = run_dir / j.at("artifact").get<std::string>();
       if (fs::exists(dir / "meta.json")) out[name] = read_artifact(dir);
     }
@@ -100,7 +101,8 @@ struct Rates {
 // Per configuration, the rates over all its episodes (rates.json rows weighted by their episodes).
 std::map<std::string, Rates> config_rates(const fs::path& analysis) {
   std::map<std::string, Rates> out;
-  for (const json& row : json::parse(read_file(analysis / "rates.json"))) {
+  const json rows = json::parse(read_file(analysis / "rates.json"));
+  for (const json& row : rows) {
     Rates& r = out[row.at("config").get<std::string>()];
     const double n = row.at("episodes").get<double>();
     r.episodes += n;
@@ -137,7 +139,8 @@ void print_rates(const fs::path& a, const fs::path& b) {
 void print_claims(const fs::path& a, const fs::path& b) {
   auto verdicts = [](const fs::path& dir) {
     std::map<std::string, std::string> v;
-    for (const json& c : json::parse(read_file(dir / "claims.json")).at("claims")) {
+    const json claims = json::parse(read_file(dir / "claims.json"));
+    for (const json& c : claims.at("claims")) {
       v[c.at("id").get<std::string>()] = c.value("verdict", std::string("?"));
     }
     return v;

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   runner::register_recover(app);
   runner::register_version_and_help(app);
   try {
-    std::vector<char*> args = runner::help_as_flag(argc, argv);
+    std::vector<char*> args = runner::help_as_flag(app, argc, argv);
     app.parse(int(args.size()), args.data());
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -63,17 +63,24 @@ void register_version_and_help(CLI::App& app) {
   app.set_version_flag("--version", [] { return version_text(); }, "print the code version, compiler and ISA flags");
   // Listed with the commands; main() turns it into --help before parsing, so
   // its text is exactly --help's.
+  // It runs only when main() left it alone: CMD is not a command.
   static std::string command;
-  app.add_subcommand("help", "this help; runner help CMD: CMD --help")->add_option("command", command, "a command");
+  CLI::App* cmd = app.add_subcommand("help", "this help; runner help CMD: CMD --help");
+  cmd->add_option("command", command, "a command");
+  cmd->callback([] { throw std::runtime_error("no command '" + command + "'; runner help lists them"); });
 }
 
-std::vector<char*> help_as_flag(int argc, char** argv) {
+std::vector<char*> help_as_flag(CLI::App& app, int argc, char** argv) {
   static std::string help_flag = "--help";
   std::vector<char*> args(argv, argv + argc);
-  if (argc >= 2 && std::string(argv[1]) == "help" && argc <= 3) {
-    args.erase(args.begin() + 1);
-    args.push_back(help_flag.data());
+  if (argc < 2 || argc > 3 || std::string(argv[1]) != "help") return args;
+  if (argc == 3) {
+    const CLI::App& commands = app;
+    const auto subs = commands.get_subcommands([&](const CLI::App* s) { return s->get_name() == argv[2]; });
+    if (subs.empty()) return args;
   }
+  args.erase(args.begin() + 1);
+  args.push_back(help_flag.data());
   return args;
 }
 

@@ -36,3 +36,18 @@ target_compile_definitions(runner_predictor_tests PRIVATE
 add_dependencies(runner_predictor_tests runner)
 
 pernav_add_test(runner_png_tests SOURCES png_test.cpp LIBS pernav::runner_core PkgConfig::SPNG)
+
+# The run folder: index.json, status --jobs and its exit code, interrupted jobs,
+# the lock, the ETA, compare, recover, --version, help, runner sim elsewhere.
+# CiRun.* reads the ci manifest's run, so it is registered with its fixture.
+pernav_add_test(runner_run_folder_tests SOURCES run_folder_test.cpp LIBS pernav::runner_core pernav::logs
+  EXCLUDE CiRun.*)
+target_include_directories(runner_run_folder_tests PRIVATE ${PROJECT_SOURCE_DIR}/runner/engine/src)
+target_compile_definitions(runner_run_folder_tests PRIVATE
+  PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>"
+  PERNAV_TEST_MANIFEST="${CMAKE_CURRENT_SOURCE_DIR}/data/machinery.toml"
+  PERNAV_CI_RUN_DIR="${PERNAV_CI_RUN_DIR}")
+add_dependencies(runner_run_folder_tests runner)
+add_test(NAME ci_manifest_index_status_compare COMMAND runner_run_folder_tests --gtest_filter=CiRun.*)
+set_tests_properties(ci_manifest_index_status_compare PROPERTIES
+  FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 300 RESOURCE_LOCK ci_run_folder)

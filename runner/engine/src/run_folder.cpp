@@ -84,7 +84,8 @@ std::map<std::string, JobRecord> read_index(const fs::path& run_dir) {
   const fs::path file = RunIndex::path(run_dir);
   if (!fs::exists(file)) return out;
   try {
-    for (const auto& [name, j] : json::parse(read_file(file)).at("jobs").items()) {
+    const json index = json::parse(read_file(file));  // kept: items() refers into it
+    for (const auto& [name, j] : index.at("jobs").items()) {
       JobRecord r;
       r.name = name;
       r.key = j.at("key").get<std::string>();
