@@ -4,15 +4,9 @@
 // studio/ module) still gets its file here: the options, then one call.
 #pragma once
 
-#include <filesystem>
-#include <memory>
-#include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
-
-#include "engine/graph.h"
-#include "engine/run_folder.h"
 
 namespace runner {
 
@@ -33,14 +27,5 @@ void register_recover(CLI::App& app);
 void register_version_and_help(CLI::App& app);
 // argv with `help [CMD]` as `[CMD] --help`.
 std::vector<char*> help_as_flag(CLI::App& app, int argc, char** argv);
-
-// The run folder's side of run, status and clean (status.cpp).
-// Prints runner status's report; returns its exit code (1: something failed,
-// is damaged or was interrupted).
-int print_status(const Graph& graph, const ArtifactStore& store, bool jobs);
-// Takes the run folder's lock for `command` until the process ends, also by
-// std::exit (throws RunFolderBusy naming the holder); says so when it takes
-// over the lock of a runner that died holding it.
-void lock_run_folder(const std::filesystem::path& run_dir, const std::string& command);
 
 }  // namespace runner

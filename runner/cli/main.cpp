@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "engine/manifest.h"  // ManifestError
 #include "engine/run_folder.h"  // RunFolderBusy
+#include "logs/mcap.h"  // McapError
 
 int main(int argc, char** argv) {
   CLI::App app{"pernav runner: reproducible experiments for personalized robot navigation"};
@@ -32,6 +33,11 @@ int main(int argc, char** argv) {
   } catch (const runner::RunFolderBusy& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 4;
+  } catch (const logs::McapError& e) {
+    // The reader's message names its recover mode; this is where the CLI offers it.
+    std::fprintf(stderr, "error: %s\n(an unfinished log, e.g. a killed job's .mcap.tmp: runner recover %s --out FIXED.mcap "
+                 "writes what can be recovered)\n", e.what(), e.file().c_str());
+    return 1;
   } catch (const runner::ManifestError& e) {
     std::fprintf(stderr, "manifest errors:\n%s\n", e.what());
     return 2;

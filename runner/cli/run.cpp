@@ -10,8 +10,8 @@
 
 #include "engine/backend.h"
 #include "commands.h"
+#include "status.h"
 #include "engine/manifest.h"
-#include "engine/run_folder.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/report.h"
 #include "engine/stage.h"

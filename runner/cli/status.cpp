@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "status.h"
 #include "engine/run_folder.h"
 
 namespace runner {

@@ -283,6 +283,11 @@ TEST(RunFolder, RecoverWritesTheCompleteChunksOfATruncatedLog) {
   const fs::path cut = dir / "cut.mcap", fixed = dir / "fixed.mcap";
   std::ofstream(cut, std::ios::binary).write(bytes.data(), std::streamsize(cut_at));
   EXPECT_THROW(logs::Reader(cut).read(logs::ReadMode::indexed), logs::McapError);
+  // Replay of the unfinished file points at recover.
+  const Result unfinished = run("replay " + cut.string() + " --episode 0");
+  EXPECT_EQ(unfinished.exit_code, 1) << unfinished.output;
+  EXPECT_NE(unfinished.output.find("runner recover " + cut.string() + " --out FIXED.mcap"), std::string::npos)
+      << unfinished.output;
 
   const Result r = run("recover " + cut.string() + " --out " + fixed.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
