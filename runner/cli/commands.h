@@ -4,6 +4,8 @@
 // studio/ module) still gets its file here: the options, then one call.
 #pragma once
 
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 namespace runner {
@@ -19,5 +21,11 @@ void register_frechet(CLI::App& app);
 void register_golden(CLI::App& app);
 void register_tune(CLI::App& app);
 void register_studio(CLI::App& app);
+void register_compare(CLI::App& app);
+void register_recover(CLI::App& app);
+// --version and help (version.cpp).
+void register_version_and_help(CLI::App& app);
+// argv with `help [CMD]` as `[CMD] --help`.
+std::vector<char*> help_as_flag(CLI::App& app, int argc, char** argv);
 
 }  // namespace runner

@@ -5,6 +5,8 @@
 
 #include "commands.h"
 #include "engine/manifest.h"  // ManifestError
+#include "engine/run_folder.h"  // RunFolderBusy
+#include "logs/mcap.h"  // McapError
 
 int main(int argc, char** argv) {
   CLI::App app{"pernav runner: reproducible experiments for personalized robot navigation"};
@@ -20,10 +22,22 @@ int main(int argc, char** argv) {
   runner::register_golden(app);
   runner::register_tune(app);
   runner::register_studio(app);
+  runner::register_compare(app);
+  runner::register_recover(app);
+  runner::register_version_and_help(app);
   try {
-    app.parse(argc, argv);
+    std::vector<char*> args = runner::help_as_flag(app, argc, argv);
+    app.parse(int(args.size()), args.data());
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const runner::RunFolderBusy& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 4;
+  } catch (const logs::McapError& e) {
+    // The reader's message names its recover mode; this is where the CLI offers it.
+    std::fprintf(stderr, "error: %s\n(an unfinished log, e.g. a killed job's .mcap.tmp: runner recover %s --out FIXED.mcap "
+                 "writes what can be recovered)\n", e.what(), e.file().c_str());
+    return 1;
   } catch (const runner::ManifestError& e) {
     std::fprintf(stderr, "manifest errors:\n%s\n", e.what());
     return 2;
