@@ -39,13 +39,15 @@ struct DatactlState {
 std::vector<float> datactl_state(const Observation& obs, const raycast::CameraSpec& camera, const DatactlState& state);
 
 struct DatactlSpec {
-  TrainSpec train;  // its nav.controller is "datactl"; nav.state is unused
+  // Its nav.controller is "datactl"; nav.state is unused. Its
+  // progress_reward (datactl.progress_reward, always in the job's
+  // parameters) is the reward per metre the robot came closer to the goal in
+  // a step, on top of the training reward: the random warm-up almost never
+  // reaches a goal, so with the terminal rewards alone there is little to
+  // learn the goal from at a data controller's budget (runner/README.md has
+  // the figures).
+  TrainSpec train;
   DatactlState state;
-  // Reward per metre the robot came closer to the goal in a step, on top of
-  // the training reward: the random warm-up almost never reaches a goal, so
-  // with the terminal rewards alone there is little to learn the goal from
-  // at a data controller's budget (runner/README.md has the figures).
-  double progress_reward = 5.0;
 };
 DatactlSpec datactl_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
 

@@ -29,6 +29,9 @@ inline std::string scenario_eval(const std::string& controller, int seed_index, 
   return eval(controller, seed_index) + "/scenarios" + (ablation.empty() ? "" : "/" + ablation);
 }
 
+// runner tune's analysis of one training seed's evaluations.
+inline std::string seed_analysis(int seed_index) { return "analysis/seed" + std::to_string(seed_index); }
+
 // The seed index I of an evaluation job's name (eval/NAME/seedI[/...]): its
 // training seed, which the analysis groups by (the jobs' params.seed is the
 // master seed they all share).

@@ -96,37 +96,13 @@ world2d::EpisodeSpec episode_spec(const NavSpec& nav, const PlannedEpisode& e) {
 TrainSpec train_spec_from_params(const json& p, const fs::path& manifest_dir) {
   TrainSpec s;
   s.nav = nav_spec_from_params(p, manifest_dir);
-  s.td3 = td3_config_from_params(p.at("td3"));
+  settings::read_params(p.at("td3"), td3_params(), s.td3);
   s.td3.state_dim = s.nav.state.dim();
   s.td3.seed = common::stream_key(s.nav.seed, "train/" + s.nav.controller + "/agent");
-  s.steps = p.at("steps").get<int>();
-  s.warmup_steps = p.at("warmup_steps").get<int>();
-  s.scene_change_every = p.at("scene_change_every").get<int>();
+  settings::read_params(p, train_loop_params(), static_cast<TrainLoop&>(s));
   if (p.contains("replay_demos")) s.replay_demos = scenario_demos_from_params(p.at("replay_demos"), s.nav, manifest_dir);
-  s.updates_per_step = p.value("updates_per_step", s.updates_per_step);
-  s.timeout_bootstrap = p.value("timeout_bootstrap", s.timeout_bootstrap);
-  s.progress_reward = p.value("progress_reward", s.progress_reward);
   s.validation = validation_from_params(p);
   return s;
-}
-
-learn::Td3Config td3_config_from_params(const json& t) {
-  learn::Td3Config c;
-  c.hidden = t.at("hidden").get<std::vector<int>>();
-  c.lr_actor = t.at("lr_actor").get<double>();
-  c.lr_critic = t.at("lr_critic").get<double>();
-  c.gamma = t.at("gamma").get<double>();
-  c.tau = t.at("tau").get<double>();
-  c.policy_delay = t.at("policy_delay").get<int>();
-  c.target_noise = t.at("target_noise").get<double>();
-  c.exploration_noise = t.at("exploration_noise").get<double>();
-  c.lambda_rl = t.at("lambda_rl").get<double>();
-  c.lambda_bc = t.at("lambda_bc").get<double>();
-  c.batch_experience = t.at("batch_experience").get<int>();
-  c.batch_demo = t.at("batch_demo").get<int>();
-  c.replay_capacity = t.at("replay_capacity").get<size_t>();
-  c.q_filter = t.value("q_filter", c.q_filter);
-  return c;
 }
 
 PlannedEpisode train_episode(const TrainSpec& s, int k) {
@@ -201,18 +177,6 @@ PlannedEpisode eval_episode(const EvalSpec& s, int k) {
                                              std::to_string(e.human_mode),
                              uint64_t(i));
   return e;
-}
-
-std::unique_ptr<learn::BetaVae> load_vae(const fs::path& vae_dir) {
-  const json vae_params = json::parse(read_file(vae_dir / "meta.json")).at("params");
-  learn::VaeConfig config;
-  config.seed = vae_params.at("seed").get<uint64_t>();
-  config.beta = vae_params.at("beta").get<double>();
-  config.lr = vae_params.at("lr").get<double>();
-  config.latent = vae_params.at("latent").get<int>();
-  auto vae = std::make_unique<learn::BetaVae>(config);
-  vae->load(vae_dir / "vae.ckpt");
-  return vae;
 }
 
 world2d::Action to_action(const std::vector<float>& a) { return world2d::from_normalized(a[0], a[1]); }

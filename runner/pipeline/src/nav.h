@@ -16,6 +16,7 @@
 #include "learn/vae.h"
 #include "navstate.h"
 #include "rollout.h"
+#include "stage_settings.h"
 #include "validation.h"
 #include "engine/stage.h"
 
@@ -62,26 +63,19 @@ struct ScenarioDemo {
   std::vector<world2d::Vec2> human_path;  // one point: static
 };
 
-struct TrainSpec {
+// A train job's settings: the loop's (TrainLoop: steps, warm-up, the
+// diagnosis' knobs) and the agent's, read from its parameters through the
+// same tables that wrote them (stages/train.cpp).
+struct TrainSpec : TrainLoop {
   NavSpec nav;
   learn::Td3Config td3;
-  int steps = 1000;
-  int warmup_steps = 100;
-  int scene_change_every = 50;
   // Mode 5 (paper Sec. IV-C: the human moves according to recorded
   // demonstrations): the episode takes a demonstration's scene, goal, human
   // and a start randomized around its start.
   std::vector<ScenarioDemo> replay_demos;
-  // The diagnosis' knobs (docs/diagnosis.md), absent from job parameters at
-  // their defaults so that the job keys stay as they were.
-  int updates_per_step = 1;        // the replay ratio: TD3 updates per environment step
-  bool timeout_bootstrap = false;  // a timeout's target bootstraps from the next state (not terminal)
-  double progress_reward = 0.0;    // shaping per metre closer to the goal (not the paper's)
   ValidationSpec validation;
 };
 TrainSpec train_spec_from_params(const nlohmann::json& params, const std::filesystem::path& manifest_dir);
-// The agent's part of the parameters (td3 = {hidden, lr_actor, ...}); state_dim and seed are the caller's.
-learn::Td3Config td3_config_from_params(const nlohmann::json& td3);
 PlannedEpisode train_episode(const TrainSpec& spec, int k);
 world2d::EpisodeSpec train_episode_spec(const TrainSpec& spec, const PlannedEpisode& e);
 

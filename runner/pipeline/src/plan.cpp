@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #include "common/rng.h"
@@ -12,11 +13,117 @@ namespace runner {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+namespace {
+
+const settings::Fields<RunSettings>& run_fields() {
+  using settings::field;
+  static const settings::Fields<RunSettings> f = {
+      field("name", &RunSettings::name, "name of the run; the run folder is runs/NAME unless --out is given"),
+      field("seed", &RunSettings::seed, "master seed; every random stream is derived from it", 0, 4294967295.0),
+  };
+  return f;
+}
+
+const settings::Fields<ScenesSettings>& scenes_fields() {
+  using settings::field;
+  static const settings::Fields<ScenesSettings> f = {
+      field("dir", &ScenesSettings::dir, "folder of scene files, relative to the manifest").path(),
+      field("use", &ScenesSettings::use, "scene names (file stems) this run uses"),
+  };
+  return f;
+}
+
+}  // namespace
+
+const settings::Fields<ControllerSettings>& controller_fields() {
+  using settings::field;
+  using C = ControllerSettings;
+  static const settings::Fields<C> f = {
+      field("demonstrations", &C::demonstrations,
+            "learn from the demonstration buffer with the BC loss (false: plain TD3, the VAE-ND configuration)"),
+      field("goal_distance", &C::goal_distance, "d_G in the state (false: the VAE-NG ablation)"),
+      field("human_detection", &C::human_detection,
+            "k_H, d_H, delta-alpha_H at evaluation (false: VAE-HU, human detection off)"),
+      field("camera_hfov_deg", &C::camera_hfov_deg,
+            "the controller's camera field of view, with its own sim datasets, VAE and demonstration buffer "
+            "(VAE-FOV-120: 120; 0: sim.camera_hfov_deg)", 0.0, 170.0),
+      field("predictor", &C::predictor,
+            "append the predictor's next human pose to the state (S-LSTM, the LSTM-HP configuration; needs "
+            "sim.dataset_every = 1)"),
+      field("train_as", &C::train_as,
+            "evaluate the controller trained under this other name instead of training one (VAE-HU: VAE-HA)"),
+  };
+  return f;
+}
+
+// reward.collision and reward.timeout are the training's and the
+// demonstrations' (read_general_settings copies them over).
+const settings::Fields<RewardSettings>& reward_fields() {
+  using settings::field;
+  using R = RewardSettings;
+  using P = world2d::RewardParams;
+  static const settings::Fields<R> f = {
+      field("collision", &R::training, &P::collision,
+            "reward on a collision, in training and demonstrations (paper: -c/2, c = 10)", -1000.0, 0.0),
+      field("goal", &R::training, &P::goal, "reward on reaching the goal in training (paper: +c/2)", 0.0, 1000.0),
+      field("goal_demonstration", &R::demonstration, &P::goal,
+            "reward on reaching the goal in the demonstration buffer (paper: +c, higher than in training)", 0.0,
+            1000.0),
+      field("demonstration_state_bonus", &R::demonstration, &P::demonstration_state_bonus,
+            "reward on every demonstration state (paper: +c/100)", 0.0, 1000.0),
+      field("timeout", &R::training, &P::timeout,
+            "reward on a timeout, in training and demonstrations (paper: -c/4)", -1000.0, 0.0),
+  };
+  return f;
+}
+
+void general_keys(Schema& schema) {
+  settings::append_keys(schema, "run", run_fields());
+  settings::append_keys(schema, "scenes", scenes_fields());
+  settings::append_keys(schema, "controllers.*", controller_fields());
+  settings::append_keys(schema, "reward", reward_fields());
+}
+
+void read_general_settings(const Manifest& m, PipelineSettings& s) {
+  settings::read(m, "run", run_fields(), s.run);
+  settings::read(m, "scenes", scenes_fields(), s.scenes);
+  for (const std::string& name : m.tables("controllers")) {
+    settings::read(m, "controllers." + name, controller_fields(), s.controllers[name]);
+  }
+  settings::read(m, "reward", reward_fields(), s.reward);
+  s.reward.demonstration.collision = s.reward.training.collision;
+  s.reward.demonstration.timeout = s.reward.training.timeout;
+}
+
+PipelineSettings PipelineSettings::read(const Manifest& m) {
+  PipelineSettings s;
+  read_general_settings(m, s);
+  read_sim_settings(m, s.sim);
+  read_datactl_settings(m, s.datactl);
+  read_vae_settings(m, s.vae);
+  read_predictor_settings(m, s.predictor);
+  read_demos_settings(m, s.demos);
+  read_train_settings(m, s.train);
+  read_eval_settings(m, s.eval);
+  read_analysis_settings(m, s.analysis);
+  return s;
+}
+
+json reward_params(const world2d::RewardParams& r) {
+  return {{"collision", r.collision},
+          {"goal", r.goal},
+          {"timeout", r.timeout},
+          {"demonstration_state_bonus", r.demonstration_state_bonus}};
+}
+
 json scene_ref(const Manifest& m, const std::string& name) {
-  const fs::path rel = fs::path(m.get<std::string>("scenes.dir")) / (name + ".toml");
+  ScenesSettings scenes;
+  settings::read(m, "scenes", scenes_fields(), scenes);
+  const fs::path rel = fs::path(scenes.dir) / (name + ".toml");
   const fs::path file = m.dir() / rel;
   if (!fs::is_regular_file(file)) {
-    throw ManifestError({m.file().string() + ": scenes.use: no scene file " + file.string()});
+    throw ManifestError({m.file().string() + ": " + settings::key_of("scenes", scenes_fields(), &ScenesSettings::use) +
+                         ": no scene file " + file.string()});
   }
   return {{"name", name}, {"file", rel.lexically_normal().string()}, {"sha256", sha256_file(file)}};
 }
@@ -35,13 +142,14 @@ world2d::Scene load_scene_ref(const json& ref, const fs::path& manifest_dir) {
 
 json demonstration_refs(const Manifest& m, const std::vector<std::string>& wanted, const std::string& key) {
   json refs = json::array();
-  if (m.get<std::string>("demos.index").empty()) return refs;
-  const fs::path index = m.path("demos.index");
+  const std::string index_key = settings::key_of("demos", demos_fields(), &DemosSettings::index);
+  if (m.get<std::string>(index_key).empty()) return refs;
+  const fs::path index = m.path(index_key);
   std::vector<demos::Scenario> scenarios;
   try {
     scenarios = demos::load_index(index.string());
   } catch (const std::exception& e) {
-    throw ManifestError({m.file().string() + ": demos.index: " + e.what()});
+    throw ManifestError({m.file().string() + ": " + index_key + ": " + e.what()});
   }
   for (const std::string& w : wanted) {
     if (std::none_of(scenarios.begin(), scenarios.end(), [&](const auto& s) { return s.name == w; })) {
@@ -63,33 +171,40 @@ json demonstration_refs(const Manifest& m, const std::vector<std::string>& wante
   return refs;
 }
 
-Planner::Planner(const Manifest& manifest, Graph& graph)
+Planner::Planner(const Manifest& manifest, Graph& graph, const ControllerFocus* focus_on)
     : m(manifest),
+      s(PipelineSettings::read(manifest)),
       g(graph),
-      seed(m.get<int64_t>("run.seed")),
-      scenes(m.get<std::vector<std::string>>("scenes.use")),
+      seed(s.run.seed),
+      scenes(s.scenes.use),
       controllers(m.tables("controllers")),
-      sim_fov(m.get<double>("sim.camera_hfov_deg")),
+      sim_fov(s.sim.camera_hfov_deg),
       fovs({sim_fov}),
-      scene_refs(json::array()) {
+      scene_refs(json::array()),
+      focus(focus_on) {
+  if (focus) {
+    // Manifest order, as in the whole plan.
+    const std::string trained = trained_as(focus->controller);
+    std::erase_if(controllers, [&](const std::string& c) { return c != focus->controller && c != trained; });
+  }
   for (const std::string& name : controllers) {
     if (std::find(fovs.begin(), fovs.end(), own_fov(name)) == fovs.end()) fovs.push_back(own_fov(name));
   }
   for (const std::string& scene : scenes) scene_refs.push_back(scene_ref(m, scene));
 }
 
-double Planner::own_fov(const std::string& controller) const {
-  const double f = m.get<double>("controllers." + controller + ".camera_hfov_deg");
+const ControllerSettings& Planner::controller(const std::string& name) const { return s.controllers.at(name); }
+
+double Planner::own_fov(const std::string& name) const {
+  const double f = controller(name).camera_hfov_deg;
   return f > 0 ? f : sim_fov;
 }
 
-bool Planner::predicts(const std::string& controller) const {
-  return m.get<bool>("controllers." + controller + ".predictor");
-}
+bool Planner::predicts(const std::string& name) const { return controller(name).predictor; }
 
-std::string Planner::trained_as(const std::string& controller) const {
-  const std::string trained = m.get<std::string>("controllers." + controller + ".train_as");
-  return trained.empty() ? controller : trained;
+std::string Planner::trained_as(const std::string& name) const {
+  const std::string& trained = controller(name).train_as;
+  return trained.empty() ? name : trained;
 }
 
 std::vector<std::string> Planner::state_inputs(const std::string& trained) const {
@@ -99,31 +214,25 @@ std::vector<std::string> Planner::state_inputs(const std::string& trained) const
 }
 
 json Planner::nav_params(const std::string& name, const std::string& trained, uint64_t job_seed) const {
-  const std::string c = "controllers." + trained + ".";
   json p = {{"seed", job_seed},
             {"controller", trained},
             {"scenes", scene_refs},
-            {"goal_distance", m.get<bool>(c + "goal_distance")},
-            {"human_detection", m.get<bool>("controllers." + name + ".human_detection")},
-            {"latent", m.get<int>("vae.latent")},
+            {"goal_distance", controller(trained).goal_distance},
+            {"human_detection", controller(name).human_detection},
+            {"latent", s.vae.config.latent},
             {"camera_hfov_deg", own_fov(trained)},
-            {"max_steps", m.get<int>("train.max_steps")},
+            {"max_steps", s.train.max_steps},
             {"reward", training_reward()}};
   if (predicts(trained)) p["predictor"] = true;  // only then: S-VAE job keys stay as they were
   return p;
 }
 
-json Planner::training_reward() const {
-  return {{"collision", m.get<double>("reward.collision")},
-          {"goal", m.get<double>("reward.goal")},
-          {"timeout", m.get<double>("reward.timeout")},
-          {"demonstration_state_bonus", 0.0}};
-}
+json Planner::training_reward() const { return reward_params(s.reward.training); }
 
 std::string Planner::demos_job(const std::string& controller) const {
   const double fov = own_fov(controller);
   return std::string("demos/") +
-         (m.get<bool>("controllers." + controller + ".goal_distance") ? "with_goal_distance" : "without_goal_distance") +
+         (this->controller(controller).goal_distance ? "with_goal_distance" : "without_goal_distance") +
          (fov == sim_fov ? "" : "/" + job_names::fov_tag(fov)) + (predicts(controller) ? "/predicted_pose" : "");
 }
 
@@ -132,27 +241,58 @@ ManifestError Planner::error_at(const std::string& key, const std::string& probl
   return ManifestError({v.file + ":" + std::to_string(v.line) + ": " + key + ": " + problem});
 }
 
-Graph plan(const Manifest& m) {
-  Graph g(stage_versions(stage_table()));
-  Planner p(m, g);
+namespace {
+
+void plan_stages(Planner& p) {
+  const Manifest& m = p.m;
   // The stages of one camera (datactl, sim, vae, predictor), camera by camera.
   for (double fov : p.fovs) {
     for (const PipelineStage& stage : pipeline_stages()) {
       if (stage.plan_per_camera) stage.plan_per_camera(p, fov);
     }
   }
-  p.demo_files = demonstration_refs(m, m.get<std::vector<std::string>>("demos.use"), "demos.use");
+  p.demo_files = demonstration_refs(m, p.s.demos.use, settings::key_of("demos", demos_fields(), &DemosSettings::use));
   // Every demonstration's scene must be one the run loads.
   for (const json& d : p.demo_files) {
     const std::string scene = d.at("scene").at("name").get<std::string>();
     if (std::find(p.scenes.begin(), p.scenes.end(), scene) == p.scenes.end()) {
-      throw ManifestError({m.file().string() + ": scenes.use: the demonstration " + d.at("file").get<std::string>() +
-                           " is in scene '" + scene + "', which scenes.use does not list"});
+      throw ManifestError({m.file().string() + ": " + settings::key_of("scenes", scenes_fields(), &ScenesSettings::use) +
+                           ": the demonstration " + d.at("file").get<std::string>() + " is in scene '" + scene +
+                           "', which scenes.use does not list"});
     }
   }
   // The stages over every camera (demos, train, eval, analysis).
   for (const PipelineStage& stage : pipeline_stages()) {
     if (stage.plan) stage.plan(p);
+  }
+}
+
+}  // namespace
+
+Graph plan(const Manifest& m) {
+  Graph g(stage_versions(stage_table()));
+  Planner p(m, g);
+  plan_stages(p);
+  return g;
+}
+
+Graph plan_controller(const Manifest& m, const ControllerFocus& focus, std::vector<std::string>& analyses) {
+  Graph planned(stage_versions(stage_table()));
+  Planner p(m, planned, &focus);
+  plan_stages(p);
+  analyses = p.seed_analyses;
+  // The jobs the analyses read, directly or not, in planning order.
+  std::set<std::string> needed;
+  std::vector<std::string> todo = analyses;
+  while (!todo.empty()) {
+    const std::string name = todo.back();
+    todo.pop_back();
+    if (!needed.insert(name).second) continue;
+    for (const std::string& in : planned.at(name).inputs) todo.push_back(in);
+  }
+  Graph g(stage_versions(stage_table()));
+  for (const Job& job : planned.jobs()) {
+    if (needed.count(job.name)) g.add(job);
   }
   return g;
 }

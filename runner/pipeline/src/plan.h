@@ -10,17 +10,28 @@
 #include "engine/graph.h"
 #include "engine/manifest.h"
 #include "pipeline/pipeline.h"
+#include "stage_settings.h"
 #include "world2d/world2d.h"
 
 namespace runner {
 
+// runner tune's view of a manifest: one controller's training and
+// evaluations per seed with everything they read, its scenario evaluations on
+// other scenarios than the report's, and one analysis per seed.
+struct ControllerFocus {
+  std::string controller;
+  nlohmann::json scenario_demos;  // as demonstration_refs gives them; empty: no scenario evaluation
+};
+
 // What the stage planners share while a manifest becomes its graph: the
-// manifest, the graph so far, and the jobs a later stage reads. Each stage's
-// planner (plan_* in its stages/*.cpp, registered in table.cpp) adds its jobs.
+// manifest and its settings, the graph so far, and the jobs a later stage
+// reads. Each stage's planner (plan_* in its stages/*.cpp, registered in
+// table.cpp) adds its jobs.
 struct Planner {
-  explicit Planner(const Manifest& manifest, Graph& graph);
+  Planner(const Manifest& manifest, Graph& graph, const ControllerFocus* focus = nullptr);
 
   const Manifest& m;
+  const PipelineSettings s;  // read once
   Graph& g;
   int64_t seed;
   std::vector<std::string> scenes, controllers;
@@ -32,7 +43,12 @@ struct Planner {
   nlohmann::json demo_files;  // the demonstrations of demos.use (demonstration_refs)
   std::map<double, std::vector<std::string>> sim_jobs;  // per field of view
   std::map<double, std::string> datactl_jobs, vae_jobs, predictor_jobs;
+  // With a focus, `controllers` holds the focused one and the one it is
+  // trained as; eval plans the focused one only, analysis one job per seed.
+  const ControllerFocus* focus;
+  std::vector<std::string> seed_analyses;
 
+  const ControllerSettings& controller(const std::string& name) const;
   double own_fov(const std::string& controller) const;
   bool predicts(const std::string& controller) const;  // S-LSTM (LSTM-HP)
   // The controller whose training it evaluates (train_as), else itself.
@@ -49,13 +65,20 @@ struct Planner {
   ManifestError error_at(const std::string& key, const std::string& problem) const;
 };
 
-// A stage kind with its planner: plan_per_camera is called once per field of
-// view (datactl, sim, vae, predictor), plan once (the others); either may be null.
+// A stage kind with its keys and its planner: plan_per_camera is called once
+// per field of view (datactl, sim, vae, predictor), plan once (the others);
+// any of the three may be null.
 struct PipelineStage {
   StageKind kind;
+  void (*keys)(Schema& schema);  // appends the stage's manifest keys
   void (*plan_per_camera)(Planner& planner, double fov_deg);
   void (*plan)(Planner& planner);
 };
+
+// The graph of a focus: what plan() gives for its controller, with the
+// scenario evaluations on the focus' scenarios and an analysis per seed
+// (`analyses`, in seed order), without the jobs none of them reads.
+Graph plan_controller(const Manifest& manifest, const ControllerFocus& focus, std::vector<std::string>& analyses);
 
 // Every stage in planning order (table.cpp).
 const std::vector<PipelineStage>& pipeline_stages();

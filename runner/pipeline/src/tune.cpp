@@ -30,26 +30,125 @@ namespace {
 // combinations set both lambdas: ratio = lambda_rl / lambda_bc,
 // scale = lambda_rl + lambda_bc (the paper's 30/4 and 10/4: ratio 3, scale 10).
 struct KnownParameter {
-  const char* name;
-  const char* key;  // nullptr for the lambda combinations
-};
-const KnownParameter kKnown[] = {
-    {"lambda_rl", "train.lambda_rl"},
-    {"lambda_bc", "train.lambda_bc"},
-    {"lambda_ratio", nullptr},
-    {"lambda_scale", nullptr},
-    {"collision", "reward.collision"},
-    {"goal", "reward.goal"},
-    {"goal_demonstration", "reward.goal_demonstration"},
-    {"demonstration_state_bonus", "reward.demonstration_state_bonus"},
-    {"timeout", "reward.timeout"},
+  std::string name;
+  std::string key;  // empty for the lambda combinations
 };
 
+std::string lambda_rl_key() {
+  return settings::key_of("train", train_fields(), &TrainSettings::td3, &learn::Td3Config::lambda_rl);
+}
+std::string lambda_bc_key() {
+  return settings::key_of("train", train_fields(), &TrainSettings::td3, &learn::Td3Config::lambda_bc);
+}
+
+const std::vector<KnownParameter>& known_parameters() {
+  static const std::vector<KnownParameter> known = [] {
+    using R = RewardSettings;
+    using P = world2d::RewardParams;
+    auto reward = [](world2d::RewardParams R::*set, double P::*term) {
+      const std::string key = settings::key_of("reward", reward_fields(), set, term);
+      return KnownParameter{key.substr(key.find('.') + 1), key};
+    };
+    return std::vector<KnownParameter>{
+        {"lambda_rl", lambda_rl_key()},
+        {"lambda_bc", lambda_bc_key()},
+        {"lambda_ratio", ""},
+        {"lambda_scale", ""},
+        reward(&R::training, &P::collision),
+        reward(&R::training, &P::goal),
+        reward(&R::demonstration, &P::goal),
+        reward(&R::demonstration, &P::demonstration_state_bonus),
+        reward(&R::training, &P::timeout),
+    };
+  }();
+  return known;
+}
+
 const KnownParameter* find_known(const std::string& name) {
-  for (const KnownParameter& k : kKnown) {
+  for (const KnownParameter& k : known_parameters()) {
     if (name == k.name) return &k;
   }
   return nullptr;
+}
+
+// The objective's weights (tune.objective.*), one per metric.
+struct ObjectiveWeights {
+  double success = 1.0, collision = 0.0, timeout = 0.0, scenario_success = 0.0, f_t_star_m = -0.25,
+         frechet_m = 0.0;
+};
+
+const settings::Fields<ObjectiveWeights>& objective_fields() {
+  using settings::field;
+  using W = ObjectiveWeights;
+  static const settings::Fields<W> f = {
+      field("success", &W::success, "objective weight of the success rate (random human modes)"),
+      field("collision", &W::collision, "objective weight of the collision rate (random human modes)"),
+      field("timeout", &W::timeout, "objective weight of the timeout rate (random human modes)"),
+      field("scenario_success", &W::scenario_success,
+            "objective weight of the success rate on the validation scenarios"),
+      field("f_t_star_m", &W::f_t_star_m,
+            "objective weight of the mean deviation-aware Fréchet distance f(t*) on the validation scenarios, per "
+            "metre"),
+      field("frechet_m", &W::frechet_m,
+            "objective weight of the mean Fréchet distance on the validation scenarios, per metre"),
+  };
+  return f;
+}
+
+const settings::Fields<TuneSpec>& tune_fields() {
+  using settings::field;
+  using T = TuneSpec;
+  static const settings::Fields<T> f = {
+      field("algorithm", &T::algorithm,
+            "NLopt algorithm of the search: LN_BOBYQA or LN_SBPLX (local), GN_DIRECT_L or GN_CRS2_LM (global); "
+            "with tune.constraints: LN_COBYLA or GN_ISRES"),
+      field("local_algorithm", &T::local_algorithm,
+            "global then local: this local algorithm continues from the best point of tune.algorithm (empty: none)"),
+      field("global_share", &T::global_share,
+            "share of tune.max_evaluations for the global algorithm when tune.local_algorithm is set", 0.0, 1.0),
+      field("max_evaluations", &T::max_evaluations, "objective evaluations at most", 1, 100000),
+      field("max_wall_s", &T::max_wall_s,
+            "wall-time budget of one `runner tune` in seconds (0: none); a wall-time stop makes the trace length "
+            "machine-dependent", 0.0, 1e9),
+      field("xtol", &T::xtol, "stop once a step moves every parameter by less than this share of its (log) range",
+            0.0, 1.0),
+      field("seed", &T::seed, "seed of the optimizer's own random numbers (CRS2, ISRES)", 0, 4294967295.0),
+      field("controller", &T::controller, "the controller whose training and evaluation is the objective"),
+      field("validation", &T::validation,
+            "scenarios of demos.index that each candidate's scenario evaluation uses instead of demos.use "
+            "(must not overlap demos.use)"),
+      field("synthetic", &T::synthetic,
+            "test objective: one tune_synthetic job per seed, a known function with its optimum at the schema "
+            "defaults (paper Table I), instead of training and evaluation"),
+  };
+  return f;
+}
+
+const settings::Fields<TuneParameter>& parameter_fields() {
+  using settings::field;
+  using P = TuneParameter;
+  static const settings::Fields<P> f = {
+      field("lower", &P::lower,
+            "lower bound of a tuned parameter: lambda_rl, lambda_bc, lambda_ratio (lambda_rl/lambda_bc), "
+            "lambda_scale (lambda_rl+lambda_bc), collision, goal, goal_demonstration, demonstration_state_bonus, "
+            "timeout")
+          .no_default(),
+      field("upper", &P::upper, "upper bound of a tuned parameter").no_default(),
+      field("log", &P::log_scale, "search the parameter's logarithm (positive bounds only)"),
+  };
+  return f;
+}
+
+const settings::Fields<TuneConstraint>& constraint_fields() {
+  using settings::field;
+  using C = TuneConstraint;
+  static const settings::Fields<C> f = {
+      field("metric", &C::metric, "a metric of the evaluation that must stay at most at_most")
+          .no_default()
+          .one_of(tune_metrics()),
+      field("at_most", &C::at_most, "the constraint's bound: metric <= at_most").no_default(),
+  };
+  return f;
 }
 
 bool is_scenario_metric(const std::string& metric) {
@@ -106,43 +205,63 @@ std::string algorithm_problem(const std::string& name, size_t dims, bool constra
 
 }  // namespace
 
+// The metrics are the objective's weights.
 const std::vector<std::string>& tune_metrics() {
-  static const std::vector<std::string> metrics = {"success",          "collision",  "timeout",
-                                                   "scenario_success", "f_t_star_m", "frechet_m"};
+  static const std::vector<std::string> metrics = [] {
+    std::vector<std::string> names;
+    for (const auto& f : objective_fields()) names.push_back(f.name);
+    return names;
+  }();
   return metrics;
 }
 
-TuneSpec read_tune_spec(const Manifest& m) {
-  std::vector<std::string> problems;
-  TuneSpec spec;
+void tune_keys(Schema& schema) {
+  // runner tune (runner/README.md, "runner tune"); `runner run` ignores these.
+  settings::append_keys(schema, "tune", tune_fields());
+  settings::append_keys(schema, "tune.objective", objective_fields());
+  settings::append_keys(schema, "tune.parameters.*", parameter_fields());
+  settings::append_keys(schema, "tune.constraints.*", constraint_fields());
+}
+
+namespace {
+
+template <class M>
+std::string tune_key(M TuneSpec::*member) {
+  return settings::key_of("tune", tune_fields(), member);
+}
+
+// The tune.parameters.* tables, each checked against its key's range.
+void read_parameters(const Manifest& m, TuneSpec& spec, std::vector<std::string>& problems) {
   std::set<std::string> names;
   for (const std::string& name : m.tables("tune.parameters")) {
-    const std::string base = "tune.parameters." + name + ".";
-    TuneParameter p{name, m.get<double>(base + "lower"), m.get<double>(base + "upper"), m.get<bool>(base + "log")};
+    const std::string prefix = "tune.parameters." + name;
+    TuneParameter p{name};
+    settings::read(m, prefix, parameter_fields(), p);
+    const auto at = [&](auto member) { return where(m, settings::key_of(prefix, parameter_fields(), member)); };
     const KnownParameter* known = find_known(name);
     if (!known) {
       std::string list;
-      for (const KnownParameter& k : kKnown) list += std::string(list.empty() ? "" : ", ") + k.name;
-      problems.push_back(where(m, base + "lower") + ": unknown parameter '" + name + "' (known: " + list + ")");
+      for (const KnownParameter& k : known_parameters()) list += (list.empty() ? "" : ", ") + k.name;
+      problems.push_back(at(&TuneParameter::lower) + ": unknown parameter '" + name + "' (known: " + list + ")");
       continue;
     }
     if (!(p.lower < p.upper)) {
-      problems.push_back(where(m, base + "upper") + ": bounds reversed or empty: lower " + short_num(p.lower) +
+      problems.push_back(at(&TuneParameter::upper) + ": bounds reversed or empty: lower " + short_num(p.lower) +
                          " is not below upper " + short_num(p.upper));
     }
     if (p.log_scale && p.lower <= 0) {
-      problems.push_back(where(m, base + "log") + ": a log-scale parameter needs a positive lower bound, not " +
-                         short_num(p.lower));
+      problems.push_back(at(&TuneParameter::log_scale) +
+                         ": a log-scale parameter needs a positive lower bound, not " + short_num(p.lower));
     }
     double key_min = 0, key_max = 1000;  // what the lambda combinations may reach
-    if (known->key) {
+    if (!known->key.empty()) {
       const KeySpec& k = schema_key(known->key);
       key_min = k.min.value_or(-INFINITY), key_max = k.max.value_or(INFINITY);
     }
     if (p.lower < key_min || p.upper > key_max) {
-      problems.push_back(where(m, base + "lower") + ": bounds [" + short_num(p.lower) + ", " + short_num(p.upper) +
-                         "] leave the range of " + (known->key ? known->key : name) + ", [" + short_num(key_min) +
-                         ", " + short_num(key_max) + "]");
+      problems.push_back(at(&TuneParameter::lower) + ": bounds [" + short_num(p.lower) + ", " + short_num(p.upper) +
+                         "] leave the range of " + (known->key.empty() ? name : known->key) + ", [" +
+                         short_num(key_min) + ", " + short_num(key_max) + "]");
     }
     names.insert(name);
     spec.parameters.push_back(p);
@@ -156,75 +275,86 @@ TuneSpec read_tune_spec(const Manifest& m) {
     problems.push_back(m.file().string() + ": tune.parameters: tune either lambda_rl / lambda_bc or "
                        "lambda_ratio / lambda_scale, not both");
   }
+}
 
-  for (const std::string& metric : tune_metrics()) {
-    const double w = m.get<double>("tune.objective." + metric);
-    if (w != 0) spec.weights[metric] = w;
+// The objective's non-zero weights and the constraints.
+void read_objective(const Manifest& m, TuneSpec& spec, std::vector<std::string>& problems) {
+  ObjectiveWeights weights;
+  settings::read(m, "tune.objective", objective_fields(), weights);
+  for (const auto& f : objective_fields()) {
+    const double w = f.get(weights).get<double>();
+    if (w != 0) spec.weights[f.name] = w;
   }
   if (spec.weights.empty()) problems.push_back(m.file().string() + ": tune.objective: every weight is zero");
   for (const std::string& name : m.tables("tune.constraints")) {
-    const std::string base = "tune.constraints." + name + ".";
-    spec.constraints.push_back({name, m.get<std::string>(base + "metric"), m.get<double>(base + "at_most")});
+    TuneConstraint c{name};
+    settings::read(m, "tune.constraints." + name, constraint_fields(), c);
+    spec.constraints.push_back(c);
   }
+}
 
-  spec.algorithm = m.get<std::string>("tune.algorithm");
-  spec.local_algorithm = m.get<std::string>("tune.local_algorithm");
+void check_algorithms(const Manifest& m, const TuneSpec& spec, std::vector<std::string>& problems) {
   const bool constrained = !spec.constraints.empty();
   if (std::string p = algorithm_problem(spec.algorithm, spec.parameters.size(), constrained, false); !p.empty()) {
-    problems.push_back(where(m, "tune.algorithm") + ": " + p);
+    problems.push_back(where(m, tune_key(&TuneSpec::algorithm)) + ": " + p);
   }
-  if (!spec.local_algorithm.empty()) {
-    if (spec.algorithm.rfind("GN_", 0) != 0) {
-      problems.push_back(where(m, "tune.local_algorithm") + ": global then local needs a global tune.algorithm "
-                         "(GN_*), not " + spec.algorithm);
-    }
-    if (std::string p = algorithm_problem(spec.local_algorithm, spec.parameters.size(), constrained, true);
-        !p.empty()) {
-      problems.push_back(where(m, "tune.local_algorithm") + ": " + p);
-    }
+  if (spec.local_algorithm.empty()) return;
+  const std::string local = where(m, tune_key(&TuneSpec::local_algorithm));
+  if (spec.algorithm.rfind("GN_", 0) != 0) {
+    problems.push_back(local + ": global then local needs a global tune.algorithm (GN_*), not " + spec.algorithm);
   }
-  spec.global_share = m.get<double>("tune.global_share");
-  spec.max_evaluations = m.get<int>("tune.max_evaluations");
-  spec.max_wall_s = m.get<double>("tune.max_wall_s");
-  spec.xtol = m.get<double>("tune.xtol");
-  spec.seed = uint32_t(m.get<int64_t>("tune.seed"));
-  spec.controller = m.get<std::string>("tune.controller");
-  spec.validation = m.get<std::vector<std::string>>("tune.validation");
-  spec.synthetic = m.get<bool>("tune.synthetic");
-  const double rl = m.get<double>("train.lambda_rl"), bc = m.get<double>("train.lambda_bc");
-  spec.manifest_ratio = bc > 0 ? rl / bc : 1000.0;
-  spec.manifest_scale = rl + bc;
+  if (std::string p = algorithm_problem(spec.local_algorithm, spec.parameters.size(), constrained, true);
+      !p.empty()) {
+    problems.push_back(local + ": " + p);
+  }
+}
 
-  // What the objective and the constraints read must be evaluated.
+// What the objective and the constraints read must be evaluated, by a
+// controller the manifest has, on validation scenarios apart from the report's.
+void check_evaluations(const Manifest& m, const PipelineSettings& run, const TuneSpec& spec,
+                       std::vector<std::string>& problems) {
   std::set<std::string> used;
   for (const auto& [metric, w] : spec.weights) used.insert(metric);
   for (const TuneConstraint& c : spec.constraints) used.insert(c.metric);
-  if (!spec.synthetic) {
-    const auto controllers = m.tables("controllers");
-    if (std::find(controllers.begin(), controllers.end(), spec.controller) == controllers.end()) {
-      problems.push_back(where(m, "tune.controller") + ": no controller named '" + spec.controller + "'");
-    }
-    const auto demo_use = m.get<std::vector<std::string>>("demos.use");
-    for (const std::string& v : spec.validation) {
-      if (demo_use.empty() || std::find(demo_use.begin(), demo_use.end(), v) != demo_use.end()) {
-        problems.push_back(where(m, "tune.validation") + ": scenario '" + v + "' is also in demos.use (" +
-                           (demo_use.empty() ? "empty: every scenario" : "the report's scenarios") +
-                           "); validation scenarios must be separate");
-      }
-    }
-    for (const std::string& metric : used) {
-      const std::string what = spec.weights.count(metric) ? "tune.objective." + metric : "tune.constraints";
-      if (is_scenario_metric(metric)) {
-        if (spec.validation.empty()) {
-          problems.push_back(where(m, what) + ": " + metric + " needs validation scenarios (tune.validation)");
-        } else if (m.get<int>("eval.episodes_per_demo") == 0) {
-          problems.push_back(where(m, what) + ": " + metric + " needs scenario episodes (eval.episodes_per_demo > 0)");
-        }
-      } else if (m.get<int>("eval.episodes") == 0) {
-        problems.push_back(where(m, what) + ": " + metric + " needs random-mode episodes (eval.episodes > 0)");
-      }
+  if (!run.controllers.count(spec.controller)) {
+    problems.push_back(where(m, tune_key(&TuneSpec::controller)) + ": no controller named '" + spec.controller + "'");
+  }
+  const std::vector<std::string>& demo_use = run.demos.use;
+  for (const std::string& v : spec.validation) {
+    if (demo_use.empty() || std::find(demo_use.begin(), demo_use.end(), v) != demo_use.end()) {
+      problems.push_back(where(m, tune_key(&TuneSpec::validation)) + ": scenario '" + v + "' is also in demos.use (" +
+                         (demo_use.empty() ? "empty: every scenario" : "the report's scenarios") +
+                         "); validation scenarios must be separate");
     }
   }
+  for (const std::string& metric : used) {
+    const std::string what = spec.weights.count(metric) ? "tune.objective." + metric : "tune.constraints";
+    if (is_scenario_metric(metric)) {
+      if (spec.validation.empty()) {
+        problems.push_back(where(m, what) + ": " + metric + " needs validation scenarios (tune.validation)");
+      } else if (run.eval.episodes_per_demo == 0) {
+        problems.push_back(where(m, what) + ": " + metric + " needs scenario episodes (eval.episodes_per_demo > 0)");
+      }
+    } else if (run.eval.episodes == 0) {
+      problems.push_back(where(m, what) + ": " + metric + " needs random-mode episodes (eval.episodes > 0)");
+    }
+  }
+}
+
+}  // namespace
+
+TuneSpec read_tune_spec(const Manifest& m) {
+  std::vector<std::string> problems;
+  TuneSpec spec;
+  settings::read(m, "tune", tune_fields(), spec);
+  read_parameters(m, spec, problems);
+  read_objective(m, spec, problems);
+  check_algorithms(m, spec, problems);
+  const PipelineSettings run = PipelineSettings::read(m);
+  const double rl = run.train.td3.lambda_rl, bc = run.train.td3.lambda_bc;
+  spec.manifest_ratio = bc > 0 ? rl / bc : 1000.0;
+  spec.manifest_scale = rl + bc;
+  if (!spec.synthetic) check_evaluations(m, run, spec, problems);
   if (!problems.empty()) throw ManifestError(problems);
   return spec;
 }
@@ -244,8 +374,8 @@ std::map<std::string, double> candidate_keys(const TuneSpec& spec, const std::ve
   }
   if (ratio || scale) {
     const double r = ratio.value_or(spec.manifest_ratio), s = scale.value_or(spec.manifest_scale);
-    keys["train.lambda_rl"] = s * r / (1 + r);
-    keys["train.lambda_bc"] = s / (1 + r);
+    keys[lambda_rl_key()] = s * r / (1 + r);
+    keys[lambda_bc_key()] = s / (1 + r);
   }
   return keys;
 }
@@ -283,22 +413,21 @@ double from_unit(const TuneParameter& p, double u) {
 }  // namespace
 
 Graph candidate_graph(const Manifest& m, const TuneSpec& spec, std::vector<std::string>& objective_jobs) {
-  const int seeds = m.get<int>("train.seeds");
-  const int64_t seed = m.get<int64_t>("run.seed");
-  Graph g(stage_versions(stage_table()));
   objective_jobs.clear();
   if (spec.synthetic) {
+    const PipelineSettings run = PipelineSettings::read(m);
+    Graph g(stage_versions(stage_table()));
     json x = json::object(), optimum = json::object();
     // Only the names of the keys the search sets matter here.
     for (const auto& [key, unused] : candidate_keys(spec, std::vector<double>(spec.parameters.size(), 1.0))) {
       x[key] = m.get<double>(key);
       optimum[key] = schema_key(key).default_value;
     }
-    for (int i = 0; i < seeds; ++i) {
+    for (int i = 0; i < run.train.seeds; ++i) {
       Job job;
       job.stage = "tune_synthetic";
       job.name = "tune_synthetic/seed" + std::to_string(i);
-      job.params = {{"seed", common::stream_key(uint64_t(seed), "train-seed", uint64_t(i))},
+      job.params = {{"seed", common::stream_key(uint64_t(run.run.seed), "train-seed", uint64_t(i))},
                     {"controller", spec.controller},
                     {"x", x},
                     {"optimum", optimum}};
@@ -307,57 +436,20 @@ Graph candidate_graph(const Manifest& m, const TuneSpec& spec, std::vector<std::
     return g;
   }
 
-  const Graph full = plan(m);
-  json validation = json::array();
+  ControllerFocus focus{spec.controller, json::array()};
   if (!spec.validation.empty()) {
-    validation = demonstration_refs(m, spec.validation, "tune.validation");
-    const auto scenes = m.get<std::vector<std::string>>("scenes.use");
-    for (const json& d : validation) {
+    const std::string key = tune_key(&TuneSpec::validation);
+    focus.scenario_demos = demonstration_refs(m, spec.validation, key);
+    const std::vector<std::string>& scenes = PipelineSettings::read(m).scenes.use;
+    for (const json& d : focus.scenario_demos) {
       const std::string scene = d.at("scene").at("name").get<std::string>();
       if (std::find(scenes.begin(), scenes.end(), scene) == scenes.end()) {
-        throw ManifestError({where(m, "tune.validation") + ": scenario '" + d.at("scenario").get<std::string>() +
-                             "' is in scene '" + scene + "', which scenes.use does not list"});
+        throw ManifestError({where(m, key) + ": scenario '" + d.at("scenario").get<std::string>() + "' is in scene '" +
+                             scene + "', which scenes.use does not list"});
       }
     }
   }
-  // The evaluations per seed and everything they read.
-  std::vector<std::vector<std::string>> evals(static_cast<size_t>(seeds));
-  std::set<std::string> needed;
-  std::vector<std::string> todo;
-  for (int i = 0; i < seeds; ++i) {
-    const std::string base = job_names::eval(spec.controller, i);
-    for (const std::string& name : {base, job_names::scenario_eval(spec.controller, i)}) {
-      const bool scenarios = name != base;
-      if (!full.find(name) || (scenarios && validation.empty())) continue;
-      evals[size_t(i)].push_back(name);
-      todo.push_back(name);
-    }
-    if (evals[size_t(i)].empty()) {
-      throw ManifestError({m.file().string() + ": tune: the plan has no evaluation of " + spec.controller +
-                           " (eval.episodes or eval.episodes_per_demo with demos.use)"});
-    }
-  }
-  while (!todo.empty()) {
-    const std::string name = todo.back();
-    todo.pop_back();
-    if (!needed.insert(name).second) continue;
-    for (const std::string& in : full.at(name).inputs) todo.push_back(in);
-  }
-  for (const Job& job : full.jobs()) {
-    if (!needed.count(job.name)) continue;
-    Job copy = job;
-    if (copy.stage == "eval" && copy.params.contains("scenario_demos")) copy.params["scenario_demos"] = validation;
-    g.add(std::move(copy));
-  }
-  for (int i = 0; i < seeds; ++i) {
-    Job job;
-    job.stage = "analysis";
-    job.name = "analysis/seed" + std::to_string(i);
-    job.params = full.at("analysis").params;  // as the run's analysis: the same metric and claims file
-    job.inputs = evals[size_t(i)];
-    objective_jobs.push_back(g.add(std::move(job)).name);
-  }
-  return g;
+  return plan_controller(m, focus, objective_jobs);
 }
 
 // The tune_synthetic stage: a test objective for the search machinery. With
@@ -858,7 +950,7 @@ void Search::write_outputs(const std::string& stop_reason) const {
                      ", " + std::to_string(trace_.size()) + " evaluations" +
                      (stop_reason.empty() ? " so far" : " (" + stop_reason + ")") + "; objective (maximized): " +
                      objective_text + ", the mean over train.seeds = " +
-                     std::to_string(base_.get<int>("train.seeds")) + " seeds.</p>";
+                     std::to_string(PipelineSettings::read(base_).train.seeds) + " seeds.</p>";
   if (!trace_.empty()) {
     html += "<h2>Objective per evaluation</h2>" + svg_plot("evaluation", idx, obj, feas, b, false, true);
     html += "<h2>Objective per parameter</h2>";

@@ -34,15 +34,16 @@ struct TuneConstraint {
   double at_most = 0;
 };
 
+// The defaults of the tune.* keys are these members' (tune.cpp's key table).
 struct TuneSpec {
   std::vector<TuneParameter> parameters;  // in name order
-  std::string algorithm, local_algorithm;
+  std::string algorithm = "LN_BOBYQA", local_algorithm;
   double global_share = 0.5;
-  int max_evaluations = 0;
+  int max_evaluations = 20;
   double max_wall_s = 0;  // 0: none
-  double xtol = 0;
+  double xtol = 1e-3;
   uint32_t seed = 1;
-  std::string controller;
+  std::string controller = "VAE-HA";
   std::vector<std::string> validation;
   bool synthetic = false;
   std::map<std::string, double> weights;  // metric -> weight, the non-zero ones

@@ -323,10 +323,21 @@ void run_analysis_stage(StageContext& ctx) {
 
 namespace {
 
+const settings::Fields<AnalysisSettings>& analysis_fields() {
+  using settings::field;
+  static const settings::Fields<AnalysisSettings> f = {
+      field("claims", &AnalysisSettings::claims,
+            "the claims file the analysis decides across training seeds (experiments/claims/README.md), relative to "
+            "the manifest")
+          .path(),
+  };
+  return f;
+}
+
 // The claims file of analysis.claims as a job parameter {file, sha256},
 // checked when the run is planned: a malformed file fails before any job runs.
 json claims_ref(const Planner& p) {
-  const std::string key = "analysis.claims";
+  const std::string key = settings::key_of("analysis", analysis_fields(), &AnalysisSettings::claims);
   const fs::path file = p.m.path(key);
   if (!fs::is_regular_file(file)) {
     const std::string problem = "no claims file " + file.string();
@@ -344,11 +355,45 @@ json claims_ref(const Planner& p) {
 
 }  // namespace
 
+void analysis_keys(Schema& schema) { settings::append_keys(schema, "analysis", analysis_fields()); }
+void read_analysis_settings(const Manifest& m, AnalysisSettings& s) {
+  settings::read(m, "analysis", analysis_fields(), s);
+}
+
+namespace {
+
+// runner tune's analyses: one per training seed, of that seed's evaluations
+// of the focused controller, as the run's analysis (the same metric and
+// claims file).
+void plan_seed_analyses(Planner& p, const json& params) {
+  for (int i = 0; i < p.s.train.seeds; ++i) {
+    Job job;
+    job.stage = "analysis";
+    job.name = job_names::seed_analysis(i);
+    job.params = params;
+    for (const std::string& e : {job_names::eval(p.focus->controller, i), job_names::scenario_eval(p.focus->controller, i)}) {
+      if (p.g.find(e)) job.inputs.push_back(e);
+    }
+    if (job.inputs.empty()) {
+      throw ManifestError({p.m.file().string() + ": tune: the plan has no evaluation of " + p.focus->controller +
+                           " (eval.episodes or eval.episodes_per_demo with demos.use)"});
+    }
+    p.seed_analyses.push_back(p.g.add(std::move(job)).name);
+  }
+}
+
+}  // namespace
+
 // The analysis reads every evaluation and the claims file.
 void plan_analysis(Planner& p) {
   std::vector<std::string> evals;
   for (const Job& j : p.g.jobs()) {
     if (j.stage == "eval") evals.push_back(j.name);
+  }
+  if (p.focus) {
+    // The claims file is checked first, as the run's analysis checks it.
+    plan_seed_analyses(p, evals.empty() ? json() : json{{"frechet", "continuous"}, {"claims", claims_ref(p)}});
+    return;
   }
   if (evals.empty()) return;
   Job job;

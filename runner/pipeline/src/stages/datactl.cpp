@@ -48,13 +48,10 @@ DatactlSpec datactl_spec_from_params(const json& p, const fs::path& manifest_dir
   n.max_steps = p.at("max_steps").get<int>();
   n.reward = reward_from_params(p.at("reward"));
   d.state.bins = p.at("bins").get<int>();
-  d.progress_reward = p.at("progress_reward").get<double>();
-  d.train.td3 = td3_config_from_params(p.at("td3"));
+  settings::read_params(p.at("td3"), td3_params(), d.train.td3);
   d.train.td3.state_dim = d.state.dim();
   d.train.td3.seed = common::stream_key(n.seed, "datactl/agent");
-  d.train.steps = p.at("steps").get<int>();
-  d.train.warmup_steps = p.at("warmup_steps").get<int>();
-  d.train.scene_change_every = p.at("scene_change_every").get<int>();
+  settings::read_params(p, train_loop_params(), static_cast<TrainLoop&>(d.train));
   return d;
 }
 
@@ -103,33 +100,76 @@ void run_datactl_stage(StageContext& ctx) {
   train_agent(
       ctx, spec.train, agent, [&](const Observation& obs, const world2d::Action&, bool) { return datactl_state(obs, camera, spec.state); },
       [&](const StepRecord& step, const world2d::Episode& episode) {
-        return spec.progress_reward * (step.goal.distance_m - episode.relative_goal().distance_m);
+        return spec.train.progress_reward * (step.goal.distance_m - episode.relative_goal().distance_m);
       });
 }
+
+DatactlSettings::DatactlSettings() {
+  loop.steps = 20000;
+  td3.lr_actor = 1e-3;
+  td3.lr_critic = 1e-3;
+  td3.lambda_rl = 1.0;
+  td3.lambda_bc = 0.0;
+  td3.batch_demo = 0;
+}
+
+namespace {
+
+const settings::Fields<DatactlSettings>& datactl_fields() {
+  using settings::field;
+  using D = DatactlSettings;
+  using L = TrainLoop;
+  using T = learn::Td3Config;
+  static const settings::Fields<D> f = {
+      field("steps", &D::loop, &L::steps,
+            "environment steps of the TD3 data controller's training (sim.controller = td3)", 1, 100000000),
+      field("warmup_steps", &D::loop, &L::warmup_steps, "random-action steps before the first update (paper: 5e3)",
+            0, 100000000),
+      field("scene_change_every", &D::loop, &L::scene_change_every, "episodes between scene changes (paper: 50)", 1,
+            1000000),
+      field("max_steps", &D::max_steps, "N_ep of the data controller's training episodes", 1, 100000),
+      field("bins", &D::bins, "column bins of the depth frame; each gives its nearest obstacle to the state", 1, 128),
+      field("progress_reward", &D::progress_reward,
+            "reward per metre of progress towards the goal, added to reward.* in the data controller's training "
+            "(0: the terminal rewards only)", 0.0, 1000.0),
+      field("hidden", &D::td3, &T::hidden, "hidden layer sizes of actor and critics", 1, 4096),
+      field("lr_actor", &D::td3, &T::lr_actor,
+            "actor learning rate (Table I's 1e-4 and 8e-4 are the navigation controller's: at this budget they learn "
+            "far slower, runner/README.md)", 1e-8, 1.0),
+      field("lr_critic", &D::td3, &T::lr_critic, "critic learning rate", 1e-8, 1.0),
+      field("gamma", &D::td3, &T::gamma, "discount (paper Table I)", 0.0, 1.0),
+      field("tau", &D::td3, &T::tau, "Polyak factor of the target networks", 0.0, 1.0),
+      field("policy_delay", &D::td3, &T::policy_delay, "critic updates per actor update", 1, 100),
+      field("target_noise", &D::td3, &T::target_noise, "target policy noise (paper Table I)", 0.0, 2.0),
+      field("exploration_noise", &D::td3, &T::exploration_noise, "exploration noise (paper Table I)", 0.0, 2.0),
+      field("batch", &D::td3, &T::batch_experience, "experience batch (paper: 64)", 1, 100000),
+      field("replay_capacity", &D::td3, &T::replay_capacity, "experience buffer size (paper: 2e5)", 1, 100000000),
+  };
+  return f;
+}
+
+}  // namespace
+
+void datactl_keys(Schema& schema) { settings::append_keys(schema, "datactl", datactl_fields()); }
+void read_datactl_settings(const Manifest& m, DatactlSettings& s) { settings::read(m, "datactl", datactl_fields(), s); }
 
 // One data controller per field of view (sim.controller = "td3"), for the
 // sim jobs of that camera to drive with.
 void plan_datactl(Planner& p, double fov) {
-  const Manifest& m = p.m;
-  if (m.get<int>("sim.episodes") == 0 || m.get<std::string>("sim.controller") != "td3") return;
+  const DatactlSettings& d = p.s.datactl;
+  if (p.s.sim.episodes == 0 || p.s.sim.controller != "td3") return;
   Job job;
   job.stage = "datactl";
   job.name = fov == p.sim_fov ? "datactl" : "datactl/" + job_names::fov_tag(fov);
-  // The agent's keys go to td3 (as a train job's), the others stay outside.
-  json td3 = m.subtree("datactl");
-  for (const char* k : {"steps", "warmup_steps", "scene_change_every", "max_steps", "bins", "progress_reward"}) {
-    job.params[k] = td3.at(k);
-    td3.erase(k);
-  }
-  td3["batch_experience"] = td3.at("batch");
-  td3.erase("batch");
-  td3["lambda_rl"] = 1.0;  // plain TD3: no BC loss, no demonstration batch
-  td3["lambda_bc"] = 0.0;
-  td3["batch_demo"] = 0;
-  job.params["td3"] = td3;
+  // The agent's settings go to td3 (as a train job's), the others stay outside.
+  settings::write_params(d.loop, train_loop_params(), job.params);
+  job.params["max_steps"] = d.max_steps;
+  job.params["bins"] = d.bins;
+  job.params["progress_reward"] = d.progress_reward;  // always: the datactl's shaping, unlike train's
+  settings::write_params(d.td3, td3_params(), job.params["td3"]);
   job.params["seed"] = p.seed;
   job.params["scenes"] = p.scene_refs;
-  job.params["human_modes"] = m.at("sim.human_modes");
+  job.params["human_modes"] = p.s.sim.human_modes;
   job.params["camera_hfov_deg"] = fov;
   job.params["reward"] = p.training_reward();
   p.datactl_jobs[fov] = p.g.add(std::move(job)).name;

@@ -154,28 +154,38 @@ void run_demos_stage(StageContext& ctx) {
   ctx.progress.finish();
 }
 
+const settings::Fields<DemosSettings>& demos_fields() {
+  using settings::field;
+  using D = DemosSettings;
+  static const settings::Fields<D> f = {
+      field("index", &D::index,
+            "index of the demonstration scenarios (e.g. demonstrations/index.toml); empty: no demonstrations")
+          .path(),
+      field("use", &D::use, "scenario names to use (empty: every scenario of the index)"),
+  };
+  return f;
+}
+
+void demos_keys(Schema& schema) { settings::append_keys(schema, "demos", demos_fields()); }
+void read_demos_settings(const Manifest& m, DemosSettings& s) { settings::read(m, "demos", demos_fields(), s); }
+
 // One demonstration buffer per state space that a controller learning from
 // demonstrations uses (with or without d_G, S-VAE or S-LSTM, per field of view).
 void plan_demos(Planner& p) {
-  const Manifest& m = p.m;
   if (p.demo_files.empty()) return;
   for (const std::string& controller : p.controllers) {
-    if (!m.get<std::string>("controllers." + controller + ".train_as").empty()) continue;
-    if (!m.get<bool>("controllers." + controller + ".demonstrations")) continue;
+    const ControllerSettings& c = p.controller(controller);
+    if (!c.train_as.empty() || !c.demonstrations) continue;
     if (p.vae_jobs.empty() || p.g.find(p.demos_job(controller))) continue;
     Job job;
     job.stage = "demos";
     job.name = p.demos_job(controller);
     job.params = {{"files", p.demo_files},
-                  {"goal_distance", m.get<bool>("controllers." + controller + ".goal_distance")},
-                  {"latent", m.get<int>("vae.latent")},
+                  {"goal_distance", c.goal_distance},
+                  {"latent", p.s.vae.config.latent},
                   {"camera_hfov_deg", p.own_fov(controller)},
-                  {"max_steps", m.get<int>("train.max_steps")},
-                  {"reward",
-                   {{"collision", m.get<double>("reward.collision")},
-                    {"goal", m.get<double>("reward.goal_demonstration")},
-                    {"timeout", m.get<double>("reward.timeout")},
-                    {"demonstration_state_bonus", m.get<double>("reward.demonstration_state_bonus")}}}};
+                  {"max_steps", p.s.train.max_steps},
+                  {"reward", reward_params(p.s.reward.demonstration)}};
     if (p.predicts(controller)) job.params["predictor"] = true;
     job.inputs = p.state_inputs(controller);
     p.g.add(std::move(job));

@@ -88,7 +88,8 @@ namespace {
 
 // The scenario evaluations (paper Fig. 5, 8) of one controller and seed, and
 // their ablations (Fig. 8 D-H).
-void plan_scenario_evals(Planner& p, const std::string& name, int i, const std::vector<std::string>& variants) {
+void plan_scenario_evals(Planner& p, const std::string& name, int i, const std::vector<std::string>& variants,
+                         const json& demos) {
   const std::string trained = p.trained_as(name);
   for (const std::string& ablation : variants) {
     Job job;
@@ -98,8 +99,8 @@ void plan_scenario_evals(Planner& p, const std::string& name, int i, const std::
     job.params["evaluated_as"] = ablation.empty() ? name : name + "/" + ablation;
     job.params["human_modes"] = json::array();
     job.params["episodes"] = 0;
-    job.params["scenario_demos"] = p.demo_files;
-    job.params["episodes_per_demo"] = p.m.get<int>("eval.episodes_per_demo");
+    job.params["scenario_demos"] = demos;
+    job.params["episodes_per_demo"] = p.s.eval.episodes_per_demo;
     if (!ablation.empty()) job.params["ablation"] = ablation;
     job.inputs = p.state_inputs(trained);
     job.inputs.push_back(job_names::train(trained, i));
@@ -109,13 +110,37 @@ void plan_scenario_evals(Planner& p, const std::string& name, int i, const std::
 
 }  // namespace
 
+const settings::Fields<EvalSettings>& eval_fields() {
+  using settings::field;
+  using E = EvalSettings;
+  static const settings::Fields<E> f = {
+      field("episodes", &E::episodes, "evaluation episodes per scene and human mode (0: no evaluation)", 0, 1000000),
+      field("human_modes", &E::human_modes, "human modes of the evaluation", 1, 4),
+      field("episodes_per_demo", &E::episodes_per_demo,
+            "episodes per demonstration of demos.index, from its start (randomized after the first), goal and human "
+            "(paper Fig. 5, 8; 0: none)", 0, 1000000),
+      field("ablations", &E::ablations,
+            "scenario evaluations with the scene changed (paper Fig. 8 D-H): the human walking towards the robot on "
+            "A*, the human, the furniture or both removed")
+          .one_of({"opposite_human", "no_human", "no_furniture", "no_human_no_furniture"}),
+      field("ablation_controllers", &E::ablation_controllers,
+            "controllers whose scenario evaluation is repeated for each of eval.ablations"),
+  };
+  return f;
+}
+
+void eval_keys(Schema& schema) { settings::append_keys(schema, "eval", eval_fields()); }
+void read_eval_settings(const Manifest& m, EvalSettings& s) { settings::read(m, "eval", eval_fields(), s); }
+
 // One evaluation per controller and seed on random episodes, then the
-// scenario evaluations.
+// scenario evaluations. With a focus (runner tune), the focused controller's
+// only, its scenario evaluations on the focus' scenarios, without ablations.
 void plan_eval(Planner& p) {
-  const Manifest& m = p.m;
-  const int seeds = m.get<int>("train.seeds");
-  if (m.get<int>("eval.episodes") > 0) {
-    for (const std::string& name : p.controllers) {
+  const EvalSettings& e = p.s.eval;
+  const int seeds = p.s.train.seeds;
+  const std::vector<std::string> evaluated = p.focus ? std::vector{p.focus->controller} : p.controllers;
+  if (e.episodes > 0) {
+    for (const std::string& name : evaluated) {
       const std::string trained = p.trained_as(name);
       for (int i = 0; i < seeds; ++i) {
         Job job;
@@ -124,28 +149,29 @@ void plan_eval(Planner& p) {
         // The master seed, not the training seed: every controller meets the same episodes.
         job.params = p.nav_params(name, trained, uint64_t(p.seed));
         job.params["evaluated_as"] = name;
-        job.params["human_modes"] = m.at("eval.human_modes");
-        job.params["episodes"] = m.at("eval.episodes");
+        job.params["human_modes"] = e.human_modes;
+        job.params["episodes"] = e.episodes;
         job.inputs = p.state_inputs(trained);
         job.inputs.push_back(job_names::train(trained, i));
         p.g.add(std::move(job));
       }
     }
   }
-  const auto ablations = m.get<std::vector<std::string>>("eval.ablations");
-  const auto ablated = m.get<std::vector<std::string>>("eval.ablation_controllers");
-  for (const std::string& name : ablations.empty() ? std::vector<std::string>{} : ablated) {
-    if (std::find(p.controllers.begin(), p.controllers.end(), name) == p.controllers.end()) {
-      throw p.error_at("eval.ablation_controllers", "no controller named '" + name + "'");
+  for (const std::string& name : e.ablations.empty() ? std::vector<std::string>{} : e.ablation_controllers) {
+    if (!p.s.controllers.count(name)) {
+      throw p.error_at(settings::key_of("eval", eval_fields(), &EvalSettings::ablation_controllers),
+                       "no controller named '" + name + "'");
     }
   }
-  if (m.get<int>("eval.episodes_per_demo") == 0 || p.demo_files.empty()) return;
-  for (const std::string& name : p.controllers) {
+  const json& demos = p.focus ? p.focus->scenario_demos : p.demo_files;
+  if (e.episodes_per_demo == 0 || p.demo_files.empty() || demos.empty()) return;
+  for (const std::string& name : evaluated) {
     std::vector<std::string> variants = {""};
-    if (std::find(ablated.begin(), ablated.end(), name) != ablated.end()) {
-      variants.insert(variants.end(), ablations.begin(), ablations.end());
+    const auto& ablated = e.ablation_controllers;
+    if (!p.focus && std::find(ablated.begin(), ablated.end(), name) != ablated.end()) {
+      variants.insert(variants.end(), e.ablations.begin(), e.ablations.end());
     }
-    for (int i = 0; i < seeds; ++i) plan_scenario_evals(p, name, i, variants);
+    for (int i = 0; i < seeds; ++i) plan_scenario_evals(p, name, i, variants, demos);
   }
 }
 

@@ -26,18 +26,47 @@ namespace runner {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-learn::PredictorConfig predictor_config(const json& p) {
-  learn::PredictorConfig c;
-  c.latent = p.at("latent").get<int>();
-  c.history = p.at("history").get<int>();
-  c.hidden = p.at("hidden").get<int>();
-  c.layers = p.at("layers").get<int>();
-  c.pose_hidden = p.at("pose_hidden").get<int>();
-  c.lr = p.at("lr").get<double>();
-  c.pose_weight = p.at("pose_weight").get<double>();
-  c.seed = p.at("seed").get<uint64_t>();
-  return c;
+namespace {
+
+const settings::Fields<PredictorSettings>& predictor_fields() {
+  using settings::field;
+  using P = PredictorSettings;
+  using C = learn::PredictorConfig;
+  static const settings::Fields<P> f = {
+      field("steps", &P::steps,
+            "LSTM predictor training steps on the sim datasets (0: no predictor stage unless a controller needs one)",
+            0, 10000000),
+      field("batch", &P::batch, "windows per training step", 1, 4096),
+      field("lr", &P::config, &C::lr, "Adam learning rate", 1e-7, 1.0),
+      field("history", &P::config, &C::history, "steps in a window (paper: the last 5)", 1, 100),
+      field("hidden", &P::config, &C::hidden, "LSTM units per layer (paper: 64)", 1, 4096),
+      field("layers", &P::config, &C::layers, "LSTM layers (paper: 2)", 1, 16),
+      field("pose_hidden", &P::config, &C::pose_hidden, "hidden units of the pose head's MLP", 1, 4096),
+      field("pose_weight", &P::config, &C::pose_weight,
+            "weight of the pose error against the latent NLL (learn/predictor.h: 1 never learns the pose)", 0.0, 1e6),
+      field("validation", &P::validation, "share of the recorded episodes held out for validation (at least one)",
+            0.0, 0.9),
+  };
+  return f;
 }
+
+// A predictor job's settings: the predictor.* keys, the VAE's latent size and the seed.
+PredictorSettings predictor_settings_from_params(const json& p) {
+  PredictorSettings s;
+  settings::read_params(p, predictor_fields(), s);
+  s.config.latent = p.at("latent").get<int>();
+  s.config.seed = p.at("seed").get<uint64_t>();
+  return s;
+}
+
+}  // namespace
+
+void predictor_keys(Schema& schema) { settings::append_keys(schema, "predictor", predictor_fields()); }
+void read_predictor_settings(const Manifest& m, PredictorSettings& s) {
+  settings::read(m, "predictor", predictor_fields(), s);
+}
+
+learn::PredictorConfig predictor_config(const json& p) { return predictor_settings_from_params(p).config; }
 
 std::unique_ptr<learn::Predictor> load_predictor(const fs::path& predictor_dir) {
   auto predictor = std::make_unique<learn::Predictor>(
@@ -104,10 +133,10 @@ learn::PredictorBatch gather(const Windows& w, const std::vector<size_t>& cols) 
 }  // namespace
 
 void run_predictor_stage(StageContext& ctx) {
-  const json& p = ctx.job.params;
-  const learn::PredictorConfig config = predictor_config(p);
-  const int steps = p.at("steps").get<int>(), batch = p.at("batch").get<int>();
-  const double validation = p.at("validation").get<double>();
+  const PredictorSettings ps = predictor_settings_from_params(ctx.job.params);
+  const learn::PredictorConfig& config = ps.config;
+  const int steps = ps.steps, batch = ps.batch;
+  const double validation = ps.validation;
   const fs::path vae_dir = ctx.input_of("vae");
   std::unique_ptr<learn::BetaVae> vae = load_vae(vae_dir);
   const float range_m = float(json::parse(read_file(vae_dir / "meta.json")).at("params").at("range_m").get<double>());
@@ -261,30 +290,32 @@ void run_predictor_stage(StageContext& ctx) {
 // A predictor per field of view that an S-LSTM controller (LSTM-HP) uses, or
 // of sim.camera_hfov_deg when predictor.steps asks for one.
 void plan_predictor(Planner& p, double fov) {
-  const Manifest& m = p.m;
+  const PredictorSettings& pred = p.s.predictor;
   const auto predicts_here = [&](const std::string& c) { return p.predicts(c) && p.own_fov(c) == fov; };
-  const bool needed = (fov == p.sim_fov && m.get<int>("predictor.steps") > 0) ||
+  const bool needed = (fov == p.sim_fov && pred.steps > 0) ||
                       std::any_of(p.controllers.begin(), p.controllers.end(), predicts_here);
   if (!needed) return;
-  if (m.get<int>("predictor.steps") == 0) {
+  const std::string steps_key = settings::key_of("predictor", predictor_fields(), &PredictorSettings::steps);
+  if (pred.steps == 0) {
     const std::string c = *std::find_if(p.controllers.begin(), p.controllers.end(),
                                         [&](const std::string& name) { return p.predicts(name); });
-    throw p.error_at("controllers." + c + ".predictor", "the controller needs a trained predictor (predictor.steps > 0)");
+    throw p.error_at(settings::key_of("controllers." + c, controller_fields(), &ControllerSettings::predictor),
+                     "the controller needs a trained predictor (" + steps_key + " > 0)");
   }
   if (!p.vae_jobs.count(fov)) {
-    throw ManifestError({m.file().string() + ": predictor.steps: the predictor stage needs the vae stage "
+    throw ManifestError({p.m.file().string() + ": " + steps_key + ": the predictor stage needs the vae stage "
                          "(vae.steps > 0)"});
   }
-  if (m.get<int>("sim.dataset_every") != 1) {
-    throw ManifestError({m.file().string() + ": sim.dataset_every: the predictor predicts the next control step, "
+  if (p.s.sim.dataset_every != 1) {
+    throw ManifestError({p.m.file().string() + ": sim.dataset_every: the predictor predicts the next control step, "
                          "so it needs every step recorded (sim.dataset_every = 1)"});
   }
   Job job;
   job.stage = "predictor";
   job.name = "predictor/" + job_names::fov_tag(fov);
-  job.params = m.subtree("predictor");
+  settings::write_params(pred, predictor_fields(), job.params);
   job.params["seed"] = p.seed;
-  job.params["latent"] = m.get<int>("vae.latent");
+  job.params["latent"] = p.s.vae.config.latent;
   job.inputs = p.sim_jobs[fov];
   job.inputs.insert(job.inputs.begin(), p.vae_jobs.at(fov));
   p.predictor_jobs[fov] = p.g.add(std::move(job)).name;

@@ -226,24 +226,50 @@ void run_scripted_episodes(const ScriptedEpisodes& e) {
   simulate(spec, e.out_dir, job, nullptr, stdout);
 }
 
+namespace {
+
+const settings::Fields<SimSettings>& sim_fields() {
+  using settings::field;
+  using S = SimSettings;
+  static const settings::Fields<S> f = {
+      field("episodes", &S::episodes, "episodes per scene and human mode with the sim controller (0: no sim stage)",
+            0, 100000),
+      field("controller", &S::controller,
+            "who drives the sim episodes: scripted (A* and pure pursuit) or td3 (the datactl job's policy, paper III-B)")
+          .one_of({"scripted", "td3"}),
+      field("human_modes", &S::human_modes, "human behaviour modes (paper IV-C: 1-4)", 1, 4),
+      field("max_steps", &S::max_steps, "N_ep, steps per episode at most", 1, 100000),
+      field("camera_hfov_deg", &S::camera_hfov_deg, "horizontal field of view of the depth camera", 30.0, 170.0),
+      field("depth_every", &S::depth_every, "log every k-th depth frame in the job's MCAP (0: none)", 0, 1000),
+      field("dataset_every", &S::dataset_every,
+            "keep every k-th step's frame in the job's dataset.bin (0: no dataset)", 0, 1000),
+  };
+  return f;
+}
+
+}  // namespace
+
+void sim_keys(Schema& schema) { settings::append_keys(schema, "sim", sim_fields()); }
+void read_sim_settings(const Manifest& m, SimSettings& s) { settings::read(m, "sim", sim_fields(), s); }
+
 // One job per scene and human mode, for every field of view.
 void plan_sim(Planner& p, double fov) {
-  const Manifest& m = p.m;
+  const SimSettings& sim = p.s.sim;
   std::vector<std::string>& sim_jobs = p.sim_jobs[fov];
-  if (m.get<int>("sim.episodes") == 0) return;
+  if (sim.episodes == 0) return;
   for (const std::string& scene : p.scenes) {
-    for (int mode : m.get<std::vector<int>>("sim.human_modes")) {
+    for (int mode : sim.human_modes) {
       Job job;
       job.stage = "sim";
       job.name = "sim/" + (fov == p.sim_fov ? "" : job_names::fov_tag(fov) + "/") + scene + "/mode" + std::to_string(mode);
       job.params = {{"seed", p.seed},
-                    {"scene", scene_ref(m, scene)},
+                    {"scene", scene_ref(p.m, scene)},
                     {"human_mode", mode},
-                    {"episodes", m.get<int>("sim.episodes")},
-                    {"max_steps", m.get<int>("sim.max_steps")},
+                    {"episodes", sim.episodes},
+                    {"max_steps", sim.max_steps},
                     {"camera_hfov_deg", fov},
-                    {"depth_every", m.get<int>("sim.depth_every")},
-                    {"dataset_every", m.get<int>("sim.dataset_every")}};
+                    {"depth_every", sim.depth_every},
+                    {"dataset_every", sim.dataset_every}};
       if (p.datactl_jobs.count(fov)) {
         job.params["controller"] = "td3";  // only then: scripted jobs keep their keys
         job.inputs = {p.datactl_jobs.at(fov)};

@@ -143,80 +143,138 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
   ctx.progress.finish();
 }
 
-namespace {
-
-// The train keys that issue 14's diagnosis added (docs/diagnosis.md) enter a
-// train job only when they differ from their defaults, so that the keys of
-// every job planned before them stay as they were. The loop's knobs and the
-// validation go to the job's parameters, q_filter to the agent's.
-void add_diagnosis_keys(const Manifest& m, uint64_t master_seed, json& td3, json& params) {
-  auto is_default = [&](const std::string& key) {
-    for (const KeySpec& k : manifest_schema()) {
-      if (k.path == key) return m.at(key) == k.default_value;
-    }
-    throw std::logic_error("add_diagnosis_keys: no key " + key);
+const settings::Fields<TrainLoop>& train_loop_params() {
+  using settings::field;
+  using L = TrainLoop;
+  static const settings::Fields<L> f = {
+      field("steps", &L::steps, "environment steps per controller training", 1, 100000000),
+      field("warmup_steps", &L::warmup_steps, "random-action steps before the first update (paper: 5e3)", 0,
+            100000000),
+      field("scene_change_every", &L::scene_change_every, "episodes between scene changes (paper: 50)", 1, 1000000),
+      // Issue 14's diagnosis (docs/diagnosis.md): absent at their defaults,
+      // so that the keys of every job planned before them stay as they were.
+      field("updates_per_step", &L::updates_per_step, "TD3 updates per environment step (the replay ratio)", 1, 64)
+          .omitted_at_default(),
+      field("timeout_bootstrap", &L::timeout_bootstrap,
+            "a timeout's TD3 target bootstraps from the state it cut off (false: terminal, as the paper's episodes "
+            "end)")
+          .omitted_at_default(),
+      field("progress_reward", &L::progress_reward,
+            "reward per metre closer to the goal in the transitions learned from (0: the paper's sparse reward)",
+            -1000.0, 1000.0)
+          .omitted_at_default(),
   };
-  for (const char* k : {"updates_per_step", "timeout_bootstrap", "progress_reward", "eval_every",
-                        "validation_episodes", "validation_per_demo", "q_filter"}) {
-    const std::string key = std::string("train.") + k;
-    if (std::string(k) == "q_filter" && !is_default(key)) continue;  // stays in the agent's parameters
-    td3.erase(k);
-    if (std::string(k).rfind("eval", 0) == 0 || std::string(k).rfind("validation", 0) == 0) continue;
-    if (!is_default(key)) params[k] = m.at(key);
-  }
-  if (m.get<int>("train.eval_every") > 0) {
-    params["validation"] = {{"every_steps", m.at("train.eval_every")},
-                            {"episodes", m.at("train.validation_episodes")},
-                            {"per_demo", m.at("train.validation_per_demo")},
-                            {"seed", master_seed}};
-  }
+  return f;
 }
 
-// A train job's TD3 configuration: train.* without the keys that are not the
-// agent's (or, seeds, not this job's at all); plain TD3 (VAE-ND) without
-// demonstrations.
-json td3_params(const Manifest& m, bool learns_from_demos) {
-  json td3 = m.subtree("train");
-  for (const char* k : {"seeds", "steps", "warmup_steps", "scene_change_every", "human_modes", "max_steps"}) {
-    td3.erase(k);
-  }
+// The agent's settings: train.* keys of the same names, the defaults
+// learn::Td3Config's; a job's "td3" parameters (a datactl job's too).
+const settings::Fields<learn::Td3Config>& td3_params() {
+  using settings::field;
+  using T = learn::Td3Config;
+  static const settings::Fields<T> f = {
+      field("hidden", &T::hidden, "hidden layer sizes of actor and critics", 1, 4096),
+      field("lr_actor", &T::lr_actor, "actor learning rate (paper Table I)", 1e-8, 1.0),
+      field("lr_critic", &T::lr_critic, "critic learning rate (paper Table I)", 1e-8, 1.0),
+      field("gamma", &T::gamma, "discount (paper Table I)", 0.0, 1.0),
+      field("tau", &T::tau, "Polyak factor of the target networks", 0.0, 1.0),
+      field("policy_delay", &T::policy_delay, "critic updates per actor update", 1, 100),
+      field("target_noise", &T::target_noise, "target policy noise (paper Table I)", 0.0, 2.0),
+      field("exploration_noise", &T::exploration_noise, "exploration noise (paper Table I)", 0.0, 2.0),
+      field("lambda_rl", &T::lambda_rl, "weight of the RL gradient on the actor (paper: 30/4)", 0.0, 1000.0),
+      field("lambda_bc", &T::lambda_bc, "weight of the BC loss on the actor (paper: 10/4)", 0.0, 1000.0),
+      field("batch_experience", &T::batch_experience, "experience batch (paper: 64)", 1, 100000),
+      field("batch_demo", &T::batch_demo, "demonstration batch (paper: 64)", 0, 100000),
+      field("replay_capacity", &T::replay_capacity, "experience buffer size (paper: 2e5)", 1, 100000000),
+      field("q_filter", &T::q_filter,
+            "BC loss only where Q1(s, a_demo) > Q1(s, pi(s)) (Nair et al.; not in the paper)")
+          .omitted_at_default(),
+  };
+  return f;
+}
+
+// The train.* keys in the README's order: the loop's, the agent's, the diagnosis', the validation's.
+const settings::Fields<TrainSettings>& train_fields() {
+  using settings::field;
+  using S = TrainSettings;
+  using V = ValidationSpec;
+  static const settings::Fields<S> f = [] {
+    const auto loop = settings::lift(train_loop_params(), &S::loop);
+    const auto td3 = settings::lift(td3_params(), &S::td3);
+    settings::Fields<S> all = {
+        loop[0], loop[1],  // steps, warmup_steps
+        field("seeds", &S::seeds, "training seeds per controller", 1, 1000),
+        field("human_modes", &S::human_modes,
+              "human modes sampled in training (paper: 1-5; 5 replays a demonstration's human, its start and goal, "
+              "and needs demos.index)", 1, 5),
+        loop[2],  // scene_change_every
+        field("max_steps", &S::max_steps, "N_ep in training and evaluation", 1, 100000)};
+    all.insert(all.end(), td3.begin(), td3.end());
+    all.insert(all.end(), loop.begin() + 3, loop.end());
+    all.push_back(field("eval_every", &S::validation, &V::every_steps,
+                        "environment steps between validations of the current policy, written to validation.csv "
+                        "(0: none)", 0, 100000000));
+    all.push_back(field("validation_episodes", &S::validation, &V::episodes,
+                        "validation episodes per scene and human mode 1-4", 0, 1000));
+    all.push_back(field("validation_per_demo", &S::validation, &V::per_demo,
+                        "validation episodes per mode-5 demonstration", 0, 1000));
+    return all;
+  }();
+  return f;
+}
+
+void train_keys(Schema& schema) { settings::append_keys(schema, "train", train_fields()); }
+void read_train_settings(const Manifest& m, TrainSettings& s) { settings::read(m, "train", train_fields(), s); }
+
+namespace {
+
+// One train job's parameters beside the shared ones (nav_params): the loop's
+// at the top, the agent's as td3; plain TD3 (VAE-ND) without demonstrations.
+void add_train_params(const TrainSettings& t, uint64_t master_seed, bool learns_from_demos, json& params) {
+  params["human_modes"] = t.human_modes;
+  settings::write_params(t.loop, train_loop_params(), params);
+  learn::Td3Config td3 = t.td3;
   if (!learns_from_demos) {
-    td3["lambda_bc"] = 0.0;  // plain TD3 (VAE-ND): no BC loss, no demonstration batch
-    td3["batch_demo"] = 0;
+    td3.lambda_bc = 0.0;  // plain TD3 (VAE-ND): no BC loss, no demonstration batch
+    td3.batch_demo = 0;
   }
-  return td3;
+  settings::write_params(td3, td3_params(), params["td3"]);
+  if (t.validation.every_steps > 0) {
+    params["validation"] = {{"every_steps", t.validation.every_steps},
+                            {"episodes", t.validation.episodes},
+                            {"per_demo", t.validation.per_demo},
+                            {"seed", master_seed}};
+  }
 }
 
 }  // namespace
 
 // One training per controller and seed, unless it evaluates another's training.
 void plan_train(Planner& p) {
-  const Manifest& m = p.m;
+  const TrainSettings& t = p.s.train;
   if (!p.controllers.empty() && p.vae_jobs.empty()) {
-    throw ManifestError({m.file().string() + ": controllers: controllers need the vae stage (vae.steps > 0)"});
+    throw ManifestError({p.m.file().string() + ": controllers: controllers need the vae stage (vae.steps > 0)"});
   }
-  const auto modes = m.get<std::vector<int>>("train.human_modes");
-  const bool replays_demos = std::find(modes.begin(), modes.end(), 5) != modes.end();
+  const bool replays_demos = std::find(t.human_modes.begin(), t.human_modes.end(), 5) != t.human_modes.end();
   for (const std::string& name : p.controllers) {
-    const std::string trained = m.get<std::string>("controllers." + name + ".train_as");
+    const std::string& trained = p.controller(name).train_as;
     if (!trained.empty() && std::find(p.controllers.begin(), p.controllers.end(), trained) == p.controllers.end()) {
-      throw p.error_at("controllers." + name + ".train_as", "no controller named '" + trained + "'");
+      throw p.error_at(settings::key_of("controllers." + name, controller_fields(), &ControllerSettings::train_as),
+                       "no controller named '" + trained + "'");
     }
     if (!trained.empty()) continue;
     if (replays_demos && p.demo_files.empty()) {
-      throw p.error_at("train.human_modes", "mode 5 replays demonstrations; set demos.index");
+      throw p.error_at(settings::key_of("train", train_fields(), &TrainSettings::human_modes),
+                       "mode 5 replays demonstrations; set demos.index");
     }
-    const bool learns_from_demos = m.get<bool>("controllers." + name + ".demonstrations");
-    for (int i = 0; i < m.get<int>("train.seeds"); ++i) {
+    const bool learns_from_demos = p.controller(name).demonstrations;
+    for (int i = 0; i < t.seeds; ++i) {
       Job job;
       job.stage = "train";
       job.name = job_names::train(name, i);
       job.params = p.nav_params(name, name, common::stream_key(uint64_t(p.seed), "train-seed", uint64_t(i)));
-      job.params["human_modes"] = m.at("train.human_modes");
       if (replays_demos) job.params["replay_demos"] = p.demo_files;
-      job.params["td3"] = td3_params(m, learns_from_demos);
-      for (const char* k : {"steps", "warmup_steps", "scene_change_every"}) job.params[k] = m.at(std::string("train.") + k);
-      add_diagnosis_keys(m, uint64_t(p.seed), job.params["td3"], job.params);
+      add_train_params(t, uint64_t(p.seed), learns_from_demos, job.params);
       job.inputs = p.state_inputs(name);
       if (learns_from_demos && !p.demo_files.empty()) job.inputs.push_back(p.demos_job(name));
       p.g.add(std::move(job));

@@ -35,18 +35,48 @@ learn::MatF columns(const std::vector<const DatasetFrame*>& frames, size_t begin
   return m;
 }
 
+const settings::Fields<VaeSettings>& vae_fields() {
+  using settings::field;
+  using V = VaeSettings;
+  using C = learn::VaeConfig;
+  static const settings::Fields<V> f = {
+      field("steps", &V::steps, "beta-VAE training steps on the sim datasets (0: no vae stage)", 0, 10000000),
+      field("batch", &V::batch, "frames per training step", 1, 4096),
+      field("lr", &V::config, &C::lr, "Adam learning rate", 1e-7, 1.0),
+      field("beta", &V::config, &C::beta, "weight of the KL term (paper Table I: 3)", 0.0, 100.0),
+      field("latent", &V::config, &C::latent, "latent size (paper: 32)", 1, 1024),
+      field("dropout", &V::dropout, "pixel dropout of the noisy training input (paper: 5 %)", 0.0, 1.0),
+      field("range_m", &V::range_m, "depth normalization range (paper: 6 m)", 0.1, 100.0),
+  };
+  return f;
+}
+
+// A vae job's settings from its parameters (the vae.* keys and the seed).
+VaeSettings vae_settings_from_params(const json& p) {
+  VaeSettings v;
+  settings::read_params(p, vae_fields(), v);
+  v.config.seed = p.at("seed").get<uint64_t>();
+  return v;
+}
+
 }  // namespace
 
+void vae_keys(Schema& schema) { settings::append_keys(schema, "vae", vae_fields()); }
+void read_vae_settings(const Manifest& m, VaeSettings& s) { settings::read(m, "vae", vae_fields(), s); }
+
+std::unique_ptr<learn::BetaVae> load_vae(const fs::path& vae_dir) {
+  const VaeSettings v = vae_settings_from_params(json::parse(read_file(vae_dir / "meta.json")).at("params"));
+  auto vae = std::make_unique<learn::BetaVae>(v.config);
+  vae->load(vae_dir / "vae.ckpt");
+  return vae;
+}
+
 void run_vae_stage(StageContext& ctx) {
-  const json& p = ctx.job.params;
-  learn::VaeConfig config;
-  config.seed = p.at("seed").get<uint64_t>();
-  config.beta = p.at("beta").get<double>();
-  config.lr = p.at("lr").get<double>();
-  config.latent = p.at("latent").get<int>();
-  const int steps = p.at("steps").get<int>(), batch = p.at("batch").get<int>();
-  const double dropout = p.at("dropout").get<double>();
-  const float range_m = float(p.at("range_m").get<double>());
+  const VaeSettings v = vae_settings_from_params(ctx.job.params);
+  const learn::VaeConfig& config = v.config;
+  const int steps = v.steps, batch = v.batch;
+  const double dropout = v.dropout;
+  const float range_m = float(v.range_m);
 
   // Every input dataset, in input-name order.
   std::vector<Dataset> sets;
@@ -138,16 +168,17 @@ void run_vae_stage(StageContext& ctx) {
 
 // One VAE per field of view, on that camera's sim datasets.
 void plan_vae(Planner& p, double fov) {
-  const Manifest& m = p.m;
-  if (m.get<int>("vae.steps") == 0) return;
-  if (p.sim_jobs[fov].empty() || m.get<int>("sim.dataset_every") == 0) {
-    throw ManifestError({m.file().string() + ": vae.steps: the vae stage needs sim episodes with a dataset "
+  const VaeSettings& v = p.s.vae;
+  if (v.steps == 0) return;
+  if (p.sim_jobs[fov].empty() || p.s.sim.dataset_every == 0) {
+    throw ManifestError({p.m.file().string() + ": " + settings::key_of("vae", vae_fields(), &VaeSettings::steps) +
+                         ": the vae stage needs sim episodes with a dataset "
                          "(sim.episodes > 0 and sim.dataset_every > 0)"});
   }
   Job job;
   job.stage = "vae";
   job.name = "vae/" + job_names::fov_tag(fov);
-  job.params = m.subtree("vae");
+  settings::write_params(v, vae_fields(), job.params);
   job.params["seed"] = p.seed;
   job.inputs = p.sim_jobs[fov];
   p.vae_jobs[fov] = p.g.add(std::move(job)).name;

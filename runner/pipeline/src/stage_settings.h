@@ -1,0 +1,171 @@
+// The pipeline's typed settings: one struct per manifest section, built once
+// from the manifest (PipelineSettings::read) before any stage plans. Each
+// struct's key table (name, member, meaning, range: settings.h) lives beside
+// the stage that owns it, in stages/*.cpp (run, scenes, controllers, reward:
+// plan.cpp); the defaults are the members' initializers here, or the library
+// configurations they hold (learn::Td3Config, learn::VaeConfig,
+// learn::PredictorConfig, world2d::RewardParams).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine/manifest.h"
+#include "learn/predictor.h"
+#include "learn/td3.h"
+#include "learn/vae.h"
+#include "raycast/raycast.h"
+#include "settings.h"
+#include "validation.h"
+#include "world2d/world2d.h"
+
+namespace runner {
+
+struct RunSettings {  // run.*
+  std::string name = "run";
+  int64_t seed = 1;
+};
+
+struct ScenesSettings {  // scenes.*
+  std::string dir = "scenes";
+  std::vector<std::string> use{"living_room"};
+};
+
+struct ControllerSettings {  // controllers.NAME.*
+  bool demonstrations = true;
+  bool goal_distance = true;
+  bool human_detection = true;
+  double camera_hfov_deg = 0.0;  // 0: sim.camera_hfov_deg
+  bool predictor = false;
+  std::string train_as;
+};
+
+struct RewardSettings {  // reward.*: collision and timeout are both sets' (paper Sec. III-D)
+  world2d::RewardParams training = world2d::RewardParams::training();
+  world2d::RewardParams demonstration = world2d::RewardParams::demonstration();
+};
+// The reward terms as job parameters ({collision, goal, timeout, demonstration_state_bonus}).
+nlohmann::json reward_params(const world2d::RewardParams& reward);
+
+struct SimSettings {  // sim.*
+  int episodes = 0;
+  std::string controller = "scripted";
+  std::vector<int> human_modes{1, 2, 3, 4};
+  int max_steps = world2d::kMaxEpisodeSteps;
+  double camera_hfov_deg = raycast::CameraSpec{}.hfov_deg;
+  int depth_every = 1;
+  int dataset_every = 0;
+};
+
+// The training loop's settings, train.*'s and (with its own defaults) datactl.*'s.
+struct TrainLoop {
+  int steps = 1000;
+  int warmup_steps = 5000;
+  int scene_change_every = 50;
+  // The diagnosis' knobs (docs/diagnosis.md), absent from job parameters at
+  // their defaults so that the job keys stay as they were.
+  int updates_per_step = 1;        // the replay ratio: TD3 updates per environment step
+  bool timeout_bootstrap = false;  // a timeout's target bootstraps from the next state (not terminal)
+  double progress_reward = 0.0;    // shaping per metre closer to the goal (not the paper's)
+};
+// The loop's job parameters (steps, warmup_steps, ...), and the agent's (td3 = {hidden, lr_actor, ...}).
+const settings::Fields<TrainLoop>& train_loop_params();
+const settings::Fields<learn::Td3Config>& td3_params();
+
+struct DatactlSettings {  // datactl.*
+  DatactlSettings();
+  TrainLoop loop;
+  int max_steps = world2d::kMaxEpisodeSteps;
+  int bins = 16;
+  double progress_reward = 5.0;
+  learn::Td3Config td3;  // plain TD3: no BC loss, no demonstration batch
+};
+
+struct VaeSettings {  // vae.*
+  int steps = 0;
+  int batch = 32;
+  learn::VaeConfig config;  // lr, beta, latent
+  double dropout = 0.05;
+  double range_m = 6.0;
+};
+
+struct PredictorSettings {  // predictor.*
+  int steps = 0;
+  int batch = 64;
+  learn::PredictorConfig config;  // lr, history, hidden, layers, pose_hidden, pose_weight (latent: vae.latent)
+  double validation = 0.2;
+};
+
+struct DemosSettings {  // demos.*
+  std::string index;
+  std::vector<std::string> use;
+};
+
+struct TrainSettings {  // train.*
+  TrainLoop loop;
+  int seeds = 1;
+  std::vector<int> human_modes{1, 2, 3, 4};
+  int max_steps = world2d::kMaxEpisodeSteps;
+  learn::Td3Config td3;
+  ValidationSpec validation;  // every_steps = train.eval_every
+};
+
+struct EvalSettings {  // eval.*
+  int episodes = 0;
+  std::vector<int> human_modes{1, 2, 3, 4};
+  int episodes_per_demo = 0;
+  std::vector<std::string> ablations;
+  std::vector<std::string> ablation_controllers{"VAE-HA"};
+};
+
+struct AnalysisSettings {  // analysis.*
+  std::string claims = "claims/paper.toml";
+};
+
+// Every section, read once from a validated manifest.
+struct PipelineSettings {
+  RunSettings run;
+  ScenesSettings scenes;
+  std::map<std::string, ControllerSettings> controllers;
+  RewardSettings reward;
+  SimSettings sim;
+  DatactlSettings datactl;
+  VaeSettings vae;
+  PredictorSettings predictor;
+  DemosSettings demos;
+  TrainSettings train;
+  EvalSettings eval;
+  AnalysisSettings analysis;
+  static PipelineSettings read(const Manifest& manifest);
+};
+
+// Each section's reader and key table, in its stage's file (plan.cpp for the first four).
+void read_general_settings(const Manifest& m, PipelineSettings& s);
+void general_keys(Schema& schema);
+void read_sim_settings(const Manifest& m, SimSettings& s);
+void sim_keys(Schema& schema);
+void read_datactl_settings(const Manifest& m, DatactlSettings& s);
+void datactl_keys(Schema& schema);
+void read_vae_settings(const Manifest& m, VaeSettings& s);
+void vae_keys(Schema& schema);
+void read_predictor_settings(const Manifest& m, PredictorSettings& s);
+void predictor_keys(Schema& schema);
+void read_demos_settings(const Manifest& m, DemosSettings& s);
+void demos_keys(Schema& schema);
+void read_train_settings(const Manifest& m, TrainSettings& s);
+void train_keys(Schema& schema);
+void read_eval_settings(const Manifest& m, EvalSettings& s);
+void eval_keys(Schema& schema);
+void read_analysis_settings(const Manifest& m, AnalysisSettings& s);
+void analysis_keys(Schema& schema);
+void tune_keys(Schema& schema);  // tune.cpp
+
+// The key tables other files name keys from (settings::key_of).
+const settings::Fields<ControllerSettings>& controller_fields();  // under "controllers.NAME"
+const settings::Fields<RewardSettings>& reward_fields();          // under "reward"
+const settings::Fields<DemosSettings>& demos_fields();            // under "demos"
+const settings::Fields<TrainSettings>& train_fields();            // under "train"
+
+}  // namespace runner
