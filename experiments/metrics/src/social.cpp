@@ -60,6 +60,13 @@ const char* to_string(Outcome o) {
   return "?";
 }
 
+Outcome outcome_from_string(const std::string& name) {
+  for (Outcome o : {Outcome::success, Outcome::collision, Outcome::timeout}) {
+    if (name == to_string(o)) return o;
+  }
+  throw std::invalid_argument("'" + name + "' is not an outcome (success, collision, timeout)");
+}
+
 const char* to_string(CollisionWith c) {
   switch (c) {
     case CollisionWith::none: return "none";

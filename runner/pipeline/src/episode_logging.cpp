@@ -1,6 +1,7 @@
 #include "episode_logging.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <tuple>
 
 #include "common/hash.h"
@@ -9,14 +10,27 @@
 namespace runner {
 using nlohmann::json;
 
-const char* outcome_name(world2d::Termination t) {
+metrics::Outcome episode_outcome(world2d::Termination t) {
   switch (t) {
-    case world2d::Termination::goal: return "success";
-    case world2d::Termination::collision: return "collision";
-    case world2d::Termination::timeout: return "timeout";
-    case world2d::Termination::none: return "none";
+    case world2d::Termination::goal: return metrics::Outcome::success;
+    case world2d::Termination::collision: return metrics::Outcome::collision;
+    case world2d::Termination::timeout: return metrics::Outcome::timeout;
+    case world2d::Termination::none: break;
   }
-  return "none";
+  throw std::logic_error("episode_outcome: the episode has not ended");
+}
+
+world2d::Termination termination_of(metrics::Outcome o) {
+  switch (o) {
+    case metrics::Outcome::success: return world2d::Termination::goal;
+    case metrics::Outcome::collision: return world2d::Termination::collision;
+    case metrics::Outcome::timeout: return world2d::Termination::timeout;
+  }
+  return world2d::Termination::none;
+}
+
+const char* outcome_name(world2d::Termination t) {
+  return t == world2d::Termination::none ? "none" : metrics::to_string(episode_outcome(t));
 }
 
 namespace {

@@ -11,6 +11,7 @@
 
 #include "logs/episode.h"
 #include "logs/mcap.h"
+#include "metrics/social.h"
 #include "rollout.h"
 
 namespace runner {
@@ -37,6 +38,14 @@ class EpisodeLogger {
   uint64_t last_time_ns_ = 0, training_time_ns_ = 0;
 };
 
-const char* outcome_name(world2d::Termination t);  // "success", "collision", "timeout"
+// An ended episode's outcome as the evaluation counts it (metrics::Outcome,
+// named by metrics::to_string, read back by metrics::outcome_from_string),
+// and back as the world's termination (world2d::to_string names it as the
+// report's plots do: "goal" for a success). Throws for an episode not ended.
+metrics::Outcome episode_outcome(world2d::Termination t);
+world2d::Termination termination_of(metrics::Outcome o);
+// The outcome's name in logs and tables ("success", "collision", "timeout";
+// "none" for an episode not ended).
+const char* outcome_name(world2d::Termination t);
 
 }  // namespace runner

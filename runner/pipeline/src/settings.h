@@ -45,7 +45,7 @@ nlohmann::json to_json_value(const T& v) {
 template <class S>
 struct Field {
   std::string name;
-  KeyType type;
+  KeyType type = KeyType::kBool;
   std::function<nlohmann::json(const S&)> get;
   std::function<void(S&, const nlohmann::json&)> set;
   std::function<const void*(const S&)> address;  // of the member: which field a member pointer names
@@ -71,28 +71,32 @@ using Fields = std::vector<Field<S>>;
 template <class S, class T>
 Field<S> field(std::string name, T S::*member, std::string doc, std::optional<double> min = std::nullopt,
                std::optional<double> max = std::nullopt) {
-  return {std::move(name),
-          key_type<T>(),
-          [member](const S& s) { return to_json_value(s.*member); },
-          [member](S& s, const nlohmann::json& v) { s.*member = v.get<T>(); },
-          [member](const S& s) -> const void* { return &(s.*member); },
-          std::move(doc),
-          min,
-          max};
+  Field<S> f;
+  f.name = std::move(name);
+  f.type = key_type<T>();
+  f.get = [member](const S& s) { return to_json_value(s.*member); };
+  f.set = [member](S& s, const nlohmann::json& v) { s.*member = v.get<T>(); };
+  f.address = [member](const S& s) -> const void* { return &(s.*member); };
+  f.doc = std::move(doc);
+  f.min = min;
+  f.max = max;
+  return f;
 }
 
 // A field of a member's member (TrainSettings::td3 -> learn::Td3Config::lr_actor).
 template <class S, class Sub, class T>
 Field<S> field(std::string name, Sub S::*sub, T Sub::*member, std::string doc,
                std::optional<double> min = std::nullopt, std::optional<double> max = std::nullopt) {
-  return {std::move(name),
-          key_type<T>(),
-          [sub, member](const S& s) { return to_json_value(s.*sub.*member); },
-          [sub, member](S& s, const nlohmann::json& v) { s.*sub.*member = v.get<T>(); },
-          [sub, member](const S& s) -> const void* { return &(s.*sub.*member); },
-          std::move(doc),
-          min,
-          max};
+  Field<S> f;
+  f.name = std::move(name);
+  f.type = key_type<T>();
+  f.get = [sub, member](const S& s) { return to_json_value(s.*sub.*member); };
+  f.set = [sub, member](S& s, const nlohmann::json& v) { s.*sub.*member = v.get<T>(); };
+  f.address = [sub, member](const S& s) -> const void* { return &(s.*sub.*member); };
+  f.doc = std::move(doc);
+  f.min = min;
+  f.max = max;
+  return f;
 }
 
 // The fields' keys under `prefix` ("train", "controllers.*"), defaults from `defaults`.
@@ -157,7 +161,16 @@ template <class S, class Sub>
 Fields<S> lift(const Fields<Sub>& inner, Sub S::*sub) {
   Fields<S> out;
   for (const Field<Sub>& f : inner) {
-    Field<S> g{f.name, f.type, {}, {}, {}, f.doc, f.min, f.max, f.choices, f.is_path, f.required, f.omit_at_default};
+    Field<S> g;
+    g.name = f.name;
+    g.type = f.type;
+    g.doc = f.doc;
+    g.min = f.min;
+    g.max = f.max;
+    g.choices = f.choices;
+    g.is_path = f.is_path;
+    g.required = f.required;
+    g.omit_at_default = f.omit_at_default;
     g.get = [get = f.get, sub](const S& s) { return get(s.*sub); };
     g.set = [set = f.set, sub](S& s, const nlohmann::json& v) { set(s.*sub, v); };
     g.address = [address = f.address, sub](const S& s) { return address(s.*sub); };

@@ -235,7 +235,8 @@ void read_parameters(const Manifest& m, TuneSpec& spec, std::vector<std::string>
   std::set<std::string> names;
   for (const std::string& name : m.tables("tune.parameters")) {
     const std::string prefix = "tune.parameters." + name;
-    TuneParameter p{name};
+    TuneParameter p;
+    p.name = name;
     settings::read(m, prefix, parameter_fields(), p);
     const auto at = [&](auto member) { return where(m, settings::key_of(prefix, parameter_fields(), member)); };
     const KnownParameter* known = find_known(name);
@@ -287,7 +288,8 @@ void read_objective(const Manifest& m, TuneSpec& spec, std::vector<std::string>&
   }
   if (spec.weights.empty()) problems.push_back(m.file().string() + ": tune.objective: every weight is zero");
   for (const std::string& name : m.tables("tune.constraints")) {
-    TuneConstraint c{name};
+    TuneConstraint c;
+    c.name = name;
     settings::read(m, "tune.constraints." + name, constraint_fields(), c);
     spec.constraints.push_back(c);
   }

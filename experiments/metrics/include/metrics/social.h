@@ -50,6 +50,7 @@ struct HumanSample {
 enum class Outcome { success, collision, timeout };
 enum class CollisionWith { none, wall, furniture, human };
 const char* to_string(Outcome o);
+Outcome outcome_from_string(const std::string& name);  // the inverse of to_string; throws std::invalid_argument
 const char* to_string(CollisionWith c);
 
 struct EpisodeRecord {

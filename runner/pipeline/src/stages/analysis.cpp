@@ -16,6 +16,7 @@
 #include "demos/demos.h"
 #include "world2d/world2d.h"
 #include "engine/graph.h"
+#include "episode_logging.h"
 #include "metrics/frechet.h"
 #include "metrics/social.h"
 #include "plan.h"
@@ -53,10 +54,7 @@ metrics::EpisodeRecord to_metrics(const json& e) {
     for (const auto& h : human) r.human.push_back({true, h[0].get<double>(), h[1].get<double>()});
     r.human.push_back(r.human.back());
   }
-  const std::string outcome = e.at("outcome").get<std::string>();
-  r.outcome = outcome == "success" ? metrics::Outcome::success
-              : outcome == "collision" ? metrics::Outcome::collision
-                                       : metrics::Outcome::timeout;
+  r.outcome = metrics::outcome_from_string(e.at("outcome").get<std::string>());
   const std::string with = e.at("collided_with").get<std::string>();
   if (r.outcome == metrics::Outcome::collision) {
     r.collided_with = with == "human" ? metrics::CollisionWith::human
@@ -288,13 +286,13 @@ void run_analysis_stage(StageContext& ctx) {
       json eps = json::array();
       for (const auto& e : episodes) {
         if (e.config != config || e.data.value("scenario", "") != sc) continue;
-        const std::string outcome = e.data.at("outcome").get<std::string>();
+        const metrics::Outcome outcome = metrics::outcome_from_string(e.data.at("outcome").get<std::string>());
         eps.push_back({{"robot", e.data.at("robot")},
                        {"human", e.data.at("human")},
                        {"human_in_view", e.data.at("human_in_view")},
                        {"start", {e.data.at("start")[0], e.data.at("start")[1]}},
                        {"goal", e.data.at("goal")},
-                       {"outcome", outcome == "success" ? "goal" : outcome}});
+                       {"outcome", world2d::to_string(termination_of(outcome))}});
       }
       if (eps.empty()) continue;
       plots.push_back({{"scenario", sc},

@@ -78,7 +78,9 @@ void run_eval_stage(StageContext& ctx) {
   logger.close();
   write_file_atomic(ctx.out_dir / "episodes.json", summaries.dump() + "\n");
   int goals = 0;
-  for (const auto& e : summaries) goals += e.at("outcome") == "success";
+  for (const auto& e : summaries) {
+    goals += metrics::outcome_from_string(e.at("outcome").get<std::string>()) == metrics::Outcome::success;
+  }
   std::printf("eval %s (trained as %s): %d episodes, %d reached the goal\n",
               ctx.job.params.value("evaluated_as", spec.nav.controller).c_str(), spec.nav.controller.c_str(), n, goals);
   ctx.progress.finish();
