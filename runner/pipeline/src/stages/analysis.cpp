@@ -171,111 +171,160 @@ json social_json(const std::map<SocialKey, std::vector<metrics::EpisodeRecord>>&
 
 }  // namespace
 
-void run_analysis_stage(StageContext& ctx) {
+namespace {
+
+// Each scenario's demonstration (the first of its files) and scene, for Fréchet and the plots.
+struct ScenarioInfo {
+  std::vector<world2d::Vec2> drawn, human;
+  std::map<std::string, std::vector<world2d::Vec2>> drawn_by_file;
+  json scene_ref;
+};
+
+// What the analysis reads: every evaluation's episodes and scenarios.
+struct Evaluations {
   std::vector<Episode> episodes;
-  // Each scenario's demonstration (the first of its files) and scene, for Fréchet and the plots.
-  struct ScenarioInfo {
-    std::vector<world2d::Vec2> drawn, human;
-    std::map<std::string, std::vector<world2d::Vec2>> drawn_by_file;
-    json scene_ref;
-  };
   std::map<std::string, ScenarioInfo> scenarios;
   std::vector<std::string> scenario_order;
   std::vector<claims::EvaluatedRun> runs;  // one per eval job, for the claims file
+};
+
+void add_scenarios(const StageContext& ctx, const json& scenario_demos, Evaluations& in) {
+  for (const json& d : scenario_demos) {
+    const std::string sc = d.at("scenario").get<std::string>();
+    ScenarioInfo& info = in.scenarios[sc];
+    const std::string file = d.at("file").get<std::string>();
+    if (info.drawn_by_file.count(file)) continue;
+    const demos::Demonstration demo = demos::load_demonstration((ctx.manifest_dir / file).string());
+    info.drawn_by_file[file] = demo.path.sampled(0.05);
+    if (!info.drawn.empty()) continue;
+    in.scenario_order.push_back(sc);
+    info.drawn = info.drawn_by_file[file];
+    if (demo.static_human) info.human = {*demo.static_human};
+    if (demo.human) {
+      for (const auto& tp : demo.human->sampled().points) info.human.push_back({tp.x, tp.y});
+    }
+    info.scene_ref = d.at("scene");
+  }
+}
+
+Evaluations read_evaluations(const StageContext& ctx) {
+  Evaluations in;
   for (const auto& [name, dir] : ctx.inputs) {
     const json meta = json::parse(read_file(dir / "meta.json"));
     const json& p = meta.at("params");
     const std::string config = p.value("evaluated_as", p.at("controller").get<std::string>());
     const int seed = job_names::eval_seed_index(name);
-    runs.push_back({config, std::to_string(seed), p.contains("ablation"), {}});
+    in.runs.push_back({config, std::to_string(seed), p.contains("ablation"), {}});
     for (const json& e : json::parse(read_file(dir / "episodes.json"))) {
-      episodes.push_back({config, seed, runs.size() - 1, e});
+      in.episodes.push_back({config, seed, in.runs.size() - 1, e});
     }
-    if (!p.contains("scenario_demos")) continue;
-    for (const json& d : p.at("scenario_demos")) {
-      const std::string sc = d.at("scenario").get<std::string>();
-      ScenarioInfo& info = scenarios[sc];
-      const std::string file = d.at("file").get<std::string>();
-      if (info.drawn_by_file.count(file)) continue;
-      const demos::Demonstration demo = demos::load_demonstration((ctx.manifest_dir / file).string());
-      info.drawn_by_file[file] = demo.path.sampled(0.05);
-      if (info.drawn.empty()) {
-        scenario_order.push_back(sc);
-        info.drawn = info.drawn_by_file[file];
-        if (demo.static_human) info.human = {*demo.static_human};
-        if (demo.human) {
-          for (const auto& tp : demo.human->sampled().points) info.human.push_back({tp.x, tp.y});
-        }
-        info.scene_ref = d.at("scene");
-      }
-    }
+    if (p.contains("scenario_demos")) add_scenarios(ctx, p.at("scenario_demos"), in);
   }
-  ctx.progress.start("episodes", int64_t(episodes.size()));
+  return in;
+}
 
-  // Rates per (config, training seed, human mode, scene, scenario); social
-  // metrics per (config, human mode, scene, scenario), over the seeds.
+// A scenario episode's deviation-aware Fréchet metric against its drawn
+// demonstration path: into the claims' episode and a frechet.json row.
+json frechet_row(const Episode& episode, const Evaluations& in, int index, claims::EvaluatedEpisode& evaluated) {
+  const json& e = episode.data;
+  const std::string scenario = e.at("scenario").get<std::string>();
+  metrics::Curve a, b;
+  for (const auto& pt : e.at("robot")) a.push_back({pt[0].get<double>(), pt[1].get<double>()});
+  for (const auto& v : in.scenarios.at(scenario).drawn_by_file.at(e.at("demonstration").get<std::string>())) {
+    b.push_back({v.x, v.y});
+  }
+  const metrics::DeviationResult dev = metrics::deviation_aware_frechet(a, b);
+  const double full = metrics::frechet_distance(a, b), discrete = metrics::discrete_frechet_distance(a, b);
+  // f(t*) <= F <= F_discrete hold exactly; min() only absorbs the last-bit
+  // differences of three separate bisections, which the report checks.
+  evaluated.t_star = dev.t_star;
+  evaluated.f_t_star_m = std::min(dev.f_star_m, full);
+  evaluated.frechet_m = std::min(full, discrete);
+  evaluated.discrete_frechet_m = discrete;
+  return {{"scenario", scenario},
+          {"config", episode.config},
+          {"seed", episode.seed},
+          {"episode", index},
+          {"t_star", dev.t_star},
+          {"f_t_star_m", *evaluated.f_t_star_m},
+          {"frechet_m", *evaluated.frechet_m},
+          {"discrete_frechet_m", discrete},
+          {"direction", metrics::to_string(dev.direction)}};
+}
+
+// Rates per (config, training seed, human mode, scene, scenario); social
+// metrics per (config, human mode, scene, scenario), over the seeds.
+struct Scores {
   std::map<RateKey, std::vector<metrics::EpisodeRecord>> by_seed;
   std::map<SocialKey, std::vector<metrics::EpisodeRecord>> groups;
   json frechet = json::array();
+};
+
+Scores score_episodes(Evaluations& in, Progress& progress) {
+  Scores out;
   std::map<std::tuple<std::string, std::string, int>, int> frechet_episodes;  // per (scenario, config, seed)
-  for (size_t i = 0; i < episodes.size(); ++i) {
-    const json& e = episodes[i].data;
+  for (size_t i = 0; i < in.episodes.size(); ++i) {
+    const Episode& episode = in.episodes[i];
+    const json& e = episode.data;
     const std::string scenario = e.value("scenario", "");
     // A scenario episode's human does what the demonstration's did (standing
     // or walking): the paper's "demo behaviour", mode 5, in Fig. 6.
     const int mode = scenario.empty() ? e.at("human_mode").get<int>() : 5;
     const std::string scene = e.at("scene").get<std::string>();
     const metrics::EpisodeRecord record = to_metrics(e);
-    by_seed[{episodes[i].config, episodes[i].seed, mode, scene, scenario}].push_back(record);
-    groups[{episodes[i].config, mode, scene, scenario}].push_back(record);
-    claims::EvaluatedEpisode& evaluated = runs[episodes[i].run].episodes.emplace_back();
+    out.by_seed[{episode.config, episode.seed, mode, scene, scenario}].push_back(record);
+    out.groups[{episode.config, mode, scene, scenario}].push_back(record);
+    claims::EvaluatedEpisode& evaluated = in.runs[episode.run].episodes.emplace_back();
     evaluated.human_mode = mode;
     evaluated.scenario = scenario;
     evaluated.outcome = e.at("outcome").get<std::string>();
     if (evaluated.outcome == "collision") evaluated.collided_with = e.at("collided_with").get<std::string>();
     evaluated.social = social_of(metrics::episode_metrics(record, i));
     if (!scenario.empty()) {
-      metrics::Curve a, b;
-      for (const auto& pt : e.at("robot")) a.push_back({pt[0].get<double>(), pt[1].get<double>()});
-      for (const auto& v : scenarios.at(scenario).drawn_by_file.at(e.at("demonstration").get<std::string>())) {
-        b.push_back({v.x, v.y});
-      }
-      const metrics::DeviationResult dev = metrics::deviation_aware_frechet(a, b);
-      const double full = metrics::frechet_distance(a, b), discrete = metrics::discrete_frechet_distance(a, b);
-      // f(t*) <= F <= F_discrete hold exactly; min() only absorbs the last-bit
-      // differences of three separate bisections, which the report checks.
-      evaluated.t_star = dev.t_star;
-      evaluated.f_t_star_m = std::min(dev.f_star_m, full);
-      evaluated.frechet_m = std::min(full, discrete);
-      evaluated.discrete_frechet_m = discrete;
-      frechet.push_back({{"scenario", scenario},
-                         {"config", episodes[i].config},
-                         {"seed", episodes[i].seed},
-                         {"episode", frechet_episodes[{scenario, episodes[i].config, episodes[i].seed}]++},
-                         {"t_star", dev.t_star},
-                         {"f_t_star_m", *evaluated.f_t_star_m},
-                         {"frechet_m", *evaluated.frechet_m},
-                         {"discrete_frechet_m", discrete},
-                         {"direction", metrics::to_string(dev.direction)}});
+      const int index = frechet_episodes[{scenario, episode.config, episode.seed}]++;
+      out.frechet.push_back(frechet_row(episode, in, index, evaluated));
     }
-    ctx.progress.update(int64_t(i + 1));
+    progress.update(int64_t(i + 1));
   }
+  return out;
+}
 
-  const json rates = rates_json(by_seed), social = social_json(groups);
+json scene_json(const world2d::Scene& scene, bool furnished) {
+  json walls = json::array(), furniture = json::array(), rooms = json::array();
+  for (const auto& w : scene.walls) walls.push_back({{"polygon", polygon(w.footprint)}});
+  if (furnished) {
+    for (const auto& f : scene.furniture) furniture.push_back({{"name", f.name}, {"polygon", polygon(f.footprint)}});
+  }
+  for (const auto& r : scene.rooms) rooms.push_back({{"name", r.name}, {"polygon", polygon(r.area)}});
+  return {{"name", scene.name}, {"walls", walls}, {"furniture", furniture}, {"rooms", rooms}};
+}
 
-  // Trajectories: every scenario and configuration.
+// The episodes of one configuration in one scenario, as the plots draw them.
+json plot_episodes(const Evaluations& in, const std::string& config, const std::string& scenario) {
+  json eps = json::array();
+  for (const auto& e : in.episodes) {
+    if (e.config != config || e.data.value("scenario", "") != scenario) continue;
+    const metrics::Outcome outcome = metrics::outcome_from_string(e.data.at("outcome").get<std::string>());
+    eps.push_back({{"robot", e.data.at("robot")},
+                   {"human", e.data.at("human")},
+                   {"human_in_view", e.data.at("human_in_view")},
+                   {"start", {e.data.at("start")[0], e.data.at("start")[1]}},
+                   {"goal", e.data.at("goal")},
+                   {"outcome", world2d::to_string(termination_of(outcome))}});
+  }
+  return eps;
+}
+
+// Trajectories: every scenario and configuration.
+json trajectory_plots(const StageContext& ctx, const Evaluations& in) {
   json plots = json::array();
   std::vector<std::string> configs;
-  for (const auto& e : episodes) {
+  for (const auto& e : in.episodes) {
     if (std::find(configs.begin(), configs.end(), e.config) == configs.end()) configs.push_back(e.config);
   }
-  for (const std::string& sc : scenario_order) {
-    const ScenarioInfo& info = scenarios.at(sc);
+  for (const std::string& sc : in.scenario_order) {
+    const ScenarioInfo& info = in.scenarios.at(sc);
     const world2d::Scene scene = load_scene_ref(info.scene_ref, ctx.manifest_dir);
-    json walls = json::array(), furniture = json::array(), rooms = json::array();
-    for (const auto& w : scene.walls) walls.push_back({{"polygon", polygon(w.footprint)}});
-    for (const auto& f : scene.furniture) furniture.push_back({{"name", f.name}, {"polygon", polygon(f.footprint)}});
-    for (const auto& r : scene.rooms) rooms.push_back({{"name", r.name}, {"polygon", polygon(r.area)}});
     for (const std::string& config : configs) {
       // The furniture ablations (config "NAME/no_furniture") ran without it.
       const bool furnished = config.find("no_furniture") == std::string::npos;
@@ -283,39 +332,35 @@ void run_analysis_stage(StageContext& ctx) {
       // episodes), the demonstration's human was not there.
       const bool demo_human = config.find("/no_human") == std::string::npos &&
                               config.find("/opposite_human") == std::string::npos;
-      json eps = json::array();
-      for (const auto& e : episodes) {
-        if (e.config != config || e.data.value("scenario", "") != sc) continue;
-        const metrics::Outcome outcome = metrics::outcome_from_string(e.data.at("outcome").get<std::string>());
-        eps.push_back({{"robot", e.data.at("robot")},
-                       {"human", e.data.at("human")},
-                       {"human_in_view", e.data.at("human_in_view")},
-                       {"start", {e.data.at("start")[0], e.data.at("start")[1]}},
-                       {"goal", e.data.at("goal")},
-                       {"outcome", world2d::to_string(termination_of(outcome))}});
-      }
+      json eps = plot_episodes(in, config, sc);
       if (eps.empty()) continue;
       plots.push_back({{"scenario", sc},
                        {"title", sc},
                        {"config", config},
-                       {"scene",
-                        {{"name", scene.name},
-                         {"walls", walls},
-                         {"furniture", furnished ? furniture : json::array()},
-                         {"rooms", rooms}}},
+                       {"scene", scene_json(scene, furnished)},
                        {"demonstration", curve_json(info.drawn)},
                        {"human_demo", demo_human ? curve_json(info.human) : json::array()},
-                       {"episodes", eps}});
+                       {"episodes", std::move(eps)}});
     }
   }
+  return plots;
+}
 
+}  // namespace
+
+void run_analysis_stage(StageContext& ctx) {
+  Evaluations in = read_evaluations(ctx);
+  ctx.progress.start("episodes", int64_t(in.episodes.size()));
+  const Scores scores = score_episodes(in, ctx.progress);
+  const json rates = rates_json(scores.by_seed), social = social_json(scores.groups);
+  const json plots = trajectory_plots(ctx, in);
   write_file_atomic(ctx.out_dir / "rates.json", rates.dump(1) + "\n");
-  write_file_atomic(ctx.out_dir / "frechet.json", frechet.dump(1) + "\n");
+  write_file_atomic(ctx.out_dir / "frechet.json", scores.frechet.dump(1) + "\n");
   write_file_atomic(ctx.out_dir / "social.json", social.dump(1) + "\n");
   write_file_atomic(ctx.out_dir / "trajectories.json", json{{"scenarios", plots}}.dump() + "\n");
-  write_claims(ctx, runs);
-  std::printf("analysis: %zu episodes, %zu rate rows, %zu Fréchet rows, %zu trajectory plots\n", episodes.size(),
-              rates.size(), frechet.size(), plots.size());
+  write_claims(ctx, in.runs);
+  std::printf("analysis: %zu episodes, %zu rate rows, %zu Fréchet rows, %zu trajectory plots\n", in.episodes.size(),
+              rates.size(), scores.frechet.size(), plots.size());
   ctx.progress.finish();
 }
 

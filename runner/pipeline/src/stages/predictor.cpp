@@ -130,30 +130,19 @@ learn::PredictorBatch gather(const Windows& w, const std::vector<size_t>& cols) 
   return b;
 }
 
-}  // namespace
-
-void run_predictor_stage(StageContext& ctx) {
-  const PredictorSettings ps = predictor_settings_from_params(ctx.job.params);
-  const learn::PredictorConfig& config = ps.config;
-  const int steps = ps.steps, batch = ps.batch;
-  const double validation = ps.validation;
-  const fs::path vae_dir = ctx.input_of("vae");
-  std::unique_ptr<learn::BetaVae> vae = load_vae(vae_dir);
-  const float range_m = float(json::parse(read_file(vae_dir / "meta.json")).at("params").at("range_m").get<double>());
-  if (vae->config().latent != config.latent) {
-    throw std::runtime_error(vae_dir.string() + ": the VAE's latent size " + std::to_string(vae->config().latent) +
-                             " is not the predictor's " + std::to_string(config.latent));
-  }
-
-  // Every episode of every input dataset (input-name order), its frames in step order.
+// Every episode of every input dataset (input-name order), its frames in step order.
+struct Episodes {
   std::deque<Dataset> sets;  // stays in place as it grows: episodes point into it
-  std::vector<std::vector<const DatasetFrame*>> episodes;
+  std::vector<std::vector<const DatasetFrame*>> frames;
+};
+
+void read_episodes(const StageContext& ctx, Episodes& out) {
   for (const auto& [name, dir] : ctx.inputs) {
     const fs::path file = dir / "dataset.bin";
     if (!fs::exists(file)) continue;
-    sets.push_back(read_dataset(file));
+    out.sets.push_back(read_dataset(file));
     std::map<uint32_t, std::vector<const DatasetFrame*>> by_episode;
-    for (const DatasetFrame& f : sets.back().frames) by_episode[f.episode].push_back(&f);
+    for (const DatasetFrame& f : out.sets.back().frames) by_episode[f.episode].push_back(&f);
     for (auto& [k, frames] : by_episode) {
       for (size_t i = 0; i < frames.size(); ++i) {
         if (frames[i]->step != i) {
@@ -162,99 +151,128 @@ void run_predictor_stage(StageContext& ctx) {
                                    "; the predictor needs every step of an episode (sim.dataset_every = 1)");
         }
       }
-      episodes.push_back(std::move(frames));
+      out.frames.push_back(std::move(frames));
     }
   }
-  if (episodes.size() < 2) {
+  if (out.frames.size() < 2) {
     throw std::runtime_error("the predictor needs at least two recorded episodes (one held out), its inputs have " +
-                             std::to_string(episodes.size()));
+                             std::to_string(out.frames.size()));
   }
+}
 
-  // The windows: one per step that has a next step.
+// The windows of one episode, from column `col` on; returns the next free column.
+size_t add_windows(Windows& w, const std::vector<const DatasetFrame*>& frames, int k, const learn::MatF& latents,
+                   const learn::PredictorConfig& config, size_t col) {
+  std::deque<std::vector<float>> window;
+  for (size_t i = 0; i + 1 < frames.size(); ++i) {
+    const DatasetFrame& f = *frames[i];
+    const world2d::Action last = i == 0 ? world2d::Action{}
+                                        : world2d::from_normalized(frames[i - 1]->a0, frames[i - 1]->a1);
+    window.push_back(predictor_step(f.k_H == 1, f.d_H_m, f.delta_alpha_H_rad, last,
+                                    std::span<const float>(latents.col(long(i)).data(), size_t(config.latent))));
+    if (int(window.size()) > config.history) window.pop_front();
+    predictor_input(window, config.history, std::span<float>(w.inputs.col(long(col)).data(), size_t(w.inputs.rows())));
+    const DatasetFrame& g = *frames[i + 1];
+    const bool seen = g.k_H == 1;
+    w.next_pose(0, long(col)) = seen ? g.d_H_m : -1.0f;
+    w.next_pose(1, long(col)) = seen ? g.delta_alpha_H_rad : 0.0f;
+    w.next_latent.col(long(col)) = latents.col(long(i + 1));
+    w.last_latent.col(long(col)) = latents.col(long(i));
+    w.episode.push_back(k);
+    w.tracked.push_back(f.k_H == 1 && seen);
+    w.appears_or_leaves.push_back((f.k_H == 1) != seen);
+    ++col;
+  }
+  return col;
+}
+
+// The windows: one per step that has a next step, each episode encoded by the VAE.
+Windows make_windows(const Episodes& episodes, learn::BetaVae& vae, const learn::PredictorConfig& config,
+                     float range_m, Progress& progress) {
   size_t n = 0;
-  for (const auto& e : episodes) n += e.size() - 1;
+  for (const auto& e : episodes.frames) n += e.size() - 1;
   Windows w;
   w.inputs.resize(config.input_size(), long(n));
   w.next_latent.resize(config.latent, long(n));
   w.last_latent.resize(config.latent, long(n));
   w.next_pose.resize(2, long(n));
-  const int pixels = vae->frame_size();
+  const int pixels = vae.frame_size();
   size_t col = 0;
-  ctx.progress.start("episodes encoded", int64_t(episodes.size()));
-  for (size_t k = 0; k < episodes.size(); ++k) {
-    const auto& frames = episodes[k];
+  progress.start("episodes encoded", int64_t(episodes.frames.size()));
+  for (size_t k = 0; k < episodes.frames.size(); ++k) {
+    const auto& frames = episodes.frames[k];
     learn::MatF depth(pixels, long(frames.size()));
     std::vector<float> depth_m(static_cast<size_t>(pixels));
     for (size_t i = 0; i < frames.size(); ++i) {
       for (int q = 0; q < pixels; ++q) depth_m[size_t(q)] = float(frames[i]->depth_mm[size_t(q)]) * 0.001f;
       learn::normalize_depth(depth_m, range_m, std::span<float>(depth.col(long(i)).data(), size_t(pixels)));
     }
-    const learn::MatF latents = vae->encode(depth);
-    std::deque<std::vector<float>> window;
-    for (size_t i = 0; i + 1 < frames.size(); ++i) {
-      const DatasetFrame& f = *frames[i];
-      const world2d::Action last = i == 0 ? world2d::Action{}
-                                          : world2d::from_normalized(frames[i - 1]->a0, frames[i - 1]->a1);
-      window.push_back(predictor_step(f.k_H == 1, f.d_H_m, f.delta_alpha_H_rad, last,
-                                      std::span<const float>(latents.col(long(i)).data(), size_t(config.latent))));
-      if (int(window.size()) > config.history) window.pop_front();
-      predictor_input(window, config.history, std::span<float>(w.inputs.col(long(col)).data(), size_t(w.inputs.rows())));
-      const DatasetFrame& g = *frames[i + 1];
-      const bool seen = g.k_H == 1;
-      w.next_pose(0, long(col)) = seen ? g.d_H_m : -1.0f;
-      w.next_pose(1, long(col)) = seen ? g.delta_alpha_H_rad : 0.0f;
-      w.next_latent.col(long(col)) = latents.col(long(i + 1));
-      w.last_latent.col(long(col)) = latents.col(long(i));
-      w.episode.push_back(int(k));
-      w.tracked.push_back(f.k_H == 1 && seen);
-      w.appears_or_leaves.push_back((f.k_H == 1) != seen);
-      ++col;
-    }
-    ctx.progress.update(int64_t(k + 1));
+    col = add_windows(w, frames, int(k), vae.encode(depth), config, col);
+    progress.update(int64_t(k + 1));
   }
+  return w;
+}
 
-  // A seeded split by whole episodes: windows of one episode overlap, so
-  // holding out single windows would measure memory.
-  std::vector<size_t> order(episodes.size());
+struct Split {
+  size_t episodes = 0, held_episodes = 0;
+  std::vector<size_t> train, val;  // window columns
+};
+
+// A seeded split by whole episodes: windows of one episode overlap, so
+// holding out single windows would measure memory.
+Split split_windows(const Windows& w, size_t episodes, double validation, uint64_t seed) {
+  std::vector<size_t> order(episodes);
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  common::Rng split_rng(config.seed, "predictor/split");
+  common::Rng split_rng(seed, "predictor/split");
   for (size_t i = order.size() - 1; i > 0; --i) std::swap(order[i], order[split_rng.below(i + 1)]);
-  const size_t held = std::clamp<size_t>(size_t(std::lround(validation * double(order.size()))), 1, order.size() - 1);
-  std::vector<uint8_t> is_val(episodes.size(), 0);
-  for (size_t i = 0; i < held; ++i) is_val[order[i]] = 1;
-  std::vector<size_t> train, val;
+  Split s;
+  s.episodes = episodes;
+  s.held_episodes = std::clamp<size_t>(size_t(std::lround(validation * double(order.size()))), 1, order.size() - 1);
+  std::vector<uint8_t> is_val(episodes, 0);
+  for (size_t i = 0; i < s.held_episodes; ++i) is_val[order[i]] = 1;
   // Training leaves out the windows where the human enters or leaves the
   // view: that jump (from or to -1 m) is not predictable from the window, and
   // squared it outweighs the motion of every other window. Validation keeps them.
-  for (size_t c = 0; c < n; ++c) {
-    if (is_val[size_t(w.episode[c])]) val.push_back(c);
-    else if (!w.appears_or_leaves[c]) train.push_back(c);
+  for (size_t c = 0; c < w.episode.size(); ++c) {
+    if (is_val[size_t(w.episode[c])]) s.val.push_back(c);
+    else if (!w.appears_or_leaves[c]) s.train.push_back(c);
   }
-  if (train.empty() || val.empty()) throw std::runtime_error("the predictor's split left no training or no validation window");
-  const learn::PredictorBatch val_batch = gather(w, val);
+  if (s.train.empty() || s.val.empty()) {
+    throw std::runtime_error("the predictor's split left no training or no validation window");
+  }
+  return s;
+}
 
-  learn::Predictor predictor(config);
-  common::Rng batch_rng(config.seed, "predictor/batches");
+// Trains on random batches of the training windows; training.csv every 50 steps.
+learn::PredictorStats train_predictor(StageContext& ctx, learn::Predictor& predictor, const PredictorSettings& ps,
+                                      const Windows& w, const Split& split, const learn::PredictorBatch& val_batch) {
+  common::Rng batch_rng(ps.config.seed, "predictor/batches");
   std::string csv = "step,loss,latent_nll,pose_sse,val_latent_nll,val_pose_sse\n";
-  std::vector<size_t> picked(static_cast<size_t>(batch));
-  ctx.progress.start("steps", steps);
+  std::vector<size_t> picked(static_cast<size_t>(ps.batch));
+  ctx.progress.start("steps", ps.steps);
   learn::PredictorStats last;
-  for (int step = 1; step <= steps; ++step) {
-    for (auto& c : picked) c = train[batch_rng.below(train.size())];
+  for (int step = 1; step <= ps.steps; ++step) {
+    for (auto& c : picked) c = split.train[batch_rng.below(split.train.size())];
     last = predictor.train_step(gather(w, picked));
-    if (step % 50 == 0 || step == steps) {
+    if (step % 50 == 0 || step == ps.steps) {
       const learn::PredictorStats v = predictor.evaluate(val_batch);
       char row[200];
-      std::snprintf(row, sizeof row, "%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", step, last.loss, last.latent_nll, last.pose_sse,
-                    v.latent_nll, v.pose_sse);
+      std::snprintf(row, sizeof row, "%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", step, last.loss, last.latent_nll,
+                    last.pose_sse, v.latent_nll, v.pose_sse);
       csv += row;
     }
     ctx.progress.update(step);
   }
-  predictor.save(ctx.out_dir / "predictor.ckpt");
   write_file_atomic(ctx.out_dir / "training.csv", csv);
+  return last;
+}
 
-  // Validation against the last-value baseline (the pose and latent carried forward).
+// metrics.json: validation against the last-value baseline (the pose and latent carried forward).
+void write_predictor_metrics(const StageContext& ctx, learn::Predictor& predictor, const PredictorSettings& ps,
+                             const Windows& w, const Split& split, const learn::PredictorBatch& val_batch,
+                             const learn::PredictorStats& last) {
+  const learn::PredictorConfig& config = ps.config;
+  const std::vector<size_t>& val = split.val;
   const learn::Prediction pred = predictor.predict(val_batch.inputs);
   const learn::PredictorStats v = predictor.evaluate(val_batch);
   const int last_row = (config.history - 1) * config.step_size();
@@ -267,11 +285,11 @@ void run_predictor_stage(StageContext& ctx) {
   }
   latent_mse /= double(val.size());
   latent_mse_last /= double(val.size());
-  const json metrics = {{"episodes", episodes.size()},
-                        {"validation_episodes", held},
-                        {"train_windows", train.size()},
+  const json metrics = {{"episodes", split.episodes},
+                        {"validation_episodes", split.held_episodes},
+                        {"train_windows", split.train.size()},
                         {"validation_windows", val.size()},
-                        {"sequences_trained", int64_t(steps) * batch},
+                        {"sequences_trained", int64_t(ps.steps) * ps.batch},
                         {"validation_all", all.to_json()},
                         {"validation_tracked", tracked.to_json()},
                         {"validation_latent_nll", v.latent_nll},
@@ -282,8 +300,30 @@ void run_predictor_stage(StageContext& ctx) {
   write_file_atomic(ctx.out_dir / "metrics.json", metrics.dump(2) + "\n");
   std::printf("predictor: %zu training windows; validation d_H RMSE %.4f m (last value %.4f), tracked %.4f m "
               "(last value %.4f, %zu windows), latent NLL %.2f\n",
-              train.size(), std::sqrt(all.d_model), std::sqrt(all.d_last), std::sqrt(tracked.d_model),
+              split.train.size(), std::sqrt(all.d_model), std::sqrt(all.d_last), std::sqrt(tracked.d_model),
               std::sqrt(tracked.d_last), tracked.windows, v.latent_nll);
+}
+
+}  // namespace
+
+void run_predictor_stage(StageContext& ctx) {
+  const PredictorSettings ps = predictor_settings_from_params(ctx.job.params);
+  const fs::path vae_dir = ctx.input_of("vae");
+  std::unique_ptr<learn::BetaVae> vae = load_vae(vae_dir);
+  const float range_m = float(json::parse(read_file(vae_dir / "meta.json")).at("params").at("range_m").get<double>());
+  if (vae->config().latent != ps.config.latent) {
+    throw std::runtime_error(vae_dir.string() + ": the VAE's latent size " + std::to_string(vae->config().latent) +
+                             " is not the predictor's " + std::to_string(ps.config.latent));
+  }
+  Episodes episodes;
+  read_episodes(ctx, episodes);
+  const Windows w = make_windows(episodes, *vae, ps.config, range_m, ctx.progress);
+  const Split split = split_windows(w, episodes.frames.size(), ps.validation, ps.config.seed);
+  const learn::PredictorBatch val_batch = gather(w, split.val);
+  learn::Predictor predictor(ps.config);
+  const learn::PredictorStats last = train_predictor(ctx, predictor, ps, w, split, val_batch);
+  predictor.save(ctx.out_dir / "predictor.ckpt");
+  write_predictor_metrics(ctx, predictor, ps, w, split, val_batch, last);
   ctx.progress.finish();
 }
 
