@@ -99,6 +99,43 @@ std::string describe(const EpisodeRecord& r) {
   return buf;
 }
 
+namespace {
+
+// Step `step` of episode k as a dataset.bin frame.
+DatasetFrame dataset_frame(int k, int step, const StepRecord& s, const Observation& obs) {
+  DatasetFrame f;
+  f.episode = uint32_t(k);
+  f.step = uint32_t(step);
+  f.k_H = float(s.detection.k_H);
+  f.d_H_m = float(s.detection.d_H_m);
+  f.delta_alpha_H_rad = float(s.detection.delta_alpha_H_rad);
+  const auto [a0, a1] = to_normalized(s.action);
+  f.a0 = float(a0);
+  f.a1 = float(a1);
+  f.depth_mm = depth_to_mm(obs.depth_m);
+  return f;
+}
+
+// An episode on trajectories.svg: the robot's path, and the human's
+// (human mode 3 stands: its one position).
+TrajectoryPlot trajectory_plot(const EpisodeRecord& r, int human_mode) {
+  TrajectoryPlot p;
+  for (const auto& s : r.steps) {
+    p.robot.push_back({s.robot.x, s.robot.y});
+    p.human_in_view.push_back(s.detection.k_H == 1);
+    if (s.human_present && human_mode != 3) p.human.push_back(s.human);
+  }
+  p.robot.push_back({r.final_robot.x, r.final_robot.y});
+  p.human_in_view.push_back(false);
+  if (human_mode == 3 && !r.steps.empty()) p.human.push_back(r.steps.front().human);
+  p.start = {r.start.x, r.start.y};
+  p.goal = r.goal;
+  p.label = std::to_string(r.index);
+  return p;
+}
+
+}  // namespace
+
 EpisodeRecord simulate_one(const SimSpec& spec, int k, const StepHook& hook, const Controller& controller) {
   world2d::Episode episode;
   raycast::DepthCamera camera(spec.scene, camera_spec(spec));
@@ -129,17 +166,7 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
           const int step = int(std::lround(s.t_s / world2d::kControlDt_s));
           logger.step(s, obs, spec.depth_every > 0 && step % spec.depth_every == 0);
           if (spec.dataset_every > 0 && step % spec.dataset_every == 0) {
-            DatasetFrame f;
-            f.episode = uint32_t(k);
-            f.step = uint32_t(step);
-            f.k_H = float(s.detection.k_H);
-            f.d_H_m = float(s.detection.d_H_m);
-            f.delta_alpha_H_rad = float(s.detection.delta_alpha_H_rad);
-            const auto [a0, a1] = to_normalized(s.action);
-            f.a0 = float(a0);
-            f.a1 = float(a1);
-            f.depth_mm = depth_to_mm(obs.depth_m);
-            dataset.frames.push_back(std::move(f));
+            dataset.frames.push_back(dataset_frame(k, step, s, obs));
           }
           if (k < kDepthStripEpisodes && step % 10 == 0 && int(strip.size()) < kDepthStripFrames) {
             strip.push_back(obs.depth_m);
@@ -169,21 +196,7 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
   if (spec.dataset_every > 0) write_dataset(out_dir / "dataset.bin", dataset);
 
   std::vector<TrajectoryPlot> plots;
-  for (const auto& r : records) {
-    TrajectoryPlot p;
-    for (const auto& s : r.steps) {
-      p.robot.push_back({s.robot.x, s.robot.y});
-      p.human_in_view.push_back(s.detection.k_H == 1);
-      if (s.human_present && spec.human_mode != 3) p.human.push_back(s.human);
-    }
-    p.robot.push_back({r.final_robot.x, r.final_robot.y});
-    p.human_in_view.push_back(false);
-    if (spec.human_mode == 3 && !r.steps.empty()) p.human.push_back(r.steps.front().human);
-    p.start = {r.start.x, r.start.y};
-    p.goal = r.goal;
-    p.label = std::to_string(r.index);
-    plots.push_back(std::move(p));
-  }
+  for (const auto& r : records) plots.push_back(trajectory_plot(r, spec.human_mode));
   const std::string title = spec.scene.name + ", human mode " + std::to_string(spec.human_mode) + " (" +
                             world2d::to_string(world2d::HumanMode(spec.human_mode)) + "), " +
                             std::to_string(spec.episodes) + " episodes, seed " + std::to_string(spec.seed);

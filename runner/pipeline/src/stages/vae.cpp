@@ -51,6 +51,23 @@ const settings::Fields<VaeSettings>& vae_fields() {
   return f;
 }
 
+// What a person checks: clean, noisy and reconstructed frames, one row each.
+void write_reconstruction(const fs::path& file, learn::BetaVae& vae, const learn::MatF& clean,
+                          const learn::MatF& noisy, float range_m) {
+  const int shown = std::min(6, int(clean.cols())), pixels = vae.frame_size();
+  const learn::MatF recon = vae.reconstruct(noisy.leftCols(shown));
+  std::vector<std::vector<float>> tiles;
+  for (const learn::MatF* m : {&clean, &noisy, &recon}) {
+    for (int c = 0; c < shown; ++c) {
+      std::vector<float> t(static_cast<size_t>(pixels));
+      for (int i = 0; i < pixels; ++i) t[size_t(i)] = (*m)(i, c) * range_m;
+      tiles.push_back(std::move(t));
+    }
+  }
+  const learn::VaeConfig& config = vae.config();
+  write_file_atomic(file, encode_png(depth_mosaic(tiles, config.width, config.height, range_m, shown)));
+}
+
 // A vae job's settings from its parameters (the vae.* keys and the seed).
 VaeSettings vae_settings_from_params(const json& p) {
   VaeSettings v;
@@ -135,19 +152,7 @@ void run_vae_stage(StageContext& ctx) {
   vae.save(ctx.out_dir / "vae.ckpt");
   write_file_atomic(ctx.out_dir / "training.csv", csv);
 
-  // What a person checks: clean, noisy and reconstructed frames, one row each.
-  const int shown = std::min(6, int(val_clean.cols()));
-  const learn::MatF recon = vae.reconstruct(val_noisy.leftCols(shown));
-  std::vector<std::vector<float>> tiles;
-  for (const learn::MatF* m : {&val_clean, &val_noisy, &recon}) {
-    for (int c = 0; c < shown; ++c) {
-      std::vector<float> t(static_cast<size_t>(pixels));
-      for (int i = 0; i < pixels; ++i) t[size_t(i)] = (*m)(i, c) * range_m;
-      tiles.push_back(std::move(t));
-    }
-  }
-  write_file_atomic(ctx.out_dir / "reconstruction.png",
-                    encode_png(depth_mosaic(tiles, config.width, config.height, range_m, shown)));
+  write_reconstruction(ctx.out_dir / "reconstruction.png", vae, val_clean, val_noisy, range_m);
   const learn::VaeTrainStats val_stats = vae.evaluate(val_noisy, val_clean);
   // How much the VAE filters the noise: reconstruction error against the
   // clean frame, versus the noisy frame's own error.
