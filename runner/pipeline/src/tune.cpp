@@ -716,6 +716,12 @@ class Search {
 
   std::string optimize(const std::string& algorithm, const std::string& phase, int max_evals, std::vector<double>& x);
   void write_outputs(const std::string& stop_reason) const;
+  void write_trace_json(const std::string& stop_reason) const;
+  std::vector<std::string> metric_columns() const;
+  void write_trace_csv() const;
+  void write_evaluations_mcap() const;
+  void write_best_toml() const;
+  void write_index_html(const std::string& stop_reason) const;
   static double objective_callback(unsigned n, const double* x, double*, void* data);
   struct ConstraintData {
     Search* search;
@@ -848,9 +854,9 @@ std::string svg_plot(const std::string& x_label, const std::vector<double>& xs, 
   return s + "</svg>";
 }
 
-void Search::write_outputs(const std::string& stop_reason) const {
+// trace.json: what a rerun resumes from.
+void Search::write_trace_json(const std::string& stop_reason) const {
   const int b = best();
-  // trace.json: what a rerun resumes from.
   json evaluations = json::array();
   for (const TuneEvaluation& e : trace_) evaluations.push_back(evaluation_json(spec_, e, true));
   json names = json::array();
@@ -861,12 +867,20 @@ void Search::write_outputs(const std::string& stop_reason) const {
                                                   {"stop_reason", stop_reason}}
                                                  .dump(1) +
                                                  "\n");
+}
 
-  // trace.csv: one row per evaluation, every number exact (%.17g).
+// The metrics that have data, in tune_metrics() order: trace.csv's and index.html's columns.
+std::vector<std::string> Search::metric_columns() const {
   std::vector<std::string> metrics;
   for (const std::string& m : tune_metrics()) {
     if (!trace_.empty() && trace_.front().parts.count(m)) metrics.push_back(m);
   }
+  return metrics;
+}
+
+// trace.csv: one row per evaluation, every number exact (%.17g).
+void Search::write_trace_csv() const {
+  const std::vector<std::string> metrics = metric_columns();
   std::string csv = "evaluation,phase";
   auto cell = [&csv](const std::string& v) {
     csv += ',';
@@ -887,55 +901,61 @@ void Search::write_outputs(const std::string& stop_reason) const {
     csv += '\n';
   }
   write_file_atomic(out_dir_ / "trace.csv", csv);
+}
 
-  // evaluations.mcap: the same rows as JSON messages, one second of log time per evaluation.
-  {
-    logs::Writer w(out_dir_ / "evaluations.mcap");
-    const uint16_t schema = w.add_schema("pernav.TuneEvaluation", "jsonschema",
-                                         R"({"type":"object","properties":{"evaluation":{"type":"integer"},)"
-                                         R"("phase":{"type":"string"},"parameters":{"type":"object"},)"
-                                         R"("objective":{"type":"number"},"parts":{"type":"object"},)"
-                                         R"("feasible":{"type":"boolean"},"jobs_wall_s":{"type":"number"}}})");
-    const uint16_t channel = w.add_channel(schema, "/tune/evaluations", "json");
-    for (const TuneEvaluation& e : trace_) {
-      w.write_message(channel, uint64_t(e.index) * 1000000000ull, evaluation_json(spec_, e, false).dump(),
-                      uint32_t(e.index));
-    }
-    w.close();
+// evaluations.mcap: the same rows as JSON messages, one second of log time per evaluation.
+void Search::write_evaluations_mcap() const {
+  logs::Writer w(out_dir_ / "evaluations.mcap");
+  const uint16_t schema = w.add_schema("pernav.TuneEvaluation", "jsonschema",
+                                       R"({"type":"object","properties":{"evaluation":{"type":"integer"},)"
+                                       R"("phase":{"type":"string"},"parameters":{"type":"object"},)"
+                                       R"("objective":{"type":"number"},"parts":{"type":"object"},)"
+                                       R"("feasible":{"type":"boolean"},"jobs_wall_s":{"type":"number"}}})");
+  const uint16_t channel = w.add_channel(schema, "/tune/evaluations", "json");
+  for (const TuneEvaluation& e : trace_) {
+    w.write_message(channel, uint64_t(e.index) * 1000000000ull, evaluation_json(spec_, e, false).dump(),
+                    uint32_t(e.index));
   }
+  w.close();
+}
 
-  // best.toml: a manifest that includes the tuned one and sets the best values.
-  if (b >= 0) {
-    const TuneEvaluation& e = trace_[size_t(b)];
-    std::map<std::string, std::string> lines;  // key -> TOML value
-    std::string set_args;
-    for (const std::string& o : options_.overrides) {
-      const std::string key = o.substr(0, o.find('='));
-      json v = base_.at(key);
-      for (const KeySpec& k : manifest_schema()) {
-        if (k.path == key && k.is_path) {
-          v = fs::relative(fs::absolute(base_.dir() / v.get<std::string>()), fs::absolute(out_dir_)).string();
-        }
+// best.toml: a manifest that includes the tuned one and sets the best values.
+void Search::write_best_toml() const {
+  const int b = best();
+  if (b < 0) return;
+  const TuneEvaluation& e = trace_[size_t(b)];
+  std::map<std::string, std::string> lines;  // key -> TOML value
+  std::string set_args;
+  for (const std::string& o : options_.overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    json v = base_.at(key);
+    for (const KeySpec& k : manifest_schema()) {
+      if (k.path == key && k.is_path) {
+        v = fs::relative(fs::absolute(base_.dir() / v.get<std::string>()), fs::absolute(out_dir_)).string();
       }
-      lines[key] = v.dump();
     }
-    for (const auto& [key, v] : candidate_keys(spec_, e.values)) {
-      lines[key] = num(v);
-      set_args += " --set " + key + "=" + num(v);
-    }
-    std::string toml = "# The best point of `runner tune` (evaluation " + std::to_string(b) + " of " +
-                       std::to_string(trace_.size()) + ", objective " + num(e.objective) + "):\n# " +
-                       file_.string() + " with the tuned values; `runner run` takes this file. To reuse the\n"
-                       "# search's artifacts, run the tuned manifest itself with" + set_args + "\n";
-    // Relative while the run folder lies in the manifest's tree (a checkout moves as a whole).
-    const fs::path manifest = fs::weakly_canonical(file_), folder = fs::weakly_canonical(out_dir_);
-    const bool same_tree = *std::next(manifest.begin()) == *std::next(folder.begin());
-    toml += "include = [" + json((same_tree ? fs::relative(manifest, folder) : manifest).string()).dump() + "]\n\n";
-    for (const auto& [key, v] : lines) toml += key + " = " + v + "\n";
-    write_file_atomic(out_dir_ / "best.toml", toml);
+    lines[key] = v.dump();
   }
+  for (const auto& [key, v] : candidate_keys(spec_, e.values)) {
+    lines[key] = num(v);
+    set_args += " --set " + key + "=" + num(v);
+  }
+  std::string toml = "# The best point of `runner tune` (evaluation " + std::to_string(b) + " of " +
+                     std::to_string(trace_.size()) + ", objective " + num(e.objective) + "):\n# " +
+                     file_.string() + " with the tuned values; `runner run` takes this file. To reuse the\n"
+                     "# search's artifacts, run the tuned manifest itself with" + set_args + "\n";
+  // Relative while the run folder lies in the manifest's tree (a checkout moves as a whole).
+  const fs::path manifest = fs::weakly_canonical(file_), folder = fs::weakly_canonical(out_dir_);
+  const bool same_tree = *std::next(manifest.begin()) == *std::next(folder.begin());
+  toml += "include = [" + json((same_tree ? fs::relative(manifest, folder) : manifest).string()).dump() + "]\n\n";
+  for (const auto& [key, v] : lines) toml += key + " = " + v + "\n";
+  write_file_atomic(out_dir_ / "best.toml", toml);
+}
 
-  // index.html: the objective per evaluation and per parameter, and the table.
+// index.html: the objective per evaluation and per parameter, and the table.
+void Search::write_index_html(const std::string& stop_reason) const {
+  const int b = best();
+  const std::vector<std::string> metrics = metric_columns();
   std::vector<double> idx, obj;
   std::vector<bool> feas;
   for (const TuneEvaluation& e : trace_) {
@@ -977,6 +997,14 @@ void Search::write_outputs(const std::string& stop_reason) const {
   }
   html += "</table></body></html>\n";
   write_file_atomic(out_dir_ / "index.html", html);
+}
+
+void Search::write_outputs(const std::string& stop_reason) const {
+  write_trace_json(stop_reason);
+  write_trace_csv();
+  write_evaluations_mcap();
+  write_best_toml();
+  write_index_html(stop_reason);
 }
 
 }  // namespace
