@@ -384,6 +384,80 @@ class Submitter {
   std::_Exit(128 + sig);
 }
 
+// Every job whose inputs are done goes out now, one array per stage; a job
+// whose input failed is skipped.
+void submit_ready(std::vector<const Job*>& pending, const Graph& graph, const ArtifactStore& store,
+                  const RunOptions& options, Submitter& submitter, Display& display, RunSummary& summary,
+                  std::map<std::string, Status>& state, std::vector<Task>& tasks) {
+  std::vector<std::string> stages;
+  std::map<std::string, std::vector<const Job*>> ready;
+  for (auto it = pending.begin(); it != pending.end();) {
+    const Job& job = **it;
+    const Readiness r = readiness(job, state);
+    if (r == Readiness::kWaiting) {
+      ++it;
+      continue;
+    }
+    if (r == Readiness::kBlocked) {
+      state[job.name] = Status::kSkipped;
+      summary.outcomes.push_back({job.name, job.stage, Status::kSkipped, 0.0, "an input failed"});
+      display.event("skipped", job, "an input failed");
+    } else {
+      write_job_file(graph, job, store, options.manifest_dir);
+      if (!ready.count(job.stage)) stages.push_back(job.stage);
+      ready[job.stage].push_back(&job);
+    }
+    it = pending.erase(it);
+  }
+  for (const std::string& stage : stages) {
+    const std::vector<const Job*>& jobs = ready[stage];
+    for (size_t first = 0; first < jobs.size(); first += kMaxArrayTasks) {
+      const std::vector<const Job*> chunk(jobs.begin() + long(first),
+                                          jobs.begin() + long(std::min(jobs.size(), first + kMaxArrayTasks)));
+      for (Task& t : submitter.submit(chunk, stage)) {
+        display.event("queued", *t.job, "slurm " + t.id);
+        tasks.push_back(std::move(t));
+      }
+    }
+  }
+}
+
+// The tasks squeue no longer lists: their outcome from their artifacts.
+void collect_finished(std::vector<Task>& tasks, const std::map<std::string, std::string>& queued,
+                      const ArtifactStore& store, double now_s, Display& display, RunSummary& summary,
+                      std::map<std::string, Status>& state) {
+  for (auto it = tasks.begin(); it != tasks.end();) {
+    Task& t = *it;
+    const Job& job = *t.job;
+    if (auto q = queued.find(t.id); q != queued.end()) {
+      if (q->second == "RUNNING" && !t.started) {
+        t.started = true;
+        t.view.started = std::chrono::steady_clock::now();
+        display.event("started", job, "slurm " + t.id);
+      }
+      if (t.started) read_progress_file(t);
+      ++it;
+      continue;
+    }
+    const std::optional<JobOutcome> outcome = outcome_of(t, store, now_s);
+    if (!outcome) {
+      ++it;
+      continue;
+    }
+    state[job.name] = outcome->status;
+    summary.outcomes.push_back(*outcome);
+    if (outcome->status == Status::kRan) {
+      char extra[64];
+      std::snprintf(extra, sizeof extra, "%.1f s", outcome->wall_s);
+      display.event("done", job, extra);
+      fs::remove(t.progress_file);
+    } else {
+      display.event("failed", job, outcome->message);
+    }
+    it = tasks.erase(it);
+  }
+}
+
 }  // namespace
 
 RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOptions& options) {
@@ -413,38 +487,7 @@ RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOp
     while (!pending.empty() || !tasks.empty()) {
       if (g_signal) die_of_signal(g_signal, submitter, tasks, options, display);
 
-      // Every job whose inputs are done goes out now, one array per stage.
-      std::vector<std::string> stages;
-      std::map<std::string, std::vector<const Job*>> ready;
-      for (auto it = pending.begin(); it != pending.end();) {
-        const Job& job = **it;
-        const Readiness r = readiness(job, state);
-        if (r == Readiness::kWaiting) {
-          ++it;
-          continue;
-        }
-        if (r == Readiness::kBlocked) {
-          state[job.name] = Status::kSkipped;
-          summary.outcomes.push_back({job.name, job.stage, Status::kSkipped, 0.0, "an input failed"});
-          display.event("skipped", job, "an input failed");
-        } else {
-          write_job_file(graph, job, store, options.manifest_dir);
-          if (!ready.count(job.stage)) stages.push_back(job.stage);
-          ready[job.stage].push_back(&job);
-        }
-        it = pending.erase(it);
-      }
-      for (const std::string& stage : stages) {
-        const std::vector<const Job*>& jobs = ready[stage];
-        for (size_t first = 0; first < jobs.size(); first += kMaxArrayTasks) {
-          const std::vector<const Job*> chunk(jobs.begin() + long(first),
-                                              jobs.begin() + long(std::min(jobs.size(), first + kMaxArrayTasks)));
-          for (Task& t : submitter.submit(chunk, stage)) {
-            display.event("queued", *t.job, "slurm " + t.id);
-            tasks.push_back(std::move(t));
-          }
-        }
-      }
+      submit_ready(pending, graph, store, options, submitter, display, summary, state, tasks);
       if (tasks.empty()) {
         if (!pending.empty()) throw std::logic_error("job graph has jobs that can never start");
         break;
@@ -461,36 +504,7 @@ RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOp
       }
       squeue_failures = 0;
 
-      for (auto it = tasks.begin(); it != tasks.end();) {
-        Task& t = *it;
-        const Job& job = *t.job;
-        if (auto q = queued->find(t.id); q != queued->end()) {
-          if (q->second == "RUNNING" && !t.started) {
-            t.started = true;
-            t.view.started = std::chrono::steady_clock::now();
-            display.event("started", job, "slurm " + t.id);
-          }
-          if (t.started) read_progress_file(t);
-          ++it;
-          continue;
-        }
-        const std::optional<JobOutcome> outcome = outcome_of(t, store, seconds_since(t0));
-        if (!outcome) {
-          ++it;
-          continue;
-        }
-        state[job.name] = outcome->status;
-        summary.outcomes.push_back(*outcome);
-        if (outcome->status == Status::kRan) {
-          char extra[64];
-          std::snprintf(extra, sizeof extra, "%.1f s", outcome->wall_s);
-          display.event("done", job, extra);
-          fs::remove(t.progress_file);
-        } else {
-          display.event("failed", job, outcome->message);
-        }
-        it = tasks.erase(it);
-      }
+      collect_finished(tasks, *queued, store, seconds_since(t0), display, summary, state);
       std::vector<Running> running;
       for (const Task& t : tasks) {
         if (t.started) running.push_back(t.view);

@@ -225,11 +225,10 @@ std::string key_type_name(KeyType type) {
   return "?";
 }
 
-Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::vector<std::string>& overrides) {
-  Reader reader;
-  reader.top_dir = fs::absolute(file).parent_path();
-  reader.read(file, file.string());
+namespace {
 
+// --set key=value: the value in TOML syntax, a bare word taken as a string.
+void apply_overrides(Reader& reader, const std::vector<std::string>& overrides) {
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
     if (eq == std::string::npos || eq == 0) {
@@ -256,13 +255,14 @@ Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::v
     reader.values[key] = ManifestValue{value, "command line (--set)", 0};
     reader.path_base[key] = fs::current_path();
   }
+}
 
-  auto& problems = reader.problems;
-  Manifest m;
-  m.file_ = file;
-  m.dir_ = reader.top_dir;
+// Concrete prefixes of wildcard tables with their pattern, "controllers.X|controllers.*".
+using Instances = std::set<std::string>;
 
-  std::set<std::string> instances;  // concrete prefixes of wildcard tables, e.g. "controllers.X"
+// Every value checked against its key; `values` receives the valid ones.
+void check_values(Reader& reader, const Schema& schema, std::map<std::string, ManifestValue>& values,
+                  Instances& instances) {
   for (auto& [key, mv] : reader.values) {
     const KeySpec* spec = nullptr;
     for (const KeySpec& s : schema) {
@@ -272,12 +272,12 @@ Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::v
       }
     }
     if (!spec) {
-      problems.push_back(where(mv, key) + ": unknown key" + suggestion(schema, key));
+      reader.problems.push_back(where(mv, key) + ": unknown key" + suggestion(schema, key));
       continue;
     }
     std::string p = check(*spec, mv.value);
     if (!p.empty()) {
-      problems.push_back(where(mv, key) + ": " + p);
+      reader.problems.push_back(where(mv, key) + ": " + p);
       continue;
     }
     if (spec->is_path && mv.value.is_string()) {
@@ -285,7 +285,7 @@ Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::v
       // top manifest so that keys do not depend on where the checkout lives.
       fs::path resolved = (reader.path_base[key] / mv.value.get<std::string>()).lexically_normal();
       if (!fs::exists(resolved)) {
-        problems.push_back(where(mv, key) + ": no such file or folder: " + resolved.string());
+        reader.problems.push_back(where(mv, key) + ": no such file or folder: " + resolved.string());
         continue;
       }
       mv.value = fs::relative(resolved, fs::absolute(reader.top_dir)).lexically_normal().string();
@@ -296,11 +296,13 @@ Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::v
       prefix += (i ? "." : "") + kparts[i];
       if (parts[i] == "*") instances.insert(prefix + "|" + spec->path.substr(0, spec->path.find('*') + 1));
     }
-    m.values_[key] = mv;
+    values[key] = mv;
   }
+}
 
-  // Tables: each must be a prefix of some key; an empty one under a wildcard
-  // (e.g. [controllers.VAE-HA]) is an instance with every default.
+// Tables: each must be a prefix of some key; an empty one under a wildcard
+// (e.g. [controllers.VAE-HA]) is an instance with every default.
+void check_tables(Reader& reader, const Schema& schema, Instances& instances) {
   for (const auto& [path, mv] : reader.tables) {
     bool known = false;
     for (const KeySpec& spec : schema) {
@@ -314,11 +316,14 @@ Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::v
         instances.insert(path + "|" + spec.path.substr(0, spec.path.find('*') + 1));
       }
     }
-    if (!known) problems.push_back(where(mv, path) + ": unknown table" + suggestion(schema, path + ".x"));
+    if (!known) reader.problems.push_back(where(mv, path) + ": unknown table" + suggestion(schema, path + ".x"));
   }
+}
 
-  // Defaults and required keys: plain keys always; wildcard keys for each
-  // instance of their table that the manifest defines.
+// Defaults and required keys: plain keys always; wildcard keys for each
+// instance of their table that the manifest defines.
+void fill_defaults(const Schema& schema, const Instances& instances, const fs::path& file,
+                   std::map<std::string, ManifestValue>& values, std::vector<std::string>& problems) {
   for (const KeySpec& s : schema) {
     const size_t star = s.path.find('*');
     std::vector<std::string> concrete;
@@ -333,15 +338,31 @@ Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::v
       }
     }
     for (const std::string& key : concrete) {
-      if (m.values_.count(key)) continue;
+      if (values.count(key)) continue;
       if (s.default_value.is_null()) {
         problems.push_back(file.string() + ": " + key + ": missing (" + s.doc + ")");
       } else {
-        m.values_[key] = ManifestValue{s.default_value, "default", 0};
+        values[key] = ManifestValue{s.default_value, "default", 0};
       }
     }
   }
-  if (!problems.empty()) throw ManifestError(problems);
+}
+
+}  // namespace
+
+Manifest Manifest::load(const fs::path& file, const Schema& schema, const std::vector<std::string>& overrides) {
+  Reader reader;
+  reader.top_dir = fs::absolute(file).parent_path();
+  reader.read(file, file.string());
+  apply_overrides(reader, overrides);
+  Manifest m;
+  m.file_ = file;
+  m.dir_ = reader.top_dir;
+  Instances instances;
+  check_values(reader, schema, m.values_, instances);
+  check_tables(reader, schema, instances);
+  fill_defaults(schema, instances, file, m.values_, reader.problems);
+  if (!reader.problems.empty()) throw ManifestError(reader.problems);
   return m;
 }
 
