@@ -2,71 +2,54 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 
+#include "common/binary.h"
 #include "engine/graph.h"
 
 namespace runner {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr char kMagic[8] = {'P', 'N', 'D', 'S', 'E', 'T', '0', '1'};
-
-template <class T>
-void put(std::string& s, T v) {
-  s.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
+constexpr std::string_view kMagic = "PNDSET01";
 }  // namespace
 
 void write_dataset(const fs::path& path, const Dataset& data) {
-  std::string s(kMagic, 8);
-  put(s, data.width);
-  put(s, data.height);
-  put(s, uint64_t(data.frames.size()));
+  common::BinaryWriter w;
+  w.put_bytes(kMagic);
+  w.put(data.width).put(data.height).put(uint64_t(data.frames.size()));
   const size_t pixels = size_t(data.width) * data.height;
   for (const DatasetFrame& f : data.frames) {
     if (f.depth_mm.size() != pixels) throw std::logic_error("dataset frame of the wrong size");
-    put(s, f.episode);
-    put(s, f.step);
-    for (float v : {f.k_H, f.d_H_m, f.delta_alpha_H_rad, f.a0, f.a1}) put(s, v);
-    s.append(reinterpret_cast<const char*>(f.depth_mm.data()), pixels * 2);
+    w.put(f.episode).put(f.step);
+    for (float v : {f.k_H, f.d_H_m, f.delta_alpha_H_rad, f.a0, f.a1}) w.put(v);
+    w.put_array(f.depth_mm);
   }
-  write_file_atomic(path, s);
+  write_file_atomic(path, w.take());
 }
 
 Dataset read_dataset(const fs::path& path) {
   const std::string s = read_file(path);
-  size_t pos = 0;
-  auto fail = [&](const std::string& what) {
-    throw std::runtime_error(path.string() + ": byte " + std::to_string(pos) + ": " + what);
-  };
-  auto get = [&](auto& v) {
-    if (s.size() - pos < sizeof v) fail("truncated");
-    std::memcpy(&v, s.data() + pos, sizeof v);
-    pos += sizeof v;
-  };
-  if (s.size() < 8 || std::memcmp(s.data(), kMagic, 8) != 0) fail("not a pernav dataset (magic PNDSET01)");
-  pos = 8;
+  common::BinaryReader r(s, path.string());
+  r.expect_magic(kMagic, "a pernav dataset (magic PNDSET01)");
   Dataset d;
-  uint64_t count = 0;
-  get(d.width);
-  get(d.height);
-  get(count);
+  d.width = r.get<uint32_t>("width");
+  d.height = r.get<uint32_t>("height");
+  const uint64_t count = r.get<uint64_t>("frame count");
+  if (d.width == 0 || d.height == 0 || d.width > 4096 || d.height > 4096) {
+    r.fail("frame size " + std::to_string(d.width) + "x" + std::to_string(d.height) + " at byte offset 8 is not in [1, 4096]^2");
+  }
   const size_t pixels = size_t(d.width) * d.height;
-  if (d.width == 0 || d.height == 0 || d.width > 4096 || d.height > 4096) fail("bad frame size");
   const size_t frame_bytes = 2 * sizeof(uint32_t) + 5 * sizeof(float) + pixels * 2;
-  if (count > (s.size() - pos) / frame_bytes) fail("declares " + std::to_string(count) + " frames, holds fewer");
+  if (count > r.remaining() / frame_bytes) r.too_many(count, frame_bytes, "frames");
   d.frames.resize(count);
   for (DatasetFrame& f : d.frames) {
-    get(f.episode);
-    get(f.step);
-    for (float* v : {&f.k_H, &f.d_H_m, &f.delta_alpha_H_rad, &f.a0, &f.a1}) get(*v);
-    f.depth_mm.resize(pixels);
-    std::memcpy(f.depth_mm.data(), s.data() + pos, pixels * 2);
-    pos += pixels * 2;
+    f.episode = r.get<uint32_t>("episode");
+    f.step = r.get<uint32_t>("step");
+    for (float* v : {&f.k_H, &f.d_H_m, &f.delta_alpha_H_rad, &f.a0, &f.a1}) *v = r.get<float>("frame value");
+    f.depth_mm = r.get_vector<uint16_t>(pixels, "depth");
   }
-  if (pos != s.size()) fail("trailing bytes after the last frame");
+  r.expect_end("the last frame");
   return d;
 }
 

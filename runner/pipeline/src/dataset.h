@@ -26,7 +26,7 @@ struct Dataset {
 };
 
 void write_dataset(const std::filesystem::path& path, const Dataset& data);
-// Throws std::runtime_error naming the file and byte offset of what is wrong.
+// Throws common::BinaryError naming the file and byte offset of what is wrong.
 Dataset read_dataset(const std::filesystem::path& path);
 
 std::vector<uint16_t> depth_to_mm(const std::vector<float>& depth_m);

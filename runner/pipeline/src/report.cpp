@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "common/hash.h"
+#include "stage_settings.h"
 
 #ifndef PERNAV_SOURCE_DIR
 #error "PERNAV_SOURCE_DIR must name the source tree (it holds experiments/report)"
@@ -40,7 +41,7 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
   for (const std::string& s : order) stage_rows.push_back({{"stage", s}, {"jobs", stages[s].first}, {"wall_s", stages[s].second}});
   const json run = {{"manifest", manifest.file().filename().string()},
                     {"manifest_hash", common::sha256_hex(manifest.canonical())},
-                    {"seed", manifest.get<int64_t>("run.seed")},
+                    {"seed", PipelineSettings::read(manifest).run.seed},
                     {"code_version", "pernav " PERNAV_VERSION},
                     {"frechet", "continuous"},
                     {"wall_time_s", summary.wall_s},

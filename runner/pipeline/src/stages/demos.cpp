@@ -5,8 +5,8 @@
 // controller's state; rewards are the demonstration ones (goal +c, +c/100 per
 // state). Outputs: demos.bin (transitions), demos.csv, episodes.mcap.
 #include <cstdio>
-#include <cstring>
 
+#include "common/binary.h"
 #include "common/hash.h"
 #include "demos/demos.h"
 #include "episode_logging.h"
@@ -20,11 +20,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-constexpr char kMagic[8] = {'P', 'N', 'D', 'E', 'M', 'O', '0', '1'};
-template <class T>
-void put(std::string& s, T v) {
-  s.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
+constexpr std::string_view kMagic = "PNDEMO01";
 }  // namespace
 
 world2d::EpisodeSpec demonstration_episode_spec(const demos::Demonstration& demo, const json& params) {
@@ -37,44 +33,33 @@ uint64_t demonstration_key(const fs::path& file) {
   return common::stream_key(0, "demonstration", common::xxh64(file.filename().string()));
 }
 
+// magic "PNDEMO01", u32 state size, u64 count, then f32 states, actions,
+// rewards, next states and u8 dones, each array whole.
 void write_demo_buffer(const fs::path& path, const DemoBuffer& b) {
-  std::string s(kMagic, 8);
-  put(s, uint32_t(b.state_dim));
-  put(s, uint64_t(b.rewards.size()));
-  s.append(reinterpret_cast<const char*>(b.states.data()), b.states.size() * sizeof(float));
-  s.append(reinterpret_cast<const char*>(b.actions.data()), b.actions.size() * sizeof(float));
-  s.append(reinterpret_cast<const char*>(b.rewards.data()), b.rewards.size() * sizeof(float));
-  s.append(reinterpret_cast<const char*>(b.next_states.data()), b.next_states.size() * sizeof(float));
-  s.append(reinterpret_cast<const char*>(b.dones.data()), b.dones.size());
-  write_file_atomic(path, s);
+  common::BinaryWriter w;
+  w.put_bytes(kMagic);
+  w.put(uint32_t(b.state_dim)).put(uint64_t(b.rewards.size()));
+  w.put_array(b.states).put_array(b.actions).put_array(b.rewards).put_array(b.next_states).put_array(b.dones);
+  write_file_atomic(path, w.take());
 }
 
 DemoBuffer read_demo_buffer(const fs::path& path) {
   const std::string s = read_file(path);
+  common::BinaryReader r(s, path.string());
+  r.expect_magic(kMagic, "a demonstration buffer (magic PNDEMO01)");
   DemoBuffer b;
-  uint32_t dim = 0;
-  uint64_t n = 0;
-  if (s.size() < 20 || s.compare(0, 8, kMagic, 8) != 0) {
-    throw std::runtime_error(path.string() + ": byte 0: not a demonstration buffer (magic PNDEMO01)");
-  }
-  std::memcpy(&dim, s.data() + 8, 4);
-  std::memcpy(&n, s.data() + 12, 8);
-  const uint64_t need = 20 + n * (uint64_t(dim) * 2 * 4 + 2 * 4 + 4 + 1);
-  if (dim == 0 || dim > 4096 || n > (s.size() / 9) || need != s.size()) {
-    throw std::runtime_error(path.string() + ": byte 8: sizes disagree with the file length");
-  }
+  const uint32_t dim = r.get<uint32_t>("state size");
+  const uint64_t n = r.get<uint64_t>("transition count");
+  if (dim == 0 || dim > 4096) r.fail("state size " + std::to_string(dim) + " at byte offset 8 is not in [1, 4096]");
+  const size_t transition_bytes = size_t(dim) * 2 * sizeof(float) + 3 * sizeof(float) + 1;
+  if (n > r.remaining() / transition_bytes) r.too_many(n, transition_bytes, "transitions");
   b.state_dim = int(dim);
-  size_t pos = 20;
-  auto take = [&](auto& v, size_t count) {
-    v.resize(count);
-    std::memcpy(v.data(), s.data() + pos, count * sizeof(v[0]));
-    pos += count * sizeof(v[0]);
-  };
-  take(b.states, n * dim);
-  take(b.actions, n * 2);
-  take(b.rewards, n);
-  take(b.next_states, n * dim);
-  take(b.dones, n);
+  b.states = r.get_vector<float>(n * dim, "states");
+  b.actions = r.get_vector<float>(n * 2, "actions");
+  b.rewards = r.get_vector<float>(n, "rewards");
+  b.next_states = r.get_vector<float>(n * dim, "next states");
+  b.dones = r.get_vector<uint8_t>(n, "dones");
+  r.expect_end("the dones");
   return b;
 }
 
