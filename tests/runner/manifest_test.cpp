@@ -202,3 +202,75 @@ TEST(JobNames, EvalSeedIndexIsTheTrainingSeedOfTheName) {
   EXPECT_EQ(runner::job_names::eval_seed_index("eval/seedling/seed3/scenarios"), 3);
   EXPECT_THROW(runner::job_names::eval_seed_index("analysis"), std::invalid_argument);
 }
+
+// The typed settings (stage_settings.h): each key's default is the member's,
+// which for the agent, the VAE, the predictor and the rewards is the library
+// configuration's.
+TEST(Settings, KeyDefaultsAreTheLibraryConfigurations) {
+  auto default_of = [](const std::string& key) {
+    for (const runner::KeySpec& k : runner::manifest_schema()) {
+      if (k.path == key) return k.default_value;
+    }
+    ADD_FAILURE() << "no key " << key;
+    return nlohmann::json();
+  };
+  const learn::Td3Config td3;
+  EXPECT_EQ(default_of("train.lr_actor"), td3.lr_actor);
+  EXPECT_EQ(default_of("train.lambda_bc"), td3.lambda_bc);
+  EXPECT_EQ(default_of("train.hidden"), nlohmann::json(td3.hidden));
+  EXPECT_EQ(default_of("train.replay_capacity"), td3.replay_capacity);
+  EXPECT_EQ(default_of("vae.beta"), learn::VaeConfig{}.beta);
+  EXPECT_EQ(default_of("predictor.pose_weight"), learn::PredictorConfig{}.pose_weight);
+  EXPECT_EQ(default_of("reward.goal"), world2d::RewardParams::training().goal);
+  EXPECT_EQ(default_of("reward.goal_demonstration"), world2d::RewardParams::demonstration().goal);
+  // The data controller's own defaults, not the navigation controller's.
+  EXPECT_EQ(default_of("datactl.lr_actor"), 1e-3);
+  EXPECT_EQ(default_of("datactl.steps"), 20000);
+}
+
+TEST_F(ManifestTest, SettingsAreReadOnceIntoTheirStructs) {
+  auto f = write("m.toml",
+                 "[train]\nlambda_bc = 3\nupdates_per_step = 2\n[vae]\nlatent = 16\n[reward]\ncollision = -4\n"
+                 "[controllers.A]\ngoal_distance = false\n");
+  const runner::PipelineSettings s = runner::PipelineSettings::read(load_manifest(f));
+  EXPECT_EQ(s.train.td3.lambda_bc, 3.0);
+  EXPECT_EQ(s.train.loop.updates_per_step, 2);
+  EXPECT_EQ(s.vae.config.latent, 16);
+  // reward.collision is the training's and the demonstrations'.
+  EXPECT_EQ(s.reward.training.collision, -4.0);
+  EXPECT_EQ(s.reward.demonstration.collision, -4.0);
+  ASSERT_EQ(s.controllers.count("A"), 1u);
+  EXPECT_FALSE(s.controllers.at("A").goal_distance);
+  EXPECT_TRUE(s.controllers.at("A").demonstrations);
+}
+
+// A job's td3 parameters read back into the same learn::Td3Config; q_filter
+// stays out at its default (job keys planned before it existed).
+TEST(Settings, Td3ParametersRoundTripAndOmitQFilterAtItsDefault) {
+  learn::Td3Config c;
+  c.lambda_bc = 0.5;
+  c.hidden = {32, 16};
+  nlohmann::json p;
+  runner::settings::write_params(c, runner::td3_params(), p);
+  EXPECT_FALSE(p.contains("q_filter"));
+  EXPECT_EQ(p.at("lambda_bc"), 0.5);
+  learn::Td3Config back;
+  runner::settings::read_params(p, runner::td3_params(), back);
+  EXPECT_EQ(back.lambda_bc, 0.5);
+  EXPECT_EQ(back.hidden, (std::vector<int>{32, 16}));
+  c.q_filter = true;
+  runner::settings::write_params(c, runner::td3_params(), p);
+  EXPECT_EQ(p.at("q_filter"), true);
+  runner::settings::read_params(p, runner::td3_params(), back);
+  EXPECT_TRUE(back.q_filter);
+}
+
+TEST(Settings, KeyOfNamesTheKeyOfAMember) {
+  using runner::TrainSettings;
+  EXPECT_EQ(runner::settings::key_of("train", runner::train_fields(), &TrainSettings::td3, &learn::Td3Config::lambda_bc),
+            "train.lambda_bc");
+  EXPECT_EQ(runner::settings::key_of("train", runner::train_fields(), &TrainSettings::human_modes), "train.human_modes");
+  EXPECT_EQ(runner::settings::key_of("train", runner::train_fields(), &TrainSettings::validation,
+                                     &runner::ValidationSpec::every_steps),
+            "train.eval_every");
+}
