@@ -99,6 +99,43 @@ std::string describe(const EpisodeRecord& r) {
   return buf;
 }
 
+namespace {
+
+// Step `step` of episode k as a dataset.bin frame.
+DatasetFrame dataset_frame(int k, int step, const StepRecord& s, const Observation& obs) {
+  DatasetFrame f;
+  f.episode = uint32_t(k);
+  f.step = uint32_t(step);
+  f.k_H = float(s.detection.k_H);
+  f.d_H_m = float(s.detection.d_H_m);
+  f.delta_alpha_H_rad = float(s.detection.delta_alpha_H_rad);
+  const auto [a0, a1] = to_normalized(s.action);
+  f.a0 = float(a0);
+  f.a1 = float(a1);
+  f.depth_mm = depth_to_mm(obs.depth_m);
+  return f;
+}
+
+// An episode on trajectories.svg: the robot's path, and the human's
+// (human mode 3 stands: its one position).
+TrajectoryPlot trajectory_plot(const EpisodeRecord& r, int human_mode) {
+  TrajectoryPlot p;
+  for (const auto& s : r.steps) {
+    p.robot.push_back({s.robot.x, s.robot.y});
+    p.human_in_view.push_back(s.detection.k_H == 1);
+    if (s.human_present && human_mode != 3) p.human.push_back(s.human);
+  }
+  p.robot.push_back({r.final_robot.x, r.final_robot.y});
+  p.human_in_view.push_back(false);
+  if (human_mode == 3 && !r.steps.empty()) p.human.push_back(r.steps.front().human);
+  p.start = {r.start.x, r.start.y};
+  p.goal = r.goal;
+  p.label = std::to_string(r.index);
+  return p;
+}
+
+}  // namespace
+
 EpisodeRecord simulate_one(const SimSpec& spec, int k, const StepHook& hook, const Controller& controller) {
   world2d::Episode episode;
   raycast::DepthCamera camera(spec.scene, camera_spec(spec));
@@ -129,17 +166,7 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
           const int step = int(std::lround(s.t_s / world2d::kControlDt_s));
           logger.step(s, obs, spec.depth_every > 0 && step % spec.depth_every == 0);
           if (spec.dataset_every > 0 && step % spec.dataset_every == 0) {
-            DatasetFrame f;
-            f.episode = uint32_t(k);
-            f.step = uint32_t(step);
-            f.k_H = float(s.detection.k_H);
-            f.d_H_m = float(s.detection.d_H_m);
-            f.delta_alpha_H_rad = float(s.detection.delta_alpha_H_rad);
-            const auto [a0, a1] = to_normalized(s.action);
-            f.a0 = float(a0);
-            f.a1 = float(a1);
-            f.depth_mm = depth_to_mm(obs.depth_m);
-            dataset.frames.push_back(std::move(f));
+            dataset.frames.push_back(dataset_frame(k, step, s, obs));
           }
           if (k < kDepthStripEpisodes && step % 10 == 0 && int(strip.size()) < kDepthStripFrames) {
             strip.push_back(obs.depth_m);
@@ -169,21 +196,7 @@ std::vector<EpisodeRecord> simulate(const SimSpec& spec, const fs::path& out_dir
   if (spec.dataset_every > 0) write_dataset(out_dir / "dataset.bin", dataset);
 
   std::vector<TrajectoryPlot> plots;
-  for (const auto& r : records) {
-    TrajectoryPlot p;
-    for (const auto& s : r.steps) {
-      p.robot.push_back({s.robot.x, s.robot.y});
-      p.human_in_view.push_back(s.detection.k_H == 1);
-      if (s.human_present && spec.human_mode != 3) p.human.push_back(s.human);
-    }
-    p.robot.push_back({r.final_robot.x, r.final_robot.y});
-    p.human_in_view.push_back(false);
-    if (spec.human_mode == 3 && !r.steps.empty()) p.human.push_back(r.steps.front().human);
-    p.start = {r.start.x, r.start.y};
-    p.goal = r.goal;
-    p.label = std::to_string(r.index);
-    plots.push_back(std::move(p));
-  }
+  for (const auto& r : records) plots.push_back(trajectory_plot(r, spec.human_mode));
   const std::string title = spec.scene.name + ", human mode " + std::to_string(spec.human_mode) + " (" +
                             world2d::to_string(world2d::HumanMode(spec.human_mode)) + "), " +
                             std::to_string(spec.episodes) + " episodes, seed " + std::to_string(spec.seed);
@@ -226,24 +239,50 @@ void run_scripted_episodes(const ScriptedEpisodes& e) {
   simulate(spec, e.out_dir, job, nullptr, stdout);
 }
 
+namespace {
+
+const settings::Fields<SimSettings>& sim_fields() {
+  using settings::field;
+  using S = SimSettings;
+  static const settings::Fields<S> f = {
+      field("episodes", &S::episodes, "episodes per scene and human mode with the sim controller (0: no sim stage)",
+            0, 100000),
+      field("controller", &S::controller,
+            "who drives the sim episodes: scripted (A* and pure pursuit) or td3 (the datactl job's policy, paper III-B)")
+          .one_of({"scripted", "td3"}),
+      field("human_modes", &S::human_modes, "human behaviour modes (paper IV-C: 1-4)", 1, 4),
+      field("max_steps", &S::max_steps, "N_ep, steps per episode at most", 1, 100000),
+      field("camera_hfov_deg", &S::camera_hfov_deg, "horizontal field of view of the depth camera", 30.0, 170.0),
+      field("depth_every", &S::depth_every, "log every k-th depth frame in the job's MCAP (0: none)", 0, 1000),
+      field("dataset_every", &S::dataset_every,
+            "keep every k-th step's frame in the job's dataset.bin (0: no dataset)", 0, 1000),
+  };
+  return f;
+}
+
+}  // namespace
+
+void sim_keys(Schema& schema) { settings::append_keys(schema, "sim", sim_fields()); }
+void read_sim_settings(const Manifest& m, SimSettings& s) { settings::read(m, "sim", sim_fields(), s); }
+
 // One job per scene and human mode, for every field of view.
 void plan_sim(Planner& p, double fov) {
-  const Manifest& m = p.m;
+  const SimSettings& sim = p.s.sim;
   std::vector<std::string>& sim_jobs = p.sim_jobs[fov];
-  if (m.get<int>("sim.episodes") == 0) return;
+  if (sim.episodes == 0) return;
   for (const std::string& scene : p.scenes) {
-    for (int mode : m.get<std::vector<int>>("sim.human_modes")) {
+    for (int mode : sim.human_modes) {
       Job job;
       job.stage = "sim";
       job.name = "sim/" + (fov == p.sim_fov ? "" : job_names::fov_tag(fov) + "/") + scene + "/mode" + std::to_string(mode);
       job.params = {{"seed", p.seed},
-                    {"scene", scene_ref(m, scene)},
+                    {"scene", scene_ref(p.m, scene)},
                     {"human_mode", mode},
-                    {"episodes", m.get<int>("sim.episodes")},
-                    {"max_steps", m.get<int>("sim.max_steps")},
+                    {"episodes", sim.episodes},
+                    {"max_steps", sim.max_steps},
                     {"camera_hfov_deg", fov},
-                    {"depth_every", m.get<int>("sim.depth_every")},
-                    {"dataset_every", m.get<int>("sim.dataset_every")}};
+                    {"depth_every", sim.depth_every},
+                    {"dataset_every", sim.dataset_every}};
       if (p.datactl_jobs.count(fov)) {
         job.params["controller"] = "td3";  // only then: scripted jobs keep their keys
         job.inputs = {p.datactl_jobs.at(fov)};
