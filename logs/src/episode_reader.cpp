@@ -253,9 +253,12 @@ class Decoder {
     step_message(*pending_, topic, text);
   }
 
-  // The last step of a recovered file may have lost its tail to the crash.
+  // The last step of an unfinished file, or of an episode a crash cut (no
+  // /episode/end, as in a file `runner recover` wrote), may have lost its
+  // tail: it is dropped, not an error.
   EpisodeLogContents finish(bool complete) {
-    if (pending_ && !complete && !pending_->complete()) pending_.reset();
+    const bool cut = !complete || (!out_.episodes.empty() && !out_.episodes.back().end);
+    if (pending_ && cut && !pending_->complete()) pending_.reset();
     flush();
     return std::move(out_);
   }
