@@ -53,6 +53,68 @@ void run_train_stage(StageContext& ctx) {
       progress);
 }
 
+namespace {
+
+// What a training writes besides its checkpoint, grown as it runs: the loss
+// curve (a row every 100 updates), a row per episode, and the episodes' returns.
+struct TrainingRecords {
+  std::string curve = "step,episode,critic_loss,actor_loss,bc_loss,q_mean,return_mean_20\n";
+  std::string episodes = "episode,scene,human_mode,outcome,collided_with,steps,return,total_steps\n";
+  std::string validation = validation_header();
+  std::vector<double> returns;
+  learn::Td3UpdateStats last;  // of the latest update
+};
+
+// The mean return of the last 20 episodes, NaN before the first.
+double recent_mean_return(const std::vector<double>& returns) {
+  if (returns.empty()) return NAN;
+  const size_t n = std::min<size_t>(20, returns.size());
+  double sum = 0;
+  for (size_t i = returns.size() - n; i < returns.size(); ++i) sum += returns[i];
+  return sum / double(n);
+}
+
+// The updates that follow environment step `total` of episode k.
+void update_agent(const TrainSpec& spec, learn::Td3Agent& agent, int total, int k, EpisodeLogger& logger,
+                  TrainingRecords& records) {
+  for (int u = 0; total > spec.warmup_steps && u < spec.updates_per_step; ++u) {
+    records.last = agent.update();
+    if (agent.updates() % 100 != 0) continue;
+    const learn::Td3UpdateStats& last = records.last;
+    char row[200];
+    std::snprintf(row, sizeof row, "%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", total, k, last.critic_loss, last.actor_loss,
+                  last.bc_loss, last.q_mean, recent_mean_return(records.returns));
+    records.curve += row;
+    logger.training({"td3", "critic_loss", uint64_t(agent.updates()), last.critic_loss});
+    if (last.actor_updated) logger.training({"td3", "actor_loss", uint64_t(agent.updates()), last.actor_loss});
+  }
+}
+
+// The transition of an episode's last step. A time limit ends the episode,
+// not the world: with timeout_bootstrap its target can bootstrap from the
+// state it cut off (rendered only for that).
+void add_last_transition(const TrainSpec& spec, learn::Td3Agent& agent, const world2d::Episode& episode,
+                         raycast::DepthCamera& camera, const StateFunction& state_of,
+                         const std::vector<float>& state, const std::vector<float>& action, float reward) {
+  if (spec.timeout_bootstrap && episode.termination() == world2d::Termination::timeout) {
+    Observation final_obs;
+    observe(episode, camera, final_obs);
+    agent.add_experience({state, action, reward, state_of(final_obs, to_action(action), false), false});
+  } else {
+    agent.add_experience({state, action, reward, state, true});
+  }
+}
+
+std::string episode_row(int k, const world2d::Scene& scene, int human_mode, const EpisodeRecord& r, int total) {
+  char row[200];
+  std::snprintf(row, sizeof row, "%d,%s,%d,%s,%s,%zu,%.6f,%d\n", k, scene.name.c_str(), human_mode,
+                outcome_name(r.outcome), world2d::to_string(r.collided_with.kind), r.steps.size(), r.return_sum,
+                total);
+  return row;
+}
+
+}  // namespace
+
 void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of,
                  const RewardShaping& shaping) {
   const auto cameras = make_cameras(spec.nav);
@@ -60,18 +122,14 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
   EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
   common::Rng explore(spec.nav.seed, train_purpose(spec, "exploration"));
   common::Rng warmup(spec.nav.seed, train_purpose(spec, "warmup"));
-
-  std::string curve = "step,episode,critic_loss,actor_loss,bc_loss,q_mean,return_mean_20\n";
-  std::string episodes_csv = "episode,scene,human_mode,outcome,collided_with,steps,return,total_steps\n";
-  std::vector<double> returns;
+  TrainingRecords records;
   int total = 0;
-  learn::Td3UpdateStats last;
-  std::string validation_csv = validation_header();
   int next_validation = spec.validation.every_steps;
   ctx.progress.start("steps", spec.steps);
   for (int k = 0; total < spec.steps; ++k) {
     const PlannedEpisode pe = train_episode(spec, k);
     const world2d::Scene& scene = spec.nav.scenes[size_t(pe.scene)];
+    raycast::DepthCamera& camera = *cameras[size_t(pe.scene)];
     // The transition of the last step waits for its next state (the next
     // observation) unless the step ended the episode.
     std::vector<float> state, action;
@@ -85,61 +143,30 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
       return to_action(action);
     };
     EpisodeRecord r = rollout(
-        episode, *cameras[size_t(pe.scene)], scene, k, pe.key, train_episode_spec(spec, pe), controller,
+        episode, camera, scene, k, pe.key, train_episode_spec(spec, pe), controller,
         [&](const StepRecord& step, const Observation& obs) {
           logger.step(step, obs, false);
           reward = float(step.reward + (shaping ? shaping(step, episode) : 0.0));
-          if (episode.done()) {
-            // A time limit ends the episode, not the world: its target can
-            // bootstrap from the state it cut off (rendered only for that).
-            if (spec.timeout_bootstrap && episode.termination() == world2d::Termination::timeout) {
-              Observation final_obs;
-              observe(episode, *cameras[size_t(pe.scene)], final_obs);
-              agent.add_experience({state, action, reward, state_of(final_obs, to_action(action), false), false});
-            } else {
-              agent.add_experience({state, action, reward, state, true});
-            }
-          }
-          ++total;
-          for (int u = 0; total > spec.warmup_steps && u < spec.updates_per_step; ++u) {
-            last = agent.update();
-            if (agent.updates() % 100 == 0) {
-              char row[200];
-              const double mean20 = returns.empty() ? NAN : [&] {
-                double sum = 0;
-                const size_t n = std::min<size_t>(20, returns.size());
-                for (size_t i = returns.size() - n; i < returns.size(); ++i) sum += returns[i];
-                return sum / double(n);
-              }();
-              std::snprintf(row, sizeof row, "%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", total, k, last.critic_loss,
-                            last.actor_loss, last.bc_loss, last.q_mean, mean20);
-              curve += row;
-              logger.training({"td3", "critic_loss", uint64_t(agent.updates()), last.critic_loss});
-              if (last.actor_updated) logger.training({"td3", "actor_loss", uint64_t(agent.updates()), last.actor_loss});
-            }
-          }
+          if (episode.done()) add_last_transition(spec, agent, episode, camera, state_of, state, action, reward);
+          update_agent(spec, agent, ++total, k, logger, records);
           ctx.progress.update(std::min(total, spec.steps));
         },
         [&](const EpisodeRecord& head) { logger.begin(head, scene, "train"); });
     logger.end(r);
-    returns.push_back(r.return_sum);
-    char row[200];
-    std::snprintf(row, sizeof row, "%d,%s,%d,%s,%s,%zu,%.6f,%d\n", k, scene.name.c_str(), pe.human_mode,
-                  outcome_name(r.outcome), world2d::to_string(r.collided_with.kind), r.steps.size(), r.return_sum,
-                  total);
-    episodes_csv += row;
+    records.returns.push_back(r.return_sum);
+    records.episodes += episode_row(k, scene, pe.human_mode, r, total);
     if (spec.validation.every_steps > 0 && (total >= next_validation || total >= spec.steps)) {
-      validation_csv += validation_rows(validate(spec, cameras, agent, state_of, total, k, last, logger));
+      records.validation += validation_rows(validate(spec, cameras, agent, state_of, total, k, records.last, logger));
       while (next_validation <= total) next_validation += spec.validation.every_steps;
     }
   }
   logger.close();
-  if (spec.validation.every_steps > 0) write_file_atomic(ctx.out_dir / "validation.csv", validation_csv);
+  if (spec.validation.every_steps > 0) write_file_atomic(ctx.out_dir / "validation.csv", records.validation);
   agent.save(ctx.out_dir / "agent.ckpt");
-  write_file_atomic(ctx.out_dir / "training.csv", curve);
-  write_file_atomic(ctx.out_dir / "episodes.csv", episodes_csv);
+  write_file_atomic(ctx.out_dir / "training.csv", records.curve);
+  write_file_atomic(ctx.out_dir / "episodes.csv", records.episodes);
   std::printf("train %s: %d steps, %zu episodes, %lld updates, weight hash %s\n", spec.nav.controller.c_str(), total,
-              returns.size(), (long long)agent.updates(), common::to_hex(agent.weight_hash()).c_str());
+              records.returns.size(), (long long)agent.updates(), common::to_hex(agent.weight_hash()).c_str());
   ctx.progress.finish();
 }
 
