@@ -27,7 +27,7 @@ void register_golden(CLI::App& app) {
   cmd->callback([] {
     const Manifest m = load_manifest(manifest_file, overrides);
     const Graph g = plan(m);
-    const ArtifactStore store(out.empty() ? fs::path("runs") / m.get<std::string>("run.name") : fs::path(out));
+    const ArtifactStore store(out.empty() ? default_run_folder(m) : fs::path(out));
     if (!check_golden(g, store, golden_path(manifest_file), manifest_file, write)) std::exit(1);
   });
 }

@@ -44,7 +44,7 @@ Loaded load(const ManifestArgs& a, bool check_inputs = false) {
   Manifest m = load_manifest(a.manifest, a.overrides);
   Graph g = plan(m);
   if (check_inputs) check_job_inputs(g, m.dir());
-  fs::path run_dir = a.out.empty() ? fs::path("runs") / m.get<std::string>("run.name") : fs::path(a.out);
+  fs::path run_dir = a.out.empty() ? default_run_folder(m) : fs::path(a.out);
   return {std::move(m), std::move(g), run_dir};
 }
 

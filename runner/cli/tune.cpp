@@ -32,7 +32,7 @@ void register_tune(CLI::App& app) {
     options.run.output = verbose ? OutputMode::kPlain : OutputMode::kQuiet;
     if (out.empty()) {
       // The run name is the manifest's; reading it here keeps run_tune's one load the checked one.
-      options.run_dir = fs::path("runs") / load_manifest(manifest, overrides).get<std::string>("run.name");
+      options.run_dir = default_run_folder(load_manifest(manifest, overrides));
     } else {
       options.run_dir = out;
     }

@@ -126,6 +126,12 @@ json reward_params(const world2d::RewardParams& r) {
           {"demonstration_state_bonus", r.demonstration_state_bonus}};
 }
 
+fs::path default_run_folder(const Manifest& m) {
+  RunSettings run;
+  settings::read(m, "run", run_fields(), run);
+  return fs::path("runs") / run.name;
+}
+
 void missing_scenes(const Manifest& m, std::vector<std::string>& problems) {
   // Alone, or for the default scene list, planning reports it (scene_ref), at the same line.
   const std::string use_key = settings::key_of("scenes", scenes_fields(), &ScenesSettings::use);

@@ -27,6 +27,9 @@ Manifest load_manifest(const std::filesystem::path& file, const std::vector<std:
 // The job graph of a manifest.
 Graph plan(const Manifest& manifest);
 
+// The run folder when no --out is given: runs/RUN_NAME (run.name).
+std::filesystem::path default_run_folder(const Manifest& manifest);
+
 // Parses every scene and demonstration file the graph's jobs name and drives
 // each demonstration through its scene as the demos stage does, so that bad
 // contents stop a run before anything is written: one ManifestError with
