@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +21,10 @@
 #include "engine/graph.h"
 #include "logs/episode_reader.h"
 #include "logs/mcap.h"
+#include "learn/checkpoint.h"
+#include "nav.h"
+#include "dataset.h"
+#include "raycast/raycast.h"
 #include "engine/manifest.h"
 #include "pipeline/pipeline.h"
 #include "plan.h"
@@ -183,6 +189,69 @@ TEST(Machinery, KillNineDuringEvaluationResumesToTheSameResults) {
   kill_and_resume("eval", kControllers, "--set eval.episodes=12", {"eval.episodes=12"});
 }
 
+namespace {
+// The artifact folder of the job named `name` in a run folder.
+fs::path artifact_named(const fs::path& run_dir, const std::string& stage, const std::string& name) {
+  for (const auto& e : fs::directory_iterator(run_dir / "artifacts" / stage)) {
+    if (!fs::exists(e.path() / "meta.json")) continue;
+    if (json::parse(runner::read_file(e.path() / "meta.json")).at("name") == name) return e.path();
+  }
+  ADD_FAILURE() << "no job " << name << " in " << run_dir;
+  return {};
+}
+
+// The state's k_H is not logged, but its effect is: VAE-HU runs VAE-HA's
+// policy on the same episodes, so the two choose the same actions up to the
+// first step where the human is in view (where VAE-HA's k_H becomes 1 and
+// VAE-HU's stays 0), and different ones from that step on.
+void expect_detection_off_from_the_first_step_in_view(const fs::path& run_dir) {
+  const fs::path ha = artifact_named(run_dir, "eval", "eval/VAE-HA/seed0");
+  const fs::path hu = artifact_named(run_dir, "eval", "eval/VAE-HU/seed0");
+  const logs::episode::EpisodeReadOptions no_frames{.depth = false, .scene = false};
+  const auto ha_log = logs::episode::read_episode_log(ha / "episodes.mcap", no_frames);
+  const auto hu_log = logs::episode::read_episode_log(hu / "episodes.mcap", no_frames);
+  const json in_view = json::parse(runner::read_file(hu / "episodes.json"));
+  ASSERT_EQ(ha_log.episodes.size(), hu_log.episodes.size());
+  ASSERT_EQ(in_view.size(), hu_log.episodes.size());
+  int episodes_in_view = 0;
+  for (size_t k = 0; k < hu_log.episodes.size(); ++k) {
+    const auto& a = ha_log.episodes[k].steps;
+    const auto& b = hu_log.episodes[k].steps;
+    const json& seen = in_view[k].at("human_in_view");  // the camera's detection, before the state
+    size_t first_seen = 0;
+    while (first_seen < b.size() && !seen.at(first_seen).get<bool>()) ++first_seen;
+    size_t first_different = 0;
+    while (first_different < std::min(a.size(), b.size()) && a[first_different].action == b[first_different].action) {
+      ++first_different;
+    }
+    if (first_seen == b.size()) {
+      EXPECT_EQ(first_different, a.size()) << "episode " << k << ": the human is never in view, yet VAE-HU acts "
+                                           << "unlike VAE-HA from step " << first_different;
+      EXPECT_EQ(a.size(), b.size()) << "episode " << k;
+      continue;
+    }
+    ++episodes_in_view;
+    EXPECT_EQ(first_different, first_seen) << "episode " << k << ": VAE-HU's actions leave VAE-HA's at step "
+                                           << first_different << ", the human comes into view at step " << first_seen;
+  }
+  EXPECT_GT(episodes_in_view, 0) << "no evaluation episode has the human in view: the check above saw nothing";
+}
+
+// The state's size is in the trained policy's checkpoint: VAE-NG's is one
+// input (d_G) smaller than VAE-HA's, which is the VAE's latent plus d_G,
+// delta-alpha_G, k_H, d_H, delta-alpha_H.
+void expect_no_goal_distance_in_the_state(const fs::path& run_dir) {
+  const auto state_size = [&](const std::string& controller) {
+    const fs::path train = artifact_named(run_dir, "train", "train/" + controller + "/seed0");
+    return learn::CheckpointReader(train / "agent.ckpt", "td3").get_u64("config.shape").at(0);
+  };
+  const fs::path vae = artifact_named(run_dir, "vae", "vae/fov87.0");
+  const uint64_t latent = uint64_t(runner::load_vae(vae)->config().latent);
+  EXPECT_EQ(state_size("VAE-HA"), latent + 5);
+  EXPECT_EQ(state_size("VAE-NG"), latent + 4);
+}
+}  // namespace
+
 TEST(Machinery, ControllersTrainEvaluateAndReplayBitExact) {
   const fs::path dir = fresh_dir("controllers");
   Result r = run("run " + kControllers.string() + " --out " + dir.string() + " --plain");
@@ -218,9 +287,8 @@ TEST(Machinery, ControllersTrainEvaluateAndReplayBitExact) {
   ASSERT_EQ(episodes_of.size(), 3u);
   EXPECT_FALSE(episodes_of.begin()->second.empty());
   for (const auto& [name, episodes] : episodes_of) EXPECT_EQ(episodes, episodes_of.begin()->second) << name;
-  // Detection off changes what VAE-HU sees, so its episodes differ from VAE-HA's.
-  const auto hashes = content_hashes(dir);
-  EXPECT_NE(hashes.at("eval/VAE-HU/seed0"), hashes.at("eval/VAE-HA/seed0"));
+  expect_detection_off_from_the_first_step_in_view(dir);
+  expect_no_goal_distance_in_the_state(dir);
   fs::remove_all(dir);
 }
 
@@ -389,6 +457,117 @@ TEST(Machinery, DemonstrationBufferFeedsBehaviourCloning) {
   EXPECT_EQ(replay.exit_code, 0) << replay.output;
   EXPECT_NE(replay.output.find("bit-exact"), std::string::npos) << replay.output;
   fs::remove_all(dir);
+}
+
+namespace {
+// A run of the demonstrations manifest with VAE-FOV-120 and every ablation of
+// VAE-HA's scenario evaluation, made once for the tests below.
+const fs::path& fov_and_ablations_run() {
+  static const fs::path dir = [] {
+    const fs::path d = fresh_dir("fov_ablations");
+    fs::create_directories(d);
+    fs::copy_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml", d / "good.toml");
+    const fs::path base = demos_manifest(d, {"good.toml"});
+    std::ofstream(d / "fov.toml") << "include = [\"" + base.string() + "\"]\n[controllers.VAE-FOV-120]\n"
+                                     "camera_hfov_deg = 120.0\n[eval]\nepisodes = 0\nepisodes_per_demo = 1\n"
+                                     "ablations = [\"no_human\", \"no_furniture\", \"opposite_human\", "
+                                     "\"no_human_no_furniture\"]\nablation_controllers = [\"VAE-HA\"]\n";
+    const Result r = run("run " + (d / "fov.toml").string() + " --out " + (d / "run").string() + " --quiet");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return d;
+  }();
+  return dir;
+}
+
+logs::episode::LoggedEpisode scenario_episode(const std::string& ablation) {
+  const fs::path eval = artifact_named(fov_and_ablations_run() / "run", "eval",
+                                       "eval/VAE-HA/seed0/scenarios" + (ablation.empty() ? "" : "/" + ablation));
+  const auto log = logs::episode::read_episode_log(eval / "episodes.mcap", {.depth = false});
+  EXPECT_EQ(log.episodes.size(), 1u) << ablation;
+  return log.episodes.empty() ? logs::episode::LoggedEpisode{} : log.episodes[0];
+}
+
+int furniture_in(const logs::episode::LoggedEpisode& e) {
+  return int(std::count_if(e.scene.begin(), e.scene.end(), [](const auto& b) { return b.kind == "furniture"; }));
+}
+int steps_with_human(const logs::episode::LoggedEpisode& e) {
+  return int(std::count_if(e.steps.begin(), e.steps.end(), [](const auto& s) { return s.human.has_value(); }));
+}
+double distance(const logs::episode::Pose2& a, double x, double y) { return std::hypot(a.x_m - x, a.y_m - y); }
+}  // namespace
+
+// What the evaluation logs show of each ablation (paper Fig. 8 D-H): the
+// human, the furniture or both gone from /scene and the steps, or the human
+// walking from the robot's goal towards its start.
+TEST(Machinery, EachAblationLacksWhatItRemoves) {
+  const auto scenario = scenario_episode("");
+  ASSERT_FALSE(scenario.steps.empty());
+  ASSERT_GT(furniture_in(scenario), 0);
+  ASSERT_EQ(steps_with_human(scenario), int(scenario.steps.size()));
+  const auto no_human = scenario_episode("no_human");
+  EXPECT_EQ(steps_with_human(no_human), 0);
+  EXPECT_EQ(no_human.scene, scenario.scene);
+  const auto no_furniture = scenario_episode("no_furniture");
+  EXPECT_EQ(furniture_in(no_furniture), 0);
+  EXPECT_EQ(no_furniture.scene.size(), scenario.scene.size() - size_t(furniture_in(scenario)));
+  EXPECT_EQ(no_furniture.steps.at(0).human, scenario.steps.at(0).human);
+  const auto neither = scenario_episode("no_human_no_furniture");
+  EXPECT_EQ(steps_with_human(neither), 0);
+  EXPECT_EQ(neither.scene, no_furniture.scene);
+
+  // The demonstration's person stood still; here the human starts at the
+  // robot's goal and walks towards the robot's start.
+  const auto opposite = scenario_episode("opposite_human");
+  EXPECT_EQ(opposite.start.human_mode, 1);
+  ASSERT_GT(opposite.steps.size(), 10u);
+  ASSERT_EQ(steps_with_human(opposite), int(opposite.steps.size()));
+  const auto& start = opposite.start.robot_start;
+  const auto& goal = opposite.start.goal;
+  const auto& first = *opposite.steps.front().human;
+  const auto& last = *opposite.steps.back().human;
+  EXPECT_LT(distance(first, goal.x_m, goal.y_m), 0.3);
+  EXPECT_LT(distance(last, start.x_m, start.y_m), distance(first, start.x_m, start.y_m) - 0.5);
+  EXPECT_NE(first, *scenario.steps.front().human);
+}
+
+// The depth frames VAE-FOV-120 evaluates on are the 120-degree camera's: the
+// full-detail replay of its episode holds each step's frame, which the test
+// renders again from the logged poses with a 120- and an 87-degree camera.
+// (The log holds no field of view: RawImage has none, and the frame's size
+// is 128 x 80 for both.)
+TEST(Machinery, VaeFov120SeesThroughTheWideCamera) {
+  const fs::path run_dir = fov_and_ablations_run() / "run";
+  const fs::path eval = artifact_named(run_dir, "eval", "eval/VAE-FOV-120/seed0/scenarios");
+  const fs::path detail = fov_and_ablations_run() / "fov120-detail.mcap";
+  const Result r = run("replay " + (eval / "episodes.mcap").string() + " --episode 0 --detail " + detail.string() +
+                       " --manifest-dir " + fov_and_ablations_run().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto log = logs::episode::read_episode_log(detail);
+  ASSERT_EQ(log.episodes.size(), 1u);
+  const json params = json::parse(runner::read_file(eval / "meta.json")).at("params");
+  const runner::EvalSpec spec = runner::eval_spec_from_params(params, fov_and_ablations_run());
+  raycast::CameraSpec wide = runner::camera_spec(spec.nav), narrow = wide;
+  wide.hfov_deg = 120.0;
+  narrow.hfov_deg = 87.0;
+  raycast::DepthCamera wide_camera(spec.nav.scenes.at(0), wide), narrow_camera(spec.nav.scenes.at(0), narrow);
+  int frames = 0;
+  for (const auto& step : log.episodes[0].steps) {
+    if (!step.depth || step.step % 10 != 0) continue;
+    ++frames;
+    const world2d::Pose2 pose{step.robot.x_m, step.robot.y_m, step.robot.yaw_rad};
+    const raycast::HumanInView human{step.human.has_value(), step.human ? step.human->x_m : 0.0,
+                                     step.human ? step.human->y_m : 0.0};
+    const auto differing = [&](raycast::DepthCamera& camera) {
+      const std::vector<uint16_t> mm = runner::depth_to_mm(camera.render(pose, human));
+      int n = 0;
+      for (size_t i = 0; i < mm.size(); ++i) n += std::abs(int(mm[i]) - int(step.depth->depth_mm.at(i))) > 1;
+      return n;
+    };
+    EXPECT_EQ(step.depth->width, uint32_t(wide.width));
+    EXPECT_LE(differing(wide_camera), int(step.depth->depth_mm.size()) / 100) << "step " << step.step;
+    EXPECT_GT(differing(narrow_camera), int(step.depth->depth_mm.size()) / 10) << "step " << step.step;
+  }
+  EXPECT_GT(frames, 0);
 }
 
 namespace {
