@@ -272,16 +272,26 @@ TEST(TuneSearch, SameSearchTwiceGivesTheSameTrace) {
   for (const fs::path& d : {a, b, c}) fs::remove_all(d);
 }
 
-// A wall-time stop ends the search early (where depends on the machine);
-// the next run continues it to the trace an unbudgeted search gives.
+// A wall-time stop ends the search early; the next run continues it to the
+// trace an unbudgeted search gives. Where the stop falls is made independent
+// of the machine: the stopped run continues an 8-evaluation trace (reused
+// evaluations run no jobs and are never stopped) with a budget of 1 ns, which
+// is spent before its first new evaluation on any machine (planning the
+// reused candidates alone takes longer), so it stops at exactly 8.
 TEST(TuneSearch, WallTimeStopIsContinuedByTheNextRun) {
   const fs::path out = fresh_dir("wall"), reference = fresh_dir("wall_reference");
   ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + reference.string()).exit_code, 0);
-  const Result r = run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_wall_s=0.3");
+  const size_t total = trace(reference).at("evaluations").size();
+  ASSERT_GT(total, 9u);
+  ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_evaluations=8").exit_code, 0);
+  const Result r = run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_wall_s=1e-9");
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("(8 from the earlier trace)"), std::string::npos) << r.output;
   EXPECT_NE(trace(out).at("stop_reason").get<std::string>().find("wall-time budget"), std::string::npos);
-  EXPECT_LT(trace(out).at("evaluations").size(), trace(reference).at("evaluations").size());
-  ASSERT_EQ(run("tune " + kSynthetic.string() + " --out " + out.string()).exit_code, 0);
+  EXPECT_EQ(trace(out).at("evaluations").size(), 8u);
+  const Result next = run("tune " + kSynthetic.string() + " --out " + out.string());
+  ASSERT_EQ(next.exit_code, 0) << next.output;
+  EXPECT_NE(next.output.find("(8 from the earlier trace)"), std::string::npos) << next.output;
   EXPECT_EQ(trace_without_wall(out), trace_without_wall(reference));
   fs::remove_all(out);
   fs::remove_all(reference);
