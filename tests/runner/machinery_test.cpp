@@ -147,26 +147,31 @@ void kill_and_resume(const std::string& stage, const fs::path& manifest = kManif
     ::execv(kRunner.c_str(), argv.data());
     ::_exit(127);
   }
-  bool killed = false;
-  for (int i = 0; i < 6000 && !killed; ++i) {  // up to 10 minutes on a slow machine
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    const fs::path stage_dir = dir / "artifacts" / stage;
+  // Watched, not timed: the runner is killed once a temporary folder of the
+  // stage holds output (the job is mid-way); a run that ends first fails the
+  // test at once. Between looks 5 ms pass, far less than any job here lasts.
+  pid_t job = 0;
+  int status = 0;
+  bool ended = false;
+  while (job == 0 && !ended) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ended = ::waitpid(pid, &status, WNOHANG) == pid;
     std::error_code ec;
-    if (!fs::exists(stage_dir, ec)) continue;
-    for (const auto& e : fs::directory_iterator(stage_dir, ec)) {
-      // A temporary folder with some output in it: the job is mid-way.
-      if (e.path().filename().string().rfind(".tmp-", 0) == 0 && !fs::is_empty(e.path(), ec)) {
-        ::kill(pid, SIGKILL);
-        killed = true;
+    for (const auto& e : fs::directory_iterator(dir / "artifacts" / stage, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind(".tmp-", 0) == 0 && !fs::is_empty(e.path(), ec)) {
+        job = std::atoi(name.c_str() + name.rfind('-') + 1);  // the job process writing it
         break;
       }
     }
   }
-  int status = 0;
+  ASSERT_FALSE(ended) << "the run ended before a " << stage << " job was seen running";
+  ASSERT_GT(job, 0);
+  ::kill(pid, SIGKILL);
   ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(killed) << "the " << stage << " job was never seen running";
   ASSERT_TRUE(WIFSIGNALED(status));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the job dies with its runner
+  // The job dies with its runner (PR_SET_PDEATHSIG); the resume must not find it alive.
+  ASSERT_TRUE(runner_test::wait_until_gone(job)) << "the " << stage << " job " << job << " outlived its runner";
   const auto& expected = reference(manifest, override_text);
   EXPECT_LT(content_hashes(dir).size(), expected.size());
   Result r = run("run " + manifest.string() + " " + override_text + " --out " + dir.string() + " --plain");

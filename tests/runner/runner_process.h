@@ -2,6 +2,7 @@
 // it, and the content hashes of a run folder's artifacts.
 #pragma once
 
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -44,6 +45,27 @@ inline std::map<std::string, std::string> content_hashes(const std::filesystem::
     out[meta.at("name").get<std::string>()] = meta.at("content_hash").get<std::string>();
   }
   return out;
+}
+
+// Waits until process `pid` (not a child of this one) is dead: gone, or a
+// zombie its new parent has not reaped yet. False if it still lives after a
+// minute, which only a process that ignores its death signal does.
+inline bool wait_until_gone(pid_t pid) {
+  for (int i = 0; i < 12000; ++i) {
+    if (::kill(pid, 0) != 0) return true;
+    std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/stat").c_str(), "r");
+    if (!f) return true;
+    std::array<char, 512> buf{};
+    const size_t n = std::fread(buf.data(), 1, buf.size() - 1, f);
+    std::fclose(f);
+    const std::string stat(buf.data(), n);
+    const size_t paren = stat.rfind(')');
+    if (paren != std::string::npos && paren + 2 < stat.size() && (stat[paren + 2] == 'Z' || stat[paren + 2] == 'X')) {
+      return true;
+    }
+    ::usleep(5000);
+  }
+  return false;
 }
 
 // An empty folder under /tmp, unique to this test process.
