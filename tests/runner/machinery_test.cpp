@@ -498,6 +498,11 @@ int furniture_in(const logs::episode::LoggedEpisode& e) {
 int steps_with_human(const logs::episode::LoggedEpisode& e) {
   return int(std::count_if(e.steps.begin(), e.steps.end(), [](const auto& s) { return s.human.has_value(); }));
 }
+std::vector<std::string> block_ids(const logs::episode::LoggedEpisode& e) {
+  std::vector<std::string> ids;
+  for (const auto& b : e.scene) ids.push_back(b.id);
+  return ids;
+}
 double distance(const logs::episode::Pose2& a, double x, double y) { return std::hypot(a.x_m - x, a.y_m - y); }
 }  // namespace
 
@@ -511,6 +516,7 @@ TEST(Machinery, EachAblationLacksWhatItRemoves) {
   ASSERT_EQ(steps_with_human(scenario), int(scenario.steps.size()));
   const auto no_human = scenario_episode("no_human");
   EXPECT_EQ(steps_with_human(no_human), 0);
+  EXPECT_EQ(block_ids(no_human), block_ids(scenario));
   EXPECT_EQ(no_human.scene, scenario.scene);
   const auto no_furniture = scenario_episode("no_furniture");
   EXPECT_EQ(furniture_in(no_furniture), 0);
@@ -518,6 +524,7 @@ TEST(Machinery, EachAblationLacksWhatItRemoves) {
   EXPECT_EQ(no_furniture.steps.at(0).human, scenario.steps.at(0).human);
   const auto neither = scenario_episode("no_human_no_furniture");
   EXPECT_EQ(steps_with_human(neither), 0);
+  EXPECT_EQ(block_ids(neither), block_ids(no_furniture));
   EXPECT_EQ(neither.scene, no_furniture.scene);
 
   // The demonstration's person stood still; here the human starts at the

@@ -228,6 +228,14 @@ TEST(TuneSearch, KilledSearchResumesToTheSameTrace) {
   ::waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status)) << "the search ended before it was killed";
   ASSERT_LT(trace(resumed).at("evaluations").size(), total);
+  // Its jobs die with it; a temporary folder names the process writing it.
+  std::error_code ec;  // no artifacts folder: no job had started
+  for (const auto& e : fs::recursive_directory_iterator(resumed / "artifacts", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(".tmp-", 0) != 0) continue;
+    const pid_t job = std::atoi(name.c_str() + name.rfind('-') + 1);
+    ASSERT_TRUE(runner_test::wait_until_gone(job)) << e.path() << ": job " << job << " outlived its runner";
+  }
 
   const Result again = run("tune " + kSynthetic.string() + " --out " + resumed.string() + args);
   ASSERT_EQ(again.exit_code, 0) << again.output;
