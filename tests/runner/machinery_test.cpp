@@ -484,6 +484,13 @@ const fs::path& fov_and_ablations_run() {
   return dir;
 }
 
+// The run above goes when the tests end (fresh_dir empties the folder it names).
+class RemoveFovAndAblationsRun : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(fresh_dir("fov_ablations")); }
+};
+const auto* const kRemoveFovAndAblationsRun = ::testing::AddGlobalTestEnvironment(new RemoveFovAndAblationsRun);
+
 logs::episode::LoggedEpisode scenario_episode(const std::string& ablation) {
   const fs::path eval = artifact_named(fov_and_ablations_run() / "run", "eval",
                                        "eval/VAE-HA/seed0/scenarios" + (ablation.empty() ? "" : "/" + ablation));
