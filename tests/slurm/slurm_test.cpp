@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <regex>
 #include <set>
@@ -176,6 +177,17 @@ TEST_F(Slurm, SameArtifactsAsLocalAndARerunSubmitsOnlyWhatIsMissing) {
   size_t slurm_logs = 0;
   for (const auto& e : fs::directory_iterator(slurm / "slurm/logs")) slurm_logs += e.path().extension() == ".out";
   EXPECT_EQ(slurm_logs, jobs.size());
+  // The run index is the local backend's: every job named, done, with its artifact folder.
+  std::ifstream index_file(slurm / "index.json");
+  ASSERT_TRUE(index_file) << "no index.json in " << slurm;
+  const nlohmann::json index = nlohmann::json::parse(index_file);
+  std::set<std::string> indexed;
+  for (const auto& [name, j] : index.at("jobs").items()) {
+    indexed.insert(name);
+    EXPECT_EQ(j.at("state"), "done") << name;
+    EXPECT_TRUE(fs::is_directory(slurm / j.at("artifact").get<std::string>())) << name;
+  }
+  EXPECT_EQ(indexed, jobs);
 
   // One artifact gone: the rerun submits one array of one task.
   const size_t arrays_before = arrays_of(slurm).size();

@@ -27,6 +27,7 @@
 #include <CLI/CLI.hpp>
 
 #include "engine/backend.h"
+#include "engine/run_folder.h"
 #include "backend_common.h"
 #include "common/hash.h"
 
@@ -462,7 +463,9 @@ void collect_finished(std::vector<Task>& tasks, const std::map<std::string, std:
 
 RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  Display display(options.output, graph.jobs().size());
+  // The cluster runs every ready job at once: the ETA's slots are the jobs.
+  RunIndex index(graph, store);
+  Display display(options.output, graph, int(graph.jobs().size()), &index);
   SignalGuard signals;
   std::string error;
   const auto queued_at_start = queued_tasks(&error);
