@@ -687,7 +687,10 @@ TEST(Machinery, RunEndsWithAReportFromTheAnalysis) {
   for (const json& f : frechet) {
     EXPECT_GE(f.at("t_star").get<double>(), 0.0);
     EXPECT_LE(f.at("t_star").get<double>(), 1.0);
-    EXPECT_LE(f.at("f_t_star_m").get<double>(), f.at("frechet_m").get<double>());
+    // f(t*) <= F is not checked here: the analysis clamps it with min() (the
+    // last bits of separate bisections), so it would hold by construction. The
+    // raw metrics are held to it by DeviationProperty.DeviationAwareDistanceNeverExceedsTheFullDistance.
+    EXPECT_GE(f.at("f_t_star_m").get<double>(), 0.0);
   }
   // A rerun reuses every job and renders the same tables.
   const std::string before = runner::read_file(dir / "run" / "report" / "tables" / "frechet.json");
