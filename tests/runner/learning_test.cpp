@@ -146,7 +146,7 @@ TEST(Learning, ValidationSetIsDisjointFromTheEvaluation) {
   const fs::path dir = kQuick.parent_path();
   std::set<uint64_t> eval_keys, validation_keys;
   std::set<Placement> eval_places;
-  size_t validation_episodes = 0, eval_episodes = 0;
+  size_t eval_episodes = 0;
   std::vector<std::pair<uint64_t, Placement>> validation;
   for (const runner::Job& job : g.jobs()) {
     if (job.stage == "eval") {

@@ -124,16 +124,16 @@ std::string eta_text(const OverallEta& eta) {
   return "at least " + format_duration(eta.seconds) + " left (" + names + " not measured yet)";
 }
 
-Display::Display(OutputMode mode, size_t total_jobs) : mode_(mode), total_(total_jobs) {
+Display::Display(OutputMode mode, const Graph& graph, int slots, RunIndex* index)
+    : mode_(mode), total_(graph.jobs().size()), slots_(slots), index_(index) {
   if (mode_ == OutputMode::kAuto) mode_ = ::isatty(STDERR_FILENO) ? OutputMode::kTty : OutputMode::kPlain;
+  for (const Job& job : graph.jobs()) ++stages_[job.stage].waiting;
 }
 
-Display::Display(OutputMode mode, const Graph& graph, int slots, RunIndex* index)
-    : Display(mode, graph.jobs().size()) {
-  eta_ = true;
-  slots_ = slots;
-  index_ = index;
-  for (const Job& job : graph.jobs()) ++stages_[job.stage].waiting;
+OverallEta Display::overall_eta_now(const std::vector<Running>& running) const {
+  std::vector<RunningTime> times;
+  for (const Running& r : running) times.push_back({r.job->stage, seconds_since(r.started), eta(r)});
+  return overall_eta(stages_, times, slots_);
 }
 
 // The ETA's bookkeeping and the index, from the same events both backends report.
@@ -157,10 +157,7 @@ void Display::record(const std::string& what, const Job& job, const std::string&
 std::string Display::overall(const std::vector<Running>& running, size_t finished, double t) const {
   std::string text = std::to_string(finished) + "/" + std::to_string(total_) + " jobs done, " +
                      format_duration(t) + " elapsed";
-  if (!eta_) return text;
-  std::vector<RunningTime> times;
-  for (const Running& r : running) times.push_back({r.job->stage, seconds_since(r.started), eta(r)});
-  return text + ", " + eta_text(overall_eta(stages_, times, slots_));
+  return text + ", " + eta_text(overall_eta_now(running));
 }
 
 void Display::event(const std::string& what, const Job& job, const std::string& extra) {
@@ -183,13 +180,9 @@ void Display::progress(const std::vector<Running>& running, size_t finished) {
   if (mode_ == OutputMode::kJson) {
     if (t - last_ < 1.0) return;
     last_ = t;
-    if (eta_) {
-      std::vector<RunningTime> times;
-      for (const Running& r : running) times.push_back({r.job->stage, seconds_since(r.started), eta(r)});
-      const OverallEta e = overall_eta(stages_, times, slots_);
-      std::printf("%s\n", json({{"event", "eta"}, {"finished", finished}, {"total", total_}, {"eta_s", e.seconds},
-                                {"unmeasured", e.unmeasured}}).dump().c_str());
-    }
+    const OverallEta e = overall_eta_now(running);
+    std::printf("%s\n", json({{"event", "eta"}, {"finished", finished}, {"total", total_}, {"eta_s", e.seconds},
+                              {"unmeasured", e.unmeasured}}).dump().c_str());
     for (const Running& r : running) {
       json j = {{"event", "progress"}, {"job", r.job->name}, {"done", r.done}, {"total", r.total},
                 {"unit", r.unit}, {"rate", rate(r)}, {"eta_s", eta(r)}};

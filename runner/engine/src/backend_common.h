@@ -70,7 +70,6 @@ std::string eta_text(const OverallEta& eta);
 // also shows the overall ETA; given a run index, it records every event in it.
 class Display {
  public:
-  Display(OutputMode mode, size_t total_jobs);
   Display(OutputMode mode, const Graph& graph, int slots, RunIndex* index);
   OutputMode mode() const { return mode_; }
   void event(const std::string& what, const Job& job, const std::string& extra = "");
@@ -80,12 +79,12 @@ class Display {
  private:
   void record(const std::string& what, const Job& job, const std::string& extra);
   std::string overall(const std::vector<Running>& running, size_t finished, double t) const;
+  OverallEta overall_eta_now(const std::vector<Running>& running) const;
   OutputMode mode_;
   size_t total_;
   size_t drawn_ = 0;
   double last_ = -1e9;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-  bool eta_ = false;
   int slots_ = 1;
   RunIndex* index_ = nullptr;
   std::map<std::string, StageTimes> stages_;
