@@ -52,6 +52,16 @@ const breaks = [
     edit: (html) => { const [a, b] = section(html, 'sec-aggregates'); return html.slice(0, a) + html.slice(b); },
   },
   {
+    name: 'a learning curve\'s verdict flipped',
+    expect: 'recomputed',
+    edit: (html) => {
+      const [a, b] = section(html, 'sec-learning');
+      const flipped = html.slice(a, b).replace(/<td class="t plateau (flat|rising)">(flattened|still rising)<\/td>/,
+        (m, cls, text) => `<td class="t plateau ${cls}">${text === 'flattened' ? 'still rising' : 'flattened'}</td>`);
+      return html.slice(0, a) + flipped + html.slice(b);
+    },
+  },
+  {
     name: 'the one-seed note missing',
     expect: 'one-seed notes',
     edit: (html) => html.replace('<span class="one-seed">one seed: interval over episodes</span>', 'one seed'),

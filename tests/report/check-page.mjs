@@ -233,6 +233,8 @@ async function checkLearning(page) {
     const svg = document.querySelector('#fig-learning svg');
     const swatches = [...document.querySelectorAll('#table-learning tr')].slice(1).map((tr) => ({
       config: tr.querySelector('td')?.textContent.trim(), colour: tr.querySelector('.swatch')?.style.background,
+      split: tr.querySelectorAll('td')[1]?.textContent.trim(),
+      gain: tr.querySelectorAll('td')[11]?.textContent.trim(), curve: tr.querySelectorAll('td')[12]?.textContent.trim(),
     }));
     if (!svg) return { figure: false, note: document.getElementById('no-learning') !== null, swatches };
     const marks = (sel) => [...svg.querySelectorAll(`${sel} > path`)];
@@ -261,6 +263,7 @@ async function checkLearning(page) {
   expect(drawn.bands === series.size, `#fig-learning: ${drawn.bands} seed bands, expected ${series.size}`);
   expect(drawn.dots === points, `#fig-learning: ${drawn.dots} validation dots, expected ${points}`);
   expect(drawn.swatches.length === series.size, `table-learning: ${drawn.swatches.length} rows, expected ${series.size}`);
+  checkPlateaus(drawn.swatches);
   // The lines take the configurations' page colours (the swatches of the table beside them).
   const hex = (c) => {
     const m = /rgb\((\d+), (\d+), (\d+)\)/.exec(c ?? '');
@@ -269,6 +272,41 @@ async function checkLearning(page) {
   const want = [...new Set(drawn.swatches.map((s) => hex(s.colour)))].sort();
   const got = [...new Set(drawn.lines.map(hex))].sort();
   expect(JSON.stringify(want) === JSON.stringify(got), `#fig-learning: line colours ${got.join(' ')}, the configurations' ${want.join(' ')}`);
+}
+
+// The flattening column, recomputed from learning_curves.json: the k-th validations of the seeds pooled (mean
+// success, mean step); the last 20 % starts at the pooled validation nearest to 80 % of the last one's step;
+// "flattened" when it adds less than 0.03.
+function checkPlateaus(rows) {
+  const bySeries = new Map();
+  for (const r of learning) {
+    const key = `${r.config}/${r.split}`;
+    if (!bySeries.has(key)) bySeries.set(key, new Map());
+    const seeds = bySeries.get(key);
+    if (!seeds.has(r.seed)) seeds.set(r.seed, []);
+    seeds.get(r.seed).push(r);
+  }
+  for (const row of rows) {
+    const seeds = [...(bySeries.get(`${row.config}/${row.split}`) ?? new Map()).values()].map((l) => l.sort((a, b) => a.step - b.step));
+    const n = Math.max(0, ...seeds.map((l) => l.length));
+    const pooled = [...Array(n).keys()].map((k) => {
+      const at = seeds.filter((l) => l.length > k).map((l) => l[k]);
+      return { step: at.reduce((a, r) => a + r.step, 0) / at.length, success: at.reduce((a, r) => a + r.success, 0) / at.length };
+    });
+    if (pooled.length < 2) {
+      expect(row.curve === 'one validation', `table-learning ${row.config}/${row.split}: "${row.curve}" for a single validation`);
+      continue;
+    }
+    const last = pooled[pooled.length - 1];
+    let from = pooled[0];
+    for (const p of pooled.slice(0, -1)) if (Math.abs(p.step - 0.8 * last.step) < Math.abs(from.step - 0.8 * last.step)) from = p;
+    const gain = last.success - from.success;
+    const shown = Number((row.gain ?? '').replace('−', '-').split(' pts')[0]);
+    expect(Math.abs(shown - 100 * gain) < 0.051, `table-learning ${row.config}/${row.split}: last 20 % adds "${row.gain}", recomputed ${(100 * gain).toFixed(2)} pts`);
+    expect(row.gain.includes(`from step ${Math.round(from.step)}`), `table-learning ${row.config}/${row.split}: "${row.gain}" should start from step ${Math.round(from.step)}`);
+    const want = gain < 0.03 ? 'flattened' : 'still rising';
+    expect(row.curve === want, `table-learning ${row.config}/${row.split}: curve "${row.curve}", recomputed "${want}" (gain ${gain.toFixed(4)})`);
+  }
 }
 
 // The claims module's verdicts: per claim a badge of its verdict's class, symbol and text, each verdict its

@@ -3,7 +3,8 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
-  aggregateRows, behaviourOf, claimRows, frechetSeeds, orderConfigs, quantile, rateSeeds, rateSummary, toCsv, wilson,
+  aggregateRows, behaviourOf, claimRows, frechetSeeds, learningPlateaus, learningSummary, orderConfigs, quantile, rateSeeds,
+  rateSummary, toCsv, wilson,
 } from '../../experiments/report/lib/tables.mjs';
 import { claimVerdictOf, verdictOf } from '../../experiments/report/lib/input.mjs';
 import { rowBounds, trajectoryCell } from '../../experiments/report/lib/trajectories.mjs';
@@ -147,4 +148,30 @@ test('claims table: one row per test, not-evaluated tests without figures; aggre
   ] });
   assert.deepEqual(agg.map((r) => r.metric), ['success', 'f_t_star_m']);
   assert.deepEqual([agg[1].t_star, agg[1].t_star_ci_lo], [0.8, 0.7]);
+});
+
+test('a learning curve has flattened when the last 20 % of training adds less than 0.03 success', () => {
+  const row = (config, seed, step, success) => ({
+    config, seed, step, split: 'random', episodes: 10, success, collision: 1 - success, timeout: 0, mean_speed_mps: 0.3, mean_return: 0,
+  });
+  // Validations every 6000 steps to 60,000 (the nearest to 48,000 starts the last 20 %); two seeds.
+  const steps = [6000, 12000, 18000, 24000, 30000, 36000, 42000, 48000, 54000, 60000];
+  const rising = steps.flatMap((s, k) => [row('VAE-HA', 0, s + 7, 0.05 * k), row('VAE-HA', 1, s + 13, 0.05 * k + 0.1)]);
+  const flat = steps.flatMap((s, k) => [row('VAE-ND', 0, s, k >= 7 ? 0.4 + 0.01 * (k - 7) : 0.05 * k)]);
+  const plateaus = learningPlateaus(learningSummary([...rising, ...flat]));
+  assert.equal(plateaus.length, 2);
+  const ha = plateaus.find((p) => p.config === 'VAE-HA');
+  assert.equal(ha.from_step, 48010);   // the mean of the two seeds' steps
+  assert.equal(ha.last_step, 60010);
+  close(ha.gain, 0.1, 1e-9, 'VAE-HA gain from 0.4 to 0.5');
+  assert.equal(ha.flattened, false);
+  const nd = plateaus.find((p) => p.config === 'VAE-ND');
+  close(nd.gain, 0.02, 1e-9, 'VAE-ND gain from 0.40 to 0.42');
+  assert.equal(nd.flattened, true);
+  // Four validations (quick.toml): the last quarter; a single validation has no plateau.
+  const quick = [5000, 10000, 15000, 20000].map((s, k) => row('VAE-HU', 0, s, [0.1, 0.4, 0.69, 0.75][k]));
+  const [q] = learningPlateaus(learningSummary([...quick, row('LSTM-HP', 0, 20000, 0.3)]));
+  assert.equal(q.from_step, 15000);
+  close(q.gain, 0.06, 1e-9, 'quick gain');
+  assert.equal(q.flattened, false);
 });

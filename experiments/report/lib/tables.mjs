@@ -294,3 +294,25 @@ export function learningSummary(rows) {
   }).sort((a, b) => order.indexOf(a.config) - order.indexOf(b.config)
     || splitOrder.indexOf(a.split) - splitOrder.indexOf(b.split) || a.validation - b.validation);
 }
+
+// Has a learning curve flattened? Issue 14's criterion: the last 20 % of
+// training adds less than PLATEAU_GAIN to the mean validation success. The
+// curve is sampled every train.eval_every steps, so "the last 20 %" starts at
+// the validation nearest to 80 % of the last one's step (a quarter of
+// training when there are four validations): `from_step` says which.
+export const PLATEAU_GAIN = 0.03;
+export function learningPlateaus(summary) {
+  const series = new Map();
+  for (const r of summary) {
+    const key = JSON.stringify([r.config, r.split]);
+    if (!series.has(key)) series.set(key, []);
+    series.get(key).push(r);
+  }
+  return [...series.values()].filter((points) => points.length >= 2).map((points) => {
+    const last = points[points.length - 1];
+    const target = 0.8 * last.step;
+    const from = points.slice(0, -1).reduce((best, p) => (Math.abs(p.step - target) < Math.abs(best.step - target) ? p : best));
+    const gain = Math.round(1e4 * (last.success_mean - from.success_mean)) / 1e4;
+    return { config: last.config, split: last.split, from_step: from.step, last_step: last.step, gain, flattened: gain < PLATEAU_GAIN };
+  });
+}
