@@ -173,6 +173,10 @@ TEST(RunFolder, LockRefusesASecondRunnerAndKillNineLeavesAnInterruptedJob) {
   EXPECT_NE(second.output.find("is in use by another runner: process " + std::to_string(first)), std::string::npos)
       << second.output;
   EXPECT_EQ(read_json(dir / "index.json").at("runner_pid"), first);  // the refused runner wrote nothing
+  const Result tune = run("tune " + args);  // tune writes its evaluations' jobs here too
+  EXPECT_EQ(tune.exit_code, 4) << tune.output;
+  EXPECT_NE(tune.output.find("is in use by another runner: process " + std::to_string(first)), std::string::npos)
+      << tune.output;
 
   ::kill(first, SIGKILL);
   int wstatus = 0;
