@@ -234,7 +234,7 @@ async function checkLearning(page) {
     const swatches = [...document.querySelectorAll('#table-learning tr')].slice(1).map((tr) => ({
       config: tr.querySelector('td')?.textContent.trim(), colour: tr.querySelector('.swatch')?.style.background,
       split: tr.querySelectorAll('td')[1]?.textContent.trim(),
-      gain: tr.querySelectorAll('td')[11]?.textContent.trim(), curve: tr.querySelectorAll('td')[12]?.textContent.trim(),
+      gain: tr.querySelectorAll('td')[9]?.textContent.trim(), curve: tr.querySelectorAll('td')[10]?.textContent.trim(),
     }));
     if (!svg) return { figure: false, note: document.getElementById('no-learning') !== null, swatches };
     const marks = (sel) => [...svg.querySelectorAll(`${sel} > path`)];

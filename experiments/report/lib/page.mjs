@@ -50,7 +50,9 @@ table.data th { background: #eef1f4; }
 table.data td.t, table.data th.t { text-align: left; white-space: normal; }
 table.data tr.sep td { border-top: 2px solid #9aa; }
 .ci { color: #666; font-size: 12px; }
+td.plateau { white-space: nowrap; }
 td.plateau.rising { color: #a15c00; font-weight: 600; }
+#table-learning td:first-child { white-space: nowrap; }
 .files { font-size: 13px; }
 .files a { margin-right: 12px; }
 details { margin: 6px 0 10px; }
@@ -286,20 +288,21 @@ function learningSection(svg, summary, colours) {
     const p = plateaus.get(JSON.stringify([e.config, e.split]));
     if (!p) return '<td>–</td><td class="t">one validation</td>';
     const sign = p.gain >= 0 ? '+' : '−';
-    return `<td>${sign}${Math.abs(100 * p.gain).toFixed(1)} pts <span class="ci">from step ${p.from_step}</span></td>`
+    return `<td>${sign}${Math.abs(100 * p.gain).toFixed(1)} pts<br><span class="ci">from step ${p.from_step}</span></td>`
       + `<td class="t plateau ${p.flattened ? 'flat' : 'rising'}">${p.flattened ? 'flattened' : 'still rising'}</td>`;
   };
   const body = ends.map((e, k) => {
     const sep = k > 0 && ends[k - 1].config !== e.config ? ' class="sep"' : '';
     return `<tr${sep}><td class="t">${configName(e.config, colours)}</td><td class="t">${esc(e.split)}</td><td>${e.last.seeds}</td>`
-      + `<td>${e.last.validation}</td><td>${e.first.step}</td><td>${band(e.first)}</td><td>${e.last.step}</td><td>${band(e.last)}</td>`
+      + `<td>${e.last.validation}</td><td>${band(e.first)}<br><span class="ci">at step ${e.first.step}</span></td>`
+      + `<td>${band(e.last)}<br><span class="ci">at step ${e.last.step}</span></td>`
       + `<td>${pct(e.last.collision_mean)}</td><td>${pct(e.last.timeout_mean)}</td><td>${num(e.last.mean_speed_mps, 2)}</td>${plateau(e)}</tr>`;
   }).join('\n');
   return `<section id="sec-learning"><h2>Learning curves (validation during training)</h2>
 <figure id="fig-learning">${svg}<figcaption>Validation success over training steps, per configuration: line and dots, the mean over training seeds; shaded band, the range from the lowest to the highest seed (min–max, not an interval).
 Every train.eval_every steps (after the training episode that passes them) and at the end, the policy drives, without exploration noise, a fixed seeded validation set that is the same for every configuration and seed and disjoint from the evaluation’s:
 random episodes per scene and human mode 1–4, and jittered starts around every demonstration. A configuration evaluated with another’s training (train_as, e.g. VAE-HU) has no curve of its own.</figcaption></figure>
-<table class="data" id="table-learning"><tr><th class="t">config</th><th class="t">split</th><th>seeds</th><th>validations</th><th>first at step</th><th>success [min, max]</th><th>last at step</th><th>success [min, max]</th><th>collision</th><th>timeout</th><th>speed / m/s</th><th>last 20 % adds</th><th class="t">curve</th></tr>
+<table class="data" id="table-learning"><tr><th class="t">config</th><th class="t">split</th><th>seeds</th><th>validations</th><th>first: success [min, max]</th><th>last: success [min, max]</th><th>collision</th><th>timeout</th><th>speed / m/s</th><th>last 20 % adds</th><th class="t">curve</th></tr>
 ${body}</table>
 <p class="note" id="learning-criterion">A curve has flattened when the last 20 % of training adds less than ${(100 * PLATEAU_GAIN).toFixed(0)} percentage points to the mean validation success (issue 14’s criterion): the gain from the validation nearest to 80 % of the last one’s step (“from step”) to the last. The gain is a difference of two validations; near 50 % success and with n episodes in each (pooled over the seeds) its standard error is about 70/√n points, so read “flattened” as “not measurably rising”.</p>
 ${links('learning_summary', 'per validation, pooled over seeds')}${links('learning_curves', 'per seed')}</section>`;
