@@ -37,8 +37,8 @@ void register_tune(CLI::App& app) {
     } else {
       options.run_dir = out;
     }
-    // Every evaluation's jobs go into this folder, so tune holds it as run does.
-    lock_run_folder(options.run_dir, "tune");
+    // Every evaluation's jobs go into the folder, so tune holds it as run does.
+    options.on_checked = [&options] { lock_run_folder(options.run_dir, "tune"); };
     const TuneResult r = run_tune(manifest, options);
     std::fprintf(stderr, "tune: %zu evaluations (%d from the earlier trace), %s\n", r.trace.size(), r.reused,
                  r.stop_reason.c_str());

@@ -173,7 +173,11 @@ TEST(RunFolder, LockRefusesASecondRunnerAndKillNineLeavesAnInterruptedJob) {
   EXPECT_NE(second.output.find("is in use by another runner: process " + std::to_string(first)), std::string::npos)
       << second.output;
   EXPECT_EQ(read_json(dir / "index.json").at("runner_pid"), first);  // the refused runner wrote nothing
-  const Result tune = run("tune " + args);  // tune writes its evaluations' jobs here too
+  // tune writes its evaluations' jobs here too; a search that passes its checks is refused at the lock.
+  const fs::path demo = kManifest.parent_path() / "../../../experiments/demo.toml";
+  const Result tune = run("tune " + demo.string() + " --out " + dir.string() +
+                          " --set tune.parameters.lambda_bc.lower=0.5 --set tune.parameters.lambda_bc.upper=10"
+                          " --set 'tune.validation=[\"armchair_encounter\"]'");
   EXPECT_EQ(tune.exit_code, 4) << tune.output;
   EXPECT_NE(tune.output.find("is in use by another runner: process " + std::to_string(first)), std::string::npos)
       << tune.output;
@@ -201,6 +205,17 @@ TEST(RunFolder, LockRefusesASecondRunnerAndKillNineLeavesAnInterruptedJob) {
   EXPECT_EQ(again.output.find("died holding it"), std::string::npos) << again.output;
   fs::remove_all(dir);
   fs::remove(dir.string() + ".first.log");
+}
+
+// A tune whose manifest has an error is refused before it creates or locks
+// its run folder.
+TEST(RunFolder, TuneWithABadManifestLeavesNoRunFolder) {
+  const fs::path dir = fresh_dir("tune_bad");
+  fs::remove_all(dir);
+  const Result bad = run("tune " + manifest_args(dir, "--set vae.stpes=5"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("vae.stpes"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir)) << "tune created " << dir << " for a manifest it refused";
 }
 
 TEST(RunFolder, OverallEtaFromTheStagesMeasuredRates) {

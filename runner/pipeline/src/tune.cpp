@@ -1015,6 +1015,7 @@ TuneResult run_tune(const fs::path& manifest_file, const TuneOptions& options) {
   // Every problem a candidate's manifest or plan can have shows at the start
   // point, before anything runs.
   search.prepare(search.start_unit());
+  if (options.on_checked) options.on_checked();
   return search.run();
 }
 

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -92,6 +93,10 @@ struct TuneOptions {
     o.output = OutputMode::kQuiet;
     return o;
   }();
+  // Called once the manifest, the tune section and the start point's plan have
+  // passed every check, before anything is written to run_dir: where the CLI
+  // takes the run folder's lock, so that a refused search leaves no folder.
+  std::function<void()> on_checked;
 };
 
 struct TuneResult {
