@@ -1,6 +1,6 @@
 #!/usr/bin/env node
-// check-page.mjs must fail on a page with a broken claims or aggregate section
-// or without per-seed dots: each break below is made on a copy of a rendered
+// check-page.mjs must fail on a page with a broken claims or aggregate section,
+// without per-seed dots or with a learning curve's verdict flipped: each break below is made on a copy of a rendered
 // report, and check-page must exit 1 naming what is wrong.
 // node tests/report/check-page-breaks.mjs ANALYSIS_DIR REPORT_DIR WORK_DIR
 import { spawnSync } from 'node:child_process';

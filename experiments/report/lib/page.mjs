@@ -304,7 +304,7 @@ Every train.eval_every steps (after the training episode that passes them) and a
 random episodes per scene and human mode 1–4, and jittered starts around every demonstration. A configuration evaluated with another’s training (train_as, e.g. VAE-HU) has no curve of its own.</figcaption></figure>
 <table class="data" id="table-learning"><tr><th class="t">config</th><th class="t">split</th><th>seeds</th><th>validations</th><th>first: success [min, max]</th><th>last: success [min, max]</th><th>collision</th><th>timeout</th><th>speed / m/s</th><th>last 20 % adds</th><th class="t">curve</th></tr>
 ${body}</table>
-<p class="note" id="learning-criterion">A curve has flattened when the last 20 % of training adds less than ${(100 * PLATEAU_GAIN).toFixed(0)} percentage points to the mean validation success (issue 14’s criterion): the gain from the validation nearest to 80 % of the last one’s step (“from step”) to the last. The gain is a difference of two validations; near 50 % success and with n episodes in each (pooled over the seeds) its standard error is about 70/√n points, so read “flattened” as “not measurably rising”.</p>
+<p class="note" id="learning-criterion">A curve has flattened when the last 20 % of training adds less than ${(100 * PLATEAU_GAIN).toFixed(0)} percentage points to the mean validation success: the gain from the validation nearest to 80 % of the last one’s step (“from step”) to the last. The gain is a difference of two validations; near 50 % success and with n episodes in each (pooled over the seeds) its standard error is about 70/√n points, so read “flattened” as “not measurably rising”.</p>
 ${links('learning_summary', 'per validation, pooled over seeds')}${links('learning_curves', 'per seed')}</section>`;
 }
 
