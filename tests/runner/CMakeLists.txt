@@ -67,3 +67,6 @@ add_dependencies(runner_run_folder_tests runner)
 add_test(NAME ci_manifest_index_status_compare COMMAND runner_run_folder_tests --gtest_filter=CiRun.*)
 set_tests_properties(ci_manifest_index_status_compare PROPERTIES
   FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 300 RESOURCE_LOCK ci_run_folder)
+
+# Issue 14: hindsight relabelling of training episodes (train.hindsight_goals).
+pernav_add_test(runner_hindsight_tests SOURCES hindsight_test.cpp LIBS pernav::runner_core)

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/rng.h"
 #include "learn/td3.h"
 #include "learn/vae.h"
 #include "navstate.h"
@@ -131,8 +132,36 @@ void run_train_stage(StageContext& ctx);
 // given the command that led to it; episode_start on an episode's first.
 using StateFunction = std::function<std::vector<float>(const Observation&, const world2d::Action&, bool)>;
 using RewardShaping = std::function<double(const StepRecord&, const world2d::Episode&)>;
+// Rewrites the goal's part of a state: what hindsight relabelling needs.
+using GoalWriter = std::function<void(const world2d::Polar&, std::span<float>)>;
 void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of,
-                 const RewardShaping& shaping = {});
+                 const RewardShaping& shaping = {}, const GoalWriter& write_goal = {});
+
+// One step of a training episode as it was learned from, kept until the
+// episode ends for hindsight relabelling: the transition and the robot's pose
+// before and after it.
+struct LearnedStep {
+  std::vector<float> state, action, next_state;
+  float reward = 0;
+  bool done = false;
+  world2d::Pose2 pose, next_pose;
+  world2d::Termination termination = world2d::Termination::none;
+};
+
+// Hindsight experience replay (Andrychowicz et al. 2017, the "future"
+// strategy), train.hindsight_goals: each step of an episode learned again,
+// goals_per_step times, as if the goal had been where the robot stood after
+// the same or a later step of that episode, so that the critic sees goals
+// reached even in episodes that reached none. The reward stays the sparse one
+// of the episode spec: the collision penalty where the step collided, else
+// the goal reward where the relabelled goal is reached (then terminal), else
+// zero; a timeout cannot remain one, since the last step's only later
+// position is its own end. A copy whose state already lies at its goal is
+// skipped. Not in the paper (docs/diagnosis.md).
+std::vector<LearnedStep> hindsight_steps(const std::vector<LearnedStep>& steps, int goals_per_step,
+                                         const world2d::EpisodeSpec& episode, const GoalWriter& write_goal,
+                                         common::Rng& rng);
+
 // One camera per scene, built once per job (each holds its Embree scene).
 std::vector<std::unique_ptr<raycast::DepthCamera>> make_cameras(const NavSpec& nav);
 // What a job's logs attach as job.json.

@@ -23,6 +23,12 @@ void predictor_input(const std::deque<std::vector<float>>& steps, int history, s
   }
 }
 
+void write_goal(const StateSpec& spec, const world2d::Polar& goal, std::span<float> state) {
+  size_t i = size_t(spec.latent);
+  if (spec.goal_distance) state[i++] = float(goal.distance_m) / spec.range_m;
+  state[i] = float(goal.bearing_rad) / float(std::numbers::pi);
+}
+
 StateBuilder::StateBuilder(learn::BetaVae& vae, const StateSpec& spec, const learn::Predictor* predictor)
     : vae_(vae), spec_(spec), predictor_(predictor) {
   if (spec.predicted_pose && !predictor) throw std::invalid_argument("StateBuilder: S-LSTM needs the predictor");
@@ -37,9 +43,9 @@ std::vector<float> StateBuilder::next(const Observation& obs, const world2d::Act
   learn::normalize_depth(obs.depth_m, spec_.range_m, std::span<float>(frame.data(), size_t(frame.size())));
   const learn::MatF latent = vae_.encode(frame);
   std::vector<float> s(latent.data(), latent.data() + latent.size());
+  s.resize(s.size() + (spec_.goal_distance ? 2 : 1));
+  write_goal(spec_, obs.goal, s);
   const float pi = float(std::numbers::pi);
-  if (spec_.goal_distance) s.push_back(float(obs.goal.distance_m) / spec_.range_m);
-  s.push_back(float(obs.goal.bearing_rad) / pi);
   const bool seen = spec_.human_detection && obs.human.k_H == 1;
   s.push_back(seen ? 1.0f : 0.0f);
   s.push_back((seen ? float(obs.human.d_H_m) : -1.0f) / spec_.range_m);

@@ -26,6 +26,10 @@ struct StateSpec {
   int dim() const { return latent + (goal_distance ? 5 : 4) + (predicted_pose ? 2 : 0); }
 };
 
+// Writes the goal's part of a state (d_G if the spec has it, delta-alpha_G),
+// scaled as the state holds it. Hindsight relabelling rewrites it in place.
+void write_goal(const StateSpec& spec, const world2d::Polar& goal, std::span<float> state);
+
 // One step of the predictor's window, as learn::Predictor lays it out:
 // d_H, delta-alpha_H in metres and radians ("not seen": -1 m, 0 rad, the
 // state's convention), the normalized action that led to this observation

@@ -69,6 +69,7 @@ struct TrainLoop {
   int updates_per_step = 1;        // the replay ratio: TD3 updates per environment step
   bool timeout_bootstrap = false;  // a timeout's target bootstraps from the next state (not terminal)
   double progress_reward = 0.0;    // shaping per metre closer to the goal (not the paper's)
+  int hindsight_goals = 0;         // relabelled copies of each transition (not the paper's)
 };
 // The loop's job parameters (steps, warmup_steps, ...), and the agent's (td3 = {hidden, lr_actor, ...}).
 const settings::Fields<TrainLoop>& train_loop_params();

@@ -50,7 +50,7 @@ void run_train_stage(StageContext& ctx) {
         if (episode_start) states.reset();
         return states.next(obs, last);
       },
-      progress);
+      progress, [&](const world2d::Polar& goal, std::span<float> state) { write_goal(spec.nav.state, goal, state); });
 }
 
 namespace {
@@ -90,18 +90,22 @@ void update_agent(const TrainSpec& spec, learn::Td3Agent& agent, int total, int 
   }
 }
 
+void learn_from(learn::Td3Agent& agent, const LearnedStep& s) {
+  agent.add_experience({s.state, s.action, s.reward, s.next_state, s.done});
+}
+
 // The transition of an episode's last step. A time limit ends the episode,
 // not the world: with timeout_bootstrap its target can bootstrap from the
 // state it cut off (rendered only for that).
-void add_last_transition(const TrainSpec& spec, learn::Td3Agent& agent, const world2d::Episode& episode,
-                         raycast::DepthCamera& camera, const StateFunction& state_of,
-                         const std::vector<float>& state, const std::vector<float>& action, float reward) {
-  if (spec.timeout_bootstrap && episode.termination() == world2d::Termination::timeout) {
+void finish_last_step(const TrainSpec& spec, const world2d::Episode& episode, raycast::DepthCamera& camera,
+                      const StateFunction& state_of, LearnedStep& last) {
+  last.done = !(spec.timeout_bootstrap && episode.termination() == world2d::Termination::timeout);
+  if (last.done) {
+    last.next_state = last.state;  // never read: the target does not bootstrap
+  } else {
     Observation final_obs;
     observe(episode, camera, final_obs);
-    agent.add_experience({state, action, reward, state_of(final_obs, to_action(action), false), false});
-  } else {
-    agent.add_experience({state, action, reward, state, true});
+    last.next_state = state_of(final_obs, to_action(last.action), false);
   }
 }
 
@@ -115,13 +119,49 @@ std::string episode_row(int k, const world2d::Scene& scene, int human_mode, cons
 
 }  // namespace
 
+namespace {
+double distance_m(const world2d::Pose2& p, const world2d::Vec2& q) { return std::hypot(q.x - p.x, q.y - p.y); }
+}  // namespace
+
+std::vector<LearnedStep> hindsight_steps(const std::vector<LearnedStep>& steps, int goals_per_step,
+                                         const world2d::EpisodeSpec& episode, const GoalWriter& write_goal,
+                                         common::Rng& rng) {
+  std::vector<LearnedStep> out;
+  const double tolerance_m = episode.goal_tolerance_m;
+  for (size_t t = 0; t < steps.size(); ++t) {
+    const LearnedStep& s = steps[t];
+    for (int k = 0; k < goals_per_step; ++k) {
+      const world2d::Pose2& later = steps[t + size_t(rng.below(steps.size() - t))].next_pose;
+      const world2d::Vec2 goal{later.x, later.y};
+      if (distance_m(s.pose, goal) <= tolerance_m) continue;  // a state the episode would have ended in
+      LearnedStep& h = out.emplace_back(s);
+      write_goal(world2d::relative_polar(s.pose, goal), h.state);
+      write_goal(world2d::relative_polar(s.next_pose, goal), h.next_state);
+      if (s.termination == world2d::Termination::collision) {
+        h.reward = float(episode.reward.collision);
+      } else if (distance_m(s.next_pose, goal) <= tolerance_m) {
+        h.reward = float(episode.reward.goal);
+        h.done = true;
+      } else {  // a step before the last: the last step's only later position is its own end
+        h.reward = 0;
+        h.done = false;
+      }
+    }
+  }
+  return out;
+}
+
 void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of,
-                 const RewardShaping& shaping) {
+                 const RewardShaping& shaping, const GoalWriter& write_goal) {
+  if (spec.hindsight_goals > 0 && !write_goal) {
+    throw std::invalid_argument("train_agent: hindsight goals need a state whose goal part can be rewritten");
+  }
   const auto cameras = make_cameras(spec.nav);
   world2d::Episode episode;
   EpisodeLogger logger(ctx.out_dir / "episodes.mcap", job_description(ctx), spec.nav.controller);
   common::Rng explore(spec.nav.seed, train_purpose(spec, "exploration"));
   common::Rng warmup(spec.nav.seed, train_purpose(spec, "warmup"));
+  common::Rng hindsight(spec.nav.seed, train_purpose(spec, "hindsight"));
   TrainingRecords records;
   int total = 0;
   int next_validation = spec.validation.every_steps;
@@ -130,24 +170,34 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
     const PlannedEpisode pe = train_episode(spec, k);
     const world2d::Scene& scene = spec.nav.scenes[size_t(pe.scene)];
     raycast::DepthCamera& camera = *cameras[size_t(pe.scene)];
-    // The transition of the last step waits for its next state (the next
-    // observation) unless the step ended the episode.
+    const world2d::EpisodeSpec episode_spec = train_episode_spec(spec, pe);
+    // A step's transition waits for its next state (the next observation)
+    // unless the step ended the episode.
+    std::vector<LearnedStep> steps;
     std::vector<float> state, action;
-    float reward = 0.0f;
     auto controller = [&](const world2d::Episode&, const Observation& obs) {
       // An episode's first observation: no action led to it.
       std::vector<float> next = state_of(obs, action.empty() ? world2d::Action{} : to_action(action), state.empty());
-      if (!state.empty()) agent.add_experience({state, action, reward, next, false});
+      if (!steps.empty()) {
+        steps.back().next_state = next;
+        learn_from(agent, steps.back());
+      }
       action = total < spec.warmup_steps ? agent.random_action(warmup) : agent.act(next, &explore);
       state = std::move(next);
       return to_action(action);
     };
     EpisodeRecord r = rollout(
-        episode, camera, scene, k, pe.key, train_episode_spec(spec, pe), controller,
+        episode, camera, scene, k, pe.key, episode_spec, controller,
         [&](const StepRecord& step, const Observation& obs) {
           logger.step(step, obs, false);
-          reward = float(step.reward + (shaping ? shaping(step, episode) : 0.0));
-          if (episode.done()) add_last_transition(spec, agent, episode, camera, state_of, state, action, reward);
+          steps.push_back({state, action, {}, float(step.reward + (shaping ? shaping(step, episode) : 0.0)), false,
+                           step.robot, episode.robot_pose(), episode.termination()});
+          if (episode.done()) {
+            finish_last_step(spec, episode, camera, state_of, steps.back());
+            learn_from(agent, steps.back());
+            for (const LearnedStep& h : hindsight_steps(steps, spec.hindsight_goals, episode_spec, write_goal, hindsight))
+              learn_from(agent, h);
+          }
           update_agent(spec, agent, ++total, k, logger, records);
           ctx.progress.update(std::min(total, spec.steps));
         },
@@ -189,6 +239,11 @@ const settings::Fields<TrainLoop>& train_loop_params() {
       field("progress_reward", &L::progress_reward,
             "reward per metre closer to the goal in the transitions learned from (0: the paper's sparse reward)",
             -1000.0, 1000.0)
+          .omitted_at_default(),
+      field("hindsight_goals", &L::hindsight_goals,
+            "relabelled copies of each training transition, their goal a later position of the robot in the same "
+            "episode (hindsight experience replay; 0: none, as the paper)",
+            0, 16)
           .omitted_at_default(),
   };
   return f;

@@ -1,0 +1,126 @@
+// Hindsight relabelling (train.hindsight_goals): the relabelled copies of a
+// training episode's steps keep the sparse reward's meaning.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "nav.h"
+
+namespace {
+
+using runner::LearnedStep;
+using world2d::Termination;
+
+const runner::StateSpec kSpec{.latent = 2};  // latent, d_G, delta-alpha_G, k_H, d_H, delta-alpha_H
+
+// A robot driving along +x, `step_m` per step, from the origin; the episode's
+// own goal is far away, so it ends as `last`.
+std::vector<LearnedStep> straight_episode(int steps, double step_m, Termination last) {
+  std::vector<LearnedStep> out;
+  for (int t = 0; t < steps; ++t) {
+    LearnedStep s;
+    s.state = {0.25f * float(t), -0.5f, 0.9f, 0.1f, 1.0f, 0.3f, 0.2f};
+    s.next_state = {0.25f * float(t + 1), -0.5f, 0.8f, 0.1f, 1.0f, 0.3f, 0.2f};
+    s.action = {1.0f, 0.0f};
+    s.pose = {step_m * t, 0.0, 0.0};
+    s.next_pose = {step_m * (t + 1), 0.0, 0.0};
+    s.termination = t + 1 == steps ? last : Termination::none;
+    s.done = s.termination != Termination::none;
+    s.reward = last == Termination::collision && s.done ? -5.0f : (s.done ? -2.5f : 0.0f);
+    out.push_back(s);
+  }
+  return out;
+}
+
+world2d::EpisodeSpec sparse_spec() {
+  world2d::EpisodeSpec spec;
+  spec.reward = world2d::RewardParams::training();
+  return spec;
+}
+
+runner::GoalWriter writer() {
+  return [](const world2d::Polar& goal, std::span<float> state) { runner::write_goal(kSpec, goal, state); };
+}
+
+// The goal a relabelled state points at, back in the world frame.
+world2d::Vec2 goal_of(const std::vector<float>& state, const world2d::Pose2& pose) {
+  const double d = state[2] * kSpec.range_m, bearing = state[3] * std::numbers::pi + pose.yaw;
+  return {pose.x + d * std::cos(bearing), pose.y + d * std::sin(bearing)};
+}
+
+// The index of the original step a relabelled copy came from (its latent says it).
+size_t origin(const LearnedStep& h) { return size_t(std::lround(h.state[0] / 0.25f)); }
+
+TEST(Hindsight, RelabelledGoalsAreLaterPositionsAndTheRewardStaysSparse) {
+  const auto episode = straight_episode(12, 0.2, Termination::timeout);
+  const world2d::EpisodeSpec spec = sparse_spec();
+  common::Rng rng(7, "test.hindsight");
+  const std::vector<LearnedStep> relabelled = runner::hindsight_steps(episode, 4, spec, writer(), rng);
+  ASSERT_GT(relabelled.size(), 12u);
+  ASSERT_LE(relabelled.size(), 48u);
+  int reached = 0;
+  for (const LearnedStep& h : relabelled) {
+    const size_t t = origin(h);
+    ASSERT_LT(t, episode.size());
+    const LearnedStep& s = episode[t];
+    const world2d::Vec2 goal = goal_of(h.state, s.pose);
+    // The same goal seen from the next pose, and it is where the robot stood after step t or later.
+    const world2d::Vec2 goal_next = goal_of(h.next_state, s.next_pose);
+    EXPECT_NEAR(goal.x, goal_next.x, 1e-5);
+    EXPECT_NEAR(goal.y, goal_next.y, 1e-5);
+    bool later = false;
+    for (size_t u = t; u < episode.size(); ++u)
+      later |= std::abs(episode[u].next_pose.x - goal.x) < 1e-5 && std::abs(goal.y) < 1e-5;
+    EXPECT_TRUE(later) << "step " << t << " relabelled with goal x " << goal.x;
+    EXPECT_GT(std::hypot(goal.x - s.pose.x, goal.y - s.pose.y), spec.goal_tolerance_m);
+    // Everything but the goal is the step's own.
+    EXPECT_EQ(h.action, s.action);
+    EXPECT_EQ(h.state[1], s.state[1]);
+    EXPECT_EQ(std::vector<float>(h.state.begin() + 4, h.state.end()),
+              std::vector<float>(s.state.begin() + 4, s.state.end()));
+    const bool at_goal = std::hypot(goal.x - s.next_pose.x, goal.y - s.next_pose.y) <= spec.goal_tolerance_m;
+    if (at_goal) {
+      ++reached;
+      EXPECT_EQ(h.reward, 5.0f);
+      EXPECT_TRUE(h.done);
+    } else if (t + 1 == episode.size()) {
+      ADD_FAILURE() << "the last step can only be relabelled with its own end as the goal";
+    } else {
+      EXPECT_EQ(h.reward, 0.0f);
+      EXPECT_FALSE(h.done);
+    }
+  }
+  EXPECT_GT(reached, 0);
+  EXPECT_LT(reached, int(relabelled.size()));
+
+  common::Rng again(7, "test.hindsight");
+  const std::vector<LearnedStep> repeated = runner::hindsight_steps(episode, 4, spec, writer(), again);
+  ASSERT_EQ(repeated.size(), relabelled.size());
+  for (size_t i = 0; i < repeated.size(); ++i) EXPECT_EQ(repeated[i].state, relabelled[i].state);
+}
+
+TEST(Hindsight, ACollisionStaysACollisionAndATimeoutBecomesAGoalReached) {
+  const world2d::EpisodeSpec spec = sparse_spec();
+  common::Rng rng(3, "test.hindsight");
+  for (const Termination last : {Termination::collision, Termination::timeout}) {
+    const auto episode = straight_episode(6, 0.5, last);
+    int last_copies = 0;
+    for (const LearnedStep& h : runner::hindsight_steps(episode, 8, spec, writer(), rng)) {
+      if (origin(h) + 1 != episode.size()) continue;
+      // The last step's only later position is its own end: reached, unless it collided.
+      ++last_copies;
+      EXPECT_TRUE(h.done);
+      EXPECT_EQ(h.reward, last == Termination::collision ? -5.0f : 5.0f);
+    }
+    EXPECT_EQ(last_copies, 8);
+  }
+}
+
+TEST(Hindsight, NoGoalsPerStepMeansNoCopies) {
+  common::Rng rng(1, "test.hindsight");
+  EXPECT_TRUE(runner::hindsight_steps(straight_episode(5, 0.2, Termination::timeout), 0, sparse_spec(), writer(), rng)
+                  .empty());
+}
+
+}  // namespace
