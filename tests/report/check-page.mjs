@@ -76,6 +76,16 @@ try {
   for (const v of [run.manifest, run.manifest_hash, String(run.seed), run.code_version]) {
     expect(header?.includes(v), `run facts header lacks ${JSON.stringify(v)}`);
   }
+  // Every departure from the paper's training is named in the header, with its value and the paper's.
+  const departureRows = await page.$$eval('#departures table.departures tr', (trs) =>
+    trs.slice(1).map((tr) => [...tr.querySelectorAll('td')].map((td) => td.textContent)));
+  expect(departureRows.length === run.departures.length,
+    `#departures lists ${departureRows.length} settings, run.json ${run.departures.length}`);
+  run.departures.forEach((d, i) => {
+    const row = departureRows[i] ?? [];
+    expect(row[0] === d.key && row[1] === d.value && row[2] === d.paper,
+      `#departures row ${i} is ${JSON.stringify(row.slice(0, 3))}, run.json has ${JSON.stringify([d.key, d.value, d.paper])}`);
+  });
 
   // Fig. 5/8: one cell per (scenario, config), each with its parts drawn, at equal aspect.
   // One round trip for every cell: under load each evaluate costs a scheduling slice.

@@ -61,6 +61,10 @@ const cases = [
     mutate: (d) => { const r = load(d, 'run.json'); r.frechet = 'hausdorff'; save(d, 'run.json', r); },
   },
   {
+    name: 'departure without the paper\'s value', expect: ['run.json', 'departures[0].paper', 'missing'],
+    mutate: (d) => { const r = load(d, 'run.json'); delete r.departures[0].paper; save(d, 'run.json', r); },
+  },
+  {
     name: 'f(t*) above the full distance', expect: ['frechet.json', '[7].f_t_star_m', 'exceeds'],
     mutate: (d) => { const r = load(d, 'frechet.json'); r[7].f_t_star_m = r[7].frechet_m + 0.5; save(d, 'frechet.json', r); },
   },

@@ -197,6 +197,11 @@ function checkRun(run) {
     c.number(...c.field(s, 'jobs', p), { min: 0, integer: true });
     c.number(...c.field(s, 'wall_s', p), { min: 0 });
   });
+  const [departures, dp] = get('departures');
+  c.array(departures, dp).forEach((d, k) => {
+    const p = `${dp}[${k}]`;
+    for (const key of ['key', 'value', 'paper', 'doc']) c.string(...c.field(d, key, p));
+  });
   return run;
 }
 

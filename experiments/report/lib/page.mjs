@@ -27,6 +27,11 @@ table.facts td { font-family: "DejaVu Sans Mono", monospace; padding: 1px 0; }
 table.stages th { color: #9fb2c3; font-weight: normal; }
 table.stages td, table.stages th { padding: 1px 12px 1px 0; text-align: left; color: #dfe6ec; }
 table.stages td.n { text-align: right; }
+header#run-facts p.note { color: #f0d58c; max-width: none; margin: 10px 0 4px; }
+table.departures { border-collapse: collapse; font-size: 13px; }
+table.departures th { color: #9fb2c3; font-weight: normal; text-align: left; padding: 1px 16px 1px 0; }
+table.departures td { color: #dfe6ec; padding: 1px 16px 1px 0; vertical-align: top; }
+table.departures td.n { font-family: "DejaVu Sans Mono", monospace; }
 nav { margin: 14px 0 4px; }
 nav a { margin-right: 18px; color: #1f5fbf; }
 h2 { font-size: 18px; margin: 28px 0 6px; border-bottom: 1px solid #ddd; padding-bottom: 3px; }
@@ -95,7 +100,19 @@ function header(run) {
     : '';
   return `<header id="run-facts"><h1>Personalized robot navigation: reproduction report</h1>
 <p class="sub">Reproduces de Heuvel et al., “Learning Depth Vision-Based Personalized Robot Navigation From Dynamic Demonstrations in Virtual Reality”, IROS 2023 (Sec. V, Fig. 5–8).</p>
-<div class="facts-row"><table class="facts">${facts.map(([k, v]) => `<tr><th scope="row">${esc(k)}</th><td>${esc(v)}</td></tr>`).join('')}</table>${stages}</div></header>`;
+<div class="facts-row"><table class="facts">${facts.map(([k, v]) => `<tr><th scope="row">${esc(k)}</th><td>${esc(v)}</td></tr>`).join('')}</table>${stages}</div>
+${departures(run.departures)}</header>`;
+}
+
+// The manifest's training and reward settings that differ from the paper's
+// (Table I, Sec. III-D): every figure below was made with them.
+function departures(rows) {
+  if (rows.length === 0) {
+    return '<p class="note" id="departures">Training and reward as the paper gives them (Table I, Sec. III-D): this run changes none of them.</p>';
+  }
+  return `<div id="departures"><p class="note">This run changes the paper's training or reward in ${rows.length === 1 ? 'one setting' : `${rows.length} settings`}; every figure below was made with ${rows.length === 1 ? 'it' : 'them'}:</p>
+<table class="departures"><tr><th>key</th><th>this run</th><th>paper</th><th>what it is</th></tr>${rows.map((d) =>
+  `<tr><td><code>${esc(d.key)}</code></td><td class="n">${esc(d.value)}</td><td class="n">${esc(d.paper)}</td><td>${esc(d.doc)}</td></tr>`).join('')}</table></div>`;
 }
 
 const VERDICT_BADGE = {

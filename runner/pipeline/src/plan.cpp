@@ -74,15 +74,20 @@ const settings::Fields<RewardSettings>& reward_fields() {
   using P = world2d::RewardParams;
   static const settings::Fields<R> f = {
       field("collision", &R::training, &P::collision,
-            "reward on a collision, in training and demonstrations (paper: -c/2, c = 10)", -1000.0, 0.0),
-      field("goal", &R::training, &P::goal, "reward on reaching the goal in training (paper: +c/2)", 0.0, 1000.0),
+            "reward on a collision, in training and demonstrations (paper: -c/2, c = 10)", -1000.0, 0.0)
+          .the_papers_default(),
+      field("goal", &R::training, &P::goal, "reward on reaching the goal in training (paper: +c/2)", 0.0, 1000.0)
+          .the_papers_default(),
       field("goal_demonstration", &R::demonstration, &P::goal,
             "reward on reaching the goal in the demonstration buffer (paper: +c, higher than in training)", 0.0,
-            1000.0),
+            1000.0)
+          .the_papers_default(),
       field("demonstration_state_bonus", &R::demonstration, &P::demonstration_state_bonus,
-            "reward on every demonstration state (paper: +c/100)", 0.0, 1000.0),
+            "reward on every demonstration state (paper: +c/100)", 0.0, 1000.0)
+          .the_papers_default(),
       field("timeout", &R::training, &P::timeout,
-            "reward on a timeout, in training and demonstrations (paper: -c/4)", -1000.0, 0.0),
+            "reward on a timeout, in training and demonstrations (paper: -c/4)", -1000.0, 0.0)
+          .the_papers_default(),
   };
   return f;
 }

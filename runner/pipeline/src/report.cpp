@@ -10,6 +10,7 @@
 #include "common/hash.h"
 #include "job_names.h"
 #include "validation.h"
+#include "settings.h"
 #include "stage_settings.h"
 
 #ifndef PERNAV_SOURCE_DIR
@@ -37,6 +38,18 @@ json learning_curves(const Graph& graph, const ArtifactStore& store) {
                       {"timeout", p.timeout}, {"mean_speed_mps", p.mean_speed_mps}, {"mean_return", p.mean_return}});
     }
   }
+  return rows;
+}
+
+// What the run's manifest changes from the paper's training (the keys whose
+// default is the paper's value): the report lists them under the run's facts.
+json departures_from_the_paper(const Manifest& manifest) {
+  const PipelineSettings s = PipelineSettings::read(manifest);
+  std::vector<settings::Departure> all = settings::departures("reward", reward_fields(), s.reward);
+  for (settings::Departure& d : settings::departures("train", train_fields(), s.train)) all.push_back(std::move(d));
+  json rows = json::array();
+  for (const settings::Departure& d : all)
+    rows.push_back({{"key", d.key}, {"value", d.value.dump()}, {"paper", d.paper.dump()}, {"doc", d.doc}});
   return rows;
 }
 
@@ -69,7 +82,8 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
                     {"code_version", "pernav " PERNAV_VERSION},
                     {"frechet", "continuous"},
                     {"wall_time_s", summary.wall_s},
-                    {"stages", stage_rows}};
+                    {"stages", stage_rows},
+                    {"departures", departures_from_the_paper(manifest)}};
   write_file_atomic(input / "run.json", run.dump(2) + "\n");
   write_file_atomic(input / "learning_curves.json", learning_curves(graph, store).dump(1) + "\n");
 

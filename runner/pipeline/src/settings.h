@@ -57,11 +57,15 @@ struct Field {
   // Absent from job parameters while at its default: a key added after jobs
   // were planned without it leaves those jobs' keys as they were.
   bool omit_at_default = false;
+  // Its default is the paper's value (Table I, Sec. III-D, IV-C): a run that
+  // sets another one departs from the paper, and its report says so.
+  bool paper_default = false;
 
   Field one_of(std::vector<std::string> c) && { choices = std::move(c); return std::move(*this); }
   Field path() && { is_path = true; return std::move(*this); }
   Field no_default() && { required = true; return std::move(*this); }
   Field omitted_at_default() && { omit_at_default = true; return std::move(*this); }
+  Field the_papers_default() && { paper_default = true; return std::move(*this); }
 };
 
 template <class S>
@@ -136,6 +140,24 @@ void read_params(const nlohmann::json& params, const Fields<S>& fields, S& s) {
   }
 }
 
+// Where `s` departs from the paper: each field whose default is the paper's
+// value and whose value in `s` is another, as {key, value, paper's value, doc}.
+struct Departure {
+  std::string key;
+  nlohmann::json value, paper;
+  std::string doc;
+};
+template <class S>
+std::vector<Departure> departures(const std::string& prefix, const Fields<S>& fields, const S& s,
+                                  const S& defaults = S{}) {
+  std::vector<Departure> out;
+  for (const Field<S>& f : fields) {
+    if (f.paper_default && f.get(s) != f.get(defaults))
+      out.push_back({prefix + "." + f.name, f.get(s), f.get(defaults), f.doc});
+  }
+  return out;
+}
+
 // The full key of the field that holds `member` (or `sub`'s `member`), for
 // errors and for code that sets a key: "train.human_modes".
 template <class S>
@@ -171,6 +193,7 @@ Fields<S> lift(const Fields<Sub>& inner, Sub S::*sub) {
     g.is_path = f.is_path;
     g.required = f.required;
     g.omit_at_default = f.omit_at_default;
+    g.paper_default = f.paper_default;
     g.get = [get = f.get, sub](const S& s) { return get(s.*sub); };
     g.set = [set = f.set, sub](S& s, const nlohmann::json& v) { set(s.*sub, v); };
     g.address = [address = f.address, sub](const S& s) { return address(s.*sub); };

@@ -226,25 +226,30 @@ const settings::Fields<TrainLoop>& train_loop_params() {
   static const settings::Fields<L> f = {
       field("steps", &L::steps, "environment steps per controller training", 1, 100000000),
       field("warmup_steps", &L::warmup_steps, "random-action steps before the first update (paper: 5e3)", 0,
-            100000000),
-      field("scene_change_every", &L::scene_change_every, "episodes between scene changes (paper: 50)", 1, 1000000),
+            100000000).the_papers_default(),
+      field("scene_change_every", &L::scene_change_every, "episodes between scene changes (paper: 50)", 1, 1000000)
+          .the_papers_default(),
       // Issue 14's diagnosis (docs/diagnosis.md): absent at their defaults,
       // so that the keys of every job planned before them stay as they were.
       field("updates_per_step", &L::updates_per_step, "TD3 updates per environment step (the replay ratio)", 1, 64)
-          .omitted_at_default(),
+          .omitted_at_default()
+          .the_papers_default(),
       field("timeout_bootstrap", &L::timeout_bootstrap,
             "a timeout's TD3 target bootstraps from the state it cut off (false: terminal, as the paper's episodes "
             "end)")
-          .omitted_at_default(),
+          .omitted_at_default()
+          .the_papers_default(),
       field("progress_reward", &L::progress_reward,
             "reward per metre closer to the goal in the transitions learned from (0: the paper's sparse reward)",
             -1000.0, 1000.0)
-          .omitted_at_default(),
+          .omitted_at_default()
+          .the_papers_default(),
       field("hindsight_goals", &L::hindsight_goals,
             "relabelled copies of each training transition, their goal a later position of the robot in the same "
             "episode (hindsight experience replay; 0: none, as the paper)",
             0, 16)
-          .omitted_at_default(),
+          .omitted_at_default()
+          .the_papers_default(),
   };
   return f;
 }
@@ -256,21 +261,26 @@ const settings::Fields<learn::Td3Config>& td3_params() {
   using T = learn::Td3Config;
   static const settings::Fields<T> f = {
       field("hidden", &T::hidden, "hidden layer sizes of actor and critics", 1, 4096),
-      field("lr_actor", &T::lr_actor, "actor learning rate (paper Table I)", 1e-8, 1.0),
-      field("lr_critic", &T::lr_critic, "critic learning rate (paper Table I)", 1e-8, 1.0),
-      field("gamma", &T::gamma, "discount (paper Table I)", 0.0, 1.0),
+      field("lr_actor", &T::lr_actor, "actor learning rate (paper Table I)", 1e-8, 1.0).the_papers_default(),
+      field("lr_critic", &T::lr_critic, "critic learning rate (paper Table I)", 1e-8, 1.0).the_papers_default(),
+      field("gamma", &T::gamma, "discount (paper Table I)", 0.0, 1.0).the_papers_default(),
       field("tau", &T::tau, "Polyak factor of the target networks", 0.0, 1.0),
       field("policy_delay", &T::policy_delay, "critic updates per actor update", 1, 100),
-      field("target_noise", &T::target_noise, "target policy noise (paper Table I)", 0.0, 2.0),
-      field("exploration_noise", &T::exploration_noise, "exploration noise (paper Table I)", 0.0, 2.0),
-      field("lambda_rl", &T::lambda_rl, "weight of the RL gradient on the actor (paper: 30/4)", 0.0, 1000.0),
-      field("lambda_bc", &T::lambda_bc, "weight of the BC loss on the actor (paper: 10/4)", 0.0, 1000.0),
-      field("batch_experience", &T::batch_experience, "experience batch (paper: 64)", 1, 100000),
-      field("batch_demo", &T::batch_demo, "demonstration batch (paper: 64)", 0, 100000),
-      field("replay_capacity", &T::replay_capacity, "experience buffer size (paper: 2e5)", 1, 100000000),
+      field("target_noise", &T::target_noise, "target policy noise (paper Table I)", 0.0, 2.0).the_papers_default(),
+      field("exploration_noise", &T::exploration_noise, "exploration noise (paper Table I)", 0.0, 2.0)
+          .the_papers_default(),
+      field("lambda_rl", &T::lambda_rl, "weight of the RL gradient on the actor (paper: 30/4)", 0.0, 1000.0)
+          .the_papers_default(),
+      field("lambda_bc", &T::lambda_bc, "weight of the BC loss on the actor (paper: 10/4)", 0.0, 1000.0)
+          .the_papers_default(),
+      field("batch_experience", &T::batch_experience, "experience batch (paper: 64)", 1, 100000).the_papers_default(),
+      field("batch_demo", &T::batch_demo, "demonstration batch (paper: 64)", 0, 100000).the_papers_default(),
+      field("replay_capacity", &T::replay_capacity, "experience buffer size (paper: 2e5)", 1, 100000000)
+          .the_papers_default(),
       field("q_filter", &T::q_filter,
             "BC loss only where Q1(s, a_demo) > Q1(s, pi(s)) (Nair et al.; not in the paper)")
-          .omitted_at_default(),
+          .omitted_at_default()
+          .the_papers_default(),
   };
   return f;
 }
@@ -290,7 +300,7 @@ const settings::Fields<TrainSettings>& train_fields() {
               "human modes sampled in training (paper: 1-5; 5 replays a demonstration's human, its start and goal, "
               "and needs demos.index)", 1, 5),
         loop[2],  // scene_change_every
-        field("max_steps", &S::max_steps, "N_ep in training and evaluation", 1, 100000)};
+        field("max_steps", &S::max_steps, "N_ep in training and evaluation", 1, 100000).the_papers_default()};
     all.insert(all.end(), td3.begin(), td3.end());
     all.insert(all.end(), loop.begin() + 3, loop.end());
     all.push_back(field("eval_every", &S::validation, &V::every_steps,
