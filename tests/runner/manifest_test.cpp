@@ -8,6 +8,8 @@
 #include "job_names.h"
 #include "pipeline/pipeline.h"
 #include "plan.h"
+#include "settings.h"
+#include "stage_settings.h"
 
 namespace fs = std::filesystem;
 using runner::load_manifest;
@@ -273,4 +275,31 @@ TEST(Settings, KeyOfNamesTheKeyOfAMember) {
   EXPECT_EQ(runner::settings::key_of("train", runner::train_fields(), &TrainSettings::validation,
                                      &runner::ValidationSpec::every_steps),
             "train.eval_every");
+}
+
+// The report's "changed from the paper" list: only keys whose default is the
+// paper's value, and only where the manifest sets another.
+TEST_F(ManifestTest, DeparturesFromThePaperAreThePapersKeysSetOtherwise) {
+  using runner::settings::departures;
+  // Steps and seeds are the reproduction's to choose, not the paper's.
+  auto ours = write("ours.toml", "[run]\nname = \"x\"\n[train]\nsteps = 500\nseeds = 3\n");
+  runner::PipelineSettings s = runner::PipelineSettings::read(load_manifest(ours));
+  EXPECT_TRUE(departures("train", runner::train_fields(), s.train).empty());
+  EXPECT_TRUE(departures("reward", runner::reward_fields(), s.reward).empty());
+
+  auto changed = write("changed.toml",
+                       "[run]\nname = \"x\"\n[train]\nlambda_bc = 1.0\nhindsight_goals = 4\n[reward]\ntimeout = -1.0\n");
+  s = runner::PipelineSettings::read(load_manifest(changed));
+  const auto train = departures("train", runner::train_fields(), s.train);
+  ASSERT_EQ(train.size(), 2u);
+  EXPECT_EQ(train[0].key, "train.lambda_bc");
+  EXPECT_EQ(train[0].value, 1.0);
+  EXPECT_EQ(train[0].paper, 2.5);
+  EXPECT_EQ(train[1].key, "train.hindsight_goals");
+  EXPECT_EQ(train[1].value, 4);
+  EXPECT_EQ(train[1].paper, 0);
+  const auto reward = departures("reward", runner::reward_fields(), s.reward);
+  ASSERT_EQ(reward.size(), 1u);
+  EXPECT_EQ(reward[0].key, "reward.timeout");
+  EXPECT_EQ(reward[0].paper, -2.5);
 }
