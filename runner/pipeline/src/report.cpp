@@ -43,8 +43,7 @@ json learning_curves(const Graph& graph, const ArtifactStore& store) {
 
 // What the run's manifest changes from the paper's training (the keys whose
 // default is the paper's value): the report lists them under the run's facts.
-json departures_from_the_paper(const Manifest& manifest) {
-  const PipelineSettings s = PipelineSettings::read(manifest);
+json departures_from_the_paper(const PipelineSettings& s) {
   std::vector<settings::Departure> all = settings::departures("reward", reward_fields(), s.reward);
   for (settings::Departure& d : settings::departures("train", train_fields(), s.train)) all.push_back(std::move(d));
   json rows = json::array();
@@ -76,14 +75,15 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
   }
   json stage_rows = json::array();
   for (const std::string& s : order) stage_rows.push_back({{"stage", s}, {"jobs", stages[s].first}, {"wall_s", stages[s].second}});
+  const PipelineSettings pipeline = PipelineSettings::read(manifest);
   const json run = {{"manifest", manifest.file().filename().string()},
                     {"manifest_hash", common::sha256_hex(manifest.canonical())},
-                    {"seed", PipelineSettings::read(manifest).run.seed},
+                    {"seed", pipeline.run.seed},
                     {"code_version", "pernav " PERNAV_VERSION},
                     {"frechet", "continuous"},
                     {"wall_time_s", summary.wall_s},
                     {"stages", stage_rows},
-                    {"departures", departures_from_the_paper(manifest)}};
+                    {"departures", departures_from_the_paper(pipeline)}};
   write_file_atomic(input / "run.json", run.dump(2) + "\n");
   write_file_atomic(input / "learning_curves.json", learning_curves(graph, store).dump(1) + "\n");
 

@@ -152,8 +152,9 @@ std::vector<Departure> departures(const std::string& prefix, const Fields<S>& fi
                                   const S& defaults = S{}) {
   std::vector<Departure> out;
   for (const Field<S>& f : fields) {
-    if (f.paper_default && f.get(s) != f.get(defaults))
-      out.push_back({prefix + "." + f.name, f.get(s), f.get(defaults), f.doc});
+    if (!f.paper_default) continue;
+    nlohmann::json value = f.get(s), paper = f.get(defaults);
+    if (value != paper) out.push_back({prefix + "." + f.name, std::move(value), std::move(paper), f.doc});
   }
   return out;
 }
