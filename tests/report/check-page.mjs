@@ -73,7 +73,8 @@ try {
 
   const header = await page.textContent('#run-facts').catch(() => null);
   expect(header !== null, 'no run facts header #run-facts');
-  for (const v of [run.manifest, run.manifest_hash, String(run.seed), run.code_version]) {
+  for (const v of [run.manifest, run.manifest_hash, String(run.seed), run.code_version,
+    `${run.jobs_ran} jobs ran, ${run.jobs_reused} reused`]) {
     expect(header?.includes(v), `run facts header lacks ${JSON.stringify(v)}`);
   }
   // Every departure from the paper's training is named in the header, with its value and the paper's.

@@ -364,6 +364,7 @@ const stages = [['dataset', 4, 210.5], ['vae', 1, 640.2], ['predictor', 1, 300.9
 writeJson('run.json', {
   manifest: 'fixture.toml', manifest_hash: '9f2c4e1b7a0d3c5e8f1a2b4c6d8e0f1a3b5c7d9e1f2a4b6c8d0e2f4a6b8c0d2e', seed: SEED,
   code_version: 'fixture-0.1.0', frechet: 'continuous', wall_time_s: round(stages.reduce((a, s) => a + s[2], 0), 1),
+  jobs_ran: stages.reduce((a, s) => a + s[1], 0) - 4, jobs_reused: 4,
   stages: stages.map(([stage, jobs, wall_s]) => ({ stage, jobs, wall_s })),
   departures: [{ key: 'train.hindsight_goals', value: '4', paper: '0',
     doc: 'relabelled copies of each training transition (hindsight experience replay; 0: none, as the paper)' }],

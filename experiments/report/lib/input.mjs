@@ -190,6 +190,8 @@ function checkRun(run) {
   c.string(...get('code_version'));
   c.oneOf(...get('frechet'), ['continuous', 'discrete']);
   c.number(...get('wall_time_s'), { min: 0 });
+  c.number(...get('jobs_ran'), { min: 0, integer: true });
+  c.number(...get('jobs_reused'), { min: 0, integer: true });
   const [stages, sp] = get('stages');
   c.array(stages, sp).forEach((s, k) => {
     const p = `${sp}[${k}]`;

@@ -92,7 +92,10 @@ function links(base, label = 'table') {
 function header(run) {
   const facts = [
     ['manifest', run.manifest], ['manifest hash', run.manifest_hash], ['seed', String(run.seed)],
-    ['code version', run.code_version], ['Fréchet', run.frechet], ['wall time', duration(run.wall_time_s)],
+    ['code version', run.code_version], ['Fréchet', run.frechet],
+    // A re-render reuses every job, so its own wall time says nothing of what the results cost: both are shown.
+    ['wall time', `${duration(run.wall_time_s)} for the runner run that wrote this page (${run.jobs_ran} jobs ran, ${run.jobs_reused} reused)`],
+    ['summed job time', `${duration(run.stages.reduce((a, s) => a + s.wall_s, 0))} (every job at the time it took when made)`],
   ];
   const stages = run.stages.length
     ? `<table class="stages"><tr><th>stage</th><th>jobs</th><th>wall time</th></tr>${run.stages.map((s) =>

@@ -82,6 +82,8 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
                     {"code_version", "pernav " PERNAV_VERSION},
                     {"frechet", "continuous"},
                     {"wall_time_s", summary.wall_s},
+                    {"jobs_ran", summary.count(JobOutcome::Status::kRan)},
+                    {"jobs_reused", summary.count(JobOutcome::Status::kReused)},
                     {"stages", stage_rows},
                     {"departures", departures_from_the_paper(pipeline)}};
   write_file_atomic(input / "run.json", run.dump(2) + "\n");
