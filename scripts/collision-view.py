@@ -64,6 +64,8 @@ def main(artifact, scenes_dir="experiments/scenes"):
                 seen[k] += 1
     n = len(contact_bearings)
     print(f"{meta['name']}: {n} furniture collisions, horizontal FOV {2 * half_fov:.0f} deg")
+    if n == 0:
+        return
     for k in STEPS_BEFORE:
         print(f"  contact point in view {k:2d} steps before: {seen[k] / n:.2f}")
     contact_bearings.sort()
