@@ -464,6 +464,28 @@ TEST(Machinery, DemonstrationBufferFeedsBehaviourCloning) {
   fs::remove_all(dir);
 }
 
+// The memory state (controllers.NAME.memory_lag_steps, not the paper's) has
+// its own demonstration buffer and reaches the train and eval jobs of the
+// controller that has it, and of the one evaluated as it (VAE-HU); the other
+// controllers' jobs keep their keys.
+TEST(Machinery, MemoryStateHasItsOwnBufferAndLeavesOtherKeys) {
+  const fs::path dir = fresh_dir("memory");
+  fs::create_directories(dir);
+  fs::copy_file(fs::path(PERNAV_SOURCE_DIR) / "experiments/demonstrations/desk_static_1.toml", dir / "good.toml");
+  const fs::path manifest = demos_manifest(dir, {"good.toml"});
+  const runner::Graph paper = runner::plan(runner::load_manifest(manifest));
+  const runner::Graph memory = runner::plan(runner::load_manifest(manifest, {"controllers.VAE-HA.memory_lag_steps=4"}));
+  EXPECT_EQ(memory.at("train/VAE-HA/seed0").inputs.back(), "demos/with_goal_distance/memory_lag_4");
+  EXPECT_EQ(memory.at("demos/with_goal_distance/memory_lag_4").params.at("memory_lag_steps"), 4);
+  EXPECT_EQ(memory.at("train/VAE-HA/seed0").params.at("memory_lag_steps"), 4);
+  EXPECT_EQ(memory.at("eval/VAE-HU/seed0").params.at("memory_lag_steps"), 4);
+  EXPECT_NE(memory.at("train/VAE-HA/seed0").key, paper.at("train/VAE-HA/seed0").key);
+  EXPECT_EQ(memory.at("train/VAE-NG/seed0").key, paper.at("train/VAE-NG/seed0").key);
+  EXPECT_EQ(memory.at("eval/VAE-ND/seed0").key, paper.at("eval/VAE-ND/seed0").key);
+  EXPECT_FALSE(paper.at("train/VAE-HA/seed0").params.contains("memory_lag_steps"));
+  fs::remove_all(dir);
+}
+
 namespace {
 // A run of the demonstrations manifest with VAE-FOV-120 and every ablation of
 // VAE-HA's scenario evaluation, made once for the tests below.

@@ -144,3 +144,45 @@ TEST(StateBuilder, SlstmIsSvaePlusThePredictedPoseAndFollowsTheEpisode) {
   for (size_t t = 0; t < obs.size(); ++t) EXPECT_EQ(b.next(obs[t], forward), first[t]) << "step " << t;
   EXPECT_THROW(runner::StateBuilder(vae, slstm, nullptr), std::invalid_argument);
 }
+
+// The memory state (not the paper's): S-VAE, then the latent of K steps
+// before (an episode's first latent until there is one) and the last command
+// (the zero command before the first).
+TEST(StateBuilder, MemoryAppendsTheLaggedLatentAndTheLastCommand) {
+  learn::VaeConfig vc;
+  vc.latent = 8;
+  learn::BetaVae vae(vc);
+  runner::StateSpec svae;
+  svae.latent = 8;
+  runner::StateSpec memory = svae;
+  memory.memory_lag_steps = 2;
+  EXPECT_EQ(memory.dim(), svae.dim() + 8 + 2);
+  runner::StateBuilder a(vae, svae), b(vae, memory);
+
+  std::vector<runner::Observation> obs(5);
+  for (size_t t = 0; t < obs.size(); ++t) {
+    obs[t].depth_m.assign(size_t(vae.frame_size()), 1.0f + 0.4f * float(t));
+    obs[t].goal = {3.0, 0.5};
+  }
+  const world2d::Action turning{0.3, -0.5};
+  const auto [a0, a1] = runner::to_normalized(turning);
+  const auto [stand0, stand1] = runner::to_normalized(world2d::Action{});  // the zero command, normalized
+  std::vector<std::vector<float>> svae_states, memory_states;
+  for (size_t t = 0; t < obs.size(); ++t) {
+    svae_states.push_back(a.next(obs[t], turning));
+    memory_states.push_back(b.next(obs[t], turning));
+  }
+  auto latent_of = [&](const std::vector<float>& s) { return std::vector<float>(s.begin(), s.begin() + 8); };
+  for (size_t t = 0; t < obs.size(); ++t) {
+    const std::vector<float>& m = memory_states[t];
+    ASSERT_EQ(int(m.size()), memory.dim());
+    EXPECT_EQ(std::vector<float>(m.begin(), m.begin() + svae.dim()), svae_states[t]) << "step " << t;
+    const std::vector<float> lagged(m.begin() + svae.dim(), m.begin() + svae.dim() + 8);
+    EXPECT_EQ(lagged, latent_of(svae_states[t < 2 ? 0 : t - 2])) << "step " << t;
+    EXPECT_EQ(m[size_t(svae.dim() + 8)], float(t == 0 ? stand0 : a0)) << "step " << t;
+    EXPECT_EQ(m[size_t(svae.dim() + 9)], float(t == 0 ? stand1 : a1)) << "step " << t;
+  }
+  EXPECT_NE(latent_of(svae_states[0]), latent_of(svae_states[2]));  // the frames differ, so the lag is seen
+  b.reset();
+  for (size_t t = 0; t < obs.size(); ++t) EXPECT_EQ(b.next(obs[t], turning), memory_states[t]) << "step " << t;
+}

@@ -25,6 +25,7 @@ NavSpec nav_spec_from_params(const json& p, const fs::path& manifest_dir) {
   n.state.human_detection = p.at("human_detection").get<bool>();
   n.state.predicted_pose = p.value("predictor", false);  // absent from S-VAE jobs, whose keys stay as they were
   n.state.latent = p.at("latent").get<int>();
+  n.state.memory_lag_steps = p.value(kMemoryLagSteps, 0);
   n.camera_hfov_deg = p.at("camera_hfov_deg").get<double>();
   n.max_steps = p.at("max_steps").get<int>();
   n.reward = reward_from_params(p.at("reward"));

@@ -50,8 +50,25 @@ std::vector<float> StateBuilder::next(const Observation& obs, const world2d::Act
   s.push_back(seen ? 1.0f : 0.0f);
   s.push_back((seen ? float(obs.human.d_H_m) : -1.0f) / spec_.range_m);
   s.push_back(seen ? float(obs.human.delta_alpha_H_rad) / pi : 0.0f);
-  if (!spec_.predicted_pose) return s;
+  if (spec_.predicted_pose) append_predicted_pose(seen, obs, last_action, latent, s);
+  if (spec_.memory_lag_steps > 0) append_memory(latent, last_action, s);
+  return s;
+}
 
+void StateBuilder::append_memory(const learn::MatF& latent, const world2d::Action& last_action, std::vector<float>& s) {
+  const bool first = past_latents_.empty();
+  past_latents_.emplace_back(latent.data(), latent.data() + latent.size());
+  if (int(past_latents_.size()) > spec_.memory_lag_steps + 1) past_latents_.pop_front();
+  const std::vector<float>& lagged = past_latents_.front();
+  s.insert(s.end(), lagged.begin(), lagged.end());
+  const auto [a0, a1] = to_normalized(first ? world2d::Action{} : last_action);
+  s.push_back(float(a0));
+  s.push_back(float(a1));
+}
+
+void StateBuilder::append_predicted_pose(bool seen, const Observation& obs, const world2d::Action& last_action,
+                                         const learn::MatF& latent, std::vector<float>& s) {
+  const float pi = float(std::numbers::pi);
   const learn::PredictorConfig& c = predictor_->config();
   window_.push_back(predictor_step(seen, obs.human.d_H_m, obs.human.delta_alpha_H_rad,
                                    window_.empty() ? world2d::Action{} : last_action,
@@ -62,7 +79,6 @@ std::vector<float> StateBuilder::next(const Observation& obs, const world2d::Act
   const learn::Prediction p = predictor_->predict(input);
   s.push_back(p.pose(0, 0) / spec_.range_m);
   s.push_back(p.pose(1, 0) / pi);
-  return s;
 }
 
 }  // namespace runner

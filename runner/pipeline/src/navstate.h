@@ -5,6 +5,12 @@
 // d_H of -1 m becomes -1/6. S-LSTM (LSTM-HP) appends the predictor's
 // d_H^{t+1}, delta-alpha_H^{t+1}, scaled alike; it depends on the episode's
 // last steps, so a StateBuilder follows one episode at a time.
+//
+// Not the paper's: with memory_lag_steps = K > 0 the state also holds the
+// latent of K steps before and the last command, because the furniture the
+// one-frame policies clip has mostly left the view a few steps before
+// (docs/diagnosis.md, sixth round). An episode's first K steps repeat its
+// first latent; before its first command the command is the zero one.
 #pragma once
 
 #include <deque>
@@ -21,10 +27,16 @@ struct StateSpec {
   bool goal_distance = true;    // false: VAE-NG
   bool human_detection = true;  // false: VAE-HU at evaluation
   bool predicted_pose = false;  // true: S-LSTM (LSTM-HP)
+  int memory_lag_steps = 0;     // > 0: l_{t-K} and a_{t-1} appended (not the paper's)
   float range_m = 6.0f;
   int latent = 32;
-  int dim() const { return latent + (goal_distance ? 5 : 4) + (predicted_pose ? 2 : 0); }
+  int dim() const {
+    return latent + (goal_distance ? 5 : 4) + (predicted_pose ? 2 : 0) + (memory_lag_steps > 0 ? latent + 2 : 0);
+  }
 };
+// The job parameter of StateSpec::memory_lag_steps (and the manifest key of
+// controllers.NAME's); absent at 0, so that the paper's state keeps its keys.
+inline constexpr const char* kMemoryLagSteps = "memory_lag_steps";
 
 // Writes the goal's part of a state (d_G if the spec has it, delta-alpha_G),
 // scaled as the state holds it. Hindsight relabelling rewrites it in place.
@@ -47,16 +59,24 @@ class StateBuilder {
  public:
   // `predictor` is needed (and used) only when spec.predicted_pose.
   StateBuilder(learn::BetaVae& vae, const StateSpec& spec, const learn::Predictor* predictor = nullptr);
-  void reset() { window_.clear(); }
+  void reset() {
+    window_.clear();
+    past_latents_.clear();
+  }
   // last_action: the command that led to `obs` (any value at an episode's
   // first observation, where the robot has not moved yet).
   std::vector<float> next(const Observation& obs, const world2d::Action& last_action);
 
  private:
+  void append_predicted_pose(bool seen, const Observation& obs, const world2d::Action& last_action,
+                             const learn::MatF& latent, std::vector<float>& s);
+  void append_memory(const learn::MatF& latent, const world2d::Action& last_action, std::vector<float>& s);
+
   learn::BetaVae& vae_;
   StateSpec spec_;
   const learn::Predictor* predictor_;
   std::deque<std::vector<float>> window_;  // this episode's last predictor steps, oldest first
+  std::deque<std::vector<float>> past_latents_;  // this episode's last memory_lag_steps + 1 latents, oldest first
 };
 
 }  // namespace runner

@@ -8,6 +8,7 @@
 #include "common/rng.h"
 #include "demos/demos.h"
 #include "job_names.h"
+#include "navstate.h"
 
 namespace runner {
 namespace fs = std::filesystem;
@@ -60,6 +61,9 @@ const settings::Fields<ControllerSettings>& controller_fields() {
       field("predictor", &C::predictor,
             "append the predictor's next human pose to the state (S-LSTM, the LSTM-HP configuration; needs "
             "sim.dataset_every = 1)"),
+      field(kMemoryLagSteps, &C::memory_lag_steps,
+            "append the latent of this many steps before and the last command to the state (not the paper's, "
+            "whose state is one frame; 0: the paper's state)", 0, 50),
       field("train_as", &C::train_as,
             "evaluate the controller trained under this other name instead of training one (VAE-HU: VAE-HA)"),
   };
@@ -268,16 +272,24 @@ json Planner::nav_params(const std::string& name, const std::string& trained, ui
             {"max_steps", s.train.max_steps},
             {"reward", training_reward()}};
   if (predicts(trained)) p["predictor"] = true;  // only then: S-VAE job keys stay as they were
+  add_memory_param(controller(trained), p);
   return p;
+}
+
+void add_memory_param(const ControllerSettings& c, json& params) {
+  if (c.memory_lag_steps > 0) params[kMemoryLagSteps] = c.memory_lag_steps;
 }
 
 json Planner::training_reward() const { return reward_params(s.reward.training); }
 
 std::string Planner::demos_job(const std::string& controller) const {
   const double fov = own_fov(controller);
-  return std::string("demos/") +
-         (this->controller(controller).goal_distance ? "with_goal_distance" : "without_goal_distance") +
-         (fov == sim_fov ? "" : "/" + job_names::fov_tag(fov)) + (predicts(controller) ? "/predicted_pose" : "");
+  const ControllerSettings& c = this->controller(controller);
+  std::string name = std::string("demos/") + (c.goal_distance ? "with_goal_distance" : "without_goal_distance");
+  if (fov != sim_fov) name += "/" + job_names::fov_tag(fov);
+  if (predicts(controller)) name += "/predicted_pose";
+  if (c.memory_lag_steps > 0) name += "/memory_lag_" + std::to_string(c.memory_lag_steps);
+  return name;
 }
 
 ManifestError Planner::error_at(const std::string& key, const std::string& problem) const {

@@ -66,6 +66,10 @@ struct Planner {
   ManifestError error_at(const std::string& key, const std::string& problem) const;
 };
 
+// Writes controllers.NAME.memory_lag_steps into a train, eval or demos job's
+// parameters when it is set (absent at 0: the paper's state keeps its keys).
+void add_memory_param(const ControllerSettings& c, nlohmann::json& params);
+
 // A stage kind with its keys and its planner: plan_per_camera is called once
 // per field of view (datactl, sim, vae, predictor), plan once (the others);
 // any of the three may be null.

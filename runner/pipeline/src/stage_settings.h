@@ -39,6 +39,7 @@ struct ControllerSettings {  // controllers.NAME.*
   bool human_detection = true;
   double camera_hfov_deg = 0.0;  // 0: sim.camera_hfov_deg
   bool predictor = false;
+  int memory_lag_steps = 0;
   std::string train_as;
 };
 

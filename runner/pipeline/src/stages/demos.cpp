@@ -71,6 +71,7 @@ void run_demos_stage(StageContext& ctx) {
   state.goal_distance = p.at("goal_distance").get<bool>();
   state.latent = p.at("latent").get<int>();
   state.predicted_pose = p.value("predictor", false);
+  state.memory_lag_steps = p.value(kMemoryLagSteps, 0);
   const auto predictor = state.predicted_pose ? load_predictor(ctx.input_of("predictor")) : nullptr;
   StateBuilder states(*vae, state, predictor.get());
   raycast::CameraSpec camera_spec;
@@ -172,6 +173,7 @@ void plan_demos(Planner& p) {
                   {"max_steps", p.s.train.max_steps},
                   {"reward", reward_params(p.s.reward.demonstration)}};
     if (p.predicts(controller)) job.params["predictor"] = true;
+    add_memory_param(c, job.params);
     job.inputs = p.state_inputs(controller);
     p.g.add(std::move(job));
   }
