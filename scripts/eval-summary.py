@@ -15,6 +15,8 @@ import pathlib
 import sys
 from collections import defaultdict
 
+from run_artifacts import planned_artifacts
+
 CONTROL_STEP_S = 0.1  # world2d::kControlDt_s
 
 
@@ -44,7 +46,8 @@ def rates(episodes):
 
 def collect(run_dir):
     table = defaultdict(dict)  # (config, population) -> seed -> rates
-    for meta_file in sorted(pathlib.Path(run_dir, "artifacts", "eval").glob("*/meta.json")):
+    for artifact in planned_artifacts(run_dir, "eval"):
+        meta_file = artifact / "meta.json"
         meta = json.loads(meta_file.read_text())
         pop = population(meta["name"], meta["params"])
         if pop is None:

@@ -11,9 +11,12 @@ import pathlib
 import sys
 from collections import defaultdict
 
+from run_artifacts import planned_artifacts
+
 
 def trainings(run_dir):
-    for meta_file in sorted(pathlib.Path(run_dir, "artifacts", "train").glob("*/meta.json")):
+    for artifact in planned_artifacts(run_dir, "train"):
+        meta_file = artifact / "meta.json"
         meta = json.loads(meta_file.read_text())
         curve = meta_file.parent / "validation.csv"
         if curve.exists():
