@@ -8,9 +8,10 @@
 //
 // Not the paper's: with memory_lag_steps = K > 0 the state also holds the
 // latent of K steps before and the last command, because the furniture the
-// one-frame policies clip has mostly left the view a few steps before
-// (docs/diagnosis.md, sixth round). An episode's first K steps repeat its
-// first latent; before its first command the command is the zero one.
+// one-frame policies clip has mostly left the view a few steps before; at
+// K = 5 it did not lift VAE-HA (docs/diagnosis.md, sixth round). An
+// episode's first K steps repeat its first latent; before its first command
+// the command is the zero one.
 #pragma once
 
 #include <deque>

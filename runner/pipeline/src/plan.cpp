@@ -63,7 +63,8 @@ const settings::Fields<ControllerSettings>& controller_fields() {
             "sim.dataset_every = 1)"),
       field(kMemoryLagSteps, &C::memory_lag_steps,
             "append the latent of this many steps before and the last command to the state (not the paper's, "
-            "whose state is one frame; 0: the paper's state)", 0, 50),
+            "whose state is one frame; 0: the paper's state)", 0, 50)
+          .the_papers_default(),
       field("train_as", &C::train_as,
             "evaluate the controller trained under this other name instead of training one (VAE-HU: VAE-HA)"),
   };

@@ -46,6 +46,10 @@ json learning_curves(const Graph& graph, const ArtifactStore& store) {
 json departures_from_the_paper(const PipelineSettings& s) {
   std::vector<settings::Departure> all = settings::departures("reward", reward_fields(), s.reward);
   for (settings::Departure& d : settings::departures("train", train_fields(), s.train)) all.push_back(std::move(d));
+  for (const auto& [name, controller] : s.controllers) {
+    for (settings::Departure& d : settings::departures("controllers." + name, controller_fields(), controller))
+      all.push_back(std::move(d));
+  }
   json rows = json::array();
   for (const settings::Departure& d : all)
     rows.push_back({{"key", d.key}, {"value", d.value.dump()}, {"paper", d.paper.dump()}, {"doc", d.doc}});
