@@ -479,6 +479,12 @@ TEST(Machinery, MemoryStateHasItsOwnBufferAndLeavesOtherKeys) {
   EXPECT_EQ(memory.at("demos/with_goal_distance/memory_lag_4").params.at("memory_lag_steps"), 4);
   EXPECT_EQ(memory.at("train/VAE-HA/seed0").params.at("memory_lag_steps"), 4);
   EXPECT_EQ(memory.at("eval/VAE-HU/seed0").params.at("memory_lag_steps"), 4);
+  // The stages read it back: the buffer's state is the training's.
+  const runner::StateSpec buffer = runner::state_spec_from_params(memory.at("demos/with_goal_distance/memory_lag_4").params);
+  const runner::StateSpec trained = runner::state_spec_from_params(memory.at("train/VAE-HA/seed0").params);
+  EXPECT_EQ(buffer.memory_lag_steps, 4);
+  EXPECT_EQ(trained.memory_lag_steps, 4);
+  EXPECT_EQ(buffer.dim(), trained.dim());
   EXPECT_NE(memory.at("train/VAE-HA/seed0").key, paper.at("train/VAE-HA/seed0").key);
   EXPECT_EQ(memory.at("train/VAE-NG/seed0").key, paper.at("train/VAE-NG/seed0").key);
   EXPECT_EQ(memory.at("eval/VAE-ND/seed0").key, paper.at("eval/VAE-ND/seed0").key);

@@ -13,6 +13,15 @@ namespace runner {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+StateSpec state_spec_from_params(const json& p) {
+  StateSpec state;
+  state.goal_distance = p.at("goal_distance").get<bool>();
+  state.latent = p.at("latent").get<int>();
+  state.predicted_pose = p.value("predictor", false);  // absent from S-VAE jobs, whose keys stay as they were
+  state.memory_lag_steps = p.value(kMemoryLagSteps, 0);
+  return state;
+}
+
 namespace {
 
 NavSpec nav_spec_from_params(const json& p, const fs::path& manifest_dir) {
@@ -21,11 +30,8 @@ NavSpec nav_spec_from_params(const json& p, const fs::path& manifest_dir) {
   n.human_modes = p.at("human_modes").get<std::vector<int>>();
   n.seed = p.at("seed").get<uint64_t>();
   n.controller = p.at("controller").get<std::string>();
-  n.state.goal_distance = p.at("goal_distance").get<bool>();
+  n.state = state_spec_from_params(p);
   n.state.human_detection = p.at("human_detection").get<bool>();
-  n.state.predicted_pose = p.value("predictor", false);  // absent from S-VAE jobs, whose keys stay as they were
-  n.state.latent = p.at("latent").get<int>();
-  n.state.memory_lag_steps = p.value(kMemoryLagSteps, 0);
   n.camera_hfov_deg = p.at("camera_hfov_deg").get<double>();
   n.max_steps = p.at("max_steps").get<int>();
   n.reward = reward_from_params(p.at("reward"));

@@ -39,6 +39,10 @@ struct NavSpec {
   world2d::RewardParams reward = world2d::RewardParams::training();
 };
 
+// The state space of a train, eval or demos job's parameters
+// (Planner::state_params); human detection is the evaluation's, not read here.
+StateSpec state_spec_from_params(const nlohmann::json& p);
+
 // The reward terms of job parameters ({collision, goal, timeout, demonstration_state_bonus}).
 world2d::RewardParams reward_from_params(const nlohmann::json& reward);
 

@@ -262,23 +262,25 @@ std::vector<std::string> Planner::state_inputs(const std::string& trained) const
   return inputs;
 }
 
+json Planner::state_params(const std::string& trained) const {
+  const ControllerSettings& c = controller(trained);
+  json p = {{"goal_distance", c.goal_distance}, {"latent", s.vae.config.latent}};
+  // Only when set, so that the S-VAE state's job keys stay as they were.
+  if (c.predictor) p["predictor"] = true;
+  if (c.memory_lag_steps > 0) p[kMemoryLagSteps] = c.memory_lag_steps;
+  return p;
+}
+
 json Planner::nav_params(const std::string& name, const std::string& trained, uint64_t job_seed) const {
   json p = {{"seed", job_seed},
             {"controller", trained},
             {"scenes", scene_refs},
-            {"goal_distance", controller(trained).goal_distance},
             {"human_detection", controller(name).human_detection},
-            {"latent", s.vae.config.latent},
             {"camera_hfov_deg", own_fov(trained)},
             {"max_steps", s.train.max_steps},
             {"reward", training_reward()}};
-  if (predicts(trained)) p["predictor"] = true;  // only then: S-VAE job keys stay as they were
-  add_memory_param(controller(trained), p);
+  p.update(state_params(trained));
   return p;
-}
-
-void add_memory_param(const ControllerSettings& c, json& params) {
-  if (c.memory_lag_steps > 0) params[kMemoryLagSteps] = c.memory_lag_steps;
 }
 
 json Planner::training_reward() const { return reward_params(s.reward.training); }

@@ -56,6 +56,9 @@ struct Planner {
   std::string trained_as(const std::string& controller) const;
   // The inputs that make a controller's state: its VAE, for S-LSTM the predictor.
   std::vector<std::string> state_inputs(const std::string& trained) const;
+  // The state space's parameters (d_G, latent size, S-LSTM, memory), which
+  // train, eval and demos jobs share; state_spec_from_params reads them back.
+  nlohmann::json state_params(const std::string& trained) const;
   // The parameters train and eval jobs share.
   nlohmann::json nav_params(const std::string& name, const std::string& trained, uint64_t job_seed) const;
   // The reward terms (paper Sec. III-D) as training episodes see them.
@@ -65,10 +68,6 @@ struct Planner {
   // A ManifestError at the place where `key` was set.
   ManifestError error_at(const std::string& key, const std::string& problem) const;
 };
-
-// Writes controllers.NAME.memory_lag_steps into a train, eval or demos job's
-// parameters when it is set (absent at 0: the paper's state keeps its keys).
-void add_memory_param(const ControllerSettings& c, nlohmann::json& params);
 
 // A stage kind with its keys and its planner: plan_per_camera is called once
 // per field of view (datactl, sim, vae, predictor), plan once (the others);

@@ -67,11 +67,7 @@ void run_demos_stage(StageContext& ctx) {
   const json& p = ctx.job.params;
   const auto vae_dir = ctx.input_of("vae");
   auto vae = load_vae(vae_dir);
-  StateSpec state;
-  state.goal_distance = p.at("goal_distance").get<bool>();
-  state.latent = p.at("latent").get<int>();
-  state.predicted_pose = p.value("predictor", false);
-  state.memory_lag_steps = p.value(kMemoryLagSteps, 0);
+  const StateSpec state = state_spec_from_params(p);
   const auto predictor = state.predicted_pose ? load_predictor(ctx.input_of("predictor")) : nullptr;
   StateBuilder states(*vae, state, predictor.get());
   raycast::CameraSpec camera_spec;
@@ -167,13 +163,10 @@ void plan_demos(Planner& p) {
     job.stage = "demos";
     job.name = p.demos_job(controller);
     job.params = {{"files", p.demo_files},
-                  {"goal_distance", c.goal_distance},
-                  {"latent", p.s.vae.config.latent},
                   {"camera_hfov_deg", p.own_fov(controller)},
                   {"max_steps", p.s.train.max_steps},
                   {"reward", reward_params(p.s.reward.demonstration)}};
-    if (p.predicts(controller)) job.params["predictor"] = true;
-    add_memory_param(c, job.params);
+    job.params.update(p.state_params(controller));
     job.inputs = p.state_inputs(controller);
     p.g.add(std::move(job));
   }
