@@ -51,7 +51,8 @@ pernav_tool_test(report_browser_one_seed TOOLS node,chromium
 set_tests_properties(report_browser_one_seed PROPERTIES
   FIXTURES_REQUIRED "report_analysis_one_seed;report_page_one_seed" LABELS report TIMEOUT 90)
 
-# check-page must catch a verdict drawn wrong, missing per-seed dots, a missing aggregate section and one-seed note.
+# check-page must catch a verdict drawn wrong, missing per-seed dots, a missing aggregate section and one-seed note,
+# a wrong summed job time.
 pernav_tool_test(report_browser_breaks TOOLS node,chromium
   COMMAND node ${here}/check-page-breaks.mjs ${work}/analysis_one_seed ${work}/out_one_seed ${work}/breaks)
 set_tests_properties(report_browser_breaks PROPERTIES

@@ -1,7 +1,8 @@
 #!/usr/bin/env node
 // check-page.mjs must fail on a page with a broken claims or aggregate section,
-// without per-seed dots or with a learning curve's verdict flipped: each break below is made on a copy of a rendered
-// report, and check-page must exit 1 naming what is wrong.
+// without per-seed dots, with a learning curve's verdict flipped or the summed
+// job time wrong: each break below is made on a copy of a rendered report, and
+// check-page must exit 1 naming what is wrong.
 // node tests/report/check-page-breaks.mjs ANALYSIS_DIR REPORT_DIR WORK_DIR
 import { spawnSync } from 'node:child_process';
 import { cpSync, mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
@@ -60,6 +61,13 @@ const breaks = [
         (m, cls, text) => `<td class="t plateau ${cls}">${text === 'flattened' ? 'still rising' : 'flattened'}</td>`);
       return html.slice(0, a) + flipped + html.slice(b);
     },
+  },
+  {
+    name: 'the summed job time an hour off',
+    expect: 'summed job time reads',
+    // Whatever the fixture's sum, adding an hour's field changes it by 3600 s.
+    edit: (html) => html.replace(/(<th scope="row">summed job time<\/th><td>)(?:(\d+) h )?/,
+      (m, head, h) => `${head}${Number(h ?? 0) + 1} h `),
   },
   {
     name: 'the one-seed note missing',

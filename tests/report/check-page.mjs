@@ -77,6 +77,26 @@ try {
     `${run.jobs_ran} jobs ran, ${run.jobs_reused} reused`]) {
     expect(header?.includes(v), `run facts header lacks ${JSON.stringify(v)}`);
   }
+  // The stage table and the summed job time say what run.json's stages say: the duration is read back
+  // from its text, so a wrong sum or unit fails here, not only a missing row.
+  const seconds = (text) => {
+    const m = /^(?:(\d+) h )?(?:(\d+) min )?([\d.]+) s$/.exec(text.trim());
+    return m ? 3600 * Number(m[1] ?? 0) + 60 * Number(m[2] ?? 0) + Number(m[3]) : NaN;
+  };
+  const facts = await page.$$eval('#run-facts table.facts tr', (trs) =>
+    Object.fromEntries(trs.map((tr) => [tr.querySelector('th').textContent, tr.querySelector('td').textContent])));
+  const summedS = run.stages.reduce((a, s) => a + s.wall_s, 0);
+  const shownSummedS = seconds((facts['summed job time'] ?? '').split(' (')[0]);
+  expect(Math.abs(shownSummedS - summedS) <= 0.5,
+    `summed job time reads ${JSON.stringify(facts['summed job time'])}, run.json's stages sum to ${summedS.toFixed(1)} s`);
+  const stageRows = await page.$$eval('#run-facts table.stages tr', (trs) =>
+    trs.slice(1).map((tr) => [...tr.querySelectorAll('td')].map((td) => td.textContent)));
+  expect(stageRows.length === run.stages.length, `stage table has ${stageRows.length} rows, run.json ${run.stages.length} stages`);
+  run.stages.forEach((s, i) => {
+    const [stage, jobs, wall] = stageRows[i] ?? [];
+    expect(stage === s.stage && Number(jobs) === s.jobs && Math.abs(seconds(wall ?? '') - s.wall_s) <= 0.5,
+      `stage row ${i} is ${JSON.stringify(stageRows[i])}, run.json has ${JSON.stringify(s)}`);
+  });
   // Every departure from the paper's training is named in the header, with its value and the paper's.
   const departureRows = await page.$$eval('#departures table.departures tr', (trs) =>
     trs.slice(1).map((tr) => [...tr.querySelectorAll('td')].map((td) => td.textContent)));
