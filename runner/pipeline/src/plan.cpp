@@ -158,9 +158,7 @@ void missing_scenes(const Manifest& m, std::vector<std::string>& problems) {
   }
 }
 
-json scene_ref(const Manifest& m, const std::string& name) {
-  ScenesSettings scenes;
-  settings::read(m, "scenes", scenes_fields(), scenes);
+json scene_ref(const Manifest& m, const ScenesSettings& scenes, const std::string& name) {
   const fs::path rel = scene_file(scenes, name);
   const fs::path file = m.dir() / rel;
   if (!fs::is_regular_file(file)) throw ManifestError({no_scene_file(m, file)});
@@ -189,7 +187,8 @@ DrivenFile drive_demonstration(const json& ref, const fs::path& manifest_dir) {
   return d;
 }
 
-json demonstration_refs(const Manifest& m, const std::vector<std::string>& wanted, const std::string& key) {
+json demonstration_refs(const Manifest& m, const ScenesSettings& scenes, const std::vector<std::string>& wanted,
+                        const std::string& key) {
   json refs = json::array();
   const std::string index_key = settings::key_of("demos", demos_fields(), &DemosSettings::index);
   if (m.get<std::string>(index_key).empty()) return refs;
@@ -214,7 +213,7 @@ json demonstration_refs(const Manifest& m, const std::vector<std::string>& wante
       refs.push_back({{"file", fs::relative(file, m.dir()).lexically_normal().string()},
                       {"sha256", sha256_file(file)},
                       {"scenario", sc.name},
-                      {"scene", scene_ref(m, sc.scene)}});
+                      {"scene", scene_ref(m, scenes, sc.scene)}});
     }
   }
   return refs;
@@ -239,7 +238,7 @@ Planner::Planner(const Manifest& manifest, Graph& graph, const ControllerFocus* 
   for (const std::string& name : controllers) {
     if (std::find(fovs.begin(), fovs.end(), own_fov(name)) == fovs.end()) fovs.push_back(own_fov(name));
   }
-  for (const std::string& scene : scenes) scene_refs.push_back(scene_ref(m, scene));
+  for (const std::string& scene : scenes) scene_refs.push_back(scene_ref(m, s.scenes, scene));
 }
 
 const ControllerSettings& Planner::controller(const std::string& name) const { return s.controllers.at(name); }
@@ -310,7 +309,8 @@ void plan_stages(Planner& p) {
       if (stage.plan_per_camera) stage.plan_per_camera(p, fov);
     }
   }
-  p.demo_files = demonstration_refs(m, p.s.demos.use, settings::key_of("demos", demos_fields(), &DemosSettings::use));
+  p.demo_files = demonstration_refs(m, p.s.scenes, p.s.demos.use,
+                                    settings::key_of("demos", demos_fields(), &DemosSettings::use));
   // Every demonstration's scene must be one the run loads.
   for (const json& d : p.demo_files) {
     const std::string scene = d.at("scene").at("name").get<std::string>();

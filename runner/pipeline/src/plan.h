@@ -88,13 +88,14 @@ Graph plan_controller(const Manifest& manifest, const ControllerFocus& focus, st
 const std::vector<PipelineStage>& pipeline_stages();
 
 // A scene as a job parameter: {name, file (relative to the manifest), sha256}.
-nlohmann::json scene_ref(const Manifest& manifest, const std::string& name);
+nlohmann::json scene_ref(const Manifest& manifest, const ScenesSettings& scenes, const std::string& name);
 
 // The demonstration files of the named scenarios of demos.index (none named:
 // every scenario), each as {file, sha256, scenario, scene}, what demos and
 // eval jobs take; `key` is the manifest key that named them, for errors.
 // Empty when demos.index is.
-nlohmann::json demonstration_refs(const Manifest& manifest, const std::vector<std::string>& scenarios,
+nlohmann::json demonstration_refs(const Manifest& manifest, const ScenesSettings& scenes,
+                                  const std::vector<std::string>& scenarios,
                                   const std::string& key);
 
 // The file a job parameter names as {file, sha256} (relative to

@@ -441,8 +441,9 @@ Graph candidate_graph(const Manifest& m, const TuneSpec& spec, std::vector<std::
   ControllerFocus focus{spec.controller, json::array()};
   if (!spec.validation.empty()) {
     const std::string key = tune_key(&TuneSpec::validation);
-    focus.scenario_demos = demonstration_refs(m, spec.validation, key);
-    const std::vector<std::string>& scenes = PipelineSettings::read(m).scenes.use;
+    const PipelineSettings run = PipelineSettings::read(m);
+    focus.scenario_demos = demonstration_refs(m, run.scenes, spec.validation, key);
+    const std::vector<std::string>& scenes = run.scenes.use;
     for (const json& d : focus.scenario_demos) {
       const std::string scene = d.at("scene").at("name").get<std::string>();
       if (std::find(scenes.begin(), scenes.end(), scene) == scenes.end()) {

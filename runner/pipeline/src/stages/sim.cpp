@@ -276,7 +276,7 @@ void plan_sim(Planner& p, double fov) {
       job.stage = "sim";
       job.name = "sim/" + (fov == p.sim_fov ? "" : job_names::fov_tag(fov) + "/") + scene + "/mode" + std::to_string(mode);
       job.params = {{"seed", p.seed},
-                    {"scene", scene_ref(p.m, scene)},
+                    {"scene", scene_ref(p.m, p.s.scenes, scene)},
                     {"human_mode", mode},
                     {"episodes", sim.episodes},
                     {"max_steps", sim.max_steps},
