@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     for (const runner::DatasetFrame& frame : data.frames) {
       const std::vector<float> depth = runner::mm_to_depth(frame.depth_mm);
       learn::MatF x(vae->frame_size(), 1);
-      learn::normalize_depth(depth, kRange_m, std::span<float>(x.data(), size_t(x.size())));
+      learn::depth_input(vae->config(), depth, std::span<float>(x.data(), size_t(x.size())));
       const learn::MatF z = vae->encode(x);
       z_rows.emplace_back(z.data(), z.data() + z.size());
       std::vector<double> pool(40, 0.0);

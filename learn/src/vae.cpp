@@ -201,12 +201,21 @@ uint64_t BetaVae::state_hash() {
   return common::xxh64(rng, sizeof rng, opt_->hash(weight_hash()));
 }
 
-void normalize_depth(std::span<const float> depth_m, float range_m, std::span<float> out) {
-  if (out.size() != depth_m.size()) throw std::invalid_argument("normalize_depth: sizes differ");
+void depth_input(const VaeConfig& config, std::span<const float> depth_m, std::span<float> out) {
+  if (out.size() != depth_m.size()) throw std::invalid_argument("depth_input: sizes differ");
+  const float range_m = float(config.range_m), inv_near = float(1.0 / config.near_m);
+  const float inv_span = float(1.0 / (1.0 / config.near_m - 1.0 / config.range_m));
   for (size_t i = 0; i < depth_m.size(); ++i) {
     const float d = depth_m[i];
-    out[i] = std::isfinite(d) ? std::clamp(d / range_m, 0.0f, 1.0f) : 1.0f;
+    const float x = !config.inverse_depth ? d / range_m : d > 0.0f ? (inv_near - 1.0f / d) * inv_span : 0.0f;
+    out[i] = std::isfinite(d) ? std::clamp(x, 0.0f, 1.0f) : 1.0f;
   }
+}
+
+float depth_of_input(const VaeConfig& config, float x) {
+  if (!config.inverse_depth) return x * float(config.range_m);
+  const double inv = 1.0 / config.near_m - double(x) * (1.0 / config.near_m - 1.0 / config.range_m);
+  return float(1.0 / inv);
 }
 
 MatF add_dropout(const MatF& clean, double p, common::Rng& rng) {

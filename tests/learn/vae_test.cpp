@@ -124,11 +124,38 @@ TEST(BetaVae, GoldenWeightHash) {
   EXPECT_EQ(common::to_hex(h), "d4186ec1613b5438");
 }
 
-TEST(BetaVae, NormalizeDepth) {
+TEST(BetaVae, LinearDepthInput) {
   const std::vector<float> d{0.0f, 3.0f, 6.0f, 9.0f, std::numeric_limits<float>::quiet_NaN(), -1.0f};
   std::vector<float> out(d.size());
-  learn::normalize_depth(d, 6.0f, out);
+  learn::depth_input(learn::VaeConfig{}, d, out);
   EXPECT_EQ(out, (std::vector<float>{0.0f, 0.5f, 1.0f, 1.0f, 1.0f, 0.0f}));
+  EXPECT_FLOAT_EQ(learn::depth_of_input(learn::VaeConfig{}, 0.5f), 3.0f);
+}
+
+TEST(BetaVae, InverseDepthInputIsFinerNearTheCamera) {
+  learn::VaeConfig c;
+  c.inverse_depth = true;  // near_m 0.1, range_m 6
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<float> d{0.0f, 0.05f, 0.1f, 0.5f, 0.6f, 6.0f, 9.0f, nan, -1.0f};
+  std::vector<float> out(d.size());
+  learn::depth_input(c, d, out);
+  // Dropped (0), nearer than near_m and negative read as near; past the range and no return as far.
+  EXPECT_EQ(out[0], 0.0f);
+  EXPECT_EQ(out[1], 0.0f);
+  EXPECT_NEAR(out[2], 0.0f, 1e-6);
+  EXPECT_NEAR(out[5], 1.0f, 1e-6);
+  EXPECT_EQ(out[6], 1.0f);
+  EXPECT_EQ(out[7], 1.0f);
+  EXPECT_EQ(out[8], 0.0f);
+  // (1/0.1 - 1/0.5) / (1/0.1 - 1/6) = 8 / 9.8333
+  EXPECT_NEAR(out[3], 8.0 / (10.0 - 1.0 / 6.0), 1e-6);
+  // From 0.5 to 0.6 m the input moves twice as far as d / 6 m moves it.
+  EXPECT_NEAR((out[4] - out[3]) / (0.1 / 6.0), 2.03, 0.01);
+  for (float x : {0.0f, 0.3f, 0.8136f, 1.0f}) {
+    std::vector<float> back(1);
+    learn::depth_input(c, std::vector<float>{learn::depth_of_input(c, x)}, back);
+    EXPECT_NEAR(back[0], x, 1e-5) << x;
+  }
 }
 
 }  // namespace

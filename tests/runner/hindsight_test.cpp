@@ -45,7 +45,7 @@ runner::GoalWriter writer() {
 
 // The goal a relabelled state points at, back in the world frame.
 world2d::Vec2 goal_of(const std::vector<float>& state, const world2d::Pose2& pose) {
-  const double d = state[2] * kSpec.range_m, bearing = state[3] * std::numbers::pi + pose.yaw;
+  const double d = state[2] * kSpec.distance_scale_m, bearing = state[3] * std::numbers::pi + pose.yaw;
   return {pose.x + d * std::cos(bearing), pose.y + d * std::sin(bearing)};
 }
 

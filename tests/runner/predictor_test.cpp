@@ -186,3 +186,28 @@ TEST(StateBuilder, MemoryAppendsTheLaggedLatentAndTheLastCommand) {
   b.reset();
   for (size_t t = 0; t < obs.size(); ++t) EXPECT_EQ(b.next(obs[t], turning), memory_states[t]) << "step " << t;
 }
+
+// The state's latent is the VAE's encoding of the frame as that VAE takes depth
+// (its range and encoding), whatever the state's own distance scale.
+TEST(StateBuilder, EncodesTheFrameAsItsVaeWasTrained) {
+  for (const bool inverse : {false, true}) {
+    learn::VaeConfig vc;
+    vc.latent = 8;
+    vc.range_m = 3.0;
+    vc.inverse_depth = inverse;
+    learn::BetaVae vae(vc);
+    runner::StateSpec spec;
+    spec.latent = 8;
+    runner::StateBuilder builder(vae, spec);
+    runner::Observation obs;
+    obs.depth_m.resize(size_t(vae.frame_size()));
+    for (size_t i = 0; i < obs.depth_m.size(); ++i) obs.depth_m[i] = 0.2f + 5.0f * float(i % 97) / 97.0f;
+    obs.goal = {2.0, 0.1};
+    learn::MatF frame(vae.frame_size(), 1);
+    learn::depth_input(vc, obs.depth_m, std::span<float>(frame.data(), size_t(frame.size())));
+    const learn::MatF latent = vae.encode(frame);
+    const std::vector<float> s = builder.next(obs, world2d::Action{});
+    EXPECT_EQ(std::vector<float>(s.begin(), s.begin() + 8), std::vector<float>(latent.data(), latent.data() + 8))
+        << "inverse_depth " << inverse;
+  }
+}

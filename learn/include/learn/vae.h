@@ -3,7 +3,8 @@
 // against the clean frame, so it learns to filter the noise.
 //
 // Frames: one per column, height*width values in row-major pixel order
-// (index y*width + x, y = 0 the top row), depth / range_m clipped to [0, 1].
+// (index y*width + x, y = 0 the top row), each pixel's depth as the config's
+// depth input gives it (depth_input below): in [0, 1], 0 near, 1 at range_m.
 // Encoder (defaults, 128 x 80): conv k4 s2 -> 40x64, then k3 s2 -> 20x32,
 // k3 s2 -> 10x16, k3 s2 -> 5x8, k3 s1 -> 5x8, k3 s2 -> 3x4 (ReLU after each),
 // a linear head to (mu, logvar). Decoder: linear to 3x4 x channels[5], then
@@ -31,6 +32,14 @@ struct VaeConfig {
   std::array<int, 6> channels{16, 32, 32, 64, 64, 128};
   double lr = 1e-3;
   uint64_t seed = 1;  // initialization and the reparameterization noise
+  // The depth input: d / range_m (the paper's), or with inverse_depth
+  // (1/near_m - 1/d) / (1/near_m - 1/range_m), which spends the input's
+  // resolution near the camera (at 0.5 m, 2.4x that of d / range_m with
+  // near_m 0.1 and range_m 6). Not part of the checkpoint's shape record:
+  // whoever loads a VAE takes these from the settings it was trained with.
+  double range_m = 6.0;
+  bool inverse_depth = false;
+  double near_m = 0.1;
 };
 
 struct VaeTrainStats {
@@ -76,9 +85,11 @@ class BetaVae {
   MatF mu_, logvar_, dec_in_;
 };
 
-// Depth in metres -> network input in [0, 1] (values past range_m and
-// non-finite values become 1, i.e. "nothing within range").
-void normalize_depth(std::span<const float> depth_m, float range_m, std::span<float> out);
+// Depth in metres -> network input in [0, 1] as `config` encodes it (values
+// past range_m and non-finite values become 1, i.e. "nothing within range").
+void depth_input(const VaeConfig& config, std::span<const float> depth_m, std::span<float> out);
+// The depth in metres that an input value (a reconstruction's) stands for.
+float depth_of_input(const VaeConfig& config, float x);
 // Sensor dropout as in the paper's training: each pixel becomes 0 (no
 // return) with probability p.
 MatF add_dropout(const MatF& clean, double p, common::Rng& rng);

@@ -25,7 +25,7 @@ void predictor_input(const std::deque<std::vector<float>>& steps, int history, s
 
 void write_goal(const StateSpec& spec, const world2d::Polar& goal, std::span<float> state) {
   size_t i = size_t(spec.latent);
-  if (spec.goal_distance) state[i++] = float(goal.distance_m) / spec.range_m;
+  if (spec.goal_distance) state[i++] = float(goal.distance_m) / spec.distance_scale_m;
   state[i] = float(goal.bearing_rad) / float(std::numbers::pi);
 }
 
@@ -40,7 +40,7 @@ StateBuilder::StateBuilder(learn::BetaVae& vae, const StateSpec& spec, const lea
 
 std::vector<float> StateBuilder::next(const Observation& obs, const world2d::Action& last_action) {
   learn::MatF frame(vae_.frame_size(), 1);
-  learn::normalize_depth(obs.depth_m, spec_.range_m, std::span<float>(frame.data(), size_t(frame.size())));
+  learn::depth_input(vae_.config(), obs.depth_m, std::span<float>(frame.data(), size_t(frame.size())));
   const learn::MatF latent = vae_.encode(frame);
   std::vector<float> s(latent.data(), latent.data() + latent.size());
   s.resize(s.size() + (spec_.goal_distance ? 2 : 1));
@@ -48,7 +48,7 @@ std::vector<float> StateBuilder::next(const Observation& obs, const world2d::Act
   const float pi = float(std::numbers::pi);
   const bool seen = spec_.human_detection && obs.human.k_H == 1;
   s.push_back(seen ? 1.0f : 0.0f);
-  s.push_back((seen ? float(obs.human.d_H_m) : -1.0f) / spec_.range_m);
+  s.push_back((seen ? float(obs.human.d_H_m) : -1.0f) / spec_.distance_scale_m);
   s.push_back(seen ? float(obs.human.delta_alpha_H_rad) / pi : 0.0f);
   if (spec_.predicted_pose) append_predicted_pose(seen, obs, last_action, latent, s);
   if (spec_.memory_lag_steps > 0) append_memory(latent, last_action, s);
@@ -77,7 +77,7 @@ void StateBuilder::append_predicted_pose(bool seen, const Observation& obs, cons
   learn::MatF input(c.input_size(), 1);
   predictor_input(window_, c.history, std::span<float>(input.data(), size_t(input.size())));
   const learn::Prediction p = predictor_->predict(input);
-  s.push_back(p.pose(0, 0) / spec_.range_m);
+  s.push_back(p.pose(0, 0) / spec_.distance_scale_m);
   s.push_back(p.pose(1, 0) / pi);
 }
 

@@ -29,7 +29,9 @@ struct StateSpec {
   bool human_detection = true;  // false: VAE-HU at evaluation
   bool predicted_pose = false;  // true: S-LSTM (LSTM-HP)
   int memory_lag_steps = 0;     // > 0: l_{t-K} and a_{t-1} appended (not the paper's)
-  float range_m = 6.0f;
+  // d_G and d_H are divided by it (the paper's depth range); the depth frame
+  // goes in as its VAE encodes depth (learn::depth_input).
+  float distance_scale_m = 6.0f;
   int latent = 32;
   int dim() const {
     return latent + (goal_distance ? 5 : 4) + (predicted_pose ? 2 : 0) + (memory_lag_steps > 0 ? latent + 2 : 0);

@@ -88,9 +88,8 @@ struct DatactlSettings {  // datactl.*
 struct VaeSettings {  // vae.*
   int steps = 0;
   int batch = 32;
-  learn::VaeConfig config;  // lr, beta, latent
+  learn::VaeConfig config;  // lr, beta, latent, the depth input
   double dropout = 0.05;
-  double range_m = 6.0;
 };
 
 struct PredictorSettings {  // predictor.*

@@ -188,7 +188,7 @@ size_t add_windows(Windows& w, const std::vector<const DatasetFrame*>& frames, i
 
 // The windows: one per step that has a next step, each episode encoded by the VAE.
 Windows make_windows(const Episodes& episodes, learn::BetaVae& vae, const learn::PredictorConfig& config,
-                     float range_m, Progress& progress) {
+                     Progress& progress) {
   size_t n = 0;
   for (const auto& e : episodes.frames) n += e.size() - 1;
   Windows w;
@@ -205,7 +205,7 @@ Windows make_windows(const Episodes& episodes, learn::BetaVae& vae, const learn:
     std::vector<float> depth_m(static_cast<size_t>(pixels));
     for (size_t i = 0; i < frames.size(); ++i) {
       for (int q = 0; q < pixels; ++q) depth_m[size_t(q)] = float(frames[i]->depth_mm[size_t(q)]) * 0.001f;
-      learn::normalize_depth(depth_m, range_m, std::span<float>(depth.col(long(i)).data(), size_t(pixels)));
+      learn::depth_input(vae.config(), depth_m, std::span<float>(depth.col(long(i)).data(), size_t(pixels)));
     }
     col = add_windows(w, frames, int(k), vae.encode(depth), config, col);
     progress.update(int64_t(k + 1));
@@ -310,14 +310,13 @@ void run_predictor_stage(StageContext& ctx) {
   const PredictorSettings ps = predictor_settings_from_params(ctx.job.params);
   const fs::path vae_dir = ctx.input_of("vae");
   std::unique_ptr<learn::BetaVae> vae = load_vae(vae_dir);
-  const float range_m = float(json::parse(read_file(vae_dir / "meta.json")).at("params").at("range_m").get<double>());
   if (vae->config().latent != ps.config.latent) {
     throw std::runtime_error(vae_dir.string() + ": the VAE's latent size " + std::to_string(vae->config().latent) +
                              " is not the predictor's " + std::to_string(ps.config.latent));
   }
   Episodes episodes;
   read_episodes(ctx, episodes);
-  const Windows w = make_windows(episodes, *vae, ps.config, range_m, ctx.progress);
+  const Windows w = make_windows(episodes, *vae, ps.config, ctx.progress);
   const Split split = split_windows(w, episodes.frames.size(), ps.validation, ps.config.seed);
   const learn::PredictorBatch val_batch = gather(w, split.val);
   learn::Predictor predictor(ps.config);

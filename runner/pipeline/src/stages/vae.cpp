@@ -22,15 +22,16 @@ using nlohmann::json;
 
 namespace {
 
-// Frames as network columns, depth normalized by the range.
-learn::MatF columns(const std::vector<const DatasetFrame*>& frames, size_t begin, size_t end, int pixels,
-                    float range_m) {
+// Frames as network columns, as the VAE's depth input.
+learn::MatF columns(const std::vector<const DatasetFrame*>& frames, size_t begin, size_t end,
+                    const learn::VaeConfig& config) {
+  const int pixels = config.width * config.height;
   learn::MatF m(pixels, int(end - begin));
   std::vector<float> depth(static_cast<size_t>(pixels));
   for (size_t i = begin; i < end; ++i) {
     const auto& mm = frames[i]->depth_mm;
     for (int p = 0; p < pixels; ++p) depth[size_t(p)] = float(mm[size_t(p)]) * 0.001f;
-    learn::normalize_depth(depth, range_m, std::span<float>(m.col(int(i - begin)).data(), size_t(pixels)));
+    learn::depth_input(config, depth, std::span<float>(m.col(int(i - begin)).data(), size_t(pixels)));
   }
   return m;
 }
@@ -46,26 +47,31 @@ const settings::Fields<VaeSettings>& vae_fields() {
       field("beta", &V::config, &C::beta, "weight of the KL term (paper Table I: 3)", 0.0, 100.0),
       field("latent", &V::config, &C::latent, "latent size (paper: 32)", 1, 1024),
       field("dropout", &V::dropout, "pixel dropout of the noisy training input (paper: 5 %)", 0.0, 1.0),
-      field("range_m", &V::range_m, "depth normalization range (paper: 6 m)", 0.1, 100.0),
+      field("range_m", &V::config, &C::range_m, "depth normalization range (paper: 6 m)", 0.1, 100.0),
+      field("inverse_depth", &V::config, &C::inverse_depth,
+            "depth input (1/near_m - 1/d) / (1/near_m - 1/range_m), finer near the camera (default: d / range_m)")
+          .omitted_at_default(),
+      field("near_m", &V::config, &C::near_m, "depth that the inverse depth input reads as 0", 0.01, 10.0)
+          .omitted_at_default(),
   };
   return f;
 }
 
 // What a person checks: clean, noisy and reconstructed frames, one row each.
 void write_reconstruction(const fs::path& file, learn::BetaVae& vae, const learn::MatF& clean,
-                          const learn::MatF& noisy, float range_m) {
+                          const learn::MatF& noisy) {
+  const learn::VaeConfig& config = vae.config();
   const int shown = std::min(6, int(clean.cols())), pixels = vae.frame_size();
   const learn::MatF recon = vae.reconstruct(noisy.leftCols(shown));
   std::vector<std::vector<float>> tiles;
   for (const learn::MatF* m : {&clean, &noisy, &recon}) {
     for (int c = 0; c < shown; ++c) {
       std::vector<float> t(static_cast<size_t>(pixels));
-      for (int i = 0; i < pixels; ++i) t[size_t(i)] = (*m)(i, c) * range_m;
+      for (int i = 0; i < pixels; ++i) t[size_t(i)] = learn::depth_of_input(config, (*m)(i, c));
       tiles.push_back(std::move(t));
     }
   }
-  const learn::VaeConfig& config = vae.config();
-  write_file_atomic(file, encode_png(depth_mosaic(tiles, config.width, config.height, range_m, shown)));
+  write_file_atomic(file, encode_png(depth_mosaic(tiles, config.width, config.height, float(config.range_m), shown)));
 }
 
 // A vae job's settings from its parameters (the vae.* keys and the seed).
@@ -93,7 +99,6 @@ void run_vae_stage(StageContext& ctx) {
   const learn::VaeConfig& config = v.config;
   const int steps = v.steps, batch = v.batch;
   const double dropout = v.dropout;
-  const float range_m = float(v.range_m);
 
   // Every input dataset, in input-name order.
   std::vector<Dataset> sets;
@@ -119,9 +124,8 @@ void run_vae_stage(StageContext& ctx) {
   std::vector<const DatasetFrame*> train(frames.begin() + long(holdout), frames.end());
 
   learn::BetaVae vae(config);
-  const int pixels = vae.frame_size();
   common::Rng batch_rng(config.seed, "vae/batches"), noise_rng(config.seed, "vae/dropout");
-  const learn::MatF val_clean = columns(val, 0, std::min<size_t>(val.size(), 256), pixels, range_m);
+  const learn::MatF val_clean = columns(val, 0, std::min<size_t>(val.size(), 256), config);
   const learn::MatF val_noisy = learn::add_dropout(val_clean, dropout, noise_rng);
 
   std::string csv = "step,loss,reconstruction,kl,val_loss\n";
@@ -132,7 +136,7 @@ void run_vae_stage(StageContext& ctx) {
   learn::VaeTrainStats last;
   for (int step = 1; step <= steps; ++step) {
     for (auto& f : picked) f = train[batch_rng.below(train.size())];
-    const learn::MatF clean = columns(picked, 0, picked.size(), pixels, range_m);
+    const learn::MatF clean = columns(picked, 0, picked.size(), config);
     const learn::MatF noisy = learn::add_dropout(clean, dropout, noise_rng);
     last = vae.train_step(noisy, clean);
     const bool report = step % 50 == 0 || step == steps;
@@ -152,7 +156,7 @@ void run_vae_stage(StageContext& ctx) {
   vae.save(ctx.out_dir / "vae.ckpt");
   write_file_atomic(ctx.out_dir / "training.csv", csv);
 
-  write_reconstruction(ctx.out_dir / "reconstruction.png", vae, val_clean, val_noisy, range_m);
+  write_reconstruction(ctx.out_dir / "reconstruction.png", vae, val_clean, val_noisy);
   const learn::VaeTrainStats val_stats = vae.evaluate(val_noisy, val_clean);
   // How much the VAE filters the noise: reconstruction error against the
   // clean frame, versus the noisy frame's own error.
