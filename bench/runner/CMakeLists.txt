@@ -8,3 +8,6 @@ target_compile_definitions(datactl_bench PRIVATE PERNAV_SOURCE_DIR="${PROJECT_SO
 
 add_executable(latent_probe latent_probe.cpp)
 target_link_libraries(latent_probe PRIVATE pernav::runner_core)
+
+add_executable(critic_probe critic_probe.cpp)
+target_link_libraries(critic_probe PRIVATE pernav::runner_core)

@@ -1,0 +1,197 @@
+// Issue 14's critic probe: does a trained controller's critic see its
+// collisions coming? Drives the train job's final policy (no exploration
+// noise) on fresh seeded episodes of its own scenes and human modes 1-4 (the
+// stream "critic-probe/...", neither the validation's nor the evaluation's),
+// and records Q1(s, pi(s)) at every step. For episodes that end in a
+// furniture or wall collision and for those that reach the goal it prints
+// the mean Q at k steps before the end, and how well Q at that step tells the
+// two apart (AUC: 0.5 blind, 1 always lower before a collision). A critic
+// that foresees a collision k steps ahead has Q near -5 gamma^k there, as
+// against +5 gamma^k before a goal (the training reward, paper Sec. III-D).
+// Then whether the state holds what the critic would need: a ridge
+// regression (linear and squared terms) from (state, action) to "a wall or
+// furniture collision within kWithin steps", fit on even episodes, scored by
+// AUC on odd ones against every step of the successful episodes, beside the
+// AUC of -Q on the same steps. A probe far above the critic: the state holds
+// the danger and the critic has not learned it; both low: the state lacks it.
+//   critic_probe MANIFEST_DIR TRAIN_ARTIFACT_DIR VAE_ARTIFACT_DIR [PREDICTOR_ARTIFACT_DIR] [--episodes N]
+// N per scene and human mode (default 25). MANIFEST_DIR: the folder the run's
+// manifest is in (the scene files are named relative to it).
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "common/hash.h"
+#include "common/rng.h"
+#include "engine/graph.h"
+#include "nav.h"
+#include "validation.h"
+
+namespace {
+
+constexpr int kStepsBefore[] = {1, 3, 5, 10, 20};
+constexpr int kWithin = 3;
+
+struct Step {
+  std::vector<double> features;  // state, action, and their squares
+  double q = 0;
+  bool danger = false;  // a wall or furniture collision within kWithin steps
+  bool odd = false;     // the episode's half: fit on even, test on odd
+};
+
+// P(a random collision episode's Q < a random success episode's Q), ties half.
+double auc(const std::vector<double>& lower, const std::vector<double>& higher) {
+  double wins = 0;
+  for (double a : lower)
+    for (double b : higher) wins += a < b ? 1.0 : a == b ? 0.5 : 0.0;
+  return wins / (double(lower.size()) * double(higher.size()));
+}
+
+// Ridge regression of danger on the features of the even episodes' steps;
+// returns its scores on the odd ones.
+std::vector<double> ridge_scores(const std::vector<Step>& steps) {
+  const size_t dim = steps.front().features.size() + 1;
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(long(dim), long(dim));
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(long(dim));
+  size_t n = 0;
+  for (const Step& s : steps) {
+    if (s.odd) continue;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(long(dim));
+    for (size_t i = 0; i + 1 < dim; ++i) x(long(i)) = s.features[i];
+    x(long(dim) - 1) = 1.0;
+    gram += x * x.transpose();
+    rhs += x * (s.danger ? 1.0 : 0.0);
+    ++n;
+  }
+  gram += 1e-3 * double(n) * Eigen::MatrixXd::Identity(long(dim), long(dim));
+  const Eigen::VectorXd w = gram.ldlt().solve(rhs);
+  std::vector<double> scores;
+  for (const Step& s : steps) {
+    if (!s.odd) continue;
+    double y = w(long(dim) - 1);
+    for (size_t i = 0; i + 1 < dim; ++i) y += w(long(i)) * s.features[i];
+    scores.push_back(y);
+  }
+  return scores;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? NAN : s / double(v.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args;
+  int per_scene_mode = 25;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--episodes") == 0 && i + 1 < argc) per_scene_mode = std::atoi(argv[++i]);
+    else args.emplace_back(argv[i]);
+  }
+  if (args.size() < 3 || args.size() > 4 || per_scene_mode < 1) {
+    std::fprintf(stderr,
+                 "usage: critic_probe MANIFEST_DIR TRAIN_ARTIFACT_DIR VAE_ARTIFACT_DIR [PREDICTOR_ARTIFACT_DIR] "
+                 "[--episodes N]\n");
+    return 2;
+  }
+  namespace fs = std::filesystem;
+  const fs::path train_dir = args[1];
+  const nlohmann::json params = nlohmann::json::parse(runner::read_file(train_dir / "meta.json")).at("params");
+  runner::TrainSpec spec = runner::train_spec_from_params(params, args[0]);
+  auto vae = runner::load_vae(args[2]);
+  const auto predictor = args.size() == 4 ? runner::load_predictor(args[3]) : nullptr;
+  if (spec.nav.state.predicted_pose && !predictor) {
+    std::fprintf(stderr, "critic_probe: %s is an S-LSTM controller: give its predictor artifact\n", args[1].c_str());
+    return 2;
+  }
+  runner::StateBuilder states(*vae, spec.nav.state, predictor.get());
+  learn::Td3Agent agent(spec.td3);
+  agent.load(train_dir / "agent.ckpt");
+  const auto cameras = runner::make_cameras(spec.nav);
+
+  std::vector<float> action;
+  std::vector<double> q;  // Q1(s, pi(s)) per step of the current episode
+  std::vector<std::vector<double>> features;  // per step of the current episode
+  const runner::Controller policy = [&](const world2d::Episode& e, const runner::Observation& obs) {
+    const bool start = e.step_index() == 0;
+    if (start) states.reset();
+    const world2d::Action previous = start ? world2d::Action{} : world2d::from_normalized(action[0], action[1]);
+    const std::vector<float> s = states.next(obs, previous);
+    action = agent.act(s, nullptr);
+    const learn::MatF sm = Eigen::Map<const learn::MatF>(s.data(), long(s.size()), 1);
+    const learn::MatF am = Eigen::Map<const learn::MatF>(action.data(), long(action.size()), 1);
+    q.push_back(double(agent.q_values(sm, am).first(0, 0)));
+    std::vector<double> f(s.begin(), s.end());
+    f.insert(f.end(), action.begin(), action.end());
+    for (size_t i = 0, n = f.size(); i < n; ++i) f.push_back(f[i] * f[i]);
+    features.push_back(std::move(f));
+    return world2d::from_normalized(action[0], action[1]);
+  };
+
+  // Q at k steps before the end, per outcome ("collision": walls and furniture; the human apart).
+  std::map<std::string, std::map<int, std::vector<double>>> q_before;
+  std::map<std::string, std::vector<double>> q_start;
+  std::map<std::string, int> outcomes;
+  std::vector<Step> probe_steps;  // collision and success episodes' steps
+  world2d::Episode world;
+  const uint64_t seed = spec.validation.seed;
+  for (size_t sc = 0; sc < spec.nav.scenes.size(); ++sc) {
+    for (int mode : {1, 2, 3, 4}) {
+      const std::string purpose = "critic-probe/" + spec.nav.scenes[sc].name + "/mode" + std::to_string(mode);
+      for (int i = 0; i < per_scene_mode; ++i) {
+        runner::PlannedEpisode pe;
+        pe.scene = int(sc);
+        pe.human_mode = mode;
+        pe.key = common::stream_key(seed, purpose, uint64_t(i));
+        q.clear();
+        features.clear();
+        const runner::EpisodeRecord r = runner::rollout(world, *cameras[sc], spec.nav.scenes[sc], i, pe.key,
+                                                        runner::episode_spec(spec.nav, pe), policy);
+        const std::string kind = r.outcome == world2d::Termination::goal      ? "success"
+                           : r.outcome == world2d::Termination::timeout ? "timeout"
+                           : r.collided_with.kind == world2d::CollisionKind::human ? "human collision"
+                                                                                       : "collision";
+        ++outcomes[kind];
+        if (kind == "collision" || kind == "success") {
+          for (size_t t = 0; t < q.size(); ++t) {
+            const bool danger = kind == "collision" && t + kWithin >= q.size();
+            if (kind == "collision" && !danger) continue;  // neither safe nor imminent: left out
+            probe_steps.push_back({std::move(features[t]), q[t], danger, i % 2 == 1});
+          }
+        }
+        q_start[kind].push_back(q.front());
+        for (int k : kStepsBefore) {
+          if (int(q.size()) >= k) q_before[kind][k].push_back(q[q.size() - size_t(k)]);
+        }
+      }
+    }
+  }
+  std::printf("critic_probe %s (%s): %d episodes per scene and mode 1-4\n", train_dir.string().c_str(),
+              spec.nav.controller.c_str(), per_scene_mode);
+  for (const auto& [kind, n] : outcomes) std::printf("  %-16s %5d episodes, mean Q at the start %+.2f\n", kind.c_str(), n, mean(q_start[kind]));
+  std::printf("  mean Q1(s, pi(s)) k steps before the end (collision: walls and furniture)\n");
+  std::printf("  %-6s %-12s %-12s %-12s %s\n", "k", "collision", "success", "timeout", "AUC collision < success");
+  for (int k : kStepsBefore) {
+    std::printf("  %-6d %+-12.2f %+-12.2f %+-12.2f %.2f\n", k, mean(q_before["collision"][k]), mean(q_before["success"][k]),
+                mean(q_before["timeout"][k]), auc(q_before["collision"][k], q_before["success"][k]));
+  }
+  std::vector<double> probe_danger, probe_safe, q_danger, q_safe;
+  const std::vector<double> scores = ridge_scores(probe_steps);
+  size_t j = 0;
+  for (const Step& s : probe_steps) {
+    if (!s.odd) continue;
+    (s.danger ? probe_danger : probe_safe).push_back(-scores[j++]);
+    (s.danger ? q_danger : q_safe).push_back(s.q);
+  }
+  std::printf("  the last %d steps before a wall or furniture collision against every step of a successful episode\n"
+              "  (odd episodes: %zu and %zu steps): AUC of the critic's Q %.2f, of a ridge probe on (state, action) %.2f\n",
+              kWithin, q_danger.size(), q_safe.size(), auc(q_danger, q_safe), auc(probe_danger, probe_safe));
+  return 0;
+}
