@@ -14,6 +14,9 @@
 // AUC on odd ones against every step of the successful episodes, beside the
 // AUC of -Q on the same steps. A probe far above the critic: the state holds
 // the danger and the critic has not learned it; both low: the state lacks it.
+// The same probe from the clean frame itself (the nearest depth of the
+// horizon rows in 16 column sectors, with the goal and the action) says how
+// much of the danger a perfect encoding of the one frame could give.
 //   critic_probe MANIFEST_DIR TRAIN_ARTIFACT_DIR VAE_ARTIFACT_DIR [PREDICTOR_ARTIFACT_DIR] [--episodes N]
 // N per scene and human mode (default 25). MANIFEST_DIR: the folder the run's
 // manifest is in (the scene files are named relative to it).
@@ -37,8 +40,11 @@ namespace {
 constexpr int kStepsBefore[] = {1, 3, 5, 10, 20};
 constexpr int kWithin = 3;
 
+constexpr int kSectors = 16;
+
 struct Step {
-  std::vector<double> features;  // state, action, and their squares
+  std::vector<double> state;  // state, action, and their squares
+  std::vector<double> frame;  // the frame's sector depths, goal, action, and their squares
   double q = 0;
   bool danger = false;  // a wall or furniture collision within kWithin steps
   bool odd = false;     // the episode's half: fit on even, test on odd
@@ -54,15 +60,15 @@ double auc(const std::vector<double>& lower, const std::vector<double>& higher) 
 
 // Ridge regression of danger on the features of the even episodes' steps;
 // returns its scores on the odd ones.
-std::vector<double> ridge_scores(const std::vector<Step>& steps) {
-  const size_t dim = steps.front().features.size() + 1;
+std::vector<double> ridge_scores(const std::vector<Step>& steps, std::vector<double> Step::*features) {
+  const size_t dim = (steps.front().*features).size() + 1;
   Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(long(dim), long(dim));
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(long(dim));
   size_t n = 0;
   for (const Step& s : steps) {
     if (s.odd) continue;
     Eigen::VectorXd x = Eigen::VectorXd::Zero(long(dim));
-    for (size_t i = 0; i + 1 < dim; ++i) x(long(i)) = s.features[i];
+    for (size_t i = 0; i + 1 < dim; ++i) x(long(i)) = (s.*features)[i];
     x(long(dim) - 1) = 1.0;
     gram += x * x.transpose();
     rhs += x * (s.danger ? 1.0 : 0.0);
@@ -74,10 +80,26 @@ std::vector<double> ridge_scores(const std::vector<Step>& steps) {
   for (const Step& s : steps) {
     if (!s.odd) continue;
     double y = w(long(dim) - 1);
-    for (size_t i = 0; i + 1 < dim; ++i) y += w(long(i)) * s.features[i];
+    for (size_t i = 0; i + 1 < dim; ++i) y += w(long(i)) * (s.*features)[i];
     scores.push_back(y);
   }
   return scores;
+}
+
+std::vector<double> with_squares(std::vector<double> f) {
+  for (size_t i = 0, n = f.size(); i < n; ++i) f.push_back(f[i] * f[i]);
+  return f;
+}
+
+// The nearest depth (clipped to 6 m) of the two horizon rows in each column sector.
+std::vector<double> sector_depths(const std::vector<float>& depth_m, int width, int height) {
+  std::vector<double> near(kSectors, 6.0);
+  for (int r = height / 2 - 1; r <= height / 2; ++r)
+    for (int c = 0; c < width; ++c) {
+      const float d = depth_m[size_t(r * width + c)];
+      if (std::isfinite(d)) near[size_t(c * kSectors / width)] = std::min(near[size_t(c * kSectors / width)], double(d));
+    }
+  return near;
 }
 
 double mean(const std::vector<double>& v) {
@@ -118,7 +140,7 @@ int main(int argc, char** argv) {
 
   std::vector<float> action;
   std::vector<double> q;  // Q1(s, pi(s)) per step of the current episode
-  std::vector<std::vector<double>> features;  // per step of the current episode
+  std::vector<Step> steps;  // of the current episode
   const runner::Controller policy = [&](const world2d::Episode& e, const runner::Observation& obs) {
     const bool start = e.step_index() == 0;
     if (start) states.reset();
@@ -128,10 +150,14 @@ int main(int argc, char** argv) {
     const learn::MatF sm = Eigen::Map<const learn::MatF>(s.data(), long(s.size()), 1);
     const learn::MatF am = Eigen::Map<const learn::MatF>(action.data(), long(action.size()), 1);
     q.push_back(double(agent.q_values(sm, am).first(0, 0)));
-    std::vector<double> f(s.begin(), s.end());
-    f.insert(f.end(), action.begin(), action.end());
-    for (size_t i = 0, n = f.size(); i < n; ++i) f.push_back(f[i] * f[i]);
-    features.push_back(std::move(f));
+    Step& step = steps.emplace_back();
+    step.q = q.back();
+    step.state.assign(s.begin(), s.end());
+    step.state.insert(step.state.end(), action.begin(), action.end());
+    step.state = with_squares(std::move(step.state));
+    step.frame = sector_depths(obs.depth_m, vae->config().width, vae->config().height);
+    step.frame.insert(step.frame.end(), {obs.goal.distance_m, obs.goal.bearing_rad, action[0], action[1]});
+    step.frame = with_squares(std::move(step.frame));
     return world2d::from_normalized(action[0], action[1]);
   };
 
@@ -151,7 +177,7 @@ int main(int argc, char** argv) {
         pe.human_mode = mode;
         pe.key = common::stream_key(seed, purpose, uint64_t(i));
         q.clear();
-        features.clear();
+        steps.clear();
         const runner::EpisodeRecord r = runner::rollout(world, *cameras[sc], spec.nav.scenes[sc], i, pe.key,
                                                         runner::episode_spec(spec.nav, pe), policy);
         const std::string kind = r.outcome == world2d::Termination::goal      ? "success"
@@ -163,7 +189,9 @@ int main(int argc, char** argv) {
           for (size_t t = 0; t < q.size(); ++t) {
             const bool danger = kind == "collision" && t + kWithin >= q.size();
             if (kind == "collision" && !danger) continue;  // neither safe nor imminent: left out
-            probe_steps.push_back({std::move(features[t]), q[t], danger, i % 2 == 1});
+            steps[t].danger = danger;
+            steps[t].odd = i % 2 == 1;
+            probe_steps.push_back(std::move(steps[t]));
           }
         }
         q_start[kind].push_back(q.front());
@@ -182,16 +210,21 @@ int main(int argc, char** argv) {
     std::printf("  %-6d %+-12.2f %+-12.2f %+-12.2f %.2f\n", k, mean(q_before["collision"][k]), mean(q_before["success"][k]),
                 mean(q_before["timeout"][k]), auc(q_before["collision"][k], q_before["success"][k]));
   }
-  std::vector<double> probe_danger, probe_safe, q_danger, q_safe;
-  const std::vector<double> scores = ridge_scores(probe_steps);
+  // Each score, negated, so that lower means "a collision is near" as with Q.
+  std::vector<double> state_danger, state_safe, frame_danger, frame_safe, q_danger, q_safe;
+  const std::vector<double> state_scores = ridge_scores(probe_steps, &Step::state);
+  const std::vector<double> frame_scores = ridge_scores(probe_steps, &Step::frame);
   size_t j = 0;
   for (const Step& s : probe_steps) {
     if (!s.odd) continue;
-    (s.danger ? probe_danger : probe_safe).push_back(-scores[j++]);
+    (s.danger ? state_danger : state_safe).push_back(-state_scores[j]);
+    (s.danger ? frame_danger : frame_safe).push_back(-frame_scores[j++]);
     (s.danger ? q_danger : q_safe).push_back(s.q);
   }
   std::printf("  the last %d steps before a wall or furniture collision against every step of a successful episode\n"
-              "  (odd episodes: %zu and %zu steps): AUC of the critic's Q %.2f, of a ridge probe on (state, action) %.2f\n",
-              kWithin, q_danger.size(), q_safe.size(), auc(q_danger, q_safe), auc(probe_danger, probe_safe));
+              "  (odd episodes: %zu and %zu steps), AUC of: the critic's Q %.2f, a ridge probe on (state, action) %.2f,\n"
+              "  on (the frame's nearest depth in %d sectors, goal, action) %.2f\n",
+              kWithin, q_danger.size(), q_safe.size(), auc(q_danger, q_safe), auc(state_danger, state_safe), kSectors,
+              auc(frame_danger, frame_safe));
   return 0;
 }
