@@ -108,6 +108,116 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? NAN : s / double(v.size());
 }
 
+// What the probe gathers over its episodes.
+struct Findings {
+  std::map<std::string, std::map<int, std::vector<double>>> q_before;  // per outcome and k
+  std::map<std::string, std::vector<double>> q_start;
+  std::map<std::string, int> outcomes;
+  std::vector<Step> probe_steps;  // collision and success episodes' steps
+};
+
+// A train job's final policy with its critic, driven on the probe's episodes.
+struct Probe {
+  runner::TrainSpec spec;
+  std::unique_ptr<learn::BetaVae> vae;
+  std::unique_ptr<learn::Predictor> predictor;
+  std::unique_ptr<runner::StateBuilder> states;
+  std::unique_ptr<learn::Td3Agent> agent;
+  std::vector<std::unique_ptr<raycast::DepthCamera>> cameras;
+  std::vector<float> action;
+  std::vector<Step> steps;  // of the current episode
+
+  // The policy's command for an observation, recording Q1(s, pi(s)) and the probes' features.
+  world2d::Action act(const world2d::Episode& e, const runner::Observation& obs) {
+    const bool start = e.step_index() == 0;
+    if (start) states->reset();
+    const world2d::Action previous = start ? world2d::Action{} : world2d::from_normalized(action[0], action[1]);
+    const std::vector<float> s = states->next(obs, previous);
+    action = agent->act(s, nullptr);
+    const learn::MatF sm = Eigen::Map<const learn::MatF>(s.data(), long(s.size()), 1);
+    const learn::MatF am = Eigen::Map<const learn::MatF>(action.data(), long(action.size()), 1);
+    Step& step = steps.emplace_back();
+    step.q = double(agent->q_values(sm, am).first(0, 0));
+    step.state.assign(s.begin(), s.end());
+    step.state.insert(step.state.end(), action.begin(), action.end());
+    step.state = with_squares(std::move(step.state));
+    step.frame = sector_depths(obs.depth_m, vae->config().width, vae->config().height);
+    step.frame.insert(step.frame.end(), {obs.goal.distance_m, obs.goal.bearing_rad, action[0], action[1]});
+    step.frame = with_squares(std::move(step.frame));
+    return world2d::from_normalized(action[0], action[1]);
+  }
+};
+
+std::string outcome_kind(const runner::EpisodeRecord& r) {
+  if (r.outcome == world2d::Termination::goal) return "success";
+  if (r.outcome == world2d::Termination::timeout) return "timeout";
+  return r.collided_with.kind == world2d::CollisionKind::human ? "human collision" : "collision";
+}
+
+// Episode i of a scene and mode, added to what the probe found.
+void probe_episode(Probe& probe, size_t scene, int mode, int i, Findings& found) {
+  runner::PlannedEpisode pe;
+  pe.scene = int(scene);
+  pe.human_mode = mode;
+  const std::string purpose = "critic-probe/" + probe.spec.nav.scenes[scene].name + "/mode" + std::to_string(mode);
+  pe.key = common::stream_key(probe.spec.validation.seed, purpose, uint64_t(i));
+  probe.steps.clear();
+  world2d::Episode world;
+  const runner::EpisodeRecord r =
+      runner::rollout(world, *probe.cameras[scene], probe.spec.nav.scenes[scene], i, pe.key,
+                      runner::episode_spec(probe.spec.nav, pe),
+                      [&](const world2d::Episode& e, const runner::Observation& obs) { return probe.act(e, obs); });
+  const std::string kind = outcome_kind(r);
+  std::vector<Step>& steps = probe.steps;
+  ++found.outcomes[kind];
+  found.q_start[kind].push_back(steps.front().q);
+  for (int k : kStepsBefore) {
+    if (int(steps.size()) >= k) found.q_before[kind][k].push_back(steps[steps.size() - size_t(k)].q);
+  }
+  if (kind != "collision" && kind != "success") return;
+  for (size_t t = 0; t < steps.size(); ++t) {
+    const bool danger = kind == "collision" && t + kWithin >= steps.size();
+    if (kind == "collision" && !danger) continue;  // neither safe nor imminent: left out
+    steps[t].danger = danger;
+    steps[t].odd = i % 2 == 1;
+    found.probe_steps.push_back(std::move(steps[t]));
+  }
+}
+
+void print_findings(const Findings& f) {
+  const auto at = [&](const std::string& kind, int k) {
+    const auto o = f.q_before.find(kind);
+    if (o == f.q_before.end()) return std::vector<double>{};
+    const auto v = o->second.find(k);
+    return v == o->second.end() ? std::vector<double>{} : v->second;
+  };
+  for (const auto& [kind, n] : f.outcomes) {
+    std::printf("  %-16s %5d episodes, mean Q at the start %+.2f\n", kind.c_str(), n, mean(f.q_start.at(kind)));
+  }
+  std::printf("  mean Q1(s, pi(s)) k steps before the end (collision: walls and furniture)\n");
+  std::printf("  %-6s %-12s %-12s %-12s %s\n", "k", "collision", "success", "timeout", "AUC collision < success");
+  for (int k : kStepsBefore) {
+    std::printf("  %-6d %+-12.2f %+-12.2f %+-12.2f %.2f\n", k, mean(at("collision", k)), mean(at("success", k)),
+                mean(at("timeout", k)), auc(at("collision", k), at("success", k)));
+  }
+  // Each score, negated, so that lower means "a collision is near" as with Q.
+  std::vector<double> state_danger, state_safe, frame_danger, frame_safe, q_danger, q_safe;
+  const std::vector<double> state_scores = ridge_scores(f.probe_steps, &Step::state);
+  const std::vector<double> frame_scores = ridge_scores(f.probe_steps, &Step::frame);
+  size_t j = 0;
+  for (const Step& s : f.probe_steps) {
+    if (!s.odd) continue;
+    (s.danger ? state_danger : state_safe).push_back(-state_scores[j]);
+    (s.danger ? frame_danger : frame_safe).push_back(-frame_scores[j++]);
+    (s.danger ? q_danger : q_safe).push_back(s.q);
+  }
+  std::printf("  the last %d steps before a wall or furniture collision against every step of a successful episode\n"
+              "  (odd episodes: %zu and %zu steps), AUC of: the critic's Q %.2f, a ridge probe on (state, action) %.2f,\n"
+              "  on (the frame's nearest depth in %d sectors, goal, action) %.2f\n",
+              kWithin, q_danger.size(), q_safe.size(), auc(q_danger, q_safe), auc(state_danger, state_safe), kSectors,
+              auc(frame_danger, frame_safe));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,108 +233,27 @@ int main(int argc, char** argv) {
                  "[--episodes N]\n");
     return 2;
   }
-  namespace fs = std::filesystem;
-  const fs::path train_dir = args[1];
+  const std::filesystem::path train_dir = args[1];
+  Probe probe;
   const nlohmann::json params = nlohmann::json::parse(runner::read_file(train_dir / "meta.json")).at("params");
-  runner::TrainSpec spec = runner::train_spec_from_params(params, args[0]);
-  auto vae = runner::load_vae(args[2]);
-  const auto predictor = args.size() == 4 ? runner::load_predictor(args[3]) : nullptr;
-  if (spec.nav.state.predicted_pose && !predictor) {
+  probe.spec = runner::train_spec_from_params(params, args[0]);
+  probe.vae = runner::load_vae(args[2]);
+  if (args.size() == 4) probe.predictor = runner::load_predictor(args[3]);
+  if (probe.spec.nav.state.predicted_pose && !probe.predictor) {
     std::fprintf(stderr, "critic_probe: %s is an S-LSTM controller: give its predictor artifact\n", args[1].c_str());
     return 2;
   }
-  runner::StateBuilder states(*vae, spec.nav.state, predictor.get());
-  learn::Td3Agent agent(spec.td3);
-  agent.load(train_dir / "agent.ckpt");
-  const auto cameras = runner::make_cameras(spec.nav);
+  probe.states = std::make_unique<runner::StateBuilder>(*probe.vae, probe.spec.nav.state, probe.predictor.get());
+  probe.agent = std::make_unique<learn::Td3Agent>(probe.spec.td3);
+  probe.agent->load(train_dir / "agent.ckpt");
+  probe.cameras = runner::make_cameras(probe.spec.nav);
 
-  std::vector<float> action;
-  std::vector<double> q;  // Q1(s, pi(s)) per step of the current episode
-  std::vector<Step> steps;  // of the current episode
-  const runner::Controller policy = [&](const world2d::Episode& e, const runner::Observation& obs) {
-    const bool start = e.step_index() == 0;
-    if (start) states.reset();
-    const world2d::Action previous = start ? world2d::Action{} : world2d::from_normalized(action[0], action[1]);
-    const std::vector<float> s = states.next(obs, previous);
-    action = agent.act(s, nullptr);
-    const learn::MatF sm = Eigen::Map<const learn::MatF>(s.data(), long(s.size()), 1);
-    const learn::MatF am = Eigen::Map<const learn::MatF>(action.data(), long(action.size()), 1);
-    q.push_back(double(agent.q_values(sm, am).first(0, 0)));
-    Step& step = steps.emplace_back();
-    step.q = q.back();
-    step.state.assign(s.begin(), s.end());
-    step.state.insert(step.state.end(), action.begin(), action.end());
-    step.state = with_squares(std::move(step.state));
-    step.frame = sector_depths(obs.depth_m, vae->config().width, vae->config().height);
-    step.frame.insert(step.frame.end(), {obs.goal.distance_m, obs.goal.bearing_rad, action[0], action[1]});
-    step.frame = with_squares(std::move(step.frame));
-    return world2d::from_normalized(action[0], action[1]);
-  };
-
-  // Q at k steps before the end, per outcome ("collision": walls and furniture; the human apart).
-  std::map<std::string, std::map<int, std::vector<double>>> q_before;
-  std::map<std::string, std::vector<double>> q_start;
-  std::map<std::string, int> outcomes;
-  std::vector<Step> probe_steps;  // collision and success episodes' steps
-  world2d::Episode world;
-  const uint64_t seed = spec.validation.seed;
-  for (size_t sc = 0; sc < spec.nav.scenes.size(); ++sc) {
-    for (int mode : {1, 2, 3, 4}) {
-      const std::string purpose = "critic-probe/" + spec.nav.scenes[sc].name + "/mode" + std::to_string(mode);
-      for (int i = 0; i < per_scene_mode; ++i) {
-        runner::PlannedEpisode pe;
-        pe.scene = int(sc);
-        pe.human_mode = mode;
-        pe.key = common::stream_key(seed, purpose, uint64_t(i));
-        q.clear();
-        steps.clear();
-        const runner::EpisodeRecord r = runner::rollout(world, *cameras[sc], spec.nav.scenes[sc], i, pe.key,
-                                                        runner::episode_spec(spec.nav, pe), policy);
-        const std::string kind = r.outcome == world2d::Termination::goal      ? "success"
-                           : r.outcome == world2d::Termination::timeout ? "timeout"
-                           : r.collided_with.kind == world2d::CollisionKind::human ? "human collision"
-                                                                                       : "collision";
-        ++outcomes[kind];
-        if (kind == "collision" || kind == "success") {
-          for (size_t t = 0; t < q.size(); ++t) {
-            const bool danger = kind == "collision" && t + kWithin >= q.size();
-            if (kind == "collision" && !danger) continue;  // neither safe nor imminent: left out
-            steps[t].danger = danger;
-            steps[t].odd = i % 2 == 1;
-            probe_steps.push_back(std::move(steps[t]));
-          }
-        }
-        q_start[kind].push_back(q.front());
-        for (int k : kStepsBefore) {
-          if (int(q.size()) >= k) q_before[kind][k].push_back(q[q.size() - size_t(k)]);
-        }
-      }
-    }
-  }
+  Findings found;
+  for (size_t scene = 0; scene < probe.spec.nav.scenes.size(); ++scene)
+    for (int mode : {1, 2, 3, 4})
+      for (int i = 0; i < per_scene_mode; ++i) probe_episode(probe, scene, mode, i, found);
   std::printf("critic_probe %s (%s): %d episodes per scene and mode 1-4\n", train_dir.string().c_str(),
-              spec.nav.controller.c_str(), per_scene_mode);
-  for (const auto& [kind, n] : outcomes) std::printf("  %-16s %5d episodes, mean Q at the start %+.2f\n", kind.c_str(), n, mean(q_start[kind]));
-  std::printf("  mean Q1(s, pi(s)) k steps before the end (collision: walls and furniture)\n");
-  std::printf("  %-6s %-12s %-12s %-12s %s\n", "k", "collision", "success", "timeout", "AUC collision < success");
-  for (int k : kStepsBefore) {
-    std::printf("  %-6d %+-12.2f %+-12.2f %+-12.2f %.2f\n", k, mean(q_before["collision"][k]), mean(q_before["success"][k]),
-                mean(q_before["timeout"][k]), auc(q_before["collision"][k], q_before["success"][k]));
-  }
-  // Each score, negated, so that lower means "a collision is near" as with Q.
-  std::vector<double> state_danger, state_safe, frame_danger, frame_safe, q_danger, q_safe;
-  const std::vector<double> state_scores = ridge_scores(probe_steps, &Step::state);
-  const std::vector<double> frame_scores = ridge_scores(probe_steps, &Step::frame);
-  size_t j = 0;
-  for (const Step& s : probe_steps) {
-    if (!s.odd) continue;
-    (s.danger ? state_danger : state_safe).push_back(-state_scores[j]);
-    (s.danger ? frame_danger : frame_safe).push_back(-frame_scores[j++]);
-    (s.danger ? q_danger : q_safe).push_back(s.q);
-  }
-  std::printf("  the last %d steps before a wall or furniture collision against every step of a successful episode\n"
-              "  (odd episodes: %zu and %zu steps), AUC of: the critic's Q %.2f, a ridge probe on (state, action) %.2f,\n"
-              "  on (the frame's nearest depth in %d sectors, goal, action) %.2f\n",
-              kWithin, q_danger.size(), q_safe.size(), auc(q_danger, q_safe), auc(state_danger, state_safe), kSectors,
-              auc(frame_danger, frame_safe));
+              probe.spec.nav.controller.c_str(), per_scene_mode);
+  print_findings(found);
   return 0;
 }
