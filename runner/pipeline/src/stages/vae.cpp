@@ -184,6 +184,12 @@ void plan_vae(Planner& p, double fov) {
                          ": the vae stage needs sim episodes with a dataset "
                          "(sim.episodes > 0 and sim.dataset_every > 0)"});
   }
+  if (v.config.inverse_depth && v.config.near_m >= v.config.range_m) {
+    throw ManifestError({p.m.file().string() + ": " + settings::key_of("vae", vae_fields(), &VaeSettings::config,
+                                                                        &learn::VaeConfig::near_m) +
+                         ": the inverse depth input needs near_m below range_m (" + std::to_string(v.config.near_m) +
+                         " m against " + std::to_string(v.config.range_m) + " m)"});
+  }
   Job job;
   job.stage = "vae";
   job.name = "vae/" + job_names::fov_tag(fov);
