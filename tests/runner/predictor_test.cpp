@@ -108,6 +108,23 @@ TEST(Predictor, PlanNamesWhatTheLstmStateNeeds) {
   EXPECT_NE(no_steps.find("controllers.LSTM-HP.predictor"), std::string::npos) << no_steps;
 }
 
+TEST(VaePlan, AnInverseDepthNearBoundNotBelowTheRangeIsRefused) {
+  auto problem = [](const std::vector<std::string>& overrides) -> std::string {
+    try {
+      runner::plan(runner::load_manifest(kManifest, overrides));
+    } catch (const runner::ManifestError& e) {
+      return e.problems().front();
+    }
+    return "no error";
+  };
+  const std::string refused = problem({"vae.inverse_depth=true", "vae.near_m=6.0"});
+  EXPECT_NE(refused.find("predictor.toml: vae.near_m: the inverse depth input needs near_m below range_m"),
+            std::string::npos)
+      << refused;
+  EXPECT_EQ(problem({"vae.inverse_depth=true", "vae.near_m=0.2"}), "no error");
+  EXPECT_EQ(problem({"vae.near_m=6.0"}), "no error");  // the linear input does not read it
+}
+
 TEST(StateBuilder, SlstmIsSvaePlusThePredictedPoseAndFollowsTheEpisode) {
   learn::VaeConfig vc;
   vc.latent = 8;
