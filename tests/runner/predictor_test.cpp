@@ -48,6 +48,16 @@ fs::path only_artifact(const fs::path& run_dir, const std::string& stage) {
   return found.empty() ? fs::path() : found.front();
 }
 
+// The first problem planning the test manifest with these overrides reports, or "no error".
+std::string problem(const std::vector<std::string>& overrides) {
+  try {
+    runner::plan(runner::load_manifest(kManifest, overrides));
+  } catch (const runner::ManifestError& e) {
+    return e.problems().front();
+  }
+  return "no error";
+}
+
 }  // namespace
 
 // One run (half a minute on two loaded cores) serves both checks.
@@ -94,14 +104,6 @@ TEST(Predictor, BeatsTheLastValueBaselineAndLstmHpReplaysBitExact) {
 }
 
 TEST(Predictor, PlanNamesWhatTheLstmStateNeeds) {
-  auto problem = [](const std::vector<std::string>& overrides) -> std::string {
-    try {
-      runner::plan(runner::load_manifest(kManifest, overrides));
-    } catch (const runner::ManifestError& e) {
-      return e.problems().front();
-    }
-    return "no error";
-  };
   EXPECT_NE(problem({"sim.dataset_every=2"}).find("sim.dataset_every = 1"), std::string::npos);
   const std::string no_steps = problem({"predictor.steps=0"});
   EXPECT_NE(no_steps.find("predictor.toml:"), std::string::npos) << no_steps;
@@ -109,14 +111,6 @@ TEST(Predictor, PlanNamesWhatTheLstmStateNeeds) {
 }
 
 TEST(VaePlan, AnInverseDepthNearBoundNotBelowTheRangeIsRefused) {
-  auto problem = [](const std::vector<std::string>& overrides) -> std::string {
-    try {
-      runner::plan(runner::load_manifest(kManifest, overrides));
-    } catch (const runner::ManifestError& e) {
-      return e.problems().front();
-    }
-    return "no error";
-  };
   const std::string refused = problem({"vae.inverse_depth=true", "vae.near_m=6.0"});
   EXPECT_NE(refused.find("predictor.toml: vae.near_m: the inverse depth input needs near_m below range_m"),
             std::string::npos)
