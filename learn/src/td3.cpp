@@ -47,6 +47,7 @@ Td3Agent::Td3Agent(const Td3Config& config)
       critic2_opt_(critic2_.params(), adam(config.lr_critic)),
       replay_(config.state_dim, config.action_dim, config.replay_capacity, TransitionBuffer::WhenFull::Overwrite),
       demos_(config.state_dim, config.action_dim, config.demo_capacity, TransitionBuffer::WhenFull::Reject),
+      collisions_(config.state_dim, config.action_dim, config.replay_capacity, TransitionBuffer::WhenFull::Overwrite),
       update_rng_(config.seed, "learn.td3.update") {}
 
 std::vector<float> Td3Agent::act(std::span<const float> state, common::Rng* exploration) {
@@ -60,6 +61,11 @@ std::vector<float> Td3Agent::act(std::span<const float> state, common::Rng* expl
     for (float& x : out)
       x = std::clamp(float(x + exploration->normal(0.0, config_.exploration_noise)), -1.0f, 1.0f);
   return out;
+}
+
+void Td3Agent::add_experience(const Transition& t, bool is_collision) {
+  replay_.add(t);
+  if (is_collision && config_.batch_collision > 0) collisions_.add(t);
 }
 
 MatF Td3Agent::act_batch(const MatF& states) { return actor_.infer(states); }
@@ -78,8 +84,9 @@ std::pair<MatF, MatF> Td3Agent::q_values(const MatF& states, const MatF& actions
 Td3UpdateStats Td3Agent::update() {
   if (replay_.size() == 0) throw std::logic_error("Td3Agent::update: the replay buffer is empty");
   const Eigen::Index ne = config_.batch_experience;
+  const Eigen::Index nc = (config_.batch_collision > 0 && collisions_.size() > 0) ? config_.batch_collision : 0;
   const Eigen::Index nd = (config_.batch_demo > 0 && demos_.size() > 0) ? config_.batch_demo : 0;
-  const Eigen::Index n = ne + nd;
+  const Eigen::Index n = ne + nc + nd;
   const int A = config_.action_dim;
   batch_.states.resize(config_.state_dim, n);
   batch_.actions.resize(A, n);
@@ -87,7 +94,8 @@ Td3UpdateStats Td3Agent::update() {
   batch_.next_states.resize(config_.state_dim, n);
   batch_.dones.resize(1, n);
   replay_.sample_into(size_t(ne), update_rng_, batch_, 0);
-  if (nd > 0) demos_.sample_into(size_t(nd), update_rng_, batch_, ne);
+  if (nc > 0) collisions_.sample_into(size_t(nc), update_rng_, batch_, ne);
+  if (nd > 0) demos_.sample_into(size_t(nd), update_rng_, batch_, ne + nc);
 
   // Target: clipped double Q with target policy smoothing.
   MatF next_actions = actor_target_.infer(batch_.next_states);
@@ -187,6 +195,7 @@ void Td3Agent::save(const std::filesystem::path& path) const {
   critic2_opt_.save(w, "adam.critic2");
   replay_.save(w, "replay");
   demos_.save(w, "demos");
+  if (config_.batch_collision > 0) collisions_.save(w, "collisions");
   w.put_rng("rng.update", update_rng_);
   const uint64_t updates = uint64_t(updates_);
   w.put_u64("updates", std::span<const uint64_t>(&updates, 1));
@@ -208,6 +217,7 @@ void Td3Agent::load(const std::filesystem::path& path) {
   critic2_opt_.load(r, "adam.critic2");
   replay_.load(r, "replay");
   demos_.load(r, "demos");
+  if (config_.batch_collision > 0) collisions_.load(r, "collisions");
   r.get_rng("rng.update", update_rng_);
   const std::vector<uint64_t> updates = r.get_u64("updates");
   if (updates.size() != 1) throw CheckpointError(path.string() + ": record 'updates' must hold one value");
@@ -226,7 +236,8 @@ uint64_t Td3Agent::state_hash() {
   std::memcpy(rng_copy, &update_rng_, sizeof rng_copy);
   h = common::xxh64(rng_copy, sizeof rng_copy, h);
   h = common::xxh64(&h, sizeof h, replay_.hash());
-  return common::xxh64(&h, sizeof h, demos_.hash());
+  h = common::xxh64(&h, sizeof h, demos_.hash());
+  return config_.batch_collision > 0 ? common::xxh64(&h, sizeof h, collisions_.hash()) : h;
 }
 
 }  // namespace learn

@@ -52,14 +52,16 @@ learn::Td3Config point_config() {
 }
 
 // Runs `steps` environment steps with one update per step after `warmup`
-// random steps; env and exploration stream are the caller's.
+// random steps; env and exploration stream are the caller's. An episode's
+// end counts as a collision (it reaches the collision buffer only when
+// batch_collision > 0).
 void train(learn::Td3Agent& agent, PointEnv& env, common::Rng& rng, int steps, int warmup, int64_t& step_count) {
   for (int k = 0; k < steps; ++k, ++step_count) {
     const std::vector<float> s = env.state();
     const std::vector<float> a = step_count < warmup ? agent.random_action(rng) : agent.act(s, &rng);
     const auto [r, done] = env.step(a);
     const std::vector<float> s2 = env.state();
-    agent.add_experience({s, a, r, s2, done});
+    agent.add_experience({s, a, r, s2, done}, done);
     if (done) env.reset(rng);
     if (step_count >= warmup) agent.update();
   }
@@ -197,6 +199,41 @@ TEST(Td3, QFilterRejectsDemonstrationsWorseThanThePolicy) {
   EXPECT_LT(plain, -20.0);  // the filter is what saves it
 }
 
+// A replay of 2000 safe terminal transitions (target 0) and 20 collisions
+// (target -5) near one corner. Q1 at the collisions after 400 critic updates.
+double q_at_rare_collisions(int batch_collision, size_t* collisions_kept) {
+  learn::Td3Config c = point_config();
+  c.batch_collision = batch_collision;
+  learn::Td3Agent agent(c);
+  common::Rng rng(5, "test.td3.collisions");
+  learn::MatF s(2, 20), a(2, 20);
+  for (int k = 0; k < 2000; ++k) {
+    const std::vector<float> state{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))};
+    const std::vector<float> action = agent.random_action(rng);
+    agent.add_experience({state, action, 0.0f, state, true});
+    if (k % 100 != 0) continue;
+    const std::vector<float> near{float(rng.uniform(0.8, 1.0)), float(rng.uniform(0.8, 1.0))};
+    s.col(k / 100) << near[0], near[1];
+    a.col(k / 100) << action[0], action[1];
+    agent.add_experience({near, action, -5.0f, near, true}, true);
+  }
+  for (int k = 0; k < 400; ++k) agent.update();
+  *collisions_kept = agent.collisions().size();
+  return double(agent.q_values(s, a).first.mean());
+}
+
+TEST(Td3, OversampledCollisionsTeachTheCriticTheirPenalty) {
+  size_t kept_plain = 0, kept_oversampled = 0;
+  const double plain = q_at_rare_collisions(0, &kept_plain);
+  const double oversampled = q_at_rare_collisions(16, &kept_oversampled);
+  std::printf("Q1 at 20 collisions among 2020 transitions (target -5): %.2f uniform, %.2f with 16 collision rows\n",
+              plain, oversampled);
+  EXPECT_EQ(kept_plain, 0u);  // batch_collision = 0 keeps no second buffer
+  EXPECT_EQ(kept_oversampled, 20u);
+  EXPECT_LT(oversampled, -3.0);
+  EXPECT_LT(oversampled, plain - 1.0);
+}
+
 std::filesystem::path temp_path(const std::string& name) {
   return std::filesystem::temp_directory_path() / ("pernav_learn_" + std::to_string(::getpid()) + "_" + name);
 }
@@ -206,6 +243,7 @@ TEST(Td3, ResumeFromCheckpointIsBitIdentical) {
   c.batch_demo = 16;
   c.lambda_bc = 1.0;
   c.q_filter = true;
+  c.batch_collision = 8;
   auto add_demos = [](learn::Td3Agent& agent) {
     common::Rng rng(3, "test.td3.resume.demos");
     for (int k = 0; k < 300; ++k) {
@@ -243,6 +281,8 @@ TEST(Td3, ResumeFromCheckpointIsBitIdentical) {
 
   EXPECT_EQ(resumed.updates(), full.updates());
   EXPECT_EQ(resumed.replay().hash(), full.replay().hash());
+  EXPECT_GT(full.collisions().size(), 0u);
+  EXPECT_EQ(resumed.collisions().hash(), full.collisions().hash());
   EXPECT_EQ(resumed.weight_hash(), full.weight_hash());
   EXPECT_EQ(resumed.state_hash(), full.state_hash());
   // and the actions agree bit for bit

@@ -5,6 +5,11 @@
 // J is the mean of Q1(s, pi(s)) over the union of the experience and the
 // demonstration batch; the critics also train on that union. lambda_BC = 0
 // (or an empty demonstration buffer and batch_demo = 0) is plain TD3.
+//
+// Not in the paper (issue 14's diagnosis, docs/diagnosis.md): batch_collision
+// > 0 adds that many rows to every batch, drawn from a second buffer that
+// holds only the experience's collision transitions, so that the critics see
+// the rare -c/2 targets more often than their share of the replay.
 #pragma once
 
 #include <cstdint>
@@ -30,7 +35,8 @@ struct Td3Config {
   double lambda_rl = 30.0 / 4.0, lambda_bc = 10.0 / 4.0;
   bool q_filter = false;  // BC only where Q1(s, a_demo) > Q1(s, pi(s))
   int batch_experience = 64, batch_demo = 64;
-  size_t replay_capacity = 200000;
+  int batch_collision = 0;  // 0: the collision buffer is neither filled, sampled nor saved
+  size_t replay_capacity = 200000;  // of the experience and of the collision buffer
   size_t demo_capacity = 200000;
   uint64_t seed = 1;  // network init and the update stream (sampling, target noise)
 };
@@ -57,11 +63,14 @@ class Td3Agent {
   // Uniform in [-1, 1]^A: the warm-up steps before training.
   std::vector<float> random_action(common::Rng& rng) const;
 
-  void add_experience(const Transition& t) { replay_.add(t); }
+  // A collision transition also goes to the collision buffer when
+  // batch_collision > 0.
+  void add_experience(const Transition& t, bool is_collision = false);
   void add_demonstration(const Transition& t) { demos_.add(t); }
   // One TD3 update (critics every call, actor and targets every policy_delay
   // calls). Needs a non-empty replay buffer; the demo batch is drawn only
-  // when batch_demo > 0 and the demonstration buffer is not empty.
+  // when batch_demo > 0 and the demonstration buffer is not empty, the
+  // collision rows likewise. Batch columns: experience, collisions, demos.
   Td3UpdateStats update();
 
   // Everything that determines the future: networks, targets, optimizers,
@@ -74,6 +83,7 @@ class Td3Agent {
   const Td3Config& config() const { return config_; }
   const TransitionBuffer& replay() const { return replay_; }
   const TransitionBuffer& demonstrations() const { return demos_; }
+  const TransitionBuffer& collisions() const { return collisions_; }
   int64_t updates() const { return updates_; }
   // Q1 and Q2 of (state, action) columns, for analysis and tests.
   std::pair<MatF, MatF> q_values(const MatF& states, const MatF& actions);
@@ -85,7 +95,7 @@ class Td3Agent {
   Mlp<float> actor_, critic1_, critic2_;
   Mlp<float> actor_target_, critic1_target_, critic2_target_;
   Adam<float> actor_opt_, critic1_opt_, critic2_opt_;
-  TransitionBuffer replay_, demos_;
+  TransitionBuffer replay_, demos_, collisions_;
   common::Rng update_rng_;
   int64_t updates_ = 0;
   TransitionBatch batch_;

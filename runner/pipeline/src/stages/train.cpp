@@ -91,7 +91,8 @@ void update_agent(const TrainSpec& spec, learn::Td3Agent& agent, int total, int 
 }
 
 void learn_from(learn::Td3Agent& agent, const LearnedStep& s) {
-  agent.add_experience({s.state, s.action, s.reward, s.next_state, s.done});
+  agent.add_experience({s.state, s.action, s.reward, s.next_state, s.done},
+                       s.termination == world2d::Termination::collision);
 }
 
 // The transition of an episode's last step. A time limit ends the episode,
@@ -276,6 +277,12 @@ const settings::Fields<learn::Td3Config>& td3_params() {
       field("batch_experience", &T::batch_experience, "experience batch (paper: 64)", 1, 100000).the_papers_default(),
       field("batch_demo", &T::batch_demo, "demonstration batch (paper: 64)", 0, 100000).the_papers_default(),
       field("replay_capacity", &T::replay_capacity, "experience buffer size (paper: 2e5)", 1, 100000000)
+          .the_papers_default(),
+      field("batch_collision", &T::batch_collision,
+            "rows of every batch drawn from the experience's collision transitions alone, besides the experience "
+            "and demonstration batches (0: none, as the paper)",
+            0, 100000)
+          .omitted_at_default()
           .the_papers_default(),
       field("q_filter", &T::q_filter,
             "BC loss only where Q1(s, a_demo) > Q1(s, pi(s)) (Nair et al.; not in the paper)")
