@@ -8,37 +8,13 @@ view k steps before the collision.
 """
 import collections
 import json
-import math
 import pathlib
 import sys
-import tomllib
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from scene_geometry import bearing_deg, furniture_polygon, load_scene, nearest_point  # noqa: E402
 
 STEPS_BEFORE = (1, 3, 5, 10, 20)
-
-
-def furniture_polygon(block):
-    if "polygon" in block:
-        return [tuple(p) for p in block["polygon"]]
-    box = block["box"]
-    (cx, cy), (w, h) = box["center"], box["size"]
-    yaw = math.radians(box.get("yaw_deg", 0.0))
-    c, s = math.cos(yaw), math.sin(yaw)
-    return [(cx + c * x - s * y, cy + s * x + c * y) for x, y in ((-w / 2, -h / 2), (w / 2, -h / 2), (w / 2, h / 2), (-w / 2, h / 2))]
-
-
-def nearest_point(p, polygon):
-    best = (math.inf, None)
-    for a, b in zip(polygon, polygon[1:] + polygon[:1]):
-        dx, dy = b[0] - a[0], b[1] - a[1]
-        t = max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)))
-        q = (a[0] + t * dx, a[1] + t * dy)
-        best = min(best, (math.dist(p, q), q))
-    return best
-
-
-def bearing_deg(frm, yaw, to):
-    a = math.atan2(to[1] - frm[1], to[0] - frm[0]) - yaw
-    return math.degrees((a + math.pi) % (2 * math.pi) - math.pi)
 
 
 def main(artifact, scenes_dir="experiments/scenes"):
@@ -52,7 +28,7 @@ def main(artifact, scenes_dir="experiments/scenes"):
         if e["collided_with"] != "furniture":
             continue
         if e["scene"] not in scenes:
-            scenes[e["scene"]] = tomllib.loads(pathlib.Path(scenes_dir, e["scene"] + ".toml").read_text())
+            scenes[e["scene"]] = load_scene(scenes_dir, e["scene"])
         last = e["robot"][-1]
         _, contact, block = min((nearest_point(last, furniture_polygon(b)) + (b,) for b in scenes[e["scene"]]["furniture"]),
                                 key=lambda x: x[0])
