@@ -489,6 +489,15 @@ TEST(Machinery, MemoryStateHasItsOwnBufferAndLeavesOtherKeys) {
   EXPECT_EQ(memory.at("train/VAE-NG/seed0").key, paper.at("train/VAE-NG/seed0").key);
   EXPECT_EQ(memory.at("eval/VAE-ND/seed0").key, paper.at("eval/VAE-ND/seed0").key);
   EXPECT_FALSE(paper.at("train/VAE-HA/seed0").params.contains("memory_lag_steps"));
+
+  // The time left in the state likewise, with the training's step budget.
+  const runner::Graph timed = runner::plan(runner::load_manifest(manifest, {"controllers.VAE-HA.time_left=true"}));
+  EXPECT_EQ(timed.at("train/VAE-HA/seed0").inputs.back(), "demos/with_goal_distance/time_left");
+  const int budget = timed.at("train/VAE-HA/seed0").params.at("max_steps");
+  for (const char* job : {"demos/with_goal_distance/time_left", "train/VAE-HA/seed0", "eval/VAE-HU/seed0"})
+    EXPECT_EQ(runner::state_spec_from_params(timed.at(job).params).time_budget_steps, budget) << job;
+  EXPECT_EQ(timed.at("train/VAE-NG/seed0").key, paper.at("train/VAE-NG/seed0").key);
+  EXPECT_FALSE(paper.at("train/VAE-HA/seed0").params.contains("time_budget_steps"));
   fs::remove_all(dir);
 }
 

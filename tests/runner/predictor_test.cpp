@@ -198,6 +198,34 @@ TEST(StateBuilder, MemoryAppendsTheLaggedLatentAndTheLastCommand) {
   for (size_t t = 0; t < obs.size(); ++t) EXPECT_EQ(b.next(obs[t], turning), memory_states[t]) << "step " << t;
 }
 
+// The time-left state (not the paper's): S-VAE, then the share of the step
+// budget left at each observation, 1 at the first, 0 from the budget on; a
+// reset starts it again.
+TEST(StateBuilder, TimeLeftCountsDownTheStepBudgetFromEachReset) {
+  learn::VaeConfig vc;
+  vc.latent = 8;
+  learn::BetaVae vae(vc);
+  runner::StateSpec svae;
+  svae.latent = 8;
+  runner::StateSpec timed = svae;
+  timed.time_budget_steps = 4;
+  EXPECT_EQ(timed.dim(), svae.dim() + 1);
+  runner::StateBuilder a(vae, svae), b(vae, timed);
+  runner::Observation obs;
+  obs.depth_m.assign(size_t(vae.frame_size()), 2.0f);
+  obs.goal = {3.0, 0.5};
+  const std::vector<float> expected_left = {1.0f, 0.75f, 0.5f, 0.25f, 0.0f, 0.0f};
+  for (int round = 0; round < 2; ++round) {
+    b.reset();
+    for (size_t t = 0; t < expected_left.size(); ++t) {
+      const std::vector<float> s = b.next(obs, world2d::Action{});
+      ASSERT_EQ(int(s.size()), timed.dim());
+      EXPECT_EQ(std::vector<float>(s.begin(), s.end() - 1), a.next(obs, world2d::Action{})) << "step " << t;
+      EXPECT_EQ(s.back(), expected_left[t]) << "round " << round << ", step " << t;
+    }
+  }
+}
+
 // The state's latent is the VAE's encoding of the frame as that VAE takes depth
 // (its range and encoding), whatever the state's own distance scale.
 TEST(StateBuilder, EncodesTheFrameAsItsVaeWasTrained) {

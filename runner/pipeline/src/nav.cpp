@@ -19,6 +19,7 @@ StateSpec state_spec_from_params(const json& p) {
   state.latent = p.at("latent").get<int>();
   state.predicted_pose = p.value("predictor", false);  // absent from S-VAE jobs, whose keys stay as they were
   state.memory_lag_steps = p.value(kMemoryLagSteps, 0);
+  state.time_budget_steps = p.value(kTimeBudgetSteps, 0);
   return state;
 }
 

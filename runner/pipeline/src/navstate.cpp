@@ -52,6 +52,8 @@ std::vector<float> StateBuilder::next(const Observation& obs, const world2d::Act
   s.push_back(seen ? float(obs.human.delta_alpha_H_rad) / pi : 0.0f);
   if (spec_.predicted_pose) append_predicted_pose(seen, obs, last_action, latent, s);
   if (spec_.memory_lag_steps > 0) append_memory(latent, last_action, s);
+  if (spec_.time_budget_steps > 0) s.push_back(std::max(0.0f, 1.0f - float(steps_) / float(spec_.time_budget_steps)));
+  ++steps_;
   return s;
 }
 

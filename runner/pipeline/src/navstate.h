@@ -12,6 +12,14 @@
 // K = 5 it did not lift VAE-HA (docs/diagnosis.md, sixth round). An
 // episode's first K steps repeat its first latent; before its first command
 // the command is the zero one.
+//
+// Not the paper's either: with time_budget_steps = T > 0 the state ends with
+// the share of the episode's step budget left, max(0, 1 - t/T) at its t-th
+// observation (t from 0). The paper's episodes end at the budget with a
+// timeout penalty, which the one-frame state cannot see coming: a robot that
+// stands still beside furniture sees the same state until the timeout
+// (docs/diagnosis.md, eighth round). With the time left the task is Markov
+// again (Pardo et al., "Time Limits in Reinforcement Learning", ICML 2018).
 #pragma once
 
 #include <deque>
@@ -29,17 +37,21 @@ struct StateSpec {
   bool human_detection = true;  // false: VAE-HU at evaluation
   bool predicted_pose = false;  // true: S-LSTM (LSTM-HP)
   int memory_lag_steps = 0;     // > 0: l_{t-K} and a_{t-1} appended (not the paper's)
+  int time_budget_steps = 0;    // > 0: the budget's share left appended (not the paper's)
   // d_G and d_H are divided by it (the paper's depth range); the depth frame
   // goes in as its VAE encodes depth (learn::depth_input).
   float distance_scale_m = 6.0f;
   int latent = 32;
   int dim() const {
-    return latent + (goal_distance ? 5 : 4) + (predicted_pose ? 2 : 0) + (memory_lag_steps > 0 ? latent + 2 : 0);
+    return latent + (goal_distance ? 5 : 4) + (predicted_pose ? 2 : 0) + (memory_lag_steps > 0 ? latent + 2 : 0) +
+           (time_budget_steps > 0 ? 1 : 0);
   }
 };
 // The job parameter of StateSpec::memory_lag_steps (and the manifest key of
 // controllers.NAME's); absent at 0, so that the paper's state keeps its keys.
 inline constexpr const char* kMemoryLagSteps = "memory_lag_steps";
+// The job parameter of StateSpec::time_budget_steps; absent at 0 likewise.
+inline constexpr const char* kTimeBudgetSteps = "time_budget_steps";
 
 // Writes the goal's part of a state (d_G if the spec has it, delta-alpha_G),
 // scaled as the state holds it. Hindsight relabelling rewrites it in place.
@@ -65,6 +77,7 @@ class StateBuilder {
   void reset() {
     window_.clear();
     past_latents_.clear();
+    steps_ = 0;
   }
   // last_action: the command that led to `obs` (any value at an episode's
   // first observation, where the robot has not moved yet).
@@ -80,6 +93,7 @@ class StateBuilder {
   const learn::Predictor* predictor_;
   std::deque<std::vector<float>> window_;  // this episode's last predictor steps, oldest first
   std::deque<std::vector<float>> past_latents_;  // this episode's last memory_lag_steps + 1 latents, oldest first
+  int steps_ = 0;  // observations since reset()
 };
 
 }  // namespace runner

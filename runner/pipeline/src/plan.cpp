@@ -65,6 +65,10 @@ const settings::Fields<ControllerSettings>& controller_fields() {
             "append the latent of this many steps before and the last command to the state (not the paper's, "
             "whose state is one frame; 0: the paper's state)", 0, 50)
           .the_papers_default(),
+      field("time_left", &C::time_left,
+            "append the share of the episode's step budget (train.max_steps) left to the state (not the paper's, "
+            "whose state cannot see the timeout coming; false: the paper's state)")
+          .the_papers_default(),
       field("train_as", &C::train_as,
             "evaluate the controller trained under this other name instead of training one (VAE-HU: VAE-HA)"),
   };
@@ -267,6 +271,7 @@ json Planner::state_params(const std::string& trained) const {
   // Only when set, so that the S-VAE state's job keys stay as they were.
   if (c.predictor) p["predictor"] = true;
   if (c.memory_lag_steps > 0) p[kMemoryLagSteps] = c.memory_lag_steps;
+  if (c.time_left) p[kTimeBudgetSteps] = s.train.max_steps;
   return p;
 }
 
@@ -291,6 +296,7 @@ std::string Planner::demos_job(const std::string& controller) const {
   if (fov != sim_fov) name += "/" + job_names::fov_tag(fov);
   if (predicts(controller)) name += "/predicted_pose";
   if (c.memory_lag_steps > 0) name += "/memory_lag_" + std::to_string(c.memory_lag_steps);
+  if (c.time_left) name += "/time_left";
   return name;
 }
 

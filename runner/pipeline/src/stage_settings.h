@@ -40,6 +40,7 @@ struct ControllerSettings {  // controllers.NAME.*
   double camera_hfov_deg = 0.0;  // 0: sim.camera_hfov_deg
   bool predictor = false;
   int memory_lag_steps = 0;
+  bool time_left = false;
   std::string train_as;
 };
 
