@@ -58,6 +58,18 @@ std::string problem(const std::vector<std::string>& overrides) {
   return "no error";
 }
 
+// A VAE and an S-VAE state with an 8-dimensional latent, for the state tests.
+learn::VaeConfig small_vae_config() {
+  learn::VaeConfig c;
+  c.latent = 8;
+  return c;
+}
+runner::StateSpec small_svae() {
+  runner::StateSpec s;
+  s.latent = 8;
+  return s;
+}
+
 }  // namespace
 
 // One run (half a minute on two loaded cores) serves both checks.
@@ -120,14 +132,11 @@ TEST(VaePlan, AnInverseDepthNearBoundNotBelowTheRangeIsRefused) {
 }
 
 TEST(StateBuilder, SlstmIsSvaePlusThePredictedPoseAndFollowsTheEpisode) {
-  learn::VaeConfig vc;
-  vc.latent = 8;
-  learn::BetaVae vae(vc);
+  learn::BetaVae vae(small_vae_config());
   learn::PredictorConfig pc;
   pc.latent = 8;
   const learn::Predictor predictor(pc);
-  runner::StateSpec svae;
-  svae.latent = 8;
+  const runner::StateSpec svae = small_svae();
   runner::StateSpec slstm = svae;
   slstm.predicted_pose = true;
   runner::StateBuilder a(vae, svae), b(vae, slstm, &predictor);
@@ -160,11 +169,8 @@ TEST(StateBuilder, SlstmIsSvaePlusThePredictedPoseAndFollowsTheEpisode) {
 // before (an episode's first latent until there is one) and the last command
 // (the zero command before the first).
 TEST(StateBuilder, MemoryAppendsTheLaggedLatentAndTheLastCommand) {
-  learn::VaeConfig vc;
-  vc.latent = 8;
-  learn::BetaVae vae(vc);
-  runner::StateSpec svae;
-  svae.latent = 8;
+  learn::BetaVae vae(small_vae_config());
+  const runner::StateSpec svae = small_svae();
   runner::StateSpec memory = svae;
   memory.memory_lag_steps = 2;
   EXPECT_EQ(memory.dim(), svae.dim() + 8 + 2);
@@ -202,11 +208,8 @@ TEST(StateBuilder, MemoryAppendsTheLaggedLatentAndTheLastCommand) {
 // budget left at each observation, 1 at the first, 0 from the budget on; a
 // reset starts it again.
 TEST(StateBuilder, TimeLeftCountsDownTheStepBudgetFromEachReset) {
-  learn::VaeConfig vc;
-  vc.latent = 8;
-  learn::BetaVae vae(vc);
-  runner::StateSpec svae;
-  svae.latent = 8;
+  learn::BetaVae vae(small_vae_config());
+  const runner::StateSpec svae = small_svae();
   runner::StateSpec timed = svae;
   timed.time_budget_steps = 4;
   EXPECT_EQ(timed.dim(), svae.dim() + 1);
