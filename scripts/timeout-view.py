@@ -5,8 +5,9 @@ where it was LAST_STEPS steps before), and if so whether it stood still (drove
 and turned less than PARKED_M and PARKED_RAD in those steps: a deterministic
 policy whose state no longer changes repeats its action) or turned in place
 (more than one full turn), how many of the others turned more than a full
-turn while they moved (circling), how far the goal was, how near the nearest furniture was and where it
-lay, and whether furniture blocked the straight line to the goal.
+turn while they moved (circling), how far the goal was, how near the nearest
+furniture was and where it lay, and whether furniture blocked the straight
+line to the goal.
 
     scripts/timeout-view.py RUN_DIR [JOB_NAME_PART ...] [--scenes DIR]
 
@@ -73,7 +74,7 @@ def summary(name, episodes, scenes_dir):
     def median(key, of):
         return f"{statistics.median(f[key] for f in of):.2f}" if of else "-"
     return (f"{name}: {len(facts)} timeouts of {len(episodes)} episodes, {len(stalled)} stalled "
-            f"(moved < {STALL_M} m in the last {LAST_STEPS} steps), "
+            f"(ended < {STALL_M} m from where it was {LAST_STEPS} steps before), "
             f"of them {sum(f['parked'] for f in facts)} standing still (< {PARKED_M} m, < {PARKED_RAD} rad), "
             f"{sum(f['spinning'] for f in facts)} turning in place (> 2 pi rad); "
             f"{sum(f['circling'] for f in facts)} of the others turned > 2 pi rad in those steps\n"
@@ -88,6 +89,8 @@ def main():
     scenes_dir = "experiments/scenes"
     if "--scenes" in args:
         i = args.index("--scenes")
+        if i + 1 == len(args):
+            sys.exit("timeout-view.py: --scenes needs a folder")
         scenes_dir = args[i + 1]
         del args[i:i + 2]
     if not args:
