@@ -498,6 +498,18 @@ TEST(Machinery, MemoryStateHasItsOwnBufferAndLeavesOtherKeys) {
     EXPECT_EQ(runner::state_spec_from_params(timed.at(job).params).time_budget_steps, budget) << job;
   EXPECT_EQ(timed.at("train/VAE-NG/seed0").key, paper.at("train/VAE-NG/seed0").key);
   EXPECT_FALSE(paper.at("train/VAE-HA/seed0").params.contains("time_budget_steps"));
+
+  // The obstacle memory likewise, with the controller's own camera.
+  const runner::Graph remembering =
+      runner::plan(runner::load_manifest(manifest, {"controllers.VAE-HA.obstacle_memory_steps=10"}));
+  EXPECT_EQ(remembering.at("train/VAE-HA/seed0").inputs.back(), "demos/with_goal_distance/obstacle_memory_10");
+  for (const char* job : {"demos/with_goal_distance/obstacle_memory_10", "train/VAE-HA/seed0", "eval/VAE-HU/seed0"}) {
+    const runner::StateSpec spec = runner::state_spec_from_params(remembering.at(job).params);
+    EXPECT_EQ(spec.obstacle_memory_steps, 10) << job;
+    EXPECT_EQ(spec.camera.hfov_deg, remembering.at(job).params.at("camera_hfov_deg").get<double>()) << job;
+  }
+  EXPECT_EQ(remembering.at("train/VAE-NG/seed0").key, paper.at("train/VAE-NG/seed0").key);
+  EXPECT_FALSE(paper.at("train/VAE-HA/seed0").params.contains("obstacle_memory_steps"));
   fs::remove_all(dir);
 }
 

@@ -305,13 +305,16 @@ TEST_F(ManifestTest, DeparturesFromThePaperAreThePapersKeysSetOtherwise) {
 
   // A configuration's own state (VAE-NG without d_G) is the paper's; a memory in the state is not.
   auto memory = write("memory.toml", "[run]\nname = \"x\"\n[controllers.VAE-NG]\ngoal_distance = false\n"
-                                     "[controllers.VAE-M]\nmemory_lag_steps = 5\ntime_left = true\n");
+                                     "[controllers.VAE-M]\nmemory_lag_steps = 5\ntime_left = true\n"
+                                     "obstacle_memory_steps = 10\n");
   s = runner::PipelineSettings::read(load_manifest(memory));
   EXPECT_TRUE(departures("controllers.VAE-NG", runner::controller_fields(), s.controllers.at("VAE-NG")).empty());
   const auto m = departures("controllers.VAE-M", runner::controller_fields(), s.controllers.at("VAE-M"));
-  ASSERT_EQ(m.size(), 2u);
+  ASSERT_EQ(m.size(), 3u);
   EXPECT_EQ(m[0].key, "controllers.VAE-M.memory_lag_steps");
   EXPECT_EQ(m[0].value, 5);
   EXPECT_EQ(m[1].key, "controllers.VAE-M.time_left");
   EXPECT_EQ(m[1].value, true);
+  EXPECT_EQ(m[2].key, "controllers.VAE-M.obstacle_memory_steps");
+  EXPECT_EQ(m[2].value, 10);
 }

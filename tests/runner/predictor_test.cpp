@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <numbers>
 
 #include <nlohmann/json.hpp>
 
@@ -227,6 +228,59 @@ TEST(StateBuilder, TimeLeftCountsDownTheStepBudgetFromEachReset) {
       EXPECT_EQ(s.back(), expected_left[t]) << "round " << round << ", step " << t;
     }
   }
+}
+
+// The obstacle memory (not the paper's): S-VAE, then the nearest obstacle per
+// 45-degree sector around the robot over the last M + 1 frames' scans, placed
+// by odometry, so a hit stays where it was while the robot turns away from it
+// and is forgotten M + 1 frames after it was seen.
+TEST(StateBuilder, ObstacleMemoryKeepsWhatLeftTheViewForItsSteps) {
+  learn::BetaVae vae(small_vae_config());
+  const runner::StateSpec svae = small_svae();
+  runner::StateSpec remembering = svae;
+  remembering.obstacle_memory_steps = 1;
+  EXPECT_EQ(remembering.dim(), svae.dim() + runner::kObstacleSectors);
+  runner::StateBuilder a(vae, svae), b(vae, remembering);
+  const raycast::CameraSpec& camera = remembering.camera;
+  runner::Observation empty;
+  empty.depth_m.assign(size_t(camera.width * camera.height), float(camera.max_range_m));
+  empty.goal = {3.0, 0.5};
+  // A post 1 m deep in the leftmost column, at the camera's height, and the
+  // floor in the bottom row of every column, nearer (left out of the scan).
+  const double tan_half_h = std::tan(camera.hfov_deg * std::numbers::pi / 360.0);
+  const double floor_m = camera.mount_height_m / ((1.0 - 1.0 / camera.height) * tan_half_h * camera.height / camera.width);
+  ASSERT_LT(floor_m, 1.0);
+  runner::Observation post = empty;
+  for (int row = 30; row < 50; ++row) post.depth_m[size_t(row * camera.width)] = 1.0f;
+  for (int col = 0; col < camera.width; ++col) {
+    post.depth_m[size_t((camera.height - 1) * camera.width + col)] = float(floor_m);
+  }
+  const double bearing = std::atan((1.0 - 1.0 / camera.width) * tan_half_h);  // 43.2 degrees to the left
+  const float range = float(1.0 / std::cos(bearing) / runner::kObstacleMemoryRange_m);
+  auto memory = [&](const runner::Observation& obs) {
+    const std::vector<float> s = b.next(obs, world2d::Action{});
+    EXPECT_EQ(std::vector<float>(s.begin(), s.end() - runner::kObstacleSectors), a.next(obs, world2d::Action{}));
+    return std::vector<float>(s.end() - runner::kObstacleSectors, s.end());
+  };
+  auto only = [](int sector, float value) {
+    std::vector<float> v(runner::kObstacleSectors, 1.0f);
+    v[size_t(sector)] = value;
+    return v;
+  };
+  b.reset();
+  post.odometry = {1.0, 2.0, 0.0};
+  EXPECT_EQ(memory(post), only(4, range));  // sector 4: 0 to 45 degrees to the left
+  runner::Observation turned = empty;
+  turned.odometry = {1.0, 2.0, std::numbers::pi / 2};  // a quarter turn left: the post is now 46.8 degrees to the right
+  const std::vector<float> seen_before = memory(turned);
+  EXPECT_EQ(seen_before, only(2, seen_before[2]));
+  EXPECT_NEAR(seen_before[2], range, 1e-6);
+  EXPECT_EQ(memory(turned), only(0, 1.0f));  // M + 1 = 2 frames on, forgotten
+  // A reset forgets it at once.
+  b.reset();
+  memory(post);
+  b.reset();
+  EXPECT_EQ(memory(turned), only(0, 1.0f));
 }
 
 // The state's latent is the VAE's encoding of the frame as that VAE takes depth

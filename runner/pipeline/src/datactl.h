@@ -8,9 +8,8 @@
 // controller's data), so it is a cheap summary of the same depth frame: the
 // nearest obstacle over each of `bins` column bins (a 1D laser scan, which is
 // what obstacle avoidance needs), divided by the 6 m range, then d_G / 6 m
-// and delta-alpha_G / pi. Pixels that see the floor or the ceiling are left
-// out of the minimum (their height follows from the pixel's ray and depth),
-// else the floor in the lower rows would be the nearest thing in every bin.
+// and delta-alpha_G / pi (the floor and the ceiling are left out of the
+// minimum: obstacle_scan in rollout.h).
 // The human is in the depth frame, so no detection triple is needed.
 #pragma once
 
@@ -29,9 +28,7 @@ namespace runner {
 
 struct DatactlState {
   int bins = 16;
-  float range_m = 6.0f;
-  // Hits below this height are floor, above it ceiling (or out of the robot's way).
-  double floor_margin_m = 0.05, max_height_m = 1.9;
+  float range_m = 6.0f;  // the pixels it reads: runner::obstacle_scan
   int dim() const { return bins + 2; }
 };
 

@@ -20,6 +20,8 @@ StateSpec state_spec_from_params(const json& p) {
   state.predicted_pose = p.value("predictor", false);  // absent from S-VAE jobs, whose keys stay as they were
   state.memory_lag_steps = p.value(kMemoryLagSteps, 0);
   state.time_budget_steps = p.value(kTimeBudgetSteps, 0);
+  state.obstacle_memory_steps = p.value(kObstacleMemorySteps, 0);
+  if (state.obstacle_memory_steps > 0) state.camera.hfov_deg = p.at("camera_hfov_deg").get<double>();
   return state;
 }
 

@@ -1,6 +1,7 @@
 #include "navstate.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
 #include <stdexcept>
 
@@ -52,6 +53,7 @@ std::vector<float> StateBuilder::next(const Observation& obs, const world2d::Act
   s.push_back(seen ? float(obs.human.delta_alpha_H_rad) / pi : 0.0f);
   if (spec_.predicted_pose) append_predicted_pose(seen, obs, last_action, latent, s);
   if (spec_.memory_lag_steps > 0) append_memory(latent, last_action, s);
+  if (spec_.obstacle_memory_steps > 0) append_obstacle_memory(obs, s);
   if (spec_.time_budget_steps > 0) s.push_back(std::max(0.0f, 1.0f - float(steps_) / float(spec_.time_budget_steps)));
   ++steps_;
   return s;
@@ -66,6 +68,40 @@ void StateBuilder::append_memory(const learn::MatF& latent, const world2d::Actio
   const auto [a0, a1] = to_normalized(first ? world2d::Action{} : last_action);
   s.push_back(float(a0));
   s.push_back(float(a1));
+}
+
+void StateBuilder::append_obstacle_memory(const Observation& obs, std::vector<float>& s) {
+  const raycast::CameraSpec& camera = spec_.camera;
+  const std::vector<float> scan = obstacle_scan(obs.depth_m, camera);
+  const double tan_half_h = std::tan(camera.hfov_deg * std::numbers::pi / 360.0);
+  const world2d::Pose2& pose = obs.odometry;
+  const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
+  std::vector<world2d::Vec2> hits;
+  for (size_t col = 0; col < scan.size(); ++col) {
+    const double z = scan[col];
+    if (z >= camera.max_range_m) continue;
+    // Column 0 is the leftmost, that is +y in the robot's frame.
+    const double left = (1.0 - 2.0 * (double(col) + 0.5) / double(scan.size())) * tan_half_h * z;
+    hits.push_back({pose.x + c * z - sn * left, pose.y + sn * z + c * left});
+  }
+  past_scans_.push_back(std::move(hits));
+  if (int(past_scans_.size()) > spec_.obstacle_memory_steps + 1) past_scans_.pop_front();
+
+  std::array<float, kObstacleSectors> nearest;
+  nearest.fill(1.0f);
+  const double sector_rad = 2.0 * std::numbers::pi / kObstacleSectors;
+  for (const std::vector<world2d::Vec2>& frame : past_scans_) {
+    for (const world2d::Vec2& p : frame) {
+      const double dx = p.x - pose.x, dy = p.y - pose.y;
+      const double range_m = std::hypot(dx, dy);
+      if (range_m >= kObstacleMemoryRange_m) continue;
+      // The bearing in the robot's frame, from -pi (behind) counter-clockwise.
+      const double bearing = std::atan2(-sn * dx + c * dy, c * dx + sn * dy);
+      const int k = std::clamp(int((bearing + std::numbers::pi) / sector_rad), 0, kObstacleSectors - 1);
+      nearest[size_t(k)] = std::min(nearest[size_t(k)], float(range_m / kObstacleMemoryRange_m));
+    }
+  }
+  s.insert(s.end(), nearest.begin(), nearest.end());
 }
 
 void StateBuilder::append_predicted_pose(bool seen, const Observation& obs, const world2d::Action& last_action,

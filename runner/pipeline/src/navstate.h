@@ -20,8 +20,19 @@
 // stands still beside furniture sees the same state until the timeout
 // (docs/diagnosis.md, eighth round). With the time left the task is Markov
 // again (Pardo et al., "Time Limits in Reinforcement Learning", ICML 2018).
+//
+// Not the paper's either: with obstacle_memory_steps = M > 0 the state holds,
+// before the time left, the nearest obstacle in each of kObstacleSectors
+// equal sectors around the robot (the first centred behind it, counter-
+// clockwise), over the obstacle scans (rollout.h) of this episode's last M + 1
+// frames, each placed by the odometry of its frame; divided by
+// kObstacleMemoryRange_m and capped at 1. Most furniture the 87-degree
+// policies clip is out of view at the contact but was in view a few steps
+// before (docs/diagnosis.md, fifth round), which one frame cannot hold. The
+// human is in the scans too, so a walking human leaves a trail for M steps.
 #pragma once
 
+#include <array>
 #include <deque>
 #include <span>
 #include <vector>
@@ -32,19 +43,26 @@
 
 namespace runner {
 
+inline constexpr int kObstacleSectors = 8;
+// Collisions follow from furniture within about 0.5 m; farther obstacles are
+// the latent's.
+inline constexpr double kObstacleMemoryRange_m = 2.0;
+
 struct StateSpec {
   bool goal_distance = true;    // false: VAE-NG
   bool human_detection = true;  // false: VAE-HU at evaluation
   bool predicted_pose = false;  // true: S-LSTM (LSTM-HP)
   int memory_lag_steps = 0;     // > 0: l_{t-K} and a_{t-1} appended (not the paper's)
   int time_budget_steps = 0;    // > 0: the budget's share left appended (not the paper's)
+  int obstacle_memory_steps = 0;  // > 0: the obstacle memory appended (not the paper's)
+  raycast::CameraSpec camera{};   // the frames' camera: the obstacle memory's bearings
   // d_G and d_H are divided by it (the paper's depth range); the depth frame
   // goes in as its VAE encodes depth (learn::depth_input).
   float distance_scale_m = 6.0f;
   int latent = 32;
   int dim() const {
     return latent + (goal_distance ? 5 : 4) + (predicted_pose ? 2 : 0) + (memory_lag_steps > 0 ? latent + 2 : 0) +
-           (time_budget_steps > 0 ? 1 : 0);
+           (obstacle_memory_steps > 0 ? kObstacleSectors : 0) + (time_budget_steps > 0 ? 1 : 0);
   }
 };
 // The job parameter of StateSpec::memory_lag_steps (and the manifest key of
@@ -52,6 +70,9 @@ struct StateSpec {
 inline constexpr const char* kMemoryLagSteps = "memory_lag_steps";
 // The job parameter of StateSpec::time_budget_steps; absent at 0 likewise.
 inline constexpr const char* kTimeBudgetSteps = "time_budget_steps";
+// The job parameter of StateSpec::obstacle_memory_steps (and the manifest key
+// of controllers.NAME's); absent at 0 likewise.
+inline constexpr const char* kObstacleMemorySteps = "obstacle_memory_steps";
 
 // Writes the goal's part of a state (d_G if the spec has it, delta-alpha_G),
 // scaled as the state holds it. Hindsight relabelling rewrites it in place.
@@ -77,6 +98,7 @@ class StateBuilder {
   void reset() {
     window_.clear();
     past_latents_.clear();
+    past_scans_.clear();
     steps_ = 0;
   }
   // last_action: the command that led to `obs` (any value at an episode's
@@ -87,12 +109,15 @@ class StateBuilder {
   void append_predicted_pose(bool seen, const Observation& obs, const world2d::Action& last_action,
                              const learn::MatF& latent, std::vector<float>& s);
   void append_memory(const learn::MatF& latent, const world2d::Action& last_action, std::vector<float>& s);
+  void append_obstacle_memory(const Observation& obs, std::vector<float>& s);
 
   learn::BetaVae& vae_;
   StateSpec spec_;
   const learn::Predictor* predictor_;
   std::deque<std::vector<float>> window_;  // this episode's last predictor steps, oldest first
   std::deque<std::vector<float>> past_latents_;  // this episode's last memory_lag_steps + 1 latents, oldest first
+  // This episode's last obstacle_memory_steps + 1 scans' hits, in the odometry frame, oldest first.
+  std::deque<std::vector<world2d::Vec2>> past_scans_;
   int steps_ = 0;  // observations since reset()
 };
 

@@ -69,6 +69,11 @@ const settings::Fields<ControllerSettings>& controller_fields() {
             "append the share of the episode's step budget (train.max_steps) left to the state (not the paper's, "
             "whose state cannot see the timeout coming; false: the paper's state)")
           .the_papers_default(),
+      field("obstacle_memory_steps", &C::obstacle_memory_steps,
+            "append the nearest obstacle in each of 8 sectors around the robot over the depth frames of this many "
+            "steps before and now, placed by odometry (not the paper's, whose state is one frame; 0: the paper's "
+            "state)", 0, 50)
+          .the_papers_default(),
       field("train_as", &C::train_as,
             "evaluate the controller trained under this other name instead of training one (VAE-HU: VAE-HA)"),
   };
@@ -272,6 +277,7 @@ json Planner::state_params(const std::string& trained) const {
   if (c.predictor) p["predictor"] = true;
   if (c.memory_lag_steps > 0) p[kMemoryLagSteps] = c.memory_lag_steps;
   if (c.time_left) p[kTimeBudgetSteps] = s.train.max_steps;
+  if (c.obstacle_memory_steps > 0) p[kObstacleMemorySteps] = c.obstacle_memory_steps;
   return p;
 }
 
@@ -297,6 +303,7 @@ std::string Planner::demos_job(const std::string& controller) const {
   if (predicts(controller)) name += "/predicted_pose";
   if (c.memory_lag_steps > 0) name += "/memory_lag_" + std::to_string(c.memory_lag_steps);
   if (c.time_left) name += "/time_left";
+  if (c.obstacle_memory_steps > 0) name += "/obstacle_memory_" + std::to_string(c.obstacle_memory_steps);
   return name;
 }
 

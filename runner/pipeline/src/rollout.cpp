@@ -1,8 +1,29 @@
 #include "rollout.h"
 
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
 #include "common/hash.h"
 
 namespace runner {
+
+std::vector<float> obstacle_scan(std::span<const float> depth_m, const raycast::CameraSpec& camera) {
+  const int w = camera.width, h = camera.height;
+  const double tan_half_v = std::tan(camera.hfov_deg * std::numbers::pi / 360.0) * h / w;
+  std::vector<float> nearest(size_t(w), float(camera.max_range_m));
+  for (int row = 0; row < h; ++row) {
+    // The ray's rise per metre of depth, as the camera casts it.
+    const double up = (1.0 - 2.0 * (row + 0.5) / h) * tan_half_v;
+    for (int col = 0; col < w; ++col) {
+      const float z = depth_m[size_t(row) * size_t(w) + size_t(col)];
+      const double height_m = camera.mount_height_m + z * up;
+      if (height_m < kObstacleFloorMargin_m || height_m > kObstacleMaxHeight_m) continue;
+      nearest[size_t(col)] = std::min(nearest[size_t(col)], z);
+    }
+  }
+  return nearest;
+}
 
 uint64_t observation_hash(const Observation& obs) {
   uint64_t h = common::xxh64(obs.depth_m.data(), obs.depth_m.size() * sizeof(float), 0);
@@ -19,6 +40,7 @@ void observe(const world2d::Episode& episode, raycast::DepthCamera& camera, Obse
   camera.render(pose, human, obs.depth_m);
   obs.human = camera.detect_human(pose, human);
   obs.goal = episode.relative_goal();
+  obs.odometry = pose;
 }
 
 EpisodeRecord rollout(world2d::Episode& episode, raycast::DepthCamera& camera, const world2d::Scene& scene,

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,7 +21,23 @@ struct Observation {
   std::vector<float> depth_m;  // clean frame
   raycast::HumanDetection human;
   world2d::Polar goal;
+  // The robot's pose as drift-free wheel odometry would give it (the world's
+  // pose). Only the obstacle memory reads it (navstate.h); not hashed, so
+  // observation hashes stay as they were.
+  world2d::Pose2 odometry;
 };
+
+// The band of heights a pixel's hit must lie in to be an obstacle: below it
+// is floor, above it ceiling or out of the robot's way.
+inline constexpr double kObstacleFloorMargin_m = 0.05;
+inline constexpr double kObstacleMaxHeight_m = 1.9;
+
+// The depth frame as a 1D laser scan: per column (left to right), the least
+// z-depth of the column's pixels whose hit lies in the obstacle band (its
+// height follows from the pixel's ray and depth); camera.max_range_m where
+// none does. Else the floor in the lower rows would be the nearest thing in
+// every column.
+std::vector<float> obstacle_scan(std::span<const float> depth_m, const raycast::CameraSpec& camera);
 
 // The policy's normalized action in [-1, 1]^2 for a command: the inverse of
 // world2d::from_normalized.

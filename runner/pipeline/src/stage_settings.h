@@ -41,6 +41,7 @@ struct ControllerSettings {  // controllers.NAME.*
   bool predictor = false;
   int memory_lag_steps = 0;
   bool time_left = false;
+  int obstacle_memory_steps = 0;
   std::string train_as;
 };
 

@@ -18,19 +18,11 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::vector<float> datactl_state(const Observation& obs, const raycast::CameraSpec& camera, const DatactlState& st) {
-  const int w = camera.width, h = camera.height;
-  const double tan_half_v = std::tan(camera.hfov_deg * std::numbers::pi / 360.0) * h / w;
+  const std::vector<float> scan = obstacle_scan(obs.depth_m, camera);
   std::vector<float> s(size_t(st.bins), 1.0f);
-  for (int row = 0; row < h; ++row) {
-    // The ray's rise per metre of depth, as the camera casts it.
-    const double up = (1.0 - 2.0 * (row + 0.5) / h) * tan_half_v;
-    for (int col = 0; col < w; ++col) {
-      const float z = obs.depth_m[size_t(row) * size_t(w) + size_t(col)];
-      const double height_m = camera.mount_height_m + z * up;
-      if (height_m < st.floor_margin_m || height_m > st.max_height_m) continue;
-      float& bin = s[size_t(col * st.bins / w)];
-      bin = std::min(bin, std::min(z, st.range_m) / st.range_m);
-    }
+  for (size_t col = 0; col < scan.size(); ++col) {
+    float& bin = s[col * size_t(st.bins) / scan.size()];
+    bin = std::min(bin, std::min(scan[col], st.range_m) / st.range_m);
   }
   s.push_back(float(obs.goal.distance_m) / st.range_m);
   s.push_back(float(obs.goal.bearing_rad / std::numbers::pi));
