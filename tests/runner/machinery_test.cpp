@@ -513,6 +513,22 @@ TEST(Machinery, MemoryStateHasItsOwnBufferAndLeavesOtherKeys) {
   fs::remove_all(dir);
 }
 
+// VAE-HU evaluates VAE-HA's training, so it takes that training's state: a
+// state key it sets otherwise is refused before any job, naming the key; the
+// same value, or none, plans.
+TEST(Machinery, AControllerTrainedAsAnotherCannotSetAnotherState) {
+  std::string error = "no error";
+  try {
+    runner::plan(runner::load_manifest(kControllers, {"controllers.VAE-HU.time_left=true"}));
+  } catch (const runner::ManifestError& e) {
+    error = e.problems().front();
+  }
+  EXPECT_NE(error.find("controllers.VAE-HU.time_left: differs from controllers.VAE-HA's"), std::string::npos) << error;
+  const runner::Graph same = runner::plan(
+      runner::load_manifest(kControllers, {"controllers.VAE-HU.time_left=true", "controllers.VAE-HA.time_left=true"}));
+  EXPECT_GT(runner::state_spec_from_params(same.at("eval/VAE-HU/seed0").params).time_budget_steps, 0);
+}
+
 namespace {
 // A run of the demonstrations manifest with VAE-FOV-120 and every ablation of
 // VAE-HA's scenario evaluation, made once for the tests below.

@@ -342,7 +342,7 @@ void fill_defaults(const Schema& schema, const Instances& instances, const fs::p
       if (s.default_value.is_null()) {
         problems.push_back(file.string() + ": " + key + ": missing (" + s.doc + ")");
       } else {
-        values[key] = ManifestValue{s.default_value, "default", 0};
+        values[key] = ManifestValue{s.default_value, kDefaultSource, 0};
       }
     }
   }

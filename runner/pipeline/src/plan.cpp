@@ -156,7 +156,7 @@ void missing_scenes(const Manifest& m, std::vector<std::string>& problems) {
   const std::string use_key = settings::key_of("scenes", scenes_fields(), &ScenesSettings::use);
   const std::string dir_key = settings::key_of("scenes", scenes_fields(), &ScenesSettings::dir);
   if (problems.empty() || !m.has(use_key) || !m.has(dir_key)) return;
-  if (m.values().at(use_key).file == "default") return;
+  if (!m.is_set(use_key)) return;
   ScenesSettings scenes;
   settings::read(m, "scenes", scenes_fields(), scenes);
   // A scenes.dir that failed validation left its default here, which may not exist: its own error says it.

@@ -20,9 +20,10 @@ namespace runner {
 
 struct ManifestValue {
   nlohmann::json value;  // scalars, or arrays of scalars
-  std::string file;      // where it was set ("command line" for --set)
+  std::string file;      // where it was set ("command line" for --set; kDefaultSource: nowhere)
   int line = 0;
 };
+inline constexpr const char* kDefaultSource = "default";
 
 // One or more problems, each "FILE:LINE: KEY: problem", all reported together.
 class ManifestError : public std::runtime_error {
@@ -71,6 +72,11 @@ class Manifest {
   const std::map<std::string, ManifestValue>& values() const { return values_; }
 
   bool has(const std::string& key) const { return values_.count(key) != 0; }
+  // Set by a manifest file or an override, not left at its default.
+  bool is_set(const std::string& key) const {
+    const auto it = values_.find(key);
+    return it != values_.end() && it->second.file != kDefaultSource;
+  }
   const nlohmann::json& at(const std::string& key) const;  // throws if absent
   template <class T>
   T get(const std::string& key) const {

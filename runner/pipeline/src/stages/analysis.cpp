@@ -385,7 +385,7 @@ json claims_ref(const Planner& p) {
   if (!fs::is_regular_file(file)) {
     const std::string problem = "no claims file " + file.string();
     // Left at its default, the key has no line of the manifest to point at.
-    if (p.m.values().at(key).file == "default") throw ManifestError({p.m.file().string() + ": " + key + ": " + problem});
+    if (!p.m.is_set(key)) throw ManifestError({p.m.file().string() + ": " + key + ": " + problem});
     throw p.error_at(key, problem);
   }
   try {

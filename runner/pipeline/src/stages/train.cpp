@@ -346,6 +346,29 @@ void add_train_params(const TrainSettings& t, uint64_t master_seed, bool learns_
   }
 }
 
+// A controller evaluated as another's training (train_as) takes that
+// training's state and learner: a key of them it sets otherwise would be
+// ignored, so it is refused. human_detection stays its own (VAE-HU's point).
+void check_trained_as(const Planner& p, const std::string& name, const std::string& trained) {
+  const ControllerSettings& own = p.controller(name);
+  const ControllerSettings& theirs = p.controller(trained);
+  auto same = [&](auto member) {
+    const std::string key = settings::key_of("controllers." + name, controller_fields(), member);
+    if (p.m.is_set(key) && !(own.*member == theirs.*member)) {
+      throw p.error_at(key, "differs from controllers." + trained + "'s, whose training " + name +
+                                " evaluates (train_as) with that training's state; leave it out or make it the same");
+    }
+  };
+  using C = ControllerSettings;
+  same(&C::demonstrations);
+  same(&C::goal_distance);
+  same(&C::camera_hfov_deg);
+  same(&C::predictor);
+  same(&C::memory_lag_steps);
+  same(&C::time_left);
+  same(&C::obstacle_memory_steps);
+}
+
 }  // namespace
 
 // One training per controller and seed, unless it evaluates another's training.
@@ -361,7 +384,10 @@ void plan_train(Planner& p) {
       throw p.error_at(settings::key_of("controllers." + name, controller_fields(), &ControllerSettings::train_as),
                        "no controller named '" + trained + "'");
     }
-    if (!trained.empty()) continue;
+    if (!trained.empty()) {
+      check_trained_as(p, name, trained);
+      continue;
+    }
     if (replays_demos && p.demo_files.empty()) {
       throw p.error_at(settings::key_of("train", train_fields(), &TrainSettings::human_modes),
                        "mode 5 replays demonstrations; set demos.index");
