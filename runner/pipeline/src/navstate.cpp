@@ -70,26 +70,35 @@ void StateBuilder::append_memory(const learn::MatF& latent, const world2d::Actio
   s.push_back(float(a1));
 }
 
-void StateBuilder::append_obstacle_memory(const Observation& obs, std::vector<float>& s) {
-  const raycast::CameraSpec& camera = spec_.camera;
+namespace {
+
+// The obstacle scan's hits of one frame, in the odometry frame.
+std::vector<world2d::Vec2> placed_hits(const Observation& obs, const raycast::CameraSpec& camera) {
   const std::vector<float> scan = obstacle_scan(obs.depth_m, camera);
   const double tan_half_h = std::tan(camera.hfov_deg * std::numbers::pi / 360.0);
   const world2d::Pose2& pose = obs.odometry;
-  const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
   std::vector<world2d::Vec2> hits;
   for (size_t col = 0; col < scan.size(); ++col) {
     const double z = scan[col];
     if (z >= camera.max_range_m) continue;
     // Column 0 is the leftmost, that is +y in the robot's frame.
     const double left = (1.0 - 2.0 * (double(col) + 0.5) / double(scan.size())) * tan_half_h * z;
-    hits.push_back({pose.x + c * z - sn * left, pose.y + sn * z + c * left});
+    hits.push_back({pose.x + c * z - s * left, pose.y + s * z + c * left});
   }
-  past_scans_.push_back(std::move(hits));
-  if (int(past_scans_.size()) > spec_.obstacle_memory_steps + 1) past_scans_.pop_front();
+  return hits;
+}
 
+}  // namespace
+
+void StateBuilder::append_obstacle_memory(const Observation& obs, std::vector<float>& s) {
+  past_scans_.push_back(placed_hits(obs, spec_.camera));
+  if (int(past_scans_.size()) > spec_.obstacle_memory_steps + 1) past_scans_.pop_front();
+  const world2d::Pose2& pose = obs.odometry;
+  const double c = std::cos(pose.yaw), sn = std::sin(pose.yaw);
+  const double sector_rad = 2.0 * std::numbers::pi / kObstacleSectors;
   std::array<float, kObstacleSectors> nearest;
   nearest.fill(1.0f);
-  const double sector_rad = 2.0 * std::numbers::pi / kObstacleSectors;
   for (const std::vector<world2d::Vec2>& frame : past_scans_) {
     for (const world2d::Vec2& p : frame) {
       const double dx = p.x - pose.x, dy = p.y - pose.y;

@@ -8,10 +8,13 @@
 //
 // Not the paper's: with memory_lag_steps = K > 0 the state also holds the
 // latent of K steps before and the last command, because the furniture the
-// one-frame policies clip has mostly left the view a few steps before; at
-// K = 5 it did not lift VAE-HA (docs/diagnosis.md, sixth round). An
-// episode's first K steps repeat its first latent; before its first command
-// the command is the zero one.
+// one-frame policies clip has mostly left the view a few steps before. At
+// K = 5 it did not lift VAE-HA (docs/diagnosis.md, sixth round); beside the
+// time left, K = 1 and K = 5 halve its furniture collisions alike at 60,000
+// steps (ninth round): what acts is the last command, the robot's own
+// lagging motion, not what left the view. At 120,000 steps VAE-HA's success
+// holds (0.80 against 0.79). An episode's first K steps repeat its first
+// latent; before its first command the command is the zero one.
 //
 // Not the paper's either: with time_budget_steps = T > 0 the state ends with
 // the share of the episode's step budget left, max(0, 1 - t/T) at its t-th
@@ -28,8 +31,9 @@
 // frames, each placed by the odometry of its frame; divided by
 // kObstacleMemoryRange_m and capped at 1. Most furniture the 87-degree
 // policies clip is out of view at the contact but was in view a few steps
-// before (docs/diagnosis.md, fifth round), which one frame cannot hold. The
-// human is in the scans too, so a walking human leaves a trail for M steps.
+// before (docs/diagnosis.md, fifth round), which one frame cannot hold; at
+// M = 10 it did not lift VAE-HA (ninth round). The human is in the scans
+// too, so a walking human leaves a trail for M steps.
 #pragma once
 
 #include <array>
