@@ -28,7 +28,7 @@ namespace runner {
 
 struct DatactlState {
   int bins = 16;
-  float range_m = 6.0f;  // the pixels it reads: runner::obstacle_scan
+  float range_m = 6.0f;  // the bins' scale; which pixels count: runner::obstacle_scan
   int dim() const { return bins + 2; }
 };
 
