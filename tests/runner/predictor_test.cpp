@@ -262,8 +262,9 @@ TEST(StateBuilder, ObstacleMemoryKeepsWhatLeftTheViewForItsSteps) {
     EXPECT_EQ(std::vector<float>(s.begin(), s.end() - runner::kObstacleSectors), a.next(obs, world2d::Action{}));
     return std::vector<float>(s.end() - runner::kObstacleSectors, s.end());
   };
-  auto only = [](int sector, float value) {
-    std::vector<float> v(runner::kObstacleSectors, 1.0f);
+  const std::vector<float> nothing(runner::kObstacleSectors, 1.0f);
+  auto only = [&](int sector, float value) {
+    std::vector<float> v = nothing;
     v[size_t(sector)] = value;
     return v;
   };
@@ -275,12 +276,21 @@ TEST(StateBuilder, ObstacleMemoryKeepsWhatLeftTheViewForItsSteps) {
   const std::vector<float> seen_before = memory(turned);
   EXPECT_EQ(seen_before, only(2, seen_before[2]));
   EXPECT_NEAR(seen_before[2], range, 1e-6);
-  EXPECT_EQ(memory(turned), only(0, 1.0f));  // M + 1 = 2 frames on, forgotten
+  EXPECT_EQ(memory(turned), nothing);  // M + 1 = 2 frames on, forgotten
+  // Driving 0.5 m straight on moves the post back beside the robot.
+  b.reset();
+  memory(post);
+  runner::Observation ahead = empty;
+  ahead.odometry = {1.5, 2.0, 0.0};
+  const double left_m = std::tan(bearing), driven_m = 0.5;  // the post: 1 m ahead of the start, 0.94 m left
+  const std::vector<float> passed = memory(ahead);
+  EXPECT_EQ(passed, only(5, passed[5]));  // sector 5: 45 to 90 degrees to the left
+  EXPECT_NEAR(passed[5], std::hypot(1.0 - driven_m, left_m) / runner::kObstacleMemoryRange_m, 1e-6);
   // A reset forgets it at once.
   b.reset();
   memory(post);
   b.reset();
-  EXPECT_EQ(memory(turned), only(0, 1.0f));
+  EXPECT_EQ(memory(turned), nothing);
 }
 
 // The state's latent is the VAE's encoding of the frame as that VAE takes depth
