@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Issue 14's table of a run: per configuration, the final evaluation's
-success, collision and timeout rates and mean speed on the random human modes
-(1-4) and on the demonstration scenarios (mode 5, no ablation), for every
-training seed, then the mean and the range over the seeds.
+success, collision and timeout rates, the share of episodes that ended on
+furniture, and mean speed on the random human modes (1-4) and on the
+demonstration scenarios (mode 5, no ablation), for every training seed, then
+the mean and the range over the seeds.
 
     scripts/eval-summary.py RUN_DIR [--markdown]
 
@@ -41,7 +42,9 @@ def rates(episodes):
     share = lambda outcome: sum(e["outcome"] == outcome for e in episodes) / n
     speeds = [path_length_m(e["robot"]) / (e["steps"] * CONTROL_STEP_S) for e in episodes if e["steps"] > 0]
     return {"episodes": n, "success": share("success"), "collision": share("collision"),
-            "timeout": share("timeout"), "speed": sum(speeds) / len(speeds)}
+            "timeout": share("timeout"),
+            "furniture": sum(e["collided_with"] == "furniture" for e in episodes) / n,
+            "speed": sum(speeds) / len(speeds)}
 
 
 def collect(run_dir):
@@ -65,7 +68,7 @@ def main(argv):
         sys.exit(__doc__)
     markdown = "--markdown" in argv[1:]
     table = collect(argv[0])
-    keys = ("success", "collision", "timeout", "speed")
+    keys = ("success", "collision", "timeout", "furniture", "speed")
     if markdown:
         print("| config | population | seeds | episodes per seed | " + " | ".join(
             f"{k} mean (range)" for k in keys) + " |")
