@@ -347,26 +347,21 @@ void add_train_params(const TrainSettings& t, uint64_t master_seed, bool learns_
 }
 
 // A controller evaluated as another's training (train_as) takes that
-// training's state and learner: a key of them it sets otherwise would be
-// ignored, so it is refused. human_detection stays its own (VAE-HU's point).
+// training's state and learner: any key it sets otherwise would be ignored,
+// so it is refused. Only human_detection (VAE-HU's point) and train_as
+// itself are its own, so a state key added later is covered here unasked.
 void check_trained_as(const Planner& p, const std::string& name, const std::string& trained) {
   const ControllerSettings& own = p.controller(name);
   const ControllerSettings& theirs = p.controller(trained);
-  auto same = [&](auto member) {
-    const std::string key = settings::key_of("controllers." + name, controller_fields(), member);
-    if (p.m.is_set(key) && !(own.*member == theirs.*member)) {
-      throw p.error_at(key, "differs from controllers." + trained + "'s, whose training " + name +
-                                " evaluates (train_as) with that training's state; leave it out or make it the same");
-    }
-  };
-  using C = ControllerSettings;
-  same(&C::demonstrations);
-  same(&C::goal_distance);
-  same(&C::camera_hfov_deg);
-  same(&C::predictor);
-  same(&C::memory_lag_steps);
-  same(&C::time_left);
-  same(&C::obstacle_memory_steps);
+  const std::string prefix = "controllers." + name;
+  const std::string detection_key = settings::key_of(prefix, controller_fields(), &ControllerSettings::human_detection);
+  const std::string train_as_key = settings::key_of(prefix, controller_fields(), &ControllerSettings::train_as);
+  for (const settings::Field<ControllerSettings>& f : controller_fields()) {
+    const std::string key = prefix + "." + f.name;
+    if (key == detection_key || key == train_as_key || !p.m.is_set(key) || f.get(own) == f.get(theirs)) continue;
+    throw p.error_at(key, "differs from controllers." + trained + "'s, whose training " + name +
+                              " evaluates (train_as) with that training's state; leave it out or make it the same");
+  }
 }
 
 }  // namespace
