@@ -54,10 +54,31 @@ Mat<S> Linear<S>::backward(const Mat<S>& dy, bool need_dx, bool param_grads) {
 }
 
 // ------------------------------------------------------------------- MLP
+namespace {
+// z <- (z - mean) / sqrt(var + eps) per column; returns 1 / sqrt(var + eps) (1 x N).
+template <class S>
+Mat<S> normalize_columns(Mat<S>& z) {
+  constexpr S kEps = S(1e-5);
+  z.rowwise() -= z.colwise().mean();
+  const Mat<S> inv_std = (z.array().square().colwise().mean() + kEps).rsqrt().matrix();
+  z.array().rowwise() *= inv_std.row(0).array();
+  return inv_std;
+}
+
+// dL/dz from dL/d(normalized): inv_std * (g - mean(g) - normalized * mean(g * normalized)), per column.
+template <class S>
+void normalize_columns_backward(const Mat<S>& normalized, const Mat<S>& inv_std, Mat<S>& g) {
+  const Mat<S> projection = g.cwiseProduct(normalized).colwise().mean();
+  g.rowwise() -= g.colwise().mean();
+  g.array() -= normalized.array().rowwise() * projection.row(0).array();
+  g.array().rowwise() *= inv_std.row(0).array();
+}
+}  // namespace
+
 template <class S>
 Mlp<S>::Mlp(int in, const std::vector<int>& hidden, int out, Activation output, common::Rng& rng,
-            const std::string& name)
-    : output_(output) {
+            const std::string& name, HiddenNorm norm)
+    : output_(output), norm_(norm) {
   int prev = in;
   for (size_t i = 0; i <= hidden.size(); ++i) {
     const bool last = i == hidden.size();
@@ -67,14 +88,23 @@ Mlp<S>::Mlp(int in, const std::vector<int>& hidden, int out, Activation output, 
     prev = width;
   }
   outputs_.resize(layers_.size());
+  if (norm_ == HiddenNorm::Layer) {
+    normalized_.resize(hidden.size());
+    inv_std_.resize(hidden.size());
+  }
 }
 
 template <class S>
 const Mat<S>& Mlp<S>::forward(const Mat<S>& x) {
   const Mat<S>* input = &x;
   for (size_t i = 0; i < layers_.size(); ++i) {
+    const bool last = i + 1 == layers_.size();
     outputs_[i] = layers_[i].forward(*input);
-    activate(i + 1 == layers_.size() ? output_ : Activation::Relu, outputs_[i]);
+    if (!last && norm_ == HiddenNorm::Layer) {
+      inv_std_[i] = normalize_columns(outputs_[i]);
+      normalized_[i] = outputs_[i];
+    }
+    activate(last ? output_ : Activation::Relu, outputs_[i]);
     input = &outputs_[i];
   }
   return outputs_.back();
@@ -84,8 +114,10 @@ template <class S>
 Mat<S> Mlp<S>::infer(const Mat<S>& x) const {
   Mat<S> h = x;
   for (size_t i = 0; i < layers_.size(); ++i) {
+    const bool last = i + 1 == layers_.size();
     h = layers_[i].infer(h);
-    activate(i + 1 == layers_.size() ? output_ : Activation::Relu, h);
+    if (!last && norm_ == HiddenNorm::Layer) normalize_columns(h);
+    activate(last ? output_ : Activation::Relu, h);
   }
   return h;
 }
@@ -96,7 +128,9 @@ Mat<S> Mlp<S>::backward(const Mat<S>& dy, bool need_dx, bool param_grads) {
   for (size_t k = layers_.size(); k-- > 0;) {
     const bool first = k == 0;
     g = layers_[k].backward(g, !first || need_dx, param_grads);
-    if (!first) g = activation_backward(Activation::Relu, outputs_[k - 1], g);
+    if (first) break;
+    g = activation_backward(Activation::Relu, outputs_[k - 1], g);
+    if (norm_ == HiddenNorm::Layer) normalize_columns_backward(normalized_[k - 1], inv_std_[k - 1], g);
   }
   return g;
 }

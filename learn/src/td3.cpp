@@ -24,6 +24,8 @@ const Td3Config& checked(const Td3Config& c) {
   return c;
 }
 
+HiddenNorm critic_norm(const Td3Config& c) { return c.critic_layer_norm ? HiddenNorm::Layer : HiddenNorm::None; }
+
 Adam<float>::Options adam(double lr) {
   Adam<float>::Options o;
   o.lr = lr;
@@ -36,9 +38,9 @@ Td3Agent::Td3Agent(const Td3Config& config)
       init_rng_(config.seed, "learn.td3.init"),
       actor_(config.state_dim, config.hidden, config.action_dim, Activation::Tanh, init_rng_, "actor"),
       critic1_(config.state_dim + config.action_dim, config.hidden, 1, Activation::Identity, init_rng_,
-               "critic1"),
+               "critic1", critic_norm(config)),
       critic2_(config.state_dim + config.action_dim, config.hidden, 1, Activation::Identity, init_rng_,
-               "critic2"),
+               "critic2", critic_norm(config)),
       actor_target_(actor_),
       critic1_target_(critic1_),
       critic2_target_(critic2_),
@@ -177,6 +179,9 @@ std::vector<uint64_t> shape_record(const Td3Config& c) {
   return s;
 }
 constexpr const char* kTargetPrefix = "target";
+// Written only when set, so that a checkpoint without it is byte for byte
+// what it was before the option existed.
+constexpr const char* kCriticLayerNormRecord = "config.critic_layer_norm";
 }  // namespace
 
 void Td3Agent::save(const std::filesystem::path& path) const {
@@ -184,6 +189,10 @@ void Td3Agent::save(const std::filesystem::path& path) const {
   auto& self = const_cast<Td3Agent&>(*this);
   CheckpointWriter w("td3");
   w.put_u64("config.shape", shape_record(config_));
+  if (config_.critic_layer_norm) {
+    const uint64_t on = 1;
+    w.put_u64(kCriticLayerNormRecord, std::span<const uint64_t>(&on, 1));
+  }
   w.put_params("net", self.actor_.params());
   w.put_params("net", self.critic1_.params());
   w.put_params("net", self.critic2_.params());
@@ -206,6 +215,12 @@ void Td3Agent::load(const std::filesystem::path& path) {
   CheckpointReader r(path, "td3");
   if (r.get_u64("config.shape") != shape_record(config_))
     throw CheckpointError(path.string() + ": record 'config.shape': state/action/hidden sizes differ from this agent's");
+  if (r.has(kCriticLayerNormRecord) != config_.critic_layer_norm) {
+    const auto are = [](bool yes) { return yes ? std::string("are") : std::string("are not"); };
+    throw CheckpointError(path.string() + ": record '" + kCriticLayerNormRecord + "': the checkpoint's critics " +
+                          are(!config_.critic_layer_norm) + " layer-normalized, this agent's " +
+                          are(config_.critic_layer_norm));
+  }
   r.get_params("net", actor_.params());
   r.get_params("net", critic1_.params());
   r.get_params("net", critic2_.params());

@@ -93,6 +93,31 @@ TEST(GradCheck, MlpWithTanhOutput) {
   expect_gradient(x, dx, loss, "mlp input");
 }
 
+TEST(GradCheck, MlpWithLayerNormalizedHiddenLayers) {
+  common::Rng rng(7, "test.grad.mlp_norm");
+  learn::Mlp<double> mlp(6, {8, 7}, 1, learn::Activation::Identity, rng, "mlp", learn::HiddenNorm::Layer);
+  MatD x = random_matrix(6, 5, rng), r = random_matrix(1, 5, rng);
+  learn::zero_grad(mlp.params());
+  const MatD y = mlp.forward(x);
+  EXPECT_LT((y - mlp.infer(x)).cwiseAbs().maxCoeff(), 1e-12);
+  const MatD dx = mlp.backward(r);
+  auto loss = [&] { return dot(mlp.infer(x), r); };
+  for (learn::Param<double>* p : mlp.params()) expect_gradient(p->value, p->grad, loss, p->name);
+  expect_gradient(x, dx, loss, "mlp input");
+}
+
+TEST(GradCheck, LayerNormMakesTheMlpBlindToTheScaleOfAHiddenLayer) {
+  // Scaling the first layer's weights and bias scales its pre-activation,
+  // which the normalization divides out: the output must not change.
+  common::Rng rng(7, "test.grad.mlp_norm_scale");
+  learn::Mlp<double> mlp(6, {8, 7}, 2, learn::Activation::Identity, rng, "mlp", learn::HiddenNorm::Layer);
+  const MatD x = random_matrix(6, 4, rng);
+  const MatD before = mlp.infer(x);
+  for (learn::Param<double>* p : mlp.params())
+    if (p->name.rfind("mlp.0.", 0) == 0) p->value *= 3.0;
+  EXPECT_LT((mlp.infer(x) - before).cwiseAbs().maxCoeff(), 1e-4);  // eps = 1e-5 in the variance
+}
+
 TEST(GradCheck, Im2colAndCol2imAreAdjoint) {
   common::Rng rng(7, "test.grad.im2col");
   learn::ConvGeometry g{3, 7, 9, 2, 3, 2, 1};

@@ -83,6 +83,10 @@ double evaluate(learn::Td3Agent& agent, int episodes) {
   return total / episodes;
 }
 
+std::filesystem::path temp_path(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("pernav_learn_" + std::to_string(::getpid()) + "_" + name);
+}
+
 TEST(Td3, SolvesPointReaching) {
   learn::Td3Agent agent(point_config());
   common::Rng rng(11, "test.td3.env");
@@ -95,6 +99,45 @@ TEST(Td3, SolvesPointReaching) {
   // Standing still returns about -23; driving straight to the goal about -3.
   std::printf("point reaching mean return: before %.2f, after %.2f\n", before, after);
   EXPECT_GT(after, -5.0);
+}
+
+TEST(Td3, SolvesPointReachingWithLayerNormalizedCritics) {
+  learn::Td3Config c = point_config();
+  c.critic_layer_norm = true;
+  learn::Td3Agent agent(c);
+  common::Rng rng(11, "test.td3.env");
+  PointEnv env;
+  env.reset(rng);
+  int64_t steps = 0;
+  train(agent, env, rng, 4000, 500, steps);
+  const double after = evaluate(agent, 20);
+  std::printf("point reaching mean return with layer-normalized critics: %.2f\n", after);
+  EXPECT_GT(after, -5.0);
+  // Untrained, the two share every weight (the normalization has none) and
+  // the actor, but not the critics' values.
+  learn::Td3Agent fresh_normalized(c), fresh_plain(point_config());
+  EXPECT_EQ(fresh_normalized.weight_hash(), fresh_plain.weight_hash());
+  const learn::MatF state = learn::MatF::Constant(2, 1, 0.5f), action = learn::MatF::Constant(2, 1, 0.1f);
+  EXPECT_EQ(fresh_normalized.act_batch(state), fresh_plain.act_batch(state));
+  EXPECT_NE(fresh_normalized.q_values(state, action).first(0, 0), fresh_plain.q_values(state, action).first(0, 0));
+}
+
+TEST(Td3, ACheckpointNamesACriticNormalizationThatDiffers) {
+  learn::Td3Config c = point_config();
+  c.critic_layer_norm = true;
+  const std::filesystem::path path = temp_path("td3-norm.ckpt");
+  learn::Td3Agent(c).save(path);
+  learn::Td3Agent plain(point_config());
+  try {
+    plain.load(path);
+    ADD_FAILURE() << "a checkpoint with layer-normalized critics loaded into plain critics";
+  } catch (const learn::CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("config.critic_layer_norm"), std::string::npos) << e.what();
+  }
+  learn::Td3Agent(point_config()).save(path);
+  learn::Td3Agent normalized(c);
+  EXPECT_THROW(normalized.load(path), learn::CheckpointError);
+  std::filesystem::remove(path);
 }
 
 TEST(Td3, BehaviourCloningAloneReproducesAScriptedPolicy) {
@@ -232,10 +275,6 @@ TEST(Td3, OversampledCollisionsTeachTheCriticTheirPenalty) {
   EXPECT_EQ(kept_oversampled, 20u);
   EXPECT_LT(oversampled, -3.0);
   EXPECT_LT(oversampled, plain - 1.0);
-}
-
-std::filesystem::path temp_path(const std::string& name) {
-  return std::filesystem::temp_directory_path() / ("pernav_learn_" + std::to_string(::getpid()) + "_" + name);
 }
 
 TEST(Td3, ResumeFromCheckpointIsBitIdentical) {

@@ -92,11 +92,17 @@ class Linear {
 };
 
 // ---- MLP: Linear layers with ReLU between and a chosen output activation ----
+// HiddenNorm::Layer normalizes every hidden layer's pre-activation per sample
+// to mean 0 and variance 1 before its ReLU (layer normalization, Ba et al.
+// 2016) without a gain or bias: the next layer's weights scale each unit, and
+// the parameters, and so a checkpoint's records, are those of the plain MLP.
+enum class HiddenNorm { None, Layer };
+
 template <class S>
 class Mlp {
  public:
   Mlp(int in, const std::vector<int>& hidden, int out, Activation output, common::Rng& rng,
-      const std::string& name);
+      const std::string& name, HiddenNorm norm = HiddenNorm::None);
   const Mat<S>& forward(const Mat<S>& x);
   Mat<S> infer(const Mat<S>& x) const;
   // dy is dL/d(output after the output activation).
@@ -109,6 +115,9 @@ class Mlp {
   std::vector<Linear<S>> layers_;
   std::vector<Mat<S>> outputs_;  // post-activation output of every layer
   Activation output_;
+  HiddenNorm norm_;
+  std::vector<Mat<S>> normalized_;  // HiddenNorm::Layer: each hidden layer's normalized pre-activation
+  std::vector<Mat<S>> inv_std_;     // and its 1 / standard deviation per sample (1 x N)
 };
 
 // ---- Convolution geometry (of the forward, "big to small" direction) ----

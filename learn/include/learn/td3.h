@@ -10,6 +10,9 @@
 // > 0 adds that many rows to every batch, drawn from a second buffer that
 // holds only the experience's collision transitions, so that the critics see
 // the rare -c/2 targets more often than their share of the replay.
+// critic_layer_norm normalizes the critics' hidden layers (HiddenNorm::Layer
+// in learn/nn.h), theirs only: the actor, and so a policy's actions, are the
+// plain MLP's.
 #pragma once
 
 #include <cstdint>
@@ -27,6 +30,7 @@ struct Td3Config {
   int state_dim = 37;
   int action_dim = 2;
   std::vector<int> hidden{256, 256};  // actor and both critics
+  bool critic_layer_norm = false;     // not in the paper
   double lr_actor = 1e-4, lr_critic = 8e-4;
   double gamma = 0.99, tau = 0.005;
   int policy_delay = 2;

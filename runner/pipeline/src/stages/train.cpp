@@ -288,6 +288,10 @@ const settings::Fields<learn::Td3Config>& td3_params() {
             "BC loss only where Q1(s, a_demo) > Q1(s, pi(s)) (Nair et al.; not in the paper)")
           .omitted_at_default()
           .the_papers_default(),
+      field("critic_layer_norm", &T::critic_layer_norm,
+            "layer normalization of the critics' hidden layers, without gain or bias (not in the paper)")
+          .omitted_at_default()
+          .the_papers_default(),
   };
   return f;
 }
