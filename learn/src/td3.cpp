@@ -239,6 +239,24 @@ void Td3Agent::load(const std::filesystem::path& path) {
   updates_ = int64_t(updates[0]);
 }
 
+namespace {
+constexpr const char* kActorKind = "td3.actor";
+}  // namespace
+
+void Td3Agent::save_actor(const std::filesystem::path& path) const {
+  CheckpointWriter w(kActorKind);
+  w.put_u64("config.shape", shape_record(config_));
+  w.put_params("net", const_cast<Td3Agent&>(*this).actor_.params());
+  w.write(path);
+}
+
+void Td3Agent::load_actor(const std::filesystem::path& path) {
+  CheckpointReader r(path, kActorKind);
+  if (r.get_u64("config.shape") != shape_record(config_))
+    throw CheckpointError(path.string() + ": record 'config.shape': state/action/hidden sizes differ from this agent's");
+  r.get_params("net", actor_.params());
+}
+
 uint64_t Td3Agent::weight_hash() { return hash_params(all_params()); }
 
 uint64_t Td3Agent::state_hash() {

@@ -140,6 +140,29 @@ TEST(Td3, ACheckpointNamesACriticNormalizationThatDiffers) {
   std::filesystem::remove(path);
 }
 
+TEST(Td3, AnActorCheckpointCarriesThePolicyAlone) {
+  learn::Td3Config c = point_config();
+  learn::Td3Agent trained(c);
+  common::Rng rng(11, "test.td3.env");
+  PointEnv env;
+  env.reset(rng);
+  int64_t steps = 0;
+  train(trained, env, rng, 600, 200, steps);
+  const std::filesystem::path path = temp_path("td3-actor.ckpt");
+  trained.save_actor(path);
+  learn::Td3Agent fresh(c);
+  const std::vector<float> probe{0.3f, -0.7f};
+  ASSERT_NE(fresh.act(probe), trained.act(probe));
+  fresh.load_actor(path);
+  EXPECT_EQ(fresh.act(probe), trained.act(probe));
+  learn::Td3Config wider = c;
+  wider.hidden = {64, 32};
+  learn::Td3Agent other(wider);
+  EXPECT_THROW(other.load_actor(path), learn::CheckpointError);
+  EXPECT_THROW(other.load(path), learn::CheckpointError);  // not a whole agent
+  std::filesystem::remove(path);
+}
+
 TEST(Td3, BehaviourCloningAloneReproducesAScriptedPolicy) {
   learn::Td3Config c = point_config();
   c.lambda_rl = 0;

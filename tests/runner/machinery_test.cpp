@@ -810,6 +810,60 @@ TEST(Machinery, ValidationIsRecordedAndLeavesTrainingUnchanged) {
   fs::remove_all(validated);
 }
 
+TEST(Machinery, KeepBestKeepsTheBestValidationsActorAndTheEvaluationDrivesIt) {
+  std::string error = "no error";
+  try {
+    runner::plan(runner::load_manifest(kControllers, {"train.keep_best=true"}));
+  } catch (const runner::ManifestError& e) {
+    error = e.problems().front();
+  }
+  EXPECT_NE(error.find("train.keep_best: the best validation's actor needs validations"), std::string::npos) << error;
+
+  const fs::path plain = fresh_dir("keep_best_off"), kept = fresh_dir("keep_best_on");
+  const std::string validated = " --set train.eval_every=100 --set train.validation_episodes=2 --set eval.episodes=0 "
+                                "--quiet --out ";
+  ASSERT_EQ(run("run " + kControllers.string() + validated + plain.string()).exit_code, 0);
+  const Result r = run("run " + kControllers.string() + " --set train.keep_best=true" + validated + kept.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Keeping the best changes nothing of the training.
+  EXPECT_EQ(output_sha(plain, "agent.ckpt"), output_sha(kept, "agent.ckpt"));
+  EXPECT_EQ(output_sha(plain, "validation.csv"), output_sha(kept, "validation.csv"));
+
+  // The kept validation is the one of highest success over all its rows, the later of a tie.
+  const fs::path train_dir = artifact_of(kept, "train", "agent.ckpt").parent_path();
+  std::map<uint64_t, std::vector<logs::episode::ValidationPoint>> by_step;
+  for (const auto& p : runner::read_validation_csv(train_dir / "validation.csv")) by_step[p.step].push_back(p);
+  ASSERT_GE(by_step.size(), 2u);
+  uint64_t want_step = 0;
+  double want_success = -1;
+  for (const auto& [step, points] : by_step) {
+    if (runner::overall_success(points) >= want_success) {
+      want_success = runner::overall_success(points);
+      want_step = step;
+    }
+  }
+  const json best = json::parse(runner::read_file(train_dir / runner::kBestValidationFile));
+  EXPECT_EQ(best.at("step").get<uint64_t>(), want_step);
+  EXPECT_DOUBLE_EQ(best.at("success").get<double>(), want_success);
+
+  // load_agent (the evaluation's and the replay's) drives the kept actor:
+  // replaced by a differently seeded one, its actions are that one's.
+  const fs::path copy = fresh_dir("keep_best_copy");
+  fs::copy(train_dir, copy);
+  const runner::TrainSpec spec = runner::train_spec_from_params(
+      json::parse(runner::read_file(copy / "meta.json")).at("params"), kControllers.parent_path());
+  learn::Td3Config other_config = spec.td3;
+  other_config.seed += 1;
+  learn::Td3Agent other(other_config), last(spec.td3);
+  other.save_actor(copy / runner::kBestActorFile);
+  last.load(copy / "agent.ckpt");
+  const std::vector<float> state(size_t(spec.td3.state_dim), 0.25f);
+  const auto loaded = runner::load_agent(copy, kControllers.parent_path());
+  EXPECT_EQ(loaded->act(state), other.act(state));
+  EXPECT_NE(loaded->act(state), last.act(state));
+  for (const fs::path& d : {plain, kept, copy}) fs::remove_all(d);
+}
+
 TEST(Machinery, GoldenRecomputesEveryContentHashFromTheFiles) {
   const fs::path dir = fresh_dir("golden");
   fs::create_directories(dir);

@@ -81,6 +81,10 @@ class Td3Agent {
   // update count, update RNG, replay and demonstration buffers.
   void save(const std::filesystem::path& path) const;
   void load(const std::filesystem::path& path);  // config must match
+  // The actor alone (its shape record and weights): a policy to evaluate,
+  // e.g. the best validation's, not a training to resume.
+  void save_actor(const std::filesystem::path& path) const;
+  void load_actor(const std::filesystem::path& path);  // config must match
   uint64_t weight_hash();  // actor, critics and their targets
   uint64_t state_hash();   // weight_hash + optimizer moments + buffers + RNG
 

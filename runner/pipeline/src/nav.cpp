@@ -211,6 +211,13 @@ std::unique_ptr<learn::Td3Agent> load_agent(const fs::path& train_dir, const fs:
       train_spec_from_params(json::parse(read_file(train_dir / "meta.json")).at("params"), manifest_dir);
   auto agent = std::make_unique<learn::Td3Agent>(trained.td3);
   agent->load(train_dir / "agent.ckpt");
+  if (trained.validation.keep_best) {
+    agent->load_actor(train_dir / kBestActorFile);
+    const json best = json::parse(read_file(train_dir / kBestValidationFile));
+    std::printf("policy: the actor of the best validation (step %llu, success %.3f over %llu episodes), not the last\n",
+                (unsigned long long)best.at("step").get<uint64_t>(), best.at("success").get<double>(),
+                (unsigned long long)best.at("episodes").get<uint64_t>());
+  }
   return agent;
 }
 

@@ -183,6 +183,8 @@ std::unique_ptr<learn::BetaVae> load_vae(const std::filesystem::path& vae_dir);
 // configuration from job parameters.
 learn::PredictorConfig predictor_config(const nlohmann::json& params);
 std::unique_ptr<learn::Predictor> load_predictor(const std::filesystem::path& predictor_dir);
+// The last agent of a train artifact, its actor the best validation's when
+// the training kept one (train.keep_best).
 std::unique_ptr<learn::Td3Agent> load_agent(const std::filesystem::path& train_dir,
                                             const std::filesystem::path& manifest_dir);
 

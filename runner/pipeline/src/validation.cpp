@@ -22,7 +22,17 @@ ValidationSpec validation_from_params(const nlohmann::json& p) {
   v.episodes = j.at("episodes").get<int>();
   v.per_demo = j.at("per_demo").get<int>();
   v.seed = j.at("seed").get<uint64_t>();
+  v.keep_best = j.value("keep_best", false);
   return v;
+}
+
+double overall_success(const std::vector<logs::episode::ValidationPoint>& points) {
+  double successes = 0, episodes = 0;
+  for (const auto& p : points) {
+    successes += p.success * double(p.episodes);
+    episodes += double(p.episodes);
+  }
+  return episodes > 0 ? successes / episodes : 0.0;
 }
 
 namespace {

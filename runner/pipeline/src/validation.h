@@ -36,11 +36,20 @@ struct ValidationSpec {
   int every_steps = 0;  // 0: no validation
   int episodes = 2;     // per scene and human mode
   int per_demo = 2;     // per mode-5 demonstration
+  // Keep the actor of the validation with the highest success over all its
+  // episodes (the later one of a tie) as kBestActorFile beside the last
+  // agent, with kBestValidationFile; the evaluation then drives that actor.
+  bool keep_best = false;
   uint64_t seed = 0;    // the run's master seed
   std::vector<int> human_modes{1, 2, 3, 4};
 };
 // From a train job's "validation" parameter (absent: no validation).
 ValidationSpec validation_from_params(const nlohmann::json& train_params);
+
+inline constexpr const char* kBestActorFile = "best-actor.ckpt";
+inline constexpr const char* kBestValidationFile = "best-validation.json";  // {step, episodes, success}
+// Success over every episode of one validation (all its splits).
+double overall_success(const std::vector<logs::episode::ValidationPoint>& points);
 
 // The validation set of a training, in the order validate() drives it: every
 // episode's scene (an index into the spec's scenes), split, index within its

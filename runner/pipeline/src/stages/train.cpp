@@ -152,6 +152,26 @@ std::vector<LearnedStep> hindsight_steps(const std::vector<LearnedStep>& steps, 
   return out;
 }
 
+namespace {
+// The best validation so far; its actor is on disk, so a new best costs one
+// small file (the actor's weights), not the whole agent with its buffers.
+struct BestValidation {
+  double success = -1;
+
+  void offer(const std::vector<logs::episode::ValidationPoint>& points, learn::Td3Agent& agent,
+             const fs::path& out_dir) {
+    const double s = overall_success(points);
+    if (s < success) return;
+    success = s;
+    agent.save_actor(out_dir / kBestActorFile);
+    uint64_t episodes = 0;
+    for (const auto& p : points) episodes += p.episodes;
+    write_file_atomic(out_dir / kBestValidationFile,
+                      json{{"step", points.front().step}, {"episodes", episodes}, {"success", s}}.dump(2) + "\n");
+  }
+};
+}  // namespace
+
 void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agent, const StateFunction& state_of,
                  const RewardShaping& shaping, const GoalWriter& write_goal) {
   if (spec.hindsight_goals > 0 && !write_goal) {
@@ -164,6 +184,7 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
   common::Rng warmup(spec.nav.seed, train_purpose(spec, "warmup"));
   common::Rng hindsight(spec.nav.seed, train_purpose(spec, "hindsight"));
   TrainingRecords records;
+  BestValidation best;
   int total = 0;
   int next_validation = spec.validation.every_steps;
   ctx.progress.start("steps", spec.steps);
@@ -207,7 +228,9 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
     records.returns.push_back(r.return_sum);
     records.episodes += episode_row(k, scene, pe.human_mode, r, total);
     if (spec.validation.every_steps > 0 && (total >= next_validation || total >= spec.steps)) {
-      records.validation += validation_rows(validate(spec, cameras, agent, state_of, total, k, records.last, logger));
+      const auto points = validate(spec, cameras, agent, state_of, total, k, records.last, logger);
+      records.validation += validation_rows(points);
+      if (spec.validation.keep_best) best.offer(points, agent, ctx.out_dir);
       while (next_validation <= total) next_validation += spec.validation.every_steps;
     }
   }
@@ -321,6 +344,9 @@ const settings::Fields<TrainSettings>& train_fields() {
                         "validation episodes per scene and human mode 1-4", 0, 1000));
     all.push_back(field("validation_per_demo", &S::validation, &V::per_demo,
                         "validation episodes per mode-5 demonstration", 0, 1000));
+    all.push_back(field("keep_best", &S::validation, &V::keep_best,
+                        "keep the actor of the validation with the highest success over all its episodes beside the "
+                        "last agent, and evaluate that one (needs eval_every > 0; not in the paper)"));
     return all;
   }();
   return f;
@@ -347,6 +373,7 @@ void add_train_params(const TrainSettings& t, uint64_t master_seed, bool learns_
                             {"episodes", t.validation.episodes},
                             {"per_demo", t.validation.per_demo},
                             {"seed", master_seed}};
+    if (t.validation.keep_best) params["validation"]["keep_best"] = true;  // absent: the keys of before
   }
 }
 
@@ -375,6 +402,10 @@ void plan_train(Planner& p) {
   const TrainSettings& t = p.s.train;
   if (!p.controllers.empty() && p.vae_jobs.empty()) {
     throw ManifestError({p.m.file().string() + ": controllers: controllers need the vae stage (vae.steps > 0)"});
+  }
+  if (t.validation.keep_best && t.validation.every_steps == 0) {
+    throw p.error_at(settings::key_of("train", train_fields(), &TrainSettings::validation, &ValidationSpec::keep_best),
+                     "the best validation's actor needs validations: set train.eval_every > 0");
   }
   const bool replays_demos = std::find(t.human_modes.begin(), t.human_modes.end(), 5) != t.human_modes.end();
   for (const std::string& name : p.controllers) {
