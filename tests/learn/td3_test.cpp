@@ -87,15 +87,20 @@ std::filesystem::path temp_path(const std::string& name) {
   return std::filesystem::temp_directory_path() / ("pernav_learn_" + std::to_string(::getpid()) + "_" + name);
 }
 
-TEST(Td3, SolvesPointReaching) {
-  learn::Td3Agent agent(point_config());
+// 4000 steps of the point task (500 warm-up), then the mean return of 20 episodes.
+double return_after_point_training(learn::Td3Agent& agent) {
   common::Rng rng(11, "test.td3.env");
   PointEnv env;
   env.reset(rng);
-  const double before = evaluate(agent, 20);
   int64_t steps = 0;
   train(agent, env, rng, 4000, 500, steps);
-  const double after = evaluate(agent, 20);
+  return evaluate(agent, 20);
+}
+
+TEST(Td3, SolvesPointReaching) {
+  learn::Td3Agent agent(point_config());
+  const double before = evaluate(agent, 20);
+  const double after = return_after_point_training(agent);
   // Standing still returns about -23; driving straight to the goal about -3.
   std::printf("point reaching mean return: before %.2f, after %.2f\n", before, after);
   EXPECT_GT(after, -5.0);
@@ -105,12 +110,7 @@ TEST(Td3, SolvesPointReachingWithLayerNormalizedCritics) {
   learn::Td3Config c = point_config();
   c.critic_layer_norm = true;
   learn::Td3Agent agent(c);
-  common::Rng rng(11, "test.td3.env");
-  PointEnv env;
-  env.reset(rng);
-  int64_t steps = 0;
-  train(agent, env, rng, 4000, 500, steps);
-  const double after = evaluate(agent, 20);
+  const double after = return_after_point_training(agent);
   std::printf("point reaching mean return with layer-normalized critics: %.2f\n", after);
   EXPECT_GT(after, -5.0);
   // Untrained, the two share every weight (the normalization has none) and
