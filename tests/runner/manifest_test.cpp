@@ -288,16 +288,19 @@ TEST_F(ManifestTest, DeparturesFromThePaperAreThePapersKeysSetOtherwise) {
   EXPECT_TRUE(departures("reward", runner::reward_fields(), s.reward).empty());
 
   auto changed = write("changed.toml",
-                       "[run]\nname = \"x\"\n[train]\nlambda_bc = 1.0\nhindsight_goals = 4\n[reward]\ntimeout = -1.0\n");
+                       "[run]\nname = \"x\"\n[train]\nlambda_bc = 1.0\nhindsight_goals = 4\ncritic_layer_norm = true\n"
+                       "keep_best = true\n[reward]\ntimeout = -1.0\n");
   s = runner::PipelineSettings::read(load_manifest(changed));
   const auto train = departures("train", runner::train_fields(), s.train);
-  ASSERT_EQ(train.size(), 2u);
+  ASSERT_EQ(train.size(), 4u);
   EXPECT_EQ(train[0].key, "train.lambda_bc");
   EXPECT_EQ(train[0].value, 1.0);
   EXPECT_EQ(train[0].paper, 2.5);
-  EXPECT_EQ(train[1].key, "train.hindsight_goals");
-  EXPECT_EQ(train[1].value, 4);
-  EXPECT_EQ(train[1].paper, 0);
+  EXPECT_EQ(train[1].key, "train.critic_layer_norm");
+  EXPECT_EQ(train[2].key, "train.hindsight_goals");
+  EXPECT_EQ(train[2].value, 4);
+  EXPECT_EQ(train[2].paper, 0);
+  EXPECT_EQ(train[3].key, "train.keep_best");  // the report names the actor the evaluation drove
   const auto reward = departures("reward", runner::reward_fields(), s.reward);
   ASSERT_EQ(reward.size(), 1u);
   EXPECT_EQ(reward[0].key, "reward.timeout");

@@ -346,7 +346,8 @@ const settings::Fields<TrainSettings>& train_fields() {
                         "validation episodes per mode-5 demonstration", 0, 1000));
     all.push_back(field("keep_best", &S::validation, &V::keep_best,
                         "keep the actor of the validation with the highest success over all its episodes beside the "
-                        "last agent, and evaluate that one (needs eval_every > 0; not in the paper)"));
+                        "last agent, and evaluate that one (needs eval_every > 0; not in the paper)")
+                      .the_papers_default());  // so that the report names the evaluated actor
     return all;
   }();
   return f;
