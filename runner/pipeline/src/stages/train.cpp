@@ -405,8 +405,11 @@ void plan_train(Planner& p) {
     throw ManifestError({p.m.file().string() + ": controllers: controllers need the vae stage (vae.steps > 0)"});
   }
   if (t.validation.keep_best && t.validation.every_steps == 0) {
-    throw p.error_at(settings::key_of("train", train_fields(), &TrainSettings::validation, &ValidationSpec::keep_best),
-                     "the best validation's actor needs validations: set train.eval_every > 0");
+    using settings::key_of;
+    throw p.error_at(key_of("train", train_fields(), &TrainSettings::validation, &ValidationSpec::keep_best),
+                     "the best validation's actor needs validations: set " +
+                         key_of("train", train_fields(), &TrainSettings::validation, &ValidationSpec::every_steps) +
+                         " > 0");
   }
   const bool replays_demos = std::find(t.human_modes.begin(), t.human_modes.end(), 5) != t.human_modes.end();
   for (const std::string& name : p.controllers) {
