@@ -178,17 +178,25 @@ std::vector<uint64_t> shape_record(const Td3Config& c) {
   for (int h : c.hidden) s.push_back(uint64_t(h));
   return s;
 }
+constexpr const char* kShapeRecord = "config.shape";
 constexpr const char* kTargetPrefix = "target";
 // Written only when set, so that a checkpoint without it is byte for byte
 // what it was before the option existed.
 constexpr const char* kCriticLayerNormRecord = "config.critic_layer_norm";
+constexpr const char* kActorKind = "td3.actor";
+
+void check_shape(const CheckpointReader& r, const std::filesystem::path& path, const Td3Config& c) {
+  if (r.get_u64(kShapeRecord) != shape_record(c))
+    throw CheckpointError(path.string() + ": record '" + kShapeRecord +
+                          "': state/action/hidden sizes differ from this agent's");
+}
 }  // namespace
 
 void Td3Agent::save(const std::filesystem::path& path) const {
   // The networks' params() are non-const accessors; saving does not change them.
   auto& self = const_cast<Td3Agent&>(*this);
   CheckpointWriter w("td3");
-  w.put_u64("config.shape", shape_record(config_));
+  w.put_u64(kShapeRecord, shape_record(config_));
   if (config_.critic_layer_norm) {
     const uint64_t on = 1;
     w.put_u64(kCriticLayerNormRecord, std::span<const uint64_t>(&on, 1));
@@ -213,8 +221,7 @@ void Td3Agent::save(const std::filesystem::path& path) const {
 
 void Td3Agent::load(const std::filesystem::path& path) {
   CheckpointReader r(path, "td3");
-  if (r.get_u64("config.shape") != shape_record(config_))
-    throw CheckpointError(path.string() + ": record 'config.shape': state/action/hidden sizes differ from this agent's");
+  check_shape(r, path, config_);
   if (r.has(kCriticLayerNormRecord) != config_.critic_layer_norm) {
     const auto are = [](bool yes) { return yes ? std::string("are") : std::string("are not"); };
     throw CheckpointError(path.string() + ": record '" + kCriticLayerNormRecord + "': the checkpoint's critics " +
@@ -239,21 +246,16 @@ void Td3Agent::load(const std::filesystem::path& path) {
   updates_ = int64_t(updates[0]);
 }
 
-namespace {
-constexpr const char* kActorKind = "td3.actor";
-}  // namespace
-
 void Td3Agent::save_actor(const std::filesystem::path& path) const {
   CheckpointWriter w(kActorKind);
-  w.put_u64("config.shape", shape_record(config_));
+  w.put_u64(kShapeRecord, shape_record(config_));
   w.put_params("net", const_cast<Td3Agent&>(*this).actor_.params());
   w.write(path);
 }
 
 void Td3Agent::load_actor(const std::filesystem::path& path) {
   CheckpointReader r(path, kActorKind);
-  if (r.get_u64("config.shape") != shape_record(config_))
-    throw CheckpointError(path.string() + ": record 'config.shape': state/action/hidden sizes differ from this agent's");
+  check_shape(r, path, config_);
   r.get_params("net", actor_.params());
 }
 
