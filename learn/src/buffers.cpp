@@ -9,10 +9,12 @@
 
 namespace learn {
 
-TransitionBuffer::TransitionBuffer(int state_dim, int action_dim, size_t capacity, WhenFull when_full)
-    : state_dim_(state_dim), action_dim_(action_dim), capacity_(capacity), when_full_(when_full) {
-  if (state_dim < 1 || action_dim < 1 || capacity < 1)
-    throw std::invalid_argument("TransitionBuffer: dimensions and capacity must be positive");
+TransitionBuffer::TransitionBuffer(int state_dim, int action_dim, size_t capacity, WhenFull when_full,
+                                   int max_steps)
+    : state_dim_(state_dim), action_dim_(action_dim), capacity_(capacity), when_full_(when_full),
+      max_steps_(max_steps) {
+  if (state_dim < 1 || action_dim < 1 || capacity < 1 || max_steps < 1 || max_steps > 255)
+    throw std::invalid_argument("TransitionBuffer: dimensions and capacity must be positive, max_steps in [1, 255]");
   // Storage grows with use: a 2e5 buffer that holds 1e4 transitions costs 1e4.
 }
 
@@ -24,6 +26,9 @@ void TransitionBuffer::add(const Transition& t) {
   if (int(t.action.size()) != action_dim_)
     throw std::invalid_argument("TransitionBuffer::add: action has " + std::to_string(t.action.size()) +
                                 " values, expected " + std::to_string(action_dim_));
+  if (t.steps < 1 || t.steps > max_steps_)
+    throw std::invalid_argument("TransitionBuffer::add: a transition of " + std::to_string(t.steps) +
+                                " steps, this buffer holds 1 to " + std::to_string(max_steps_));
   if (size_ == capacity_ && when_full_ == WhenFull::Reject)
     throw std::invalid_argument("TransitionBuffer::add: demonstration buffer is full (capacity " +
                                 std::to_string(capacity_) + ")");
@@ -33,6 +38,7 @@ void TransitionBuffer::add(const Transition& t) {
     rewards_.push_back(t.reward);
     next_states_.insert(next_states_.end(), t.next_state.begin(), t.next_state.end());
     dones_.push_back(t.done ? 1 : 0);
+    steps_.push_back(uint8_t(t.steps));
     ++size_;
   } else {
     std::copy(t.state.begin(), t.state.end(), states_.begin() + ptrdiff_t(head_) * state_dim_);
@@ -40,6 +46,7 @@ void TransitionBuffer::add(const Transition& t) {
     rewards_[head_] = t.reward;
     std::copy(t.next_state.begin(), t.next_state.end(), next_states_.begin() + ptrdiff_t(head_) * state_dim_);
     dones_[head_] = t.done ? 1 : 0;
+    steps_[head_] = uint8_t(t.steps);
   }
   head_ = (head_ + 1) % capacity_;
 }
@@ -55,6 +62,7 @@ void TransitionBuffer::sample_into(size_t count, common::Rng& rng, TransitionBat
     std::memcpy(b.next_states.col(col).data(), &next_states_[i * size_t(state_dim_)],
                 sizeof(float) * size_t(state_dim_));
     b.dones(0, col) = float(dones_[i]);
+    b.steps(0, col) = float(steps_[i]);
   }
 }
 
@@ -66,6 +74,7 @@ TransitionBatch TransitionBuffer::sample(size_t count, common::Rng& rng) const {
   b.rewards.resize(1, n);
   b.next_states.resize(state_dim_, n);
   b.dones.resize(1, n);
+  b.steps.resize(1, n);
   sample_into(count, rng, b, 0);
   return b;
 }
@@ -80,6 +89,7 @@ uint64_t TransitionBuffer::hash() const {
     h = common::xxh64(&rewards_[i], sizeof(float), h);
     h = common::xxh64(&next_states_[i * size_t(state_dim_)], sizeof(float) * size_t(state_dim_), h);
     h = common::xxh64(&dones_[i], 1, h);
+    if (max_steps_ > 1) h = common::xxh64(&steps_[i], 1, h);
   }
   return h;
 }
@@ -94,6 +104,7 @@ void TransitionBuffer::save(CheckpointWriter& w, const std::string& prefix) cons
   w.put(prefix + ".rewards", MatF(Eigen::Map<const MatF>(rewards_.data(), 1, n)));
   w.put(prefix + ".next_states", MatF(Eigen::Map<const MatF>(next_states_.data(), state_dim_, n)));
   w.put_bytes(prefix + ".dones", dones_);
+  if (max_steps_ > 1) w.put_bytes(prefix + ".steps", steps_);
 }
 
 void TransitionBuffer::load(const CheckpointReader& r, const std::string& prefix) {
@@ -111,6 +122,14 @@ void TransitionBuffer::load(const CheckpointReader& r, const std::string& prefix
   std::vector<uint8_t> d = r.get_bytes(prefix + ".dones");
   if (d.size() != size_t(n))
     throw CheckpointError(r.path().string() + ": record '" + prefix + ".dones' has the wrong length");
+  std::vector<uint8_t> steps(size_t(n), 1);
+  if (max_steps_ > 1) {
+    steps = r.get_bytes(prefix + ".steps");
+    const bool in_range = std::all_of(steps.begin(), steps.end(), [&](uint8_t k) { return k >= 1 && k <= max_steps_; });
+    if (steps.size() != size_t(n) || !in_range)
+      throw CheckpointError(r.path().string() + ": record '" + prefix + ".steps' must hold " + std::to_string(n) +
+                            " values in [1, " + std::to_string(max_steps_) + "]");
+  }
   size_ = size_t(meta[3]);
   head_ = size_t(meta[4]);
   states_.assign(s.data(), s.data() + s.size());
@@ -118,6 +137,7 @@ void TransitionBuffer::load(const CheckpointReader& r, const std::string& prefix
   rewards_.assign(rw.data(), rw.data() + rw.size());
   next_states_.assign(ns.data(), ns.data() + ns.size());
   dones_ = std::move(d);
+  steps_ = std::move(steps);
 }
 
 }  // namespace learn

@@ -1,6 +1,7 @@
 #include "learn/td3.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -19,12 +20,19 @@ MatF vstack(const MatF& top, const MatF& bottom) {
 
 const Td3Config& checked(const Td3Config& c) {
   if (c.state_dim < 1 || c.action_dim < 1 || c.hidden.empty() || c.policy_delay < 1 ||
-      c.batch_experience < 1 || c.batch_demo < 0 || c.tau < 0 || c.tau > 1)
-    throw std::invalid_argument("Td3Config: invalid dimensions, batch sizes, tau or policy delay");
+      c.batch_experience < 1 || c.batch_demo < 0 || c.tau < 0 || c.tau > 1 || c.n_step < 1 || c.n_step > 255)
+    throw std::invalid_argument("Td3Config: invalid dimensions, batch sizes, tau, policy delay or n_step");
   return c;
 }
 
 HiddenNorm critic_norm(const Td3Config& c) { return c.critic_layer_norm ? HiddenNorm::Layer : HiddenNorm::None; }
+
+// discounts[k] = gamma^k, the bootstrap's weight after k environment steps.
+std::vector<float> discounts(const Td3Config& c) {
+  std::vector<float> d(size_t(c.n_step) + 1);
+  for (size_t k = 0; k < d.size(); ++k) d[k] = float(std::pow(c.gamma, double(k)));
+  return d;
+}
 
 Adam<float>::Options adam(double lr) {
   Adam<float>::Options o;
@@ -47,9 +55,13 @@ Td3Agent::Td3Agent(const Td3Config& config)
       actor_opt_(actor_.params(), adam(config.lr_actor)),
       critic1_opt_(critic1_.params(), adam(config.lr_critic)),
       critic2_opt_(critic2_.params(), adam(config.lr_critic)),
-      replay_(config.state_dim, config.action_dim, config.replay_capacity, TransitionBuffer::WhenFull::Overwrite),
-      demos_(config.state_dim, config.action_dim, config.demo_capacity, TransitionBuffer::WhenFull::Reject),
-      collisions_(config.state_dim, config.action_dim, config.replay_capacity, TransitionBuffer::WhenFull::Overwrite),
+      replay_(config.state_dim, config.action_dim, config.replay_capacity, TransitionBuffer::WhenFull::Overwrite,
+              config.n_step),
+      demos_(config.state_dim, config.action_dim, config.demo_capacity, TransitionBuffer::WhenFull::Reject,
+             config.n_step),
+      collisions_(config.state_dim, config.action_dim, config.replay_capacity, TransitionBuffer::WhenFull::Overwrite,
+                  config.n_step),
+      discounts_(discounts(config)),
       update_rng_(config.seed, "learn.td3.update") {}
 
 std::vector<float> Td3Agent::act(std::span<const float> state, common::Rng* exploration) {
@@ -95,6 +107,7 @@ Td3UpdateStats Td3Agent::update() {
   batch_.rewards.resize(1, n);
   batch_.next_states.resize(config_.state_dim, n);
   batch_.dones.resize(1, n);
+  batch_.steps.resize(1, n);
   replay_.sample_into(size_t(ne), update_rng_, batch_, 0);
   if (nc > 0) collisions_.sample_into(size_t(nc), update_rng_, batch_, ne);
   if (nd > 0) demos_.sample_into(size_t(nd), update_rng_, batch_, ne + nc);
@@ -109,9 +122,9 @@ Td3UpdateStats Td3Agent::update() {
     }
   const MatF next_sa = vstack(batch_.next_states, next_actions);
   const MatF q_next = critic1_target_.infer(next_sa).cwiseMin(critic2_target_.infer(next_sa));
-  const MatF y = (batch_.rewards.array() +
-                  float(config_.gamma) * (1.0f - batch_.dones.array()) * q_next.array())
-                     .matrix();
+  Eigen::Array<float, 1, Eigen::Dynamic> discount(n);
+  for (Eigen::Index j = 0; j < n; ++j) discount(j) = discounts_[size_t(batch_.steps(0, j))];
+  const MatF y = (batch_.rewards.array() + discount * (1.0f - batch_.dones.array()) * q_next.array()).matrix();
 
   Td3UpdateStats stats;
   const MatF sa = vstack(batch_.states, batch_.actions);
@@ -180,10 +193,28 @@ std::vector<uint64_t> shape_record(const Td3Config& c) {
 }
 constexpr const char* kShapeRecord = "config.shape";
 constexpr const char* kTargetPrefix = "target";
-// Written only when set, so that a checkpoint without it is byte for byte
-// what it was before the option existed.
+// Settings a checkpoint records only away from their defaults, so that one
+// at the defaults is byte for byte what it was before the setting existed.
 constexpr const char* kCriticLayerNormRecord = "config.critic_layer_norm";
+constexpr const char* kNStepRecord = "config.n_step";
 constexpr const char* kActorKind = "td3.actor";
+
+void put_setting(CheckpointWriter& w, const char* record, uint64_t value, uint64_t default_value) {
+  if (value != default_value) w.put_u64(record, std::span<const uint64_t>(&value, 1));
+}
+
+void check_setting(const CheckpointReader& r, const std::filesystem::path& path, const char* record, uint64_t value,
+                   uint64_t default_value) {
+  uint64_t recorded = default_value;
+  if (r.has(record)) {
+    const std::vector<uint64_t> v = r.get_u64(record);
+    if (v.size() != 1) throw CheckpointError(path.string() + ": record '" + record + "' must hold one value");
+    recorded = v[0];
+  }
+  if (recorded != value)
+    throw CheckpointError(path.string() + ": record '" + record + "': the checkpoint's is " +
+                          std::to_string(recorded) + ", this agent's " + std::to_string(value));
+}
 
 void check_shape(const CheckpointReader& r, const std::filesystem::path& path, const Td3Config& c) {
   if (r.get_u64(kShapeRecord) != shape_record(c))
@@ -197,10 +228,8 @@ void Td3Agent::save(const std::filesystem::path& path) const {
   auto& self = const_cast<Td3Agent&>(*this);
   CheckpointWriter w("td3");
   w.put_u64(kShapeRecord, shape_record(config_));
-  if (config_.critic_layer_norm) {
-    const uint64_t on = 1;
-    w.put_u64(kCriticLayerNormRecord, std::span<const uint64_t>(&on, 1));
-  }
+  put_setting(w, kCriticLayerNormRecord, config_.critic_layer_norm, 0);
+  put_setting(w, kNStepRecord, uint64_t(config_.n_step), 1);
   w.put_params("net", self.actor_.params());
   w.put_params("net", self.critic1_.params());
   w.put_params("net", self.critic2_.params());
@@ -222,12 +251,8 @@ void Td3Agent::save(const std::filesystem::path& path) const {
 void Td3Agent::load(const std::filesystem::path& path) {
   CheckpointReader r(path, "td3");
   check_shape(r, path, config_);
-  if (r.has(kCriticLayerNormRecord) != config_.critic_layer_norm) {
-    const auto are = [](bool yes) { return yes ? std::string("are") : std::string("are not"); };
-    throw CheckpointError(path.string() + ": record '" + kCriticLayerNormRecord + "': the checkpoint's critics " +
-                          are(!config_.critic_layer_norm) + " layer-normalized, this agent's " +
-                          are(config_.critic_layer_norm));
-  }
+  check_setting(r, path, kCriticLayerNormRecord, config_.critic_layer_norm, 0);
+  check_setting(r, path, kNStepRecord, uint64_t(config_.n_step), 1);
   r.get_params("net", actor_.params());
   r.get_params("net", critic1_.params());
   r.get_params("net", critic2_.params());

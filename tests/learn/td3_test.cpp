@@ -140,6 +140,53 @@ TEST(Td3, ACheckpointNamesACriticNormalizationThatDiffers) {
   std::filesystem::remove(path);
 }
 
+// A state that leads back to itself with reward 1 is worth 1 / (1 - gamma^k)
+// when each transition spans k steps: the target bootstraps with gamma^k.
+TEST(Td3, MultiStepTransitionsBootstrapWithGammaToTheirSteps) {
+  learn::Td3Config c = point_config();
+  c.gamma = 0.5;
+  c.n_step = 2;
+  learn::Td3Agent agent(c);
+  common::Rng rng(3, "test.td3.nstep");
+  for (int k = 0; k < 2000; ++k) {
+    const std::vector<float> s{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))};
+    agent.add_experience({s, agent.random_action(rng), 1.0f, s, false, s[0] > 0 ? 2 : 1});
+  }
+  for (int k = 0; k < 4000; ++k) agent.update();
+  const learn::MatF states = (learn::MatF(2, 2) << 0.7f, -0.7f, 0.3f, 0.3f).finished();
+  const learn::MatF q = agent.q_values(states, agent.act_batch(states)).first;
+  std::printf("Q of a two-step self-loop %.3f (1/(1-0.25) = 1.333), of a one-step one %.3f (2)\n", q(0, 0), q(0, 1));
+  EXPECT_NEAR(q(0, 0), 4.0 / 3.0, 0.15);
+  EXPECT_NEAR(q(0, 1), 2.0, 0.15);
+}
+
+TEST(Td3, MultiStepBuffersAreCheckpointedAndBounded) {
+  learn::Td3Config c = point_config();
+  c.n_step = 3;
+  learn::Td3Agent agent(c);
+  const std::vector<float> s{0.1f, 0.2f}, a{0.5f, -0.5f};
+  for (int steps = 1; steps <= 3; ++steps) agent.add_experience({s, a, 0.5f, s, false, steps});
+  EXPECT_THROW(agent.add_experience({s, a, 0.5f, s, false, 4}), std::invalid_argument);
+  EXPECT_THROW(agent.add_experience({s, a, 0.5f, s, false, 0}), std::invalid_argument);
+  const std::filesystem::path path = temp_path("td3-nstep.ckpt");
+  agent.save(path);
+  learn::Td3Agent restored(c);
+  restored.load(path);
+  EXPECT_EQ(restored.state_hash(), agent.state_hash());
+  learn::Td3Agent one_step(point_config());
+  try {
+    one_step.load(path);
+    ADD_FAILURE() << "a checkpoint of 3-step transitions loaded into a one-step agent";
+  } catch (const learn::CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("config.n_step"), std::string::npos) << e.what();
+  }
+  // The steps are part of the content: the same transitions as one-step ones hash differently.
+  learn::Td3Agent flat(c);
+  for (int k = 0; k < 3; ++k) flat.add_experience({s, a, 0.5f, s, false, 1});
+  EXPECT_NE(flat.state_hash(), agent.state_hash());
+  std::filesystem::remove(path);
+}
+
 TEST(Td3, AnActorCheckpointCarriesThePolicyAlone) {
   learn::Td3Config c = point_config();
   learn::Td3Agent trained(c);

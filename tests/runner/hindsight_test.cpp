@@ -56,7 +56,7 @@ TEST(Hindsight, RelabelledGoalsAreLaterPositionsAndTheRewardStaysSparse) {
   const auto episode = straight_episode(12, 0.2, Termination::timeout);
   const world2d::EpisodeSpec spec = sparse_spec();
   common::Rng rng(7, "test.hindsight");
-  const std::vector<LearnedStep> relabelled = runner::hindsight_steps(episode, 4, spec, writer(), rng);
+  const std::vector<LearnedStep> relabelled = runner::hindsight_steps(episode, 4, spec, writer(), rng, 1, 0.99);
   ASSERT_GT(relabelled.size(), 12u);
   ASSERT_LE(relabelled.size(), 48u);
   int reached = 0;
@@ -95,7 +95,7 @@ TEST(Hindsight, RelabelledGoalsAreLaterPositionsAndTheRewardStaysSparse) {
   EXPECT_LT(reached, int(relabelled.size()));
 
   common::Rng again(7, "test.hindsight");
-  const std::vector<LearnedStep> repeated = runner::hindsight_steps(episode, 4, spec, writer(), again);
+  const std::vector<LearnedStep> repeated = runner::hindsight_steps(episode, 4, spec, writer(), again, 1, 0.99);
   ASSERT_EQ(repeated.size(), relabelled.size());
   for (size_t i = 0; i < repeated.size(); ++i) EXPECT_EQ(repeated[i].state, relabelled[i].state);
 }
@@ -106,7 +106,7 @@ TEST(Hindsight, ACollisionStaysACollisionAndATimeoutBecomesAGoalReached) {
   for (const Termination last : {Termination::collision, Termination::timeout}) {
     const auto episode = straight_episode(6, 0.5, last);
     int last_copies = 0;
-    for (const LearnedStep& h : runner::hindsight_steps(episode, 8, spec, writer(), rng)) {
+    for (const LearnedStep& h : runner::hindsight_steps(episode, 8, spec, writer(), rng, 1, 0.99)) {
       if (origin(h) + 1 != episode.size()) continue;
       // The last step's only later position is its own end: reached, unless it collided.
       ++last_copies;
@@ -119,8 +119,65 @@ TEST(Hindsight, ACollisionStaysACollisionAndATimeoutBecomesAGoalReached) {
 
 TEST(Hindsight, NoGoalsPerStepMeansNoCopies) {
   common::Rng rng(1, "test.hindsight");
-  EXPECT_TRUE(runner::hindsight_steps(straight_episode(5, 0.2, Termination::timeout), 0, sparse_spec(), writer(), rng)
+  EXPECT_TRUE(runner::hindsight_steps(straight_episode(5, 0.2, Termination::timeout), 0, sparse_spec(), writer(), rng, 1, 0.99)
                   .empty());
+}
+
+// train.n_step: a transition spans n steps, or fewer where the episode ends.
+TEST(NStep, ATransitionSumsItsStepsDiscountedRewardsUpToTheEpisodesEnd) {
+  const auto episode = straight_episode(5, 0.2, Termination::collision);  // rewards 0, 0, 0, 0, -5
+  const LearnedStep first = runner::n_step_transition(episode, 0, 3, 0.5);
+  EXPECT_EQ(first.steps, 3);
+  EXPECT_EQ(first.reward, 0.0f);
+  EXPECT_FALSE(first.done);
+  EXPECT_EQ(first.state, episode[0].state);
+  EXPECT_EQ(first.action, episode[0].action);
+  EXPECT_EQ(first.next_state, episode[2].next_state);
+  const LearnedStep cut = runner::n_step_transition(episode, 3, 3, 0.5);
+  EXPECT_EQ(cut.steps, 2);
+  EXPECT_EQ(cut.reward, -2.5f);  // 0 + 0.5 * -5
+  EXPECT_TRUE(cut.done);
+  EXPECT_EQ(cut.termination, Termination::collision);
+  EXPECT_EQ(cut.next_state, episode[4].next_state);
+  for (size_t t = 0; t < episode.size(); ++t) {
+    const LearnedStep one = runner::n_step_transition(episode, t, 1, 0.5);
+    EXPECT_EQ(one.steps, 1);
+    EXPECT_EQ(one.reward, episode[t].reward);
+    EXPECT_EQ(one.next_state, episode[t].next_state);
+    EXPECT_EQ(one.done, episode[t].done);
+  }
+}
+
+// A relabelled n-step copy ends where its goal is reached, with the goal
+// reward discounted by the steps before it; one that does not reach it spans n.
+TEST(NStep, HindsightCopiesEndWhereTheRelabelledGoalIsReached) {
+  const auto episode = straight_episode(12, 0.2, Termination::timeout);
+  const world2d::EpisodeSpec spec = sparse_spec();
+  common::Rng rng(7, "test.hindsight");
+  const double gamma = 0.5;
+  const std::vector<LearnedStep> relabelled = runner::hindsight_steps(episode, 4, spec, writer(), rng, 3, gamma);
+  ASSERT_FALSE(relabelled.empty());
+  int reached = 0, spanning = 0;
+  for (const LearnedStep& h : relabelled) {
+    const size_t t = origin(h), last = t + size_t(h.steps) - 1;
+    ASSERT_LT(last, episode.size());
+    EXPECT_EQ(h.next_pose.x, episode[last].next_pose.x);
+    const world2d::Vec2 goal = goal_of(h.state, episode[t].pose), goal_next = goal_of(h.next_state, h.next_pose);
+    EXPECT_NEAR(goal.x, goal_next.x, 1e-5);
+    if (h.done) {
+      ++reached;
+      EXPECT_LE(std::hypot(goal.x - h.next_pose.x, goal.y - h.next_pose.y), spec.goal_tolerance_m);
+      EXPECT_FLOAT_EQ(h.reward, 5.0f * float(std::pow(gamma, h.steps - 1)));
+    } else {
+      ++spanning;
+      EXPECT_EQ(h.steps, 3);
+      EXPECT_EQ(h.reward, 0.0f);
+    }
+    for (size_t j = t; j < last; ++j)  // not reached before the window's end
+      EXPECT_GT(std::hypot(goal.x - episode[j].next_pose.x, goal.y), spec.goal_tolerance_m);
+  }
+  EXPECT_GT(reached, 0);
+  EXPECT_GT(spanning, 0);
 }
 
 }  // namespace

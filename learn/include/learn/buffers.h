@@ -26,19 +26,26 @@ struct Transition {
   float reward = 0;
   std::span<const float> next_state;
   bool done = false;
+  // Environment steps from state to next_state (an n-step return's n, or
+  // fewer where the episode ended first); the TD3 target discounts the
+  // bootstrap by gamma^steps. reward is already the discounted sum.
+  int steps = 1;
 };
 
 // A sampled batch, one transition per column.
 struct TransitionBatch {
-  MatF states, actions, rewards, next_states, dones;  // rewards, dones: 1 x N
+  MatF states, actions, rewards, next_states, dones, steps;  // rewards, dones, steps: 1 x N
 };
 
 class TransitionBuffer {
  public:
   enum class WhenFull { Overwrite, Reject };
-  TransitionBuffer(int state_dim, int action_dim, size_t capacity, WhenFull when_full);
-  // Throws std::invalid_argument on a wrong dimension, or when a Reject
-  // buffer is full.
+  // max_steps > 1 holds multi-step transitions (Transition::steps up to it);
+  // only then are their steps saved and hashed, so a one-step buffer's
+  // checkpoint and hash are what they were before multi-step ones existed.
+  TransitionBuffer(int state_dim, int action_dim, size_t capacity, WhenFull when_full, int max_steps = 1);
+  // Throws std::invalid_argument on a wrong dimension or steps, or when a
+  // Reject buffer is full.
   void add(const Transition& t);
   // `count` indices drawn uniformly with replacement from rng.
   TransitionBatch sample(size_t count, common::Rng& rng) const;
@@ -57,10 +64,11 @@ class TransitionBuffer {
   int state_dim_, action_dim_;
   size_t capacity_;
   WhenFull when_full_;
+  int max_steps_;
   size_t size_ = 0, head_ = 0;  // head_: the slot the next add writes
   // Row-major by transition: one transition is contiguous.
   std::vector<float> states_, actions_, rewards_, next_states_;
-  std::vector<uint8_t> dones_;
+  std::vector<uint8_t> dones_, steps_;
 };
 
 }  // namespace learn

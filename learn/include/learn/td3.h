@@ -12,7 +12,10 @@
 // the rare -c/2 targets more often than their share of the replay.
 // critic_layer_norm normalizes the critics' hidden layers (HiddenNorm::Layer
 // in learn/nn.h), theirs only: the actor, and so a policy's actions, are the
-// plain MLP's.
+// plain MLP's. n_step > 1 lets the buffers hold n-step transitions
+// (Transition::steps up to n_step): the runner sums their rewards, and the
+// target bootstraps with gamma^steps. The agent does not form them: it has
+// no episodes, only transitions.
 #pragma once
 
 #include <cstdint>
@@ -33,6 +36,7 @@ struct Td3Config {
   bool critic_layer_norm = false;     // not in the paper
   double lr_actor = 1e-4, lr_critic = 8e-4;
   double gamma = 0.99, tau = 0.005;
+  int n_step = 1;  // the longest transition the buffers take (1: one-step TD3, as the paper)
   int policy_delay = 2;
   double target_noise = 0.05, target_noise_clip = 0.1;
   double exploration_noise = 0.2;
@@ -104,6 +108,7 @@ class Td3Agent {
   Mlp<float> actor_target_, critic1_target_, critic2_target_;
   Adam<float> actor_opt_, critic1_opt_, critic2_opt_;
   TransitionBuffer replay_, demos_, collisions_;
+  std::vector<float> discounts_;  // [k]: gamma^k, the target's weight on a k-step transition's bootstrap
   common::Rng update_rng_;
   int64_t updates_ = 0;
   TransitionBatch batch_;

@@ -150,7 +150,14 @@ struct LearnedStep {
   bool done = false;
   world2d::Pose2 pose, next_pose;
   world2d::Termination termination = world2d::Termination::none;
+  int steps = 1;  // environment steps from state to next_state (learn::Transition::steps)
 };
+
+// n-step returns, train.n_step (not in the paper; docs/diagnosis.md): the
+// transition from step t of an episode's steps spans the next n steps, or
+// fewer where the episode ends first: its reward is their discounted sum,
+// its next state, done and termination the last one's. n = 1 is steps[t].
+LearnedStep n_step_transition(const std::vector<LearnedStep>& steps, size_t t, int n, double gamma);
 
 // Hindsight experience replay (Andrychowicz et al. 2017, the "future"
 // strategy), train.hindsight_goals: each step of an episode learned again,
@@ -161,10 +168,12 @@ struct LearnedStep {
 // the goal reward where the relabelled goal is reached (then terminal), else
 // zero; a timeout cannot remain one, since the last step's only later
 // position is its own end. A copy whose state already lies at its goal is
-// skipped. Not in the paper (docs/diagnosis.md).
+// skipped. With n_step > 1 a copy spans up to n_step steps as
+// n_step_transition's do, its rewards the relabelled ones, ending where the
+// relabelled goal is reached. Not in the paper (docs/diagnosis.md).
 std::vector<LearnedStep> hindsight_steps(const std::vector<LearnedStep>& steps, int goals_per_step,
                                          const world2d::EpisodeSpec& episode, const GoalWriter& write_goal,
-                                         common::Rng& rng);
+                                         common::Rng& rng, int n_step, double gamma);
 
 // One camera per scene, built once per job (each holds its Embree scene).
 std::vector<std::unique_ptr<raycast::DepthCamera>> make_cameras(const NavSpec& nav);

@@ -16,6 +16,25 @@ namespace runner {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+namespace {
+// The up-to-n steps from t that one n-step transition spans: it ends after
+// a step that is done, after the n-th, or where the sequence does not go on.
+struct StepWindow {
+  size_t last;  // the last step's index
+  float reward;  // sum over the window of gamma^k * reward
+  bool done;
+};
+template <class RewardDone, class GoesOn>
+StepWindow n_step_window(size_t t, int n, double gamma, const RewardDone& reward_done, const GoesOn& goes_on) {
+  double sum = 0, discount = 1;
+  for (size_t j = t;; ++j, discount *= gamma) {
+    const auto [reward, done] = reward_done(j);
+    sum += discount * double(reward);
+    if (done || j - t + 1 == size_t(n) || !goes_on(j)) return {j, float(sum), done};
+  }
+}
+}  // namespace
+
 void run_train_stage(StageContext& ctx) {
   const TrainSpec spec = train_spec_from_params(ctx.job.params, ctx.manifest_dir);
   std::unique_ptr<learn::BetaVae> vae = load_vae(ctx.input_of("vae"));
@@ -30,11 +49,17 @@ void run_train_stage(StageContext& ctx) {
       throw std::runtime_error(dir.string() + "/demos.bin: state size " + std::to_string(demos.state_dim) +
                                ", the controller's is " + std::to_string(spec.td3.state_dim));
     }
-    const size_t d = size_t(demos.state_dim);
-    for (size_t i = 0; i < demos.rewards.size(); ++i) {
-      agent.add_demonstration({std::span<const float>(&demos.states[i * d], d),
-                               std::span<const float>(&demos.actions[i * 2], 2), demos.rewards[i],
-                               std::span<const float>(&demos.next_states[i * d], d), demos.dones[i] != 0});
+    const size_t d = size_t(demos.state_dim), count = demos.rewards.size();
+    const auto row = [d](const std::vector<float>& v, size_t i) { return std::span<const float>(&v[i * d], d); };
+    // A demonstration goes on where the next transition starts from this one's next state.
+    const auto goes_on = [&](size_t j) {
+      return j + 1 < count && std::ranges::equal(row(demos.next_states, j), row(demos.states, j + 1));
+    };
+    const auto reward_done = [&](size_t j) { return std::pair{demos.rewards[j], demos.dones[j] != 0}; };
+    for (size_t i = 0; i < count; ++i) {
+      const StepWindow w = n_step_window(i, spec.td3.n_step, spec.td3.gamma, reward_done, goes_on);
+      agent.add_demonstration({row(demos.states, i), std::span<const float>(&demos.actions[i * 2], 2), w.reward,
+                               row(demos.next_states, w.last), w.done, int(w.last - i + 1)});
     }
     std::printf("train %s: %zu demonstration transitions\n", spec.nav.controller.c_str(), demos.rewards.size());
   }
@@ -91,7 +116,7 @@ void update_agent(const TrainSpec& spec, learn::Td3Agent& agent, int total, int 
 }
 
 void learn_from(learn::Td3Agent& agent, const LearnedStep& s) {
-  agent.add_experience({s.state, s.action, s.reward, s.next_state, s.done},
+  agent.add_experience({s.state, s.action, s.reward, s.next_state, s.done, s.steps},
                        s.termination == world2d::Termination::collision);
 }
 
@@ -124,29 +149,44 @@ namespace {
 double distance_m(const world2d::Pose2& p, const world2d::Vec2& q) { return std::hypot(q.x - p.x, q.y - p.y); }
 }  // namespace
 
+LearnedStep n_step_transition(const std::vector<LearnedStep>& steps, size_t t, int n, double gamma) {
+  const StepWindow w = n_step_window(
+      t, n, gamma, [&](size_t j) { return std::pair{steps[j].reward, steps[j].done}; },
+      [&](size_t j) { return j + 1 < steps.size(); });
+  LearnedStep out = steps[t];
+  const LearnedStep& last = steps[w.last];
+  out.reward = w.reward;
+  out.done = last.done;
+  out.next_state = last.next_state;
+  out.next_pose = last.next_pose;
+  out.termination = last.termination;
+  out.steps = int(w.last - t + 1);
+  return out;
+}
+
 std::vector<LearnedStep> hindsight_steps(const std::vector<LearnedStep>& steps, int goals_per_step,
                                          const world2d::EpisodeSpec& episode, const GoalWriter& write_goal,
-                                         common::Rng& rng) {
+                                         common::Rng& rng, int n_step, double gamma) {
   std::vector<LearnedStep> out;
   const double tolerance_m = episode.goal_tolerance_m;
   for (size_t t = 0; t < steps.size(); ++t) {
-    const LearnedStep& s = steps[t];
     for (int k = 0; k < goals_per_step; ++k) {
       const world2d::Pose2& later = steps[t + size_t(rng.below(steps.size() - t))].next_pose;
       const world2d::Vec2 goal{later.x, later.y};
-      if (distance_m(s.pose, goal) <= tolerance_m) continue;  // a state the episode would have ended in
-      LearnedStep& h = out.emplace_back(s);
-      write_goal(world2d::relative_polar(s.pose, goal), h.state);
-      write_goal(world2d::relative_polar(s.next_pose, goal), h.next_state);
-      if (s.termination == world2d::Termination::collision) {
-        h.reward = float(episode.reward.collision);
-      } else if (distance_m(s.next_pose, goal) <= tolerance_m) {
-        h.reward = float(episode.reward.goal);
-        h.done = true;
-      } else {  // a step before the last: the last step's only later position is its own end
-        h.reward = 0;
-        h.done = false;
-      }
+      if (distance_m(steps[t].pose, goal) <= tolerance_m) continue;  // a state the episode would have ended in
+      const auto relabelled = [&](size_t j) {
+        const LearnedStep& s = steps[j];
+        if (s.termination == world2d::Termination::collision) return std::pair{float(episode.reward.collision), s.done};
+        if (distance_m(s.next_pose, goal) <= tolerance_m) return std::pair{float(episode.reward.goal), true};
+        return std::pair{0.0f, false};  // a step before the last: the last step's only later position is its own end
+      };
+      const StepWindow w =
+          n_step_window(t, n_step, gamma, relabelled, [&](size_t j) { return j + 1 < steps.size(); });
+      LearnedStep& h = out.emplace_back(n_step_transition(steps, t, int(w.last - t + 1), gamma));
+      h.reward = w.reward;
+      h.done = w.done;
+      write_goal(world2d::relative_polar(h.pose, goal), h.state);
+      write_goal(world2d::relative_polar(h.next_pose, goal), h.next_state);
     }
   }
   return out;
@@ -196,13 +236,20 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
     // A step's transition waits for its next state (the next observation)
     // unless the step ended the episode.
     std::vector<LearnedStep> steps;
+    size_t learned = 0;  // steps whose (n-step) transition the agent has
+    // A step's n-step transition waits for the n-1 steps after it, or for the episode's end.
+    const auto learn_ready = [&](bool episode_over) {
+      const int n = spec.td3.n_step;
+      for (; learned < steps.size() && (episode_over || learned + size_t(n) <= steps.size()); ++learned)
+        learn_from(agent, n_step_transition(steps, learned, n, spec.td3.gamma));
+    };
     std::vector<float> state, action;
     auto controller = [&](const world2d::Episode&, const Observation& obs) {
       // An episode's first observation: no action led to it.
       std::vector<float> next = state_of(obs, action.empty() ? world2d::Action{} : to_action(action), state.empty());
       if (!steps.empty()) {
         steps.back().next_state = next;
-        learn_from(agent, steps.back());
+        learn_ready(false);
       }
       action = total < spec.warmup_steps ? agent.random_action(warmup) : agent.act(next, &explore);
       state = std::move(next);
@@ -216,8 +263,9 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
                            step.robot, episode.robot_pose(), episode.termination()});
           if (episode.done()) {
             finish_last_step(spec, episode, camera, state_of, steps.back());
-            learn_from(agent, steps.back());
-            for (const LearnedStep& h : hindsight_steps(steps, spec.hindsight_goals, episode_spec, write_goal, hindsight))
+            learn_ready(true);
+            for (const LearnedStep& h : hindsight_steps(steps, spec.hindsight_goals, episode_spec, write_goal,
+                                                        hindsight, spec.td3.n_step, spec.td3.gamma))
               learn_from(agent, h);
           }
           update_agent(spec, agent, ++total, k, logger, records);
@@ -313,6 +361,12 @@ const settings::Fields<learn::Td3Config>& td3_params() {
           .the_papers_default(),
       field("critic_layer_norm", &T::critic_layer_norm,
             "layer normalization of the critics' hidden layers, without gain or bias (not in the paper)")
+          .omitted_at_default()
+          .the_papers_default(),
+      field("n_step", &T::n_step,
+            "n-step returns: a transition spans up to n environment steps of its episode or demonstration, its "
+            "reward their discounted sum, its target bootstrapping with gamma^n (1: one-step TD3, as the paper)",
+            1, 16)
           .omitted_at_default()
           .the_papers_default(),
   };
