@@ -233,11 +233,10 @@ void train_agent(StageContext& ctx, const TrainSpec& spec, learn::Td3Agent& agen
     const world2d::Scene& scene = spec.nav.scenes[size_t(pe.scene)];
     raycast::DepthCamera& camera = *cameras[size_t(pe.scene)];
     const world2d::EpisodeSpec episode_spec = train_episode_spec(spec, pe);
-    // A step's transition waits for its next state (the next observation)
-    // unless the step ended the episode.
+    // A step's transition waits for the next state (the next observation)
+    // of the n-th step from it (n = train.n_step), or for the episode's end.
     std::vector<LearnedStep> steps;
-    size_t learned = 0;  // steps whose (n-step) transition the agent has
-    // A step's n-step transition waits for the n-1 steps after it, or for the episode's end.
+    size_t learned = 0;  // steps whose transition the agent has
     const auto learn_ready = [&](bool episode_over) {
       const int n = spec.td3.n_step;
       for (; learned < steps.size() && (episode_over || learned + size_t(n) <= steps.size()); ++learned)
