@@ -228,8 +228,9 @@ void Td3Agent::save(const std::filesystem::path& path) const {
   auto& self = const_cast<Td3Agent&>(*this);
   CheckpointWriter w("td3");
   w.put_u64(kShapeRecord, shape_record(config_));
-  put_setting(w, kCriticLayerNormRecord, config_.critic_layer_norm, 0);
-  put_setting(w, kNStepRecord, uint64_t(config_.n_step), 1);
+  const Td3Config defaults;
+  put_setting(w, kCriticLayerNormRecord, config_.critic_layer_norm, defaults.critic_layer_norm);
+  put_setting(w, kNStepRecord, uint64_t(config_.n_step), uint64_t(defaults.n_step));
   w.put_params("net", self.actor_.params());
   w.put_params("net", self.critic1_.params());
   w.put_params("net", self.critic2_.params());
@@ -251,8 +252,9 @@ void Td3Agent::save(const std::filesystem::path& path) const {
 void Td3Agent::load(const std::filesystem::path& path) {
   CheckpointReader r(path, "td3");
   check_shape(r, path, config_);
-  check_setting(r, path, kCriticLayerNormRecord, config_.critic_layer_norm, 0);
-  check_setting(r, path, kNStepRecord, uint64_t(config_.n_step), 1);
+  const Td3Config defaults;
+  check_setting(r, path, kCriticLayerNormRecord, config_.critic_layer_norm, defaults.critic_layer_norm);
+  check_setting(r, path, kNStepRecord, uint64_t(config_.n_step), uint64_t(defaults.n_step));
   r.get_params("net", actor_.params());
   r.get_params("net", critic1_.params());
   r.get_params("net", critic2_.params());

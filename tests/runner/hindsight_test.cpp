@@ -181,3 +181,43 @@ TEST(NStep, HindsightCopiesEndWhereTheRelabelledGoalIsReached) {
 }
 
 }  // namespace
+
+namespace {
+// One demonstration transition of a 1-value state, appended to `b`.
+void add_row(runner::DemoBuffer& b, float s, float r, float next, bool done) {
+  b.states.push_back(s);
+  b.actions.insert(b.actions.end(), {0.5f, -0.5f});
+  b.rewards.push_back(r);
+  b.next_states.push_back(next);
+  b.dones.push_back(done ? 1 : 0);
+}
+}  // namespace
+
+// A demonstration's n-step window ends at its done transition, and where the
+// next transition does not start from this one's next state.
+TEST(NStep, DemonstrationWindowsStayInsideTheirDemonstration) {
+  runner::DemoBuffer demos;
+  demos.state_dim = 1;
+  add_row(demos, 0, 1, 1, false);  // demonstration A: 0 -> 1 -> 2 -> 3, done
+  add_row(demos, 1, 2, 2, false);
+  add_row(demos, 2, 4, 3, true);
+  add_row(demos, 10, 1, 11, false);  // B: 10 -> 11, cut (the next starts elsewhere)
+  add_row(demos, 20, 8, 21, true);   // C: 20 -> 21, done
+  learn::Td3Config c;
+  c.state_dim = 1;
+  c.hidden = {4};
+  c.n_step = 2;
+  learn::Td3Agent formed(c), expected(c);
+  runner::add_demo_buffer(formed, demos, 2, 0.5);
+  const std::vector<float> a{0.5f, -0.5f};
+  const auto add = [&](float s, float r, float next, bool done, int steps) {
+    expected.add_demonstration({std::vector<float>{s}, a, r, std::vector<float>{next}, done, steps});
+  };
+  add(0, 1 + 0.5f * 2, 2, false, 2);
+  add(1, 2 + 0.5f * 4, 3, true, 2);
+  add(2, 4, 3, true, 1);
+  add(10, 1, 11, false, 1);
+  add(20, 8, 21, true, 1);
+  EXPECT_EQ(formed.demonstrations().size(), 5u);
+  EXPECT_EQ(formed.demonstrations().hash(), expected.demonstrations().hash());
+}

@@ -124,6 +124,10 @@ uint64_t demonstration_key(const std::filesystem::path& file);
 // The episode a demos job replays a demonstration in (its max_steps and demonstration reward).
 world2d::EpisodeSpec demonstration_episode_spec(const demos::Demonstration& demo, const nlohmann::json& params);
 void write_demo_buffer(const std::filesystem::path& path, const DemoBuffer& buffer);
+// The demonstration buffer into the agent's, as n-step transitions
+// (train.n_step): a window runs on while the next transition starts where
+// the last one ended, and ends at a done one.
+void add_demo_buffer(learn::Td3Agent& agent, const DemoBuffer& demos, int n_step, double gamma);
 DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws naming the file and byte
 
 void run_train_stage(StageContext& ctx);

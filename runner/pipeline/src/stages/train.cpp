@@ -35,6 +35,21 @@ StepWindow n_step_window(size_t t, int n, double gamma, const RewardDone& reward
 }
 }  // namespace
 
+void add_demo_buffer(learn::Td3Agent& agent, const DemoBuffer& demos, int n_step, double gamma) {
+  const size_t d = size_t(demos.state_dim), count = demos.rewards.size();
+  const auto row = [d](const std::vector<float>& v, size_t i) { return std::span<const float>(&v[i * d], d); };
+  // A demonstration goes on where the next transition starts from this one's next state.
+  const auto goes_on = [&](size_t j) {
+    return j + 1 < count && std::ranges::equal(row(demos.next_states, j), row(demos.states, j + 1));
+  };
+  const auto reward_done = [&](size_t j) { return std::pair{demos.rewards[j], demos.dones[j] != 0}; };
+  for (size_t i = 0; i < count; ++i) {
+    const StepWindow w = n_step_window(i, n_step, gamma, reward_done, goes_on);
+    agent.add_demonstration({row(demos.states, i), std::span<const float>(&demos.actions[i * 2], 2), w.reward,
+                             row(demos.next_states, w.last), w.done, int(w.last - i + 1)});
+  }
+}
+
 void run_train_stage(StageContext& ctx) {
   const TrainSpec spec = train_spec_from_params(ctx.job.params, ctx.manifest_dir);
   std::unique_ptr<learn::BetaVae> vae = load_vae(ctx.input_of("vae"));
@@ -49,18 +64,7 @@ void run_train_stage(StageContext& ctx) {
       throw std::runtime_error(dir.string() + "/demos.bin: state size " + std::to_string(demos.state_dim) +
                                ", the controller's is " + std::to_string(spec.td3.state_dim));
     }
-    const size_t d = size_t(demos.state_dim), count = demos.rewards.size();
-    const auto row = [d](const std::vector<float>& v, size_t i) { return std::span<const float>(&v[i * d], d); };
-    // A demonstration goes on where the next transition starts from this one's next state.
-    const auto goes_on = [&](size_t j) {
-      return j + 1 < count && std::ranges::equal(row(demos.next_states, j), row(demos.states, j + 1));
-    };
-    const auto reward_done = [&](size_t j) { return std::pair{demos.rewards[j], demos.dones[j] != 0}; };
-    for (size_t i = 0; i < count; ++i) {
-      const StepWindow w = n_step_window(i, spec.td3.n_step, spec.td3.gamma, reward_done, goes_on);
-      agent.add_demonstration({row(demos.states, i), std::span<const float>(&demos.actions[i * 2], 2), w.reward,
-                               row(demos.next_states, w.last), w.done, int(w.last - i + 1)});
-    }
+    add_demo_buffer(agent, demos, spec.td3.n_step, spec.td3.gamma);
     std::printf("train %s: %zu demonstration transitions\n", spec.nav.controller.c_str(), demos.rewards.size());
   }
   RewardShaping progress;
