@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Where a run's demonstration-scenario episodes fail: per configuration and
-scenario, the final evaluation's success for every training seed, the
+scenario, the final evaluation's success over its episodes and for every training seed, the
 failures by kind (a collision by what it hit, a timeout), and the robot's mean
 speed over the episode's first 1.5 s (flat_hall_crossing's demonstrations
 wait that long before they drive).
@@ -56,7 +56,8 @@ def main(argv):
                             for s in sorted(seeds))
         failures = Counter(failure_kind(e) for e in every if e["outcome"] != "success")
         speed = sum(opening_speed_mps(e["robot"]) for e in every) / len(every)
-        print(f"{config:12s} {scenario:24s} success {success}  first 1.5 s {speed:.2f} m/s  "
+        pooled = sum(e["outcome"] == "success" for e in every) / len(every)
+        print(f"{config:12s} {scenario:24s} success {pooled:.2f} ({success})  first 1.5 s {speed:.2f} m/s  "
               f"failures of {len(every)}: " + (", ".join(f"{k} {n}" for k, n in failures.most_common()) or "none"))
 
 
