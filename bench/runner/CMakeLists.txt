@@ -11,3 +11,6 @@ target_link_libraries(latent_probe PRIVATE pernav::runner_core)
 
 add_executable(critic_probe critic_probe.cpp)
 target_link_libraries(critic_probe PRIVATE pernav::runner_core)
+
+add_executable(bc_probe bc_probe.cpp)
+target_link_libraries(bc_probe PRIVATE pernav::runner_core)
