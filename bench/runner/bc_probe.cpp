@@ -48,16 +48,38 @@ struct ScenarioFit {
   double demo_linear = 0, actor_linear = 0;  // summed over the opening rows
 };
 
+// The actor's actions against the demonstrations', scenario by scenario.
+std::map<std::string, ScenarioFit> fit_by_scenario(const runner::DemoBuffer& buffer, const std::vector<DemoRows>& demos,
+                                                   const learn::MatF& actions, size_t opening_steps) {
+  std::map<std::string, ScenarioFit> fits;
+  size_t row = 0;
+  for (const DemoRows& d : demos) {
+    ScenarioFit& f = fits[d.scenario];
+    for (size_t k = 0; k < d.rows; ++k, ++row) {
+      const double dv = actions(0, Eigen::Index(row)) - buffer.actions[2 * row];
+      const double dw = actions(1, Eigen::Index(row)) - buffer.actions[2 * row + 1];
+      f.squared_error += dv * dv + dw * dw;
+      if (k < opening_steps) {
+        f.demo_linear += buffer.actions[2 * row];
+        f.actor_linear += actions(0, Eigen::Index(row));
+        ++f.opening_rows;
+      }
+    }
+    f.rows += d.rows;
+  }
+  return fits;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::string> args;
-  size_t opening_steps = 15;
+  int opening_steps = 15;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--opening-steps") == 0 && i + 1 < argc) opening_steps = size_t(std::atoi(argv[++i]));
+    if (std::strcmp(argv[i], "--opening-steps") == 0 && i + 1 < argc) opening_steps = std::atoi(argv[++i]);
     else args.emplace_back(argv[i]);
   }
-  if (args.size() != 3) {
+  if (args.size() != 3 || opening_steps < 1) {
     std::fprintf(stderr, "usage: bc_probe MANIFEST_DIR TRAIN_ARTIFACT_DIR DEMOS_ARTIFACT_DIR [--opening-steps K]\n");
     return 2;
   }
@@ -79,22 +101,7 @@ int main(int argc, char** argv) {
   const learn::MatF states = Eigen::Map<const learn::MatF>(buffer.states.data(), Eigen::Index(dim), Eigen::Index(rows));
   const learn::MatF actions = agent.act_batch(states);
 
-  std::map<std::string, ScenarioFit> fits;
-  size_t row = 0;
-  for (const DemoRows& d : demos) {
-    ScenarioFit& f = fits[d.scenario];
-    for (size_t k = 0; k < d.rows; ++k, ++row) {
-      const double dv = actions(0, Eigen::Index(row)) - buffer.actions[2 * row];
-      const double dw = actions(1, Eigen::Index(row)) - buffer.actions[2 * row + 1];
-      f.squared_error += dv * dv + dw * dw;
-      if (k < opening_steps) {
-        f.demo_linear += buffer.actions[2 * row];
-        f.actor_linear += actions(0, Eigen::Index(row));
-        ++f.opening_rows;
-      }
-    }
-    f.rows += d.rows;
-  }
+  const std::map<std::string, ScenarioFit> fits = fit_by_scenario(buffer, demos, actions, size_t(opening_steps));
   std::printf("bc_probe %s (%s) on %s: %zu rows of %zu demonstrations\n", train_dir.c_str(),
               spec.nav.controller.c_str(), demos_dir.c_str(), rows, demos.size());
   std::printf("  %-24s %6s %14s %28s\n", "scenario", "rows", "squared error", "first K rows: linear demo/actor");
