@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Where a run's demonstration-scenario episodes fail: per configuration and
-scenario, the final evaluation's success over its episodes and for every training seed, the
-failures by kind (a collision by what it hit, a timeout), and the robot's mean
-speed over the episode's first 1.5 s (flat_hall_crossing's demonstrations
-wait that long before they drive).
+scenario, the final evaluation's success over its episodes and for every
+training seed, the failures by kind (a collision by what it hit, a timeout),
+and the robot's mean speed over the episode's first 1.5 s
+(flat_hall_crossing's demonstrations wait that long before they drive).
 
     scripts/scenario-view.py RUN_DIR [--config NAME]
 

@@ -180,9 +180,6 @@ TEST(NStep, HindsightCopiesEndWhereTheRelabelledGoalIsReached) {
   EXPECT_GT(spanning, 0);
 }
 
-}  // namespace
-
-namespace {
 // One demonstration transition of a 1-value state, appended to `b`.
 void add_row(runner::DemoBuffer& b, float s, float r, float next, bool done) {
   b.states.push_back(s);
@@ -191,7 +188,6 @@ void add_row(runner::DemoBuffer& b, float s, float r, float next, bool done) {
   b.next_states.push_back(next);
   b.dones.push_back(done ? 1 : 0);
 }
-}  // namespace
 
 // A demonstration's n-step window ends at its done transition, and where the
 // next transition does not start from this one's next state.
@@ -221,3 +217,5 @@ TEST(NStep, DemonstrationWindowsStayInsideTheirDemonstration) {
   EXPECT_EQ(formed.demonstrations().size(), 5u);
   EXPECT_EQ(formed.demonstrations().hash(), expected.demonstrations().hash());
 }
+
+}  // namespace
