@@ -13,6 +13,7 @@
 
 #include "common/hash.h"
 #include "logs/episode.h"
+#include "logs/episode_reader.h"
 #include "logs/mcap.h"
 #include "logs/testing/synthetic.h"
 
@@ -24,6 +25,29 @@ using nlohmann::json;
 namespace {
 
 constexpr uint64_t kDt_ns = 100'000'000;  // control step 0.1 s
+
+// The episode the test writes: kSteps steps, each with a depth frame; the human
+// is present in the first kHumanSteps steps; kTrainingPoints training points
+// (and one out of order, rejected) and kValidations validations.
+constexpr uint64_t kSteps = 60;
+constexpr uint64_t kHumanSteps = 40;
+constexpr uint64_t kTrainingPoints = 5;
+constexpr uint64_t kValidations = 2;
+
+// The messages per topic that episode must hold, counted from the table
+// above and the topic list of logs/README.md, not from the writer.
+std::map<std::string, uint64_t> expected_counts() {
+  return {
+      // once per episode, at its start / end
+      {"/episode/start", 1}, {"/scene", 1}, {"/tf/camera", 1}, {"/goal/pose", 1}, {"/episode/end", 1},
+      // once per step
+      {"/tf/robot", kSteps}, {"/robot/pose", kSteps}, {"/camera/depth", kSteps}, {"/action", kSteps},
+      {"/reward", kSteps}, {"/observation_hash", kSteps},
+      // once per step with the human present
+      {"/tf/human", kHumanSteps}, {"/human/pose", kHumanSteps}, {"/human/marker", kHumanSteps},
+      {"/training", kTrainingPoints}, {"/training/validation", kValidations},
+  };
+}
 
 std::map<std::string, uint64_t> write_episode(const fs::path& path, WriterOptions o) {
   Writer w(path, o);
@@ -48,14 +72,14 @@ std::map<std::string, uint64_t> write_episode(const fs::path& path, WriterOption
   start.goal = {4.5, 3.5, 0};
   const auto scene = logs_test::room();
   log.start(1, start, scene);
-  const int steps = 60;
+  const int steps = int(kSteps);
   for (int k = 0; k < steps; ++k) {
     const auto frame = logs_test::depth_frame(k);
     Step s;
     s.time_ns = uint64_t(k + 1) * kDt_ns;
     s.step = static_cast<uint32_t>(k);
     s.robot = {1 + 0.05 * k, 1 + 0.04 * k, 0.5 + 0.005 * k};
-    if (k < 40) s.human = Pose2{5 - 0.06 * k, 3, M_PI};  // leaves the room after step 40
+    if (k < int(kHumanSteps)) s.human = Pose2{5 - 0.06 * k, 3, M_PI};  // leaves the room after step 40
     s.depth = &frame;
     s.action = {0.4, -0.1, 0.35, -0.31};
     s.reward = k == steps - 1 ? 5.0 : 0.0;
@@ -63,7 +87,7 @@ std::map<std::string, uint64_t> write_episode(const fs::path& path, WriterOption
     log.step(s);
   }
   log.end(uint64_t(steps + 1) * kDt_ns, EpisodeEnd{3, steps, "success", 5.0});
-  for (int i = 0; i < 5; ++i) log.training(uint64_t(i + 1) * kDt_ns, TrainingPoint{"td3bc", "critic_loss", uint64_t(i), 1.0 / (i + 1)});
+  for (int i = 0; i < int(kTrainingPoints); ++i) log.training(uint64_t(i + 1) * kDt_ns, TrainingPoint{"td3bc", "critic_loss", uint64_t(i), 1.0 / (i + 1)});
   EXPECT_THROW(log.training(kDt_ns, TrainingPoint{"td3bc", "critic_loss", 9, 0}), std::logic_error);
   // Validations, the second before any loss (null in the message).
   log.validation(2 * kDt_ns, ValidationPoint{1000, 7, "random", 16, 0.25, 0.5, 0.25, 0.31, -1.5, 0.2, -3.1, 0.04, 2.5});
@@ -119,22 +143,42 @@ TEST(EpisodeLog, WritesCheckFilesThatReadBack) {
     o.compression = c;
     o.chunk_size_bytes = 256 * 1024;
     const fs::path p = dir / ("episode_" + std::string(c == Compression::none ? "none" : compression_name(c)) + ".mcap");
+    const auto expected = expected_counts();
     const auto counts = write_episode(p, o);
-    write_sidecar(p, counts);
-    EXPECT_EQ(counts.at("/camera/depth"), 60u);
-    EXPECT_EQ(counts.at("/human/pose"), 40u);
-    EXPECT_EQ(counts.at("/training/validation"), 2u);
+    // The Node check compares what the official readers find with these
+    // hand-counted numbers, not with the writer's own counter.
+    write_sidecar(p, expected);
+    EXPECT_EQ(counts, expected) << "the writer's counter";
 
     const Reader r(p);
     for (auto mode : {ReadMode::streamed, ReadMode::indexed}) {
       const auto res = r.read(mode);
       std::map<std::string, uint64_t> got;
       for (const auto& m : res.messages) ++got[res.channels.at(m.channel_id).topic];
-      EXPECT_EQ(got, counts);
+      EXPECT_EQ(got, expected) << "read back, mode " << int(mode);
       ASSERT_EQ(res.metadata.size(), 1u);
       EXPECT_EQ(res.metadata[0].metadata.at("seed"), "12345678901234567");
       ASSERT_EQ(res.attachments.size(), 2u);
       EXPECT_EQ(res.attachments[0].name, "manifest.toml");
+    }
+    // The episode reader groups the messages into steps: every step and every
+    // human-present step comes back once.
+    try {
+      const auto contents = read_episode_log(r);
+      ASSERT_EQ(contents.episodes.size(), 1u);
+      const auto& steps = contents.episodes[0].steps;
+      EXPECT_EQ(steps.size(), kSteps);
+      uint64_t with_human = 0;
+      for (size_t k = 0; k < steps.size(); ++k) {
+        EXPECT_EQ(steps[k].step, k);
+        EXPECT_TRUE(steps[k].depth.has_value()) << "step " << k;
+        with_human += steps[k].human.has_value();
+      }
+      EXPECT_EQ(with_human, kHumanSteps);
+      EXPECT_EQ(contents.training.size(), kTrainingPoints);
+      EXPECT_EQ(contents.validation.size(), kValidations);
+    } catch (const EpisodeReadError& e) {
+      ADD_FAILURE() << "read_episode_log: " << e.what();
     }
     // The depth frame survives JSON + base64 bit for bit.
     ReadOptions depth_only;
@@ -160,7 +204,7 @@ TEST(EpisodeLog, WritesCheckFilesThatReadBack) {
       const fs::path temp = flipped.string() + ".tmp";
       std::ofstream(temp, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
       fs::rename(temp, flipped);
-      write_sidecar(flipped, counts);
+      write_sidecar(flipped, expected);
       EXPECT_THROW(Reader(flipped).read(ReadMode::streamed), McapError);
     }
   }
