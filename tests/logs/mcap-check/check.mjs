@@ -7,6 +7,12 @@
 //
 //   node check.mjs <file.mcap | directory>...            exit 0 when every file passes
 //   node check.mjs --expect-fail <file.mcap | dir>...   exit 0 when every file FAILS a check
+//
+// A file fails a check only by a detection (see `detection` below): one of this
+// script's checks (CheckError), or an Error the official readers or
+// decompressors raise on malformed input. Any other exception (a TypeError, a
+// ReferenceError, a SyntaxError, a missing sidecar) is a bug or a broken setup:
+// it exits 2 in either mode, so --expect-fail cannot mistake it for a detection.
 import { crc32 } from "@foxglove/crc";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { FileHandleReadable } from "@mcap/nodejs";
@@ -24,6 +30,32 @@ const DATA_END_RECORD = 1 + 8 + 4;
 class CheckError extends Error {}
 function check(cond, what) {
   if (!cond) throw new CheckError(what);
+}
+
+// The kind of detection `error` is, or undefined when it is none: "check" for
+// this script's checks; "@mcap" or "decompression" for a plain Error (not a
+// TypeError, RangeError... which are programming errors) thrown from inside
+// @mcap/* (parse, CRC, index errors) or @foxglove/wasm-* (corrupt chunk data).
+function detection(error) {
+  if (error instanceof CheckError) return "check";
+  if (!(error instanceof Error) || Object.getPrototypeOf(error) !== Error.prototype) return undefined;
+  const frame = (error.stack ?? "").split("\n").find((line) => /^\s+at /.test(line)) ?? "";
+  if (/node_modules[\\/]@mcap[\\/]/.test(frame)) return "@mcap";
+  if (/node_modules[\\/]@foxglove[\\/]wasm-/.test(frame)) return "decompression";
+  return undefined;
+}
+
+function isProgrammingError(error) {
+  return [TypeError, ReferenceError, RangeError, SyntaxError, EvalError, URIError].some((type) => error instanceof type);
+}
+
+// JSON held by the file: malformed JSON there is a failed check, not a bug here.
+function parseJsonIn(text, what) {
+  try {
+    return JSON.parse(text);
+  } catch (error) {
+    throw new CheckError(`${what} is not JSON: ${error.message}`);
+  }
 }
 
 async function listFiles(args) {
@@ -48,6 +80,7 @@ function dataSectionCrc(bytes) {
   check(view.getUint8(footerAt) === 0x02, "no Footer before the closing magic");
   const summaryStart = view.getBigUint64(footerAt + 9, true);
   const dataEndAt = summaryStart !== 0n ? Number(summaryStart) - DATA_END_RECORD : footerAt - DATA_END_RECORD;
+  check(dataEndAt >= 8 && dataEndAt + DATA_END_RECORD <= footerAt, `summary_start ${summaryStart} out of range`);
   check(view.getUint8(dataEndAt) === 0x0f && view.getBigUint64(dataEndAt + 1, true) === 4n,
     `no DataEnd record at byte ${dataEndAt}`);
   const stored = view.getUint32(dataEndAt + 9, true);
@@ -65,10 +98,19 @@ function makeValidators(ajv, schemasById, channelsById) {
     if (schema.name.startsWith("foxglove.")) {
       jsonSchema = foxgloveSchemas[schema.name.slice("foxglove.".length)];
       check(jsonSchema !== undefined, `@foxglove/schemas has no ${schema.name}`);
+      byChannel.set(id, { name: schema.name, validate: ajv.compile(jsonSchema) });
     } else {
-      jsonSchema = JSON.parse(new TextDecoder().decode(schema.data));
+      // The file's own schema: one that is not JSON or does not compile is the file's fault.
+      jsonSchema = parseJsonIn(new TextDecoder().decode(schema.data), `schema ${schema.name}`);
+      let validate;
+      try {
+        validate = ajv.compile(jsonSchema);
+      } catch (error) {
+        if (isProgrammingError(error)) throw error;
+        throw new CheckError(`schema ${schema.name} does not compile: ${error.message}`);
+      }
+      byChannel.set(id, { name: schema.name, validate });
     }
-    byChannel.set(id, { name: schema.name, validate: ajv.compile(jsonSchema) });
   }
   return byChannel;
 }
@@ -94,7 +136,7 @@ async function checkFile(file, decompressHandlers) {
       indexedCounts[channel.topic] = (indexedCounts[channel.topic] ?? 0) + 1;
       const v = validators.get(message.channelId);
       if (v) {
-        const value = JSON.parse(decoder.decode(message.data));
+        const value = parseJsonIn(decoder.decode(message.data), `${channel.topic} message at ${message.logTime}`);
         check(v.validate(value), `${channel.topic} message at ${message.logTime} fails ${v.name}: ` +
           ajv.errorsText(v.validate.errors));
         validated[v.name] = (validated[v.name] ?? 0) + 1;
@@ -152,13 +194,14 @@ async function main() {
       console.log(`ok    ${file}: ${n} messages, validated ${JSON.stringify(validated)}`);
       if (expectFail) bad++;
     } catch (error) {
-      // Errors of the official readers count as failed checks; anything else
-      // (a missing sidecar, a bug here) is not the failure --expect-fail wants.
-      if (error.code === "ENOENT") {
-        console.error(`error ${file}: ${error.message}`);
+      // Only a detection is a failed check; anything else (a missing sidecar,
+      // a bug here) is not the failure --expect-fail wants, nor a file's fault.
+      const kind = detection(error);
+      if (kind === undefined) {
+        console.error(`error ${file}: not a detection: ${error?.stack ?? error}`);
         process.exit(2);
       }
-      console.log(`FAIL  ${file}: ${error.message}`);
+      console.log(`FAIL  ${file}: [${kind}] ${error.message}`);
       if (!expectFail) bad++;
     }
   }
