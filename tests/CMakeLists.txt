@@ -18,6 +18,25 @@ function(pernav_add_test name)
     TEST_FILTER "${filter}" DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${name}")
 endfunction()
 
+# pernav_gtest_filter_test(NAME name TARGET binary FILTER pattern) registers
+# `binary --gtest_filter=pattern` as the test NAME (a fixture's producer that
+# runs its tests by filter) and fails it when no test ran. GoogleTest 1.12 has
+# no flag for that: a filter that matches nothing exits 0 after printing
+# "[==========] Running 0 tests from 0 test suites."; FAIL_REGULAR_EXPRESSION
+# fails on that line, and otherwise the exit code decides as usual (not
+# "[  PASSED  ] 0 tests.", which a run whose only test failed prints too). Set
+# further properties with set_tests_properties(name ...), leaving
+# FAIL_REGULAR_EXPRESSION alone.
+function(pernav_gtest_filter_test)
+  cmake_parse_arguments(T "" "NAME;TARGET;FILTER" "" ${ARGN})
+  if(NOT T_NAME OR NOT T_TARGET OR NOT T_FILTER OR T_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "usage: pernav_gtest_filter_test(NAME name TARGET binary FILTER pattern), got: ${ARGN}")
+  endif()
+  add_test(NAME ${T_NAME} COMMAND ${T_TARGET} --gtest_filter=${T_FILTER})
+  set_tests_properties(${T_NAME} PROPERTIES FAIL_REGULAR_EXPRESSION
+    "\\[==========\\] Running 0 tests from ")
+endfunction()
+
 # pernav_tool_test(NAME TOOLS node[,chromium] COMMAND node ARGS...) registers a
 # test whose tools are looked up when it runs (tests/need-tool.sh), not when the
 # build is configured: a tool installed later is found, a missing one fails the

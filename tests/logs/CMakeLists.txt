@@ -16,8 +16,8 @@ target_compile_definitions(logs_episode_tests PRIVATE PERNAV_LOGS_CHECK_DIR="${P
 # test script runs `npm ci` there). The producer is the only registration of
 # EpisodeLog.WritesCheckFilesThatReadBack, so the Node tests read files no
 # other test is rewriting. Node is looked up when the tests run.
-add_test(NAME logs_check_files_produce
-  COMMAND logs_episode_tests --gtest_filter=EpisodeLog.WritesCheckFilesThatReadBack)
+pernav_gtest_filter_test(NAME logs_check_files_produce
+  TARGET logs_episode_tests FILTER EpisodeLog.WritesCheckFilesThatReadBack)
 set_tests_properties(logs_check_files_produce PROPERTIES FIXTURES_SETUP logs_check_files LABELS logs)
 pernav_tool_test(logs_mcap_check_official TOOLS node
   COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/mcap-check/check.mjs ${PERNAV_LOGS_CHECK_DIR})
