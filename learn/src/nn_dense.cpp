@@ -2,6 +2,9 @@
 #include "learn/nn.h"
 
 #include <algorithm>
+#include <type_traits>
+
+#include "learn/kernels.h"
 
 #include "nn_internal.h"
 
@@ -12,28 +15,48 @@ using detail::shape_error;
 
 // ---------------------------------------------------------------- Linear
 template <class S>
-Linear<S>::Linear(int in, int out, Init init, common::Rng& rng, const std::string& name)
-    : weight(make_param<S>(name + ".weight", out, in)), bias(make_param<S>(name + ".bias", out, 1)) {
+Linear<S>::Linear(int in, int out, Init init, common::Rng& rng, const std::string& name, DenseKernel kernel)
+    : weight(make_param<S>(name + ".weight", out, in)),
+      bias(make_param<S>(name + ".bias", out, 1)),
+      kernel_(kernel) {
   fix_eigen_cache_sizes();
   init_weights(weight.value, in, out, init, rng);
 }
 
 template <class S>
+bool Linear<S>::fixed_order() const {
+  return std::is_same_v<S, float> && kernel_ == DenseKernel::FixedOrder;
+}
+
+namespace {
+// y = W x + b on the fixed-order kernels (float) or Eigen.
+template <class S>
+void linear_product(bool fixed_order, const Mat<S>& w, const Mat<S>& b, const Mat<S>& x, Mat<S>& y) {
+  y.resize(w.rows(), x.cols());
+  if constexpr (std::is_same_v<S, float>) {
+    if (fixed_order) {
+      kernels::dense_forward(int(w.rows()), int(w.cols()), int(x.cols()), w.data(), b.data(), x.data(), y.data());
+      return;
+    }
+  }
+  y.noalias() = w * x;
+  y.colwise() += b.col(0);
+}
+}  // namespace
+
+template <class S>
 const Mat<S>& Linear<S>::forward(const Mat<S>& x) {
   if (x.rows() != in()) shape_error(weight.name, "input rows", x.rows(), in());
   x_ = x;
-  y_.resize(out(), x.cols());
-  y_.noalias() = weight.value * x;
-  y_.colwise() += bias.value.col(0);
+  linear_product(fixed_order(), weight.value, bias.value, x, y_);
   return y_;
 }
 
 template <class S>
 Mat<S> Linear<S>::infer(const Mat<S>& x) const {
   if (x.rows() != in()) shape_error(weight.name, "input rows", x.rows(), in());
-  Mat<S> y(out(), x.cols());
-  y.noalias() = weight.value * x;
-  y.colwise() += bias.value.col(0);
+  Mat<S> y;
+  linear_product(fixed_order(), weight.value, bias.value, x, y);
   return y;
 }
 
@@ -41,11 +64,24 @@ template <class S>
 Mat<S> Linear<S>::backward(const Mat<S>& dy, bool need_dx, bool param_grads) {
   if (dy.rows() != out() || dy.cols() != x_.cols())
     shape_error(weight.name, "gradient columns", dy.cols(), x_.cols());
+  Mat<S> dx;
+  if constexpr (std::is_same_v<S, float>) {
+    if (fixed_order()) {
+      const int n = int(dy.cols());
+      if (param_grads)
+        kernels::dense_backward_weight(out(), in(), n, dy.data(), x_.data(), weight.grad.data(), bias.grad.data());
+      if (need_dx) {
+        dx.resize(in(), n);
+        wt_.resize(in(), out());
+        kernels::dense_backward_input(out(), in(), n, weight.value.data(), dy.data(), dx.data(), wt_.data());
+      }
+      return dx;
+    }
+  }
   if (param_grads) {
     weight.grad.noalias() += dy * x_.transpose();
     bias.grad += dy.rowwise().sum();
   }
-  Mat<S> dx;
   if (need_dx) {
     dx.resize(in(), dy.cols());
     dx.noalias() = weight.value.transpose() * dy;
@@ -77,14 +113,14 @@ void normalize_columns_backward(const Mat<S>& normalized, const Mat<S>& inv_std,
 
 template <class S>
 Mlp<S>::Mlp(int in, const std::vector<int>& hidden, int out, Activation output, common::Rng& rng,
-            const std::string& name, HiddenNorm norm)
+            const std::string& name, HiddenNorm norm, DenseKernel kernel)
     : output_(output), norm_(norm) {
   int prev = in;
   for (size_t i = 0; i <= hidden.size(); ++i) {
     const bool last = i == hidden.size();
     const int width = last ? out : hidden[i];
     const Init init = last ? Init::Xavier : Init::He;
-    layers_.emplace_back(prev, width, init, rng, name + "." + std::to_string(i));
+    layers_.emplace_back(prev, width, init, rng, name + "." + std::to_string(i), kernel);
     prev = width;
   }
   outputs_.resize(layers_.size());

@@ -3,3 +3,4 @@ pernav_add_test(learn_checkpoint_tests SOURCES checkpoint_test.cpp LIBS pernav::
 pernav_add_test(learn_td3_tests SOURCES td3_test.cpp LIBS pernav::learn)
 pernav_add_test(learn_vae_tests SOURCES vae_test.cpp LIBS pernav::learn)
 pernav_add_test(learn_predictor_tests SOURCES predictor_test.cpp LIBS pernav::learn)
+pernav_add_test(learn_kernels_tests SOURCES kernels_test.cpp LIBS pernav::learn)

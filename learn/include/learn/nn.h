@@ -72,10 +72,17 @@ template <class S>
 void activation_backward_inplace(Activation a, const Mat<S>& y, Mat<S>& dy);
 
 // ---- Linear: y = W x + b ----
+// The products' kernels: Eigen's GEMM, or the fixed-order kernels of
+// learn/kernels.h (float only; a double layer always uses Eigen), which give
+// the same bits with AVX2 and with AVX-512, and for a batch of one as for a
+// batch of many, but not Eigen's bits.
+enum class DenseKernel { Eigen, FixedOrder };
+
 template <class S>
 class Linear {
  public:
-  Linear(int in, int out, Init init, common::Rng& rng, const std::string& name);
+  Linear(int in, int out, Init init, common::Rng& rng, const std::string& name,
+         DenseKernel kernel = DenseKernel::Eigen);
   const Mat<S>& forward(const Mat<S>& x);  // keeps x for the backward
   Mat<S> infer(const Mat<S>& x) const;     // no cache
   // Returns dL/dx (empty when !need_dx); adds dL/dW, dL/db unless !param_grads.
@@ -83,12 +90,16 @@ class Linear {
   ParamList<S> params() { return {&weight, &bias}; }
   int in() const { return int(weight.value.cols()); }
   int out() const { return int(weight.value.rows()); }
+  DenseKernel kernel() const { return kernel_; }
 
   Param<S> weight;  // out x in
   Param<S> bias;    // out x 1
 
  private:
+  bool fixed_order() const;
+  DenseKernel kernel_;
   Mat<S> x_, y_;
+  Mat<S> wt_;  // FixedOrder: W transposed, packed for the input gradient
 };
 
 // ---- MLP: Linear layers with ReLU between and a chosen output activation ----
@@ -102,7 +113,7 @@ template <class S>
 class Mlp {
  public:
   Mlp(int in, const std::vector<int>& hidden, int out, Activation output, common::Rng& rng,
-      const std::string& name, HiddenNorm norm = HiddenNorm::None);
+      const std::string& name, HiddenNorm norm = HiddenNorm::None, DenseKernel kernel = DenseKernel::Eigen);
   const Mat<S>& forward(const Mat<S>& x);
   Mat<S> infer(const Mat<S>& x) const;
   // dy is dL/d(output after the output activation).

@@ -47,6 +47,10 @@ struct Td3Config {
   size_t replay_capacity = 200000;  // of the experience and of the collision buffer
   size_t demo_capacity = 200000;
   uint64_t seed = 1;  // network init and the update stream (sampling, target noise)
+  // The actor's and critics' products (learn/nn.h, learn/kernels.h): not a
+  // checkpoint record (the weights' shapes do not depend on it), but it
+  // changes the results' bits.
+  DenseKernel dense_kernel = DenseKernel::Eigen;
 };
 
 struct Td3UpdateStats {

@@ -1,0 +1,53 @@
+// Dense products with a fixed reduction order, in two builds (AVX2 + FMA and
+// AVX-512) chosen at run time, that give the same bits (issue 35).
+//
+// Every output element is ONE chain of fused multiply-adds over the reduced
+// index, in increasing order, started from a defined value; the vector units
+// only hold independent output elements (rows of the output), so neither the
+// vector width nor the register blocking enters the arithmetic. The chains:
+//
+//   dense_forward:         y(i,j)  = b(i)      (+) W(i,0) x(0,j) (+) ... (+) W(i,K-1) x(K-1,j)
+//   dense_backward_weight: dW(i,k) = dW(i,k)   (+) dy(i,0) x(k,0) (+) ... (+) dy(i,N-1) x(k,N-1)
+//                          db(i)   = db(i) + dy(i,0) + ... + dy(i,N-1)   (plain adds)
+//   dense_backward_input:  dx(k,j) = 0         (+) W(0,k) dy(0,j) (+) ... (+) W(O-1,k) dy(O-1,j)
+//
+// where a (+) u v is fma(u, v, a), evaluated left to right. Matrices are
+// column-major (Eigen's default): W is out x in, x is in x n, y is out x n.
+// These are not Eigen's orders: a layer on these kernels does not give
+// Eigen's bits (see DenseKernel in learn/nn.h).
+#pragma once
+
+namespace learn::kernels {
+
+enum class Isa { Avx2, Avx512 };
+
+const char* isa_name(Isa isa);  // "avx2", "avx512"
+bool cpu_has_avx512();          // AVX-512 F/VL/BW/DQ usable (CPU and OS)
+// What the process runs unless told otherwise: AVX-512 when the CPU has it,
+// AVX2 when the environment sets PERNAV_ISA=avx2 (PERNAV_ISA=avx512 on a CPU
+// without it, or any other value, is an error: std::runtime_error).
+Isa default_isa();
+Isa active_isa();
+// Tests and benchmarks: switch the process's path (std::runtime_error when
+// the CPU lacks it). Not thread-safe against concurrent kernel calls.
+void set_active_isa(Isa isa);
+
+void dense_forward(Isa isa, int out, int in, int n, const float* w, const float* b, const float* x, float* y);
+void dense_backward_weight(Isa isa, int out, int in, int n, const float* dy, const float* x, float* dw,
+                           float* db);
+// wt_scratch: out * in floats (W transposed is packed there).
+void dense_backward_input(Isa isa, int out, int in, int n, const float* w, const float* dy, float* dx,
+                          float* wt_scratch);
+
+inline void dense_forward(int out, int in, int n, const float* w, const float* b, const float* x, float* y) {
+  dense_forward(active_isa(), out, in, n, w, b, x, y);
+}
+inline void dense_backward_weight(int out, int in, int n, const float* dy, const float* x, float* dw, float* db) {
+  dense_backward_weight(active_isa(), out, in, n, dy, x, dw, db);
+}
+inline void dense_backward_input(int out, int in, int n, const float* w, const float* dy, float* dx,
+                                 float* wt_scratch) {
+  dense_backward_input(active_isa(), out, in, n, w, dy, dx, wt_scratch);
+}
+
+}  // namespace learn::kernels

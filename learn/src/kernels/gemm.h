@@ -1,0 +1,32 @@
+// The one primitive both ISA builds implement (private to learn).
+// No standard headers here: this file is compiled with AVX-512 flags too, and
+// an inline function it instantiated could be chosen by the linker for code
+// that runs on CPUs without AVX-512.
+#pragma once
+
+namespace learn::kernels::detail {
+
+enum class Init { Zero, Bias, Accumulate };
+
+// C(m, n) = init(m, n) (+) A(m, 0) B(0, n) (+) ... (+) A(m, R-1) B(R-1, n), one
+// fma chain per element in increasing r, for m < M, n < N, with
+//   A(m, r) = a[m + r * lda]            (contiguous in m)
+//   B(r, n) = b[r * b_rs + n * b_cs]    (any strides: broadcast one at a time)
+//   C(m, n) = c[m + n * ldc]            (contiguous in m)
+//   init: 0, bias[m], or C(m, n) itself.
+struct Gemm {
+  int M = 0, N = 0, R = 0;
+  const float* a = nullptr;
+  long lda = 0;
+  const float* b = nullptr;
+  long b_rs = 0, b_cs = 0;
+  float* c = nullptr;
+  long ldc = 0;
+  Init init = Init::Zero;
+  const float* bias = nullptr;
+};
+
+void gemm_avx2(const Gemm& g);
+void gemm_avx512(const Gemm& g);
+
+}  // namespace learn::kernels::detail
