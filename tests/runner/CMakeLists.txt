@@ -14,7 +14,7 @@ set(PERNAV_SIM_CHECK_DIR ${CMAKE_CURRENT_BINARY_DIR}/sim-check)
 target_compile_definitions(runner_sim_log_tests PRIVATE
   PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>" PERNAV_SIM_CHECK_DIR="${PERNAV_SIM_CHECK_DIR}")
 add_dependencies(runner_sim_log_tests runner)
-add_test(NAME runner_sim_log_produce COMMAND runner_sim_log_tests --gtest_filter=SimLog.CountsFollowFromTheEpisodeTable)
+pernav_gtest_filter_test(NAME runner_sim_log_produce TARGET runner_sim_log_tests FILTER SimLog.CountsFollowFromTheEpisodeTable)
 set_tests_properties(runner_sim_log_produce PROPERTIES FIXTURES_SETUP runner_sim_log LABELS runner)
 pernav_tool_test(runner_sim_log_official_check TOOLS node
   COMMAND node ${PROJECT_SOURCE_DIR}/tests/logs/mcap-check/check.mjs ${PERNAV_SIM_CHECK_DIR})
