@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -92,6 +93,15 @@ JobContext job_context(const fs::path& log, const episode_log::EpisodeLogContent
   return c;
 }
 
+// The trained models a log's episodes are driven by, loaded once per log:
+// replaying every episode of an eval log must not load them once an episode.
+struct Models {
+  std::optional<TrainedDatactl> datactl;
+  std::unique_ptr<learn::BetaVae> vae;
+  std::unique_ptr<learn::Td3Agent> agent;
+  std::unique_ptr<learn::Predictor> predictor;
+};
+
 // One episode re-run from the job's description.
 struct Recreated {
   EpisodeRecord rec;
@@ -106,7 +116,7 @@ StepHook keep_steps(Recreated& r) {
   return [&r](const StepRecord& s, const Observation& obs) { r.steps.emplace_back(s, obs); };
 }
 
-Recreated recreate_sim(const JobContext& c, int episode) {
+Recreated recreate_sim(const JobContext& c, int episode, Models& models) {
   const SimSpec sim = sim_spec_from_params(c.job.at("params"), c.manifest_dir);
   Recreated r;
   r.scene = sim.scene;
@@ -114,8 +124,8 @@ Recreated recreate_sim(const JobContext& c, int episode) {
   r.stage = "sim";
   r.depth_every = sim.depth_every;
   if (sim.controller == "td3") {
-    const TrainedDatactl datactl = load_datactl(c.input_dir("datactl"), c.manifest_dir);
-    r.rec = simulate_one(sim, episode, keep_steps(r), datactl_controller(*datactl.agent, datactl.spec));
+    if (!models.datactl) models.datactl = load_datactl(c.input_dir("datactl"), c.manifest_dir);
+    r.rec = simulate_one(sim, episode, keep_steps(r), datactl_controller(*models.datactl->agent, models.datactl->spec));
   } else {
     r.rec = simulate_one(sim, episode, keep_steps(r));
   }
@@ -167,7 +177,7 @@ Recreated recreate_demonstration(const JobContext& c, int episode) {
   return r;
 }
 
-Recreated recreate_evaluation(const JobContext& c, int episode) {
+Recreated recreate_evaluation(const JobContext& c, int episode, Models& models) {
   const EvalSpec eval = eval_spec_from_params(c.job.at("params"), c.manifest_dir);
   PlannedEpisode pe;
   const world2d::EpisodeSpec ep_spec = eval_episode_spec(eval, episode, pe);
@@ -175,21 +185,23 @@ Recreated recreate_evaluation(const JobContext& c, int episode) {
   r.scene = eval.nav.scenes[size_t(pe.scene)];
   r.configuration = eval.nav.controller;
   r.stage = "eval";
-  auto vae = load_vae(c.input_dir("vae"));
-  const auto agent = load_agent(c.input_dir("train"), c.manifest_dir);
+  if (!models.agent) {
+    models.vae = load_vae(c.input_dir("vae"));
+    models.agent = load_agent(c.input_dir("train"), c.manifest_dir);
+    if (eval.nav.state.predicted_pose) models.predictor = load_predictor(c.input_dir("predictor"));
+  }
   world2d::Episode ep;
   raycast::DepthCamera camera(r.scene, camera_spec(eval.nav));
-  const auto predictor = eval.nav.state.predicted_pose ? load_predictor(c.input_dir("predictor")) : nullptr;
   r.rec = rollout(ep, camera, r.scene, episode, pe.key, ep_spec,
-                  policy_controller(*agent, *vae, eval.nav.state, predictor.get()), keep_steps(r));
+                  policy_controller(*models.agent, *models.vae, eval.nav.state, models.predictor.get()), keep_steps(r));
   return r;
 }
 
-Recreated recreate(const JobContext& c, int episode, const episode_log::LoggedEpisode& logged) {
-  if (c.stage == "sim") return recreate_sim(c, episode);
+Recreated recreate(const JobContext& c, int episode, const episode_log::LoggedEpisode& logged, Models& models) {
+  if (c.stage == "sim") return recreate_sim(c, episode, models);
   if (c.stage == "train" || c.stage == "datactl") return recreate_training(c, episode, logged);
   if (c.stage == "demos") return recreate_demonstration(c, episode);
-  if (c.stage == "eval") return recreate_evaluation(c, episode);
+  if (c.stage == "eval") return recreate_evaluation(c, episode, models);
   throw std::runtime_error(c.log.string() + ": replay of stage '" + c.stage + "' is not supported");
 }
 
@@ -229,14 +241,43 @@ struct Entry {
   bool operator<(const Entry& o) const { return std::tie(time_ns, topic) < std::tie(o.time_ns, o.topic); }
 };
 
-std::vector<Entry> entries(const logs::ReadResult& all, uint64_t from_ns, uint64_t to_ns) {
+// The topics a job logs that replay does not re-create, and why: they come
+// from the learner at the time, not from the episode. A training episode
+// is replayed with its logged commands, so the policy that validated at that
+// step is not there to validate again (its weights are not logged).
+struct NotReplayed {
+  std::string_view topic;
+  std::string_view why;
+};
+constexpr NotReplayed kNotReplayed[] = {
+    {episode_log::kTraining.topic, "the learner's losses, not the episode's"},
+    {episode_log::kValidation.topic, "the learner's validation at that step; its weights are not logged"},
+};
+
+const NotReplayed* not_replayed(const std::string& topic) {
+  for (const NotReplayed& n : kNotReplayed) {
+    if (n.topic == topic) return &n;
+  }
+  return nullptr;
+}
+
+// The messages of [from_ns, to_ns) that replay compares, sorted; those of the
+// topics it does not re-create are counted into left_out instead.
+std::vector<Entry> entries(const logs::ReadResult& all, uint64_t from_ns, uint64_t to_ns,
+                           std::vector<LeftOutTopic>* left_out) {
   std::map<uint16_t, std::string> topic;
   for (const auto& [id, ch] : all.channels) topic[id] = ch.topic;
   std::vector<Entry> out;
   for (const logs::Message& m : all.messages) {
     if (m.log_time_ns < from_ns || m.log_time_ns >= to_ns) continue;
     const std::string& t = topic[m.channel_id];
-    if (t == episode_log::kTraining.topic) continue;  // training curves belong to the job, not the episode
+    if (const NotReplayed* n = not_replayed(t)) {
+      if (!left_out) continue;
+      auto it = std::find_if(left_out->begin(), left_out->end(), [&](const LeftOutTopic& l) { return l.topic == t; });
+      if (it == left_out->end()) it = left_out->insert(left_out->end(), {t, 0, std::string(n->why)});
+      ++it->messages;
+      continue;
+    }
     out.push_back({m.log_time_ns, t, &m.data});
   }
   std::sort(out.begin(), out.end());
@@ -348,46 +389,86 @@ void compare(const std::vector<Entry>& a, const std::vector<Entry>& b, const std
 
 }  // namespace
 
+namespace {
+
+// A job's log, read once, and the models its episodes need, loaded once.
+class LogReplay {
+ public:
+  LogReplay(const fs::path& log, const fs::path& manifest_dir)
+      : reader_(log), contents_(episode_log::read_episode_log(reader_, read_options())),
+        logged_all_(reader_.read(logs::ReadMode::indexed)) {
+    if (contents_.episodes.empty()) throw std::runtime_error(log.string() + ": no episode in the log");
+    context_ = job_context(log, contents_, manifest_dir);
+  }
+
+  const episode_log::EpisodeLogContents& contents() const { return contents_; }
+
+  // The position in the log of the episode with this index.
+  size_t position_of(int episode) const {
+    for (size_t at = 0; at < contents_.episodes.size(); ++at) {
+      if (contents_.episodes[at].start.episode_index == uint64_t(episode)) return at;
+    }
+    throw std::runtime_error(context_.log.string() + ": no episode " + std::to_string(episode) + " (the log has " +
+                             std::to_string(contents_.episodes.size()) + ")");
+  }
+
+  ReplayResult replay(size_t at, const fs::path& detail_log) {
+    std::vector<size_t> before;  // the step counts of the episodes before it
+    for (size_t i = 0; i < at; ++i) {
+      const auto& e = contents_.episodes[i];
+      before.push_back(e.end ? e.end->steps : e.steps.size());
+    }
+    const episode_log::LoggedEpisode& logged = contents_.episodes[at];
+    const int episode = int(logged.start.episode_index);
+    const Recreated r = recreate(context_, episode, logged, models_);
+    if (!detail_log.empty()) write_recreation(detail_log, context_, r, {}, true);
+
+    const ScratchFile scratch(std::to_string(episode));
+    write_recreation(scratch.path, context_, r, before, false);
+    const logs::Reader replayed_reader(scratch.path);
+    const episode_log::LoggedEpisode replayed =
+        episode_log::read_episode_log(replayed_reader, read_options()).episodes.at(0);
+
+    const uint64_t to_ns = at + 1 < contents_.episodes.size() ? contents_.episodes[at + 1].start_time_ns : UINT64_MAX;
+    ReplayResult result;
+    result.episode = episode;
+    result.steps_compared = int(r.steps.size());
+    const std::vector<Entry> a = entries(logged_all_, logged.start_time_ns, to_ns, &result.left_out);
+    const logs::ReadResult replayed_all = replayed_reader.read(logs::ReadMode::indexed);
+    const std::vector<Entry> b = entries(replayed_all, 0, UINT64_MAX, nullptr);
+    compare(a, b, step_times(replayed), result);
+    return result;
+  }
+
+ private:
+  static episode_log::EpisodeReadOptions read_options() {
+    episode_log::EpisodeReadOptions options;
+    options.depth = false;
+    options.agreement = false;  // a disagreement is found as the message that differs
+    return options;
+  }
+
+  logs::Reader reader_;
+  episode_log::EpisodeLogContents contents_;
+  logs::ReadResult logged_all_;
+  JobContext context_;
+  Models models_;
+};
+
+}  // namespace
+
 ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& manifest_dir,
                             const fs::path& detail_log) {
-  episode_log::EpisodeReadOptions options;
-  options.depth = false;
-  options.agreement = false;  // a disagreement is found below as the message that differs
-  const logs::Reader reader(log);
-  const episode_log::EpisodeLogContents contents = episode_log::read_episode_log(reader, options);
-  if (contents.episodes.empty()) throw std::runtime_error(log.string() + ": no episode in the log");
-  if (episode < 0) episode = int(contents.episodes.back().start.episode_index);
-  std::vector<size_t> before;  // the step counts of the episodes before it
-  size_t at = 0;
-  for (; at < contents.episodes.size() && contents.episodes[at].start.episode_index != uint64_t(episode); ++at) {
-    const auto& e = contents.episodes[at];
-    before.push_back(e.end ? e.end->steps : e.steps.size());
-  }
-  if (at == contents.episodes.size()) {
-    throw std::runtime_error(log.string() + ": no episode " + std::to_string(episode) + " (the log has " +
-                             std::to_string(contents.episodes.size()) + ")");
-  }
-  const episode_log::LoggedEpisode& logged = contents.episodes[at];
-  const JobContext context = job_context(log, contents, manifest_dir);
-  const Recreated r = recreate(context, episode, logged);
-  if (!detail_log.empty()) write_recreation(detail_log, context, r, {}, true);
+  LogReplay replay(log, manifest_dir);
+  const size_t at = episode < 0 ? replay.contents().episodes.size() - 1 : replay.position_of(episode);
+  return replay.replay(at, detail_log);
+}
 
-  const ScratchFile scratch(std::to_string(episode));
-  write_recreation(scratch.path, context, r, before, false);
-  const logs::Reader replayed_reader(scratch.path);
-  const episode_log::LoggedEpisode replayed =
-      episode_log::read_episode_log(replayed_reader, options).episodes.at(0);
-
-  const uint64_t to_ns = at + 1 < contents.episodes.size() ? contents.episodes[at + 1].start_time_ns : UINT64_MAX;
-  const logs::ReadResult logged_all = reader.read(logs::ReadMode::indexed);
-  const logs::ReadResult replayed_all = replayed_reader.read(logs::ReadMode::indexed);
-  const std::vector<Entry> a = entries(logged_all, logged.start_time_ns, to_ns);
-  const std::vector<Entry> b = entries(replayed_all, 0, UINT64_MAX);
-  ReplayResult result;
-  result.episode = episode;
-  result.steps_compared = int(r.steps.size());
-  compare(a, b, step_times(replayed), result);
-  return result;
+std::vector<ReplayResult> replay_every_episode(const fs::path& log, const fs::path& manifest_dir) {
+  LogReplay replay(log, manifest_dir);
+  std::vector<ReplayResult> results;
+  for (size_t at = 0; at < replay.contents().episodes.size(); ++at) results.push_back(replay.replay(at, {}));
+  return results;
 }
 
 }  // namespace runner
