@@ -418,7 +418,7 @@ TEST(Td3, GoldenWeightHash) {
   for (int k = 0; k < 20; ++k) agent.update();
   const uint64_t h = agent.state_hash();
   if (std::getenv("PERNAV_PRINT_GOLDEN")) std::printf("GOLDEN td3 state hash: %s\n", common::to_hex(h).c_str());
-  EXPECT_EQ(common::to_hex(h), "64275910b81756d1");
+  EXPECT_EQ(common::to_hex(h), "7093bc5255976b0f");  // the fixed-order kernels (was 64275910b81756d1 on Eigen)
 }
 
 }  // namespace

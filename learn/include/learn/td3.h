@@ -47,10 +47,11 @@ struct Td3Config {
   size_t replay_capacity = 200000;  // of the experience and of the collision buffer
   size_t demo_capacity = 200000;
   uint64_t seed = 1;  // network init and the update stream (sampling, target noise)
-  // The actor's and critics' products (learn/nn.h, learn/kernels.h): not a
-  // checkpoint record (the weights' shapes do not depend on it), but it
-  // changes the results' bits.
-  DenseKernel dense_kernel = DenseKernel::Eigen;
+  // The actor's and critics' products (learn/nn.h, learn/kernels.h): the
+  // fixed-order kernels, the same bits with AVX2 and AVX-512 (Eigen's are
+  // other bits). Not a checkpoint record (the weights' shapes do not depend
+  // on it), but it changes the results' bits.
+  DenseKernel dense_kernel = DenseKernel::FixedOrder;
 };
 
 struct Td3UpdateStats {
