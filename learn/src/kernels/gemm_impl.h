@@ -88,16 +88,22 @@ void pick_mv(const Gemm& g, int m0, int n0, int mv, int nr, bool masked, typenam
 // stays in cache over the columns), columns inner.
 template <class V, int MV, int NR>
 void run(const Gemm& g) {
-  constexpr int W = V::W, MR = MV * V::W;
-  for (int m0 = 0; m0 < g.M; m0 += MR) {
+  constexpr int W = V::W;
+  for (int m0 = 0; m0 < g.M;) {
     const int rem = g.M - m0;
-    const int mv = rem >= MR ? MV : (rem + W - 1) / W;
-    const int tail = rem >= MR ? 0 : rem % W;
+    const int vectors = (rem + W - 1) / W;
+    // Tiles of MV vectors; the last MV + 1 split evenly (256 rows in 16-wide
+    // vectors: 3 3 3 3 2 2, not 3 3 3 3 3 1, whose one-vector tile is bound
+    // by its broadcasts).
+    const int mv = vectors <= MV ? vectors : vectors == MV + 1 ? (vectors + 1) / 2 : MV;
+    const bool last = mv == vectors;
+    const int tail = last ? rem % W : 0;
     const typename V::Mask mask = V::mask(tail);
     for (int n0 = 0; n0 < g.N; n0 += NR) {
       const int nr = g.N - n0 < NR ? g.N - n0 : NR;
       pick_mv<V, MV, NR>(g, m0, n0, mv, nr, tail != 0, mask);
     }
+    m0 += mv * W;
   }
 }
 
