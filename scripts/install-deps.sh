@@ -11,10 +11,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nodejs npm
 )
-# Tests only: the report's headless render (and its fonts), and the one-node
-# Slurm cluster of tests/slurm (scripts/slurm-start.sh).
+# Tests only: the report's headless render (and its fonts), the one-node
+# Slurm cluster of tests/slurm (scripts/slurm-start.sh), and clang++ 14 for the
+# runner that tests/clang builds (scripts/clang-ci.sh; ccache is used where
+# installed, not installed here).
 if [ "${1:-}" = "--tests" ]; then
-  packages+=(chromium fonts-dejavu-core slurm-wlm munge)
+  packages+=(chromium fonts-dejavu-core slurm-wlm munge clang-14)
 fi
 
 missing=()
