@@ -119,12 +119,15 @@ struct Shape {
 };
 
 // Fixed shapes (the TD3 layers, the VAE heads, edges, sizes off every
-// multiple of 8 and 16) and seeded random ones.
+// multiple of 8 and 16, every path of the kernels) and seeded random ones.
 std::vector<Shape> shapes() {
   std::vector<Shape> s = {{256, 37, 128}, {256, 256, 128}, {2, 256, 128}, {1, 256, 128}, {256, 39, 128},
                           {256, 256, 1},  {1, 1, 1},       {7, 5, 3},     {17, 33, 9},   {15, 16, 17},
                           {47, 49, 13},   {48, 48, 8},     {63, 65, 6},   {64, 1536, 32}, {1536, 32, 32},
-                          {129, 3, 131},  {33, 257, 1},    {8, 8, 7}};
+                          {129, 3, 131},  {33, 257, 1},    {8, 8, 7},
+                          // few rows, many columns (the packed-panel path), long reductions
+                          {5, 600, 200},  {16, 300, 97},   {3, 2, 1000},  {1, 1000, 300}, {4, 100, 513}, {2, 70, 49}, {3, 9, 200},
+                          {9, 17, 33},    {12, 257, 95}};
   common::Rng rng(35, "test.kernels.shapes");
   for (int t = 0; t < 40; ++t)
     s.push_back({1 + int(rng.below(300)), 1 + int(rng.below(300)), 1 + int(rng.below(150))});

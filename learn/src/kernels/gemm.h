@@ -24,7 +24,13 @@ struct Gemm {
   long ldc = 0;
   Init init = Init::Zero;
   const float* bias = nullptr;
+  // At least R * kRowPanel floats for the few-rows path (B's packed panel),
+  // or null: then that path is not taken. Which path runs never changes a result.
+  float* scratch = nullptr;
 };
+
+// The widest panel of B's columns the few-rows path packs.
+constexpr int kRowPanel = 48;
 
 void gemm_avx2(const Gemm& g);
 void gemm_avx512(const Gemm& g);

@@ -9,6 +9,7 @@ struct Avx2 {
   static constexpr int W = 8;
   static constexpr int kVectors = 2, kColumns = 6;  // 12 accumulators of 16 registers
   static constexpr int kGemvVectors = 8;
+  static constexpr int kRowsMaxM = 4, kRowTile = 4, kRowVectors = 3;  // few rows (output layers): 4 rows x 24 columns
   static T zero() { return _mm256_setzero_ps(); }
   static T load(const float* p) { return _mm256_loadu_ps(p); }
   static T load_mask(const float* p, Mask m) { return _mm256_maskload_ps(p, m); }

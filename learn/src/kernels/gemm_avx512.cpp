@@ -11,6 +11,7 @@ struct Avx512 {
   static constexpr int W = 16;
   static constexpr int kVectors = 3, kColumns = 8;  // 24 accumulators of 32 registers
   static constexpr int kGemvVectors = 8;
+  static constexpr int kRowsMaxM = 4, kRowTile = 4, kRowVectors = 3;  // few rows: 4 rows x 48 columns
   static T zero() { return _mm512_setzero_ps(); }
   static T load(const float* p) { return _mm512_loadu_ps(p); }
   static T load_mask(const float* p, Mask m) { return _mm512_maskz_loadu_ps(m, p); }

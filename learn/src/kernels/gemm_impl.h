@@ -107,13 +107,148 @@ void run(const Gemm& g) {
   }
 }
 
+// ------------------------------------------------------------ few rows
+// When C has few rows (a network's output layer, a convolution's few
+// channels), vectors of rows would be mostly empty: the vectors hold C's
+// columns instead. B's panel of up to kRowPanel columns is packed r-major
+// (panel[r * pw + j] = B(r, n0 + j), zeros up to pw), A's entries are
+// broadcast, and each element is the same chain as above.
+
+// 8 x 8 block: dst[k + i * lds] = src[i + k * lss] (a copy).
+inline void transpose8(const float* src, long lss, float* dst, long lds) {
+  __m256 r0 = _mm256_loadu_ps(src + 0 * lss), r1 = _mm256_loadu_ps(src + 1 * lss);
+  __m256 r2 = _mm256_loadu_ps(src + 2 * lss), r3 = _mm256_loadu_ps(src + 3 * lss);
+  __m256 r4 = _mm256_loadu_ps(src + 4 * lss), r5 = _mm256_loadu_ps(src + 5 * lss);
+  __m256 r6 = _mm256_loadu_ps(src + 6 * lss), r7 = _mm256_loadu_ps(src + 7 * lss);
+  const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
+  const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+  const __m256 t4 = _mm256_unpacklo_ps(r4, r5), t5 = _mm256_unpackhi_ps(r4, r5);
+  const __m256 t6 = _mm256_unpacklo_ps(r6, r7), t7 = _mm256_unpackhi_ps(r6, r7);
+  const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+  const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+  const __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+  const __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+  _mm256_storeu_ps(dst + 0 * lds, _mm256_permute2f128_ps(u0, u4, 0x20));
+  _mm256_storeu_ps(dst + 1 * lds, _mm256_permute2f128_ps(u1, u5, 0x20));
+  _mm256_storeu_ps(dst + 2 * lds, _mm256_permute2f128_ps(u2, u6, 0x20));
+  _mm256_storeu_ps(dst + 3 * lds, _mm256_permute2f128_ps(u3, u7, 0x20));
+  _mm256_storeu_ps(dst + 4 * lds, _mm256_permute2f128_ps(u0, u4, 0x31));
+  _mm256_storeu_ps(dst + 5 * lds, _mm256_permute2f128_ps(u1, u5, 0x31));
+  _mm256_storeu_ps(dst + 6 * lds, _mm256_permute2f128_ps(u2, u6, 0x31));
+  _mm256_storeu_ps(dst + 7 * lds, _mm256_permute2f128_ps(u3, u7, 0x31));
+}
+
+void pack_panel(const Gemm& g, float* panel, int pw, int n0, int ncols, int r0, int rc) {
+  const float* b = g.b + long(r0) * g.b_rs + long(n0) * g.b_cs;
+  if (g.b_cs == 1) {  // rows of B contiguous
+    for (int r = 0; r < rc; ++r) {
+      const float* src = b + long(r) * g.b_rs;
+      float* dst = panel + long(r) * pw;
+      for (int j = 0; j < ncols; ++j) dst[j] = src[j];
+      for (int j = ncols; j < pw; ++j) dst[j] = 0.0f;
+    }
+    return;
+  }
+  const int r8 = g.b_rs == 1 ? rc - rc % 8 : 0, c8 = g.b_rs == 1 ? ncols - ncols % 8 : 0;
+  for (int j = 0; j < c8; j += 8)  // columns of B contiguous: 8 x 8 transposes
+    for (int r = 0; r < r8; r += 8) transpose8(b + r + long(j) * g.b_cs, g.b_cs, panel + long(r) * pw + j, pw);
+  for (int r = 0; r < rc; ++r) {  // the rest one by one
+    float* dst = panel + long(r) * pw;
+    for (int j = r < r8 ? c8 : 0; j < ncols; ++j) dst[j] = b[long(r) * g.b_rs + long(j) * g.b_cs];
+    for (int j = ncols; j < pw; ++j) dst[j] = 0.0f;
+  }
+}
+
+template <class V, int MR, int NV>
+void micro_rows(const Gemm& g, const float* panel, int m0, int n0, int ncols) {
+  using T = typename V::T;
+  constexpr int W = V::W, PW = NV * W;
+  const bool direct = g.ldc == 1 && ncols == PW;  // C's row contiguous (one row) and whole
+  alignas(64) float tmp[W];
+  T acc[MR][NV];
+#pragma GCC unroll 16
+  for (int i = 0; i < MR; ++i)
+#pragma GCC unroll 16
+    for (int v = 0; v < NV; ++v) {
+      if (g.init == Init::Zero) {
+        acc[i][v] = V::zero();
+      } else if (g.init == Init::Bias) {
+        acc[i][v] = V::broadcast(g.bias + m0 + i);
+      } else {
+        const float* c = g.c + (m0 + i) + long(n0 + v * W) * g.ldc;
+        if (direct) {
+          acc[i][v] = V::load(c);
+        } else {
+          for (int l = 0; l < W; ++l) tmp[l] = v * W + l < ncols ? c[long(l) * g.ldc] : 0.0f;
+          acc[i][v] = V::load(tmp);
+        }
+      }
+    }
+  const float* a = g.a + m0;
+  const long lda = g.lda;
+  const float* p = panel;
+  for (int r = 0; r < g.R; ++r) {
+    T bv[NV];
+#pragma GCC unroll 16
+    for (int v = 0; v < NV; ++v) bv[v] = V::load(p + v * W);
+#pragma GCC unroll 16
+    for (int i = 0; i < MR; ++i) {
+      const T ai = V::broadcast(a + i);
+#pragma GCC unroll 16
+      for (int v = 0; v < NV; ++v) acc[i][v] = V::fma(ai, bv[v], acc[i][v]);
+    }
+    a += lda;
+    p += PW;
+  }
+#pragma GCC unroll 16
+  for (int i = 0; i < MR; ++i)
+#pragma GCC unroll 16
+    for (int v = 0; v < NV; ++v) {
+      float* c = g.c + (m0 + i) + long(n0 + v * W) * g.ldc;
+      if (direct) {
+        V::store(c, acc[i][v]);
+      } else {
+        V::store(tmp, acc[i][v]);
+        for (int l = 0; l < W && v * W + l < ncols; ++l) c[long(l) * g.ldc] = tmp[l];
+      }
+    }
+}
+
+template <class V, int MR, int NV>
+void pick_rows(const Gemm& g, const float* panel, int m0, int n0, int ncols, int mr, int nv) {
+  if constexpr (MR > 1) {
+    if (mr < MR) return pick_rows<V, MR - 1, NV>(g, panel, m0, n0, ncols, mr, nv);
+  }
+  if constexpr (NV > 1) {
+    if (nv < NV) return pick_rows<V, MR, NV - 1>(g, panel, m0, n0, ncols, mr, nv);
+  }
+  micro_rows<V, MR, NV>(g, panel, m0, n0, ncols);
+}
+
+// Panels outer (each packed once, over the whole reduction), row tiles inner.
+template <class V, int MR, int NV>
+void run_rows(const Gemm& g) {
+  constexpr int W = V::W, PW = NV * V::W;
+  static_assert(PW <= kRowPanel, "the panel must fit the caller's scratch");
+  for (int n0 = 0; n0 < g.N; n0 += PW) {
+    const int ncols = g.N - n0 < PW ? g.N - n0 : PW;
+    const int nv = (ncols + W - 1) / W;
+    pack_panel(g, g.scratch, nv * W, n0, ncols, 0, g.R);
+    for (int m0 = 0; m0 < g.M; m0 += MR)
+      pick_rows<V, MR, NV>(g, g.scratch, m0, n0, ncols, g.M - m0 < MR ? g.M - m0 : MR, nv);
+  }
+}
+
 // One column (a batch of one): more rows per tile, so that enough independent
-// chains are in flight to cover the FMA latency.
+// chains are in flight to cover the FMA latency. Few rows and many columns:
+// the few-rows path.
 template <class V>
 void gemm(const Gemm& g) {
   if (g.M <= 0 || g.N <= 0) return;
   if (g.N == 1)
     run<V, V::kGemvVectors, 1>(g);
+  else if (g.scratch && g.M <= V::kRowsMaxM && g.N >= 2 * V::W)
+    run_rows<V, V::kRowTile, V::kRowVectors>(g);
   else
     run<V, V::kVectors, V::kColumns>(g);
 }

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "gemm.h"
 
@@ -16,7 +17,11 @@ namespace learn::kernels {
 namespace {
 std::atomic<int> g_active{-1};
 
-void gemm(Isa isa, const detail::Gemm& g) {
+void gemm(Isa isa, detail::Gemm g) {
+  thread_local std::vector<float> scratch;  // the few-rows path's packed panel
+  const size_t need = size_t(g.R > 0 ? g.R : 1) * detail::kRowPanel;
+  if (scratch.size() < need) scratch.resize(need);
+  g.scratch = scratch.data();
   if (isa == Isa::Avx512)
     detail::gemm_avx512(g);
   else
