@@ -3,6 +3,7 @@
 //   peak:   the FMA peak of one core per ISA (AVX2, AVX-512), float32
 //   dense:  the dense products 256 x 256, batch 128: Eigen, fixed-order AVX2, AVX-512
 //   td3isa: the TD3+BC update on Eigen, fixed-order AVX2 and AVX-512, side by side
+//   vaeisa: the VAE training step (batch 32) the same way
 // The side-by-side figures interleave the variants in rounds and print the
 // median over rounds: on a loaded machine compare the ratios.
 #include <immintrin.h>
@@ -311,6 +312,46 @@ void bench_dense(const Peaks& peaks) {
   });
 }
 
+// Multiply-adds of the products of one VAE training step (learn/src/vae.cpp):
+// the encoder's convolutions (no input gradient for the first), the head, the
+// decoder's input layer and transposed convolutions, each forward, weight
+// gradient and input gradient; the geometry is vae.cpp's.
+double vae_step_flops(const learn::VaeConfig& c, int batch) {
+  const int kernels[6] = {4, 3, 3, 3, 3, 3}, strides[6] = {2, 2, 2, 2, 1, 2};
+  double macs = 0;
+  int ch = 1, h = c.height, w = c.width;
+  for (int k = 0; k < 6; ++k) {
+    learn::ConvGeometry g;
+    g.in_channels = ch, g.in_height = h, g.in_width = w, g.out_channels = c.channels[size_t(k)];
+    g.kernel = kernels[k], g.stride = strides[k], g.padding = 1;
+    const double one = double(g.out_channels) * g.patch_size() * g.out_height() * g.out_width() * batch;
+    macs += (k == 0 ? 2 : 3) * one;  // encoder: forward, dW, dX (none for the first layer)
+    macs += 3 * one;                  // decoder: the transposed one's forward, dW, dX
+    ch = g.out_channels, h = g.out_height(), w = g.out_width();
+  }
+  const double flat = double(ch) * h * w;
+  macs += 3 * flat * 2 * c.latent * batch + 3 * flat * c.latent * batch;  // head and decoder input
+  return 2 * macs;
+}
+
+void bench_vae_isa(const Peaks& peaks) {
+  const int batch = 32;
+  std::vector<std::unique_ptr<learn::BetaVae>> vaes;
+  learn::VaeConfig c;
+  common::Rng rng(1, "bench.vae");
+  for (const std::string& v : variants()) {
+    c.dense_kernel = v == "eigen" ? learn::DenseKernel::Eigen : learn::DenseKernel::FixedOrder;
+    vaes.push_back(std::make_unique<learn::BetaVae>(c));
+  }
+  const learn::MatF clean = random_frames(batch, vaes[0]->frame_size(), rng);
+  const learn::MatF noisy = learn::add_dropout(clean, 0.05, rng);
+  const double flops = vae_step_flops(c, batch);
+  std::printf("vae train step: %.2f GFLOP of products per step (batch 32, channels 16-32-32-64-64-128)\n",
+              flops * 1e-9);
+  side_by_side("vae train images/s", 7, 2, batch, flops / batch, peaks,
+               [&](size_t v) { vaes[v]->train_step(noisy, clean); });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -318,10 +359,11 @@ int main(int argc, char** argv) {
   if (what == "td3" || what == "all") bench_td3();
   if (what == "vae" || what == "all") bench_vae();
   if (what == "predictor" || what == "all") bench_predictor();
-  if (what == "peak" || what == "dense" || what == "td3isa" || what == "all") {
+  if (what == "peak" || what == "dense" || what == "td3isa" || what == "vaeisa" || what == "all") {
     const Peaks peaks = measure_peaks(true);
     if (what == "dense" || what == "all") bench_dense(peaks);
     if (what == "td3isa" || what == "all") bench_td3_isa(peaks);
+    if (what == "vaeisa" || what == "all") bench_vae_isa(peaks);
   }
   return 0;
 }

@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
+
+#include "learn/kernels.h"
 
 #include "nn_internal.h"
 
@@ -72,13 +75,19 @@ void check_geometry(const ConvGeometry& g, const std::string& name) {
 }  // namespace
 
 template <class S>
-Conv2d<S>::Conv2d(const ConvGeometry& g, Init init, common::Rng& rng, const std::string& name)
+Conv2d<S>::Conv2d(const ConvGeometry& g, Init init, common::Rng& rng, const std::string& name, DenseKernel kernel)
     : weight(make_param<S>(name + ".weight", g.out_channels, g.patch_size())),
       bias(make_param<S>(name + ".bias", g.out_channels, 1)),
-      g_(g) {
+      g_(g),
+      kernel_(kernel) {
   fix_eigen_cache_sizes();
   check_geometry(g, name);
   init_weights(weight.value, g.patch_size(), g.out_channels * g.kernel * g.kernel, init, rng);
+}
+
+template <class S>
+bool Conv2d<S>::fixed_order() const {
+  return std::is_same_v<S, float> && kernel_ == DenseKernel::FixedOrder;
 }
 
 template <class S>
@@ -88,6 +97,13 @@ const Mat<S>& Conv2d<S>::forward(const Mat<S>& x) {
   im2col(g_, x, cols_);
   y_.resize(g_.out_size(), batch_);
   Eigen::Map<Mat<S>> y(y_.data(), g_.out_channels, cols_.cols());
+  if constexpr (std::is_same_v<S, float>) {
+    if (fixed_order()) {
+      kernels::dense_forward(g_.out_channels, g_.patch_size(), int(cols_.cols()), weight.value.data(),
+                             bias.value.data(), cols_.data(), y.data());
+      return y_;
+    }
+  }
   y.noalias() = weight.value * cols_;
   y.colwise() += bias.value.col(0);
   return y_;
@@ -98,24 +114,41 @@ const Mat<S>& Conv2d<S>::backward(const Mat<S>& dy, bool need_dx) {
   if (dy.rows() != g_.out_size() || dy.cols() != batch_)
     shape_error(weight.name, "gradient columns", dy.cols(), batch_);
   Eigen::Map<const Mat<S>> d(dy.data(), g_.out_channels, cols_.cols());
-  weight.grad.noalias() += d * cols_.transpose();
-  bias.grad += d.rowwise().sum();
-  if (need_dx) {
-    dcols_.resize(cols_.rows(), cols_.cols());
-    dcols_.noalias() = weight.value.transpose() * d;
-    col2im(g_, dcols_, batch_, dx_);
-  } else {
-    dx_.resize(0, 0);
+  bool done = false;
+  if constexpr (std::is_same_v<S, float>) {
+    if (fixed_order()) {
+      const int o = g_.out_channels, p = g_.patch_size(), n = int(cols_.cols());
+      kernels::dense_backward_weight(o, p, n, d.data(), cols_.data(), weight.grad.data(), bias.grad.data());
+      if (need_dx) {
+        dcols_.resize(cols_.rows(), cols_.cols());
+        wt_.resize(p, o);
+        kernels::dense_backward_input(o, p, n, weight.value.data(), d.data(), dcols_.data(), wt_.data());
+      }
+      done = true;
+    }
   }
+  if (!done) {
+    weight.grad.noalias() += d * cols_.transpose();
+    bias.grad += d.rowwise().sum();
+    if (need_dx) {
+      dcols_.resize(cols_.rows(), cols_.cols());
+      dcols_.noalias() = weight.value.transpose() * d;
+    }
+  }
+  if (need_dx)
+    col2im(g_, dcols_, batch_, dx_);
+  else
+    dx_.resize(0, 0);
   return dx_;
 }
 
 template <class S>
 ConvTranspose2d<S>::ConvTranspose2d(const ConvGeometry& g, Init init, common::Rng& rng,
-                                    const std::string& name)
+                                    const std::string& name, DenseKernel kernel)
     : weight(make_param<S>(name + ".weight", g.out_channels, g.patch_size())),
       bias(make_param<S>(name + ".bias", g.in_channels, 1)),
-      g_(g) {
+      g_(g),
+      kernel_(kernel) {
   fix_eigen_cache_sizes();
   check_geometry(g, name);
   // Fan-in of an output pixel: the small-side channels times the taps that
@@ -132,7 +165,15 @@ const Mat<S>& ConvTranspose2d<S>::forward(const Mat<S>& x) {
   Eigen::Map<const Mat<S>> xm(x_.data(), g_.out_channels,
                               Eigen::Index(g_.out_height()) * g_.out_width() * batch_);
   cols_.resize(g_.patch_size(), xm.cols());
-  cols_.noalias() = weight.value.transpose() * xm;
+  if (fixed_order()) {
+    if constexpr (std::is_same_v<S, float>) {
+      wt_.resize(g_.patch_size(), g_.out_channels);
+      kernels::dense_backward_input(g_.out_channels, g_.patch_size(), int(xm.cols()), weight.value.data(), xm.data(),
+                                    cols_.data(), wt_.data());
+    }
+  } else {
+    cols_.noalias() = weight.value.transpose() * xm;
+  }
   col2im(g_, cols_, batch_, y_);
   Eigen::Map<Mat<S>> y(y_.data(), g_.in_channels, Eigen::Index(g_.in_height) * g_.in_width * batch_);
   y.colwise() += bias.value.col(0);
@@ -147,6 +188,19 @@ const Mat<S>& ConvTranspose2d<S>::backward(const Mat<S>& dy, bool need_dx) {
   bias.grad += d.rowwise().sum();
   im2col(g_, dy, cols_);  // reuse the buffer: the forward's cols are not needed any more
   Eigen::Map<const Mat<S>> xm(x_.data(), g_.out_channels, cols_.cols());
+  if (fixed_order()) {
+    if constexpr (std::is_same_v<S, float>) {
+      const int o = g_.out_channels, p = g_.patch_size(), n = int(cols_.cols());
+      kernels::dense_backward_weight(o, p, n, xm.data(), cols_.data(), weight.grad.data(), nullptr);
+      if (need_dx) {
+        dx_.resize(g_.out_size(), batch_);
+        kernels::dense_forward(o, p, n, weight.value.data(), nullptr, cols_.data(), dx_.data());
+      } else {
+        dx_.resize(0, 0);
+      }
+    }
+    return dx_;
+  }
   weight.grad.noalias() += xm * cols_.transpose();
   if (need_dx) {
     dx_.resize(g_.out_size(), batch_);
@@ -156,6 +210,11 @@ const Mat<S>& ConvTranspose2d<S>::backward(const Mat<S>& dy, bool need_dx) {
     dx_.resize(0, 0);
   }
   return dx_;
+}
+
+template <class S>
+bool ConvTranspose2d<S>::fixed_order() const {
+  return std::is_same_v<S, float> && kernel_ == DenseKernel::FixedOrder;
 }
 
 #define LEARN_INSTANTIATE(S) \

@@ -47,14 +47,16 @@ BetaVae::BetaVae(const VaeConfig& config)
     : config_(checked(config)),
       init_rng_(config.seed, "learn.vae.init"),
       noise_rng_(config.seed, "learn.vae.noise"),
-      head_(encoder_geometry(config).back().out_size(), 2 * config.latent, Init::Xavier, init_rng_, "vae.head"),
+      head_(encoder_geometry(config).back().out_size(), 2 * config.latent, Init::Xavier, init_rng_, "vae.head",
+            config.dense_kernel),
       decoder_input_(config.latent, encoder_geometry(config).back().out_size(), Init::He, init_rng_,
-                     "vae.decoder_input") {
+                     "vae.decoder_input", config.dense_kernel) {
   const std::vector<ConvGeometry> geo = encoder_geometry(config_);
   for (size_t k = 0; k < geo.size(); ++k)
-    encoder_.emplace_back(geo[k], Init::He, init_rng_, "vae.encoder." + std::to_string(k));
+    encoder_.emplace_back(geo[k], Init::He, init_rng_, "vae.encoder." + std::to_string(k), config_.dense_kernel);
   for (size_t k = geo.size(); k-- > 0;)
-    decoder_.emplace_back(geo[k], k == 0 ? Init::Xavier : Init::He, init_rng_, "vae.decoder." + std::to_string(k));
+    decoder_.emplace_back(geo[k], k == 0 ? Init::Xavier : Init::He, init_rng_, "vae.decoder." + std::to_string(k),
+                          config_.dense_kernel);
   Adam<float>::Options o;
   o.lr = config_.lr;
   opt_storage_.emplace_back(params(), o);

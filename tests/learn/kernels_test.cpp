@@ -17,6 +17,7 @@
 #include "learn/kernels.h"
 #include "learn/nn.h"
 #include "learn/td3.h"
+#include "learn/vae.h"
 
 namespace {
 
@@ -239,6 +240,67 @@ TEST(FixedOrderKernels, Td3AgentSameStateOnBothIsas) {
   const uint64_t h2 = td3_state_hash(k::Isa::Avx2);
   if (avx512_or_report()) {
     EXPECT_EQ(td3_state_hash(k::Isa::Avx512), h2);
+  }
+  k::set_active_isa(before);
+}
+
+// Conv2d and ConvTranspose2d on the fixed-order kernels compute what they
+// compute on Eigen (to rounding): the products are wired the right way round.
+TEST(FixedOrderKernels, ConvolutionsCloseToEigen) {
+  learn::ConvGeometry g;
+  g.in_channels = 3, g.in_height = 11, g.in_width = 13, g.out_channels = 10, g.kernel = 3, g.stride = 2, g.padding = 1;
+  common::Rng data(35, "test.kernels.conv");
+  learn::MatF x(g.in_size(), 5), dy(g.out_size(), 5), dyt(g.in_size(), 5);
+  for (learn::MatF* m : {&x, &dy, &dyt})
+    for (Eigen::Index i = 0; i < m->size(); ++i) m->data()[i] = float(data.normal());
+  auto diff = [](const learn::MatF& a, const learn::MatF& b) { return (a - b).cwiseAbs().maxCoeff(); };
+  for (k::Isa isa : {k::Isa::Avx2, k::Isa::Avx512}) {
+    if (isa == k::Isa::Avx512 && !k::cpu_has_avx512()) continue;
+    k::set_active_isa(isa);
+    common::Rng r1(1, "c"), r2(1, "c");
+    learn::Conv2d<float> ce(g, learn::Init::He, r1, "c"), cf(g, learn::Init::He, r2, "c", learn::DenseKernel::FixedOrder);
+    ce.bias.value.setConstant(0.3f), cf.bias.value.setConstant(0.3f);
+    EXPECT_LT(diff(ce.forward(x), cf.forward(x)), 1e-4f);
+    EXPECT_LT(diff(ce.backward(dy), cf.backward(dy)), 1e-4f);
+    EXPECT_LT(diff(ce.weight.grad, cf.weight.grad), 1e-3f);
+    EXPECT_LT(diff(ce.bias.grad, cf.bias.grad), 1e-3f);
+    common::Rng r3(1, "t"), r4(1, "t");
+    learn::ConvTranspose2d<float> te(g, learn::Init::He, r3, "t"),
+        tf(g, learn::Init::He, r4, "t", learn::DenseKernel::FixedOrder);
+    te.bias.value.setConstant(-0.2f), tf.bias.value.setConstant(-0.2f);
+    EXPECT_LT(diff(te.forward(dy), tf.forward(dy)), 1e-4f);
+    EXPECT_LT(diff(te.backward(dyt), tf.backward(dyt)), 1e-4f);
+    EXPECT_LT(diff(te.weight.grad, tf.weight.grad), 1e-3f);
+    EXPECT_LT(diff(te.bias.grad, tf.bias.grad), 1e-3f);
+  }
+  k::set_active_isa(k::default_isa());
+}
+
+// The VAE on the fixed-order kernels (its convolutions, transposed
+// convolutions and linear layers): the same state after two steps on either path.
+uint64_t vae_state_hash(k::Isa isa) {
+  k::set_active_isa(isa);
+  learn::VaeConfig c;
+  c.width = 40;  // a small frame: the layers' geometries all still differ from multiples of 8 and 16
+  c.height = 24;
+  c.channels = {5, 8, 12, 16, 9, 20};
+  c.dense_kernel = learn::DenseKernel::FixedOrder;
+  learn::BetaVae vae(c);
+  common::Rng rng(35, "test.kernels.vae");
+  learn::MatF clean(vae.frame_size(), 7);
+  for (Eigen::Index i = 0; i < clean.size(); ++i) clean.data()[i] = float(rng.uniform());
+  const learn::MatF noisy = learn::add_dropout(clean, 0.05, rng);
+  vae.train_step(noisy, clean);
+  vae.train_step(noisy, clean);
+  const learn::MatF mu = vae.encode(clean);
+  return common::xxh64(mu.data(), sizeof(float) * size_t(mu.size()), vae.state_hash());
+}
+
+TEST(FixedOrderKernels, VaeSameStateOnBothIsas) {
+  const k::Isa before = k::active_isa();
+  const uint64_t h2 = vae_state_hash(k::Isa::Avx2);
+  if (avx512_or_report()) {
+    EXPECT_EQ(vae_state_hash(k::Isa::Avx512), h2);
   }
   k::set_active_isa(before);
 }

@@ -32,7 +32,9 @@ Isa active_isa();
 // the CPU lacks it). Not thread-safe against concurrent kernel calls.
 void set_active_isa(Isa isa);
 
+// b may be null: the chains then start from 0.
 void dense_forward(Isa isa, int out, int in, int n, const float* w, const float* b, const float* x, float* y);
+// db may be null: no bias gradient.
 void dense_backward_weight(Isa isa, int out, int in, int n, const float* dy, const float* x, float* dw,
                            float* db);
 // wt_scratch: out * in floats (W transposed is packed there).

@@ -75,7 +75,9 @@ void activation_backward_inplace(Activation a, const Mat<S>& y, Mat<S>& dy);
 // The products' kernels: Eigen's GEMM, or the fixed-order kernels of
 // learn/kernels.h (float only; a double layer always uses Eigen), which give
 // the same bits with AVX2 and with AVX-512, and for a batch of one as for a
-// batch of many, but not Eigen's bits.
+// batch of many, but not Eigen's bits. Conv2d and ConvTranspose2d take the
+// same choice for their products (im2col, col2im and the bias are the same
+// code either way).
 enum class DenseKernel { Eigen, FixedOrder };
 
 template <class S>
@@ -155,7 +157,8 @@ void col2im(const ConvGeometry& g, const Mat<S>& cols, int batch, Mat<S>& x);
 template <class S>
 class Conv2d {
  public:
-  Conv2d(const ConvGeometry& g, Init init, common::Rng& rng, const std::string& name);
+  Conv2d(const ConvGeometry& g, Init init, common::Rng& rng, const std::string& name,
+         DenseKernel kernel = DenseKernel::Eigen);
   const Mat<S>& forward(const Mat<S>& x);
   // The returned dL/dx lives in the layer until its next backward.
   const Mat<S>& backward(const Mat<S>& dy, bool need_dx = true);
@@ -166,8 +169,11 @@ class Conv2d {
   Param<S> bias;    // out_channels x 1
 
  private:
+  bool fixed_order() const;
   ConvGeometry g_;
+  DenseKernel kernel_;
   Mat<S> cols_, dcols_, y_, dx_;  // kept: large, and the same size every step
+  Mat<S> wt_;                     // FixedOrder: W transposed
   int batch_ = 0;
 };
 
@@ -178,7 +184,8 @@ class Conv2d {
 template <class S>
 class ConvTranspose2d {
  public:
-  ConvTranspose2d(const ConvGeometry& g, Init init, common::Rng& rng, const std::string& name);
+  ConvTranspose2d(const ConvGeometry& g, Init init, common::Rng& rng, const std::string& name,
+                  DenseKernel kernel = DenseKernel::Eigen);
   const Mat<S>& forward(const Mat<S>& x);
   // The returned dL/dx lives in the layer until its next backward.
   const Mat<S>& backward(const Mat<S>& dy, bool need_dx = true);
@@ -189,8 +196,11 @@ class ConvTranspose2d {
   Param<S> bias;    // g.in_channels x 1
 
  private:
+  bool fixed_order() const;
   ConvGeometry g_;
+  DenseKernel kernel_;
   Mat<S> x_, y_, cols_, dx_;
+  Mat<S> wt_;  // FixedOrder: W transposed
   int batch_ = 0;
 };
 

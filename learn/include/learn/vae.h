@@ -40,6 +40,9 @@ struct VaeConfig {
   double range_m = 6.0;
   bool inverse_depth = false;
   double near_m = 0.1;
+  // The convolutions' and the linear layers' products (learn/nn.h,
+  // learn/kernels.h). Not a checkpoint record; FixedOrder changes the bits.
+  DenseKernel dense_kernel = DenseKernel::Eigen;
 };
 
 struct VaeTrainStats {

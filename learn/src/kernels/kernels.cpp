@@ -121,7 +121,7 @@ void dense_forward(Isa isa, int out, int in, int n, const float* w, const float*
   g.a = w, g.lda = out;
   g.b = x, g.b_rs = 1, g.b_cs = in;
   g.c = y, g.ldc = out;
-  g.init = detail::Init::Bias, g.bias = b;
+  g.init = b ? detail::Init::Bias : detail::Init::Zero, g.bias = b;
   gemm(isa, g);
 }
 
