@@ -15,6 +15,17 @@ using detail::make_param;
 using detail::shape_error;
 
 // ---------------------------------------------------------- im2col, conv
+namespace {
+// A copy; short ones (a few channels) inline rather than through memcpy.
+template <class S>
+inline void copy_values(S* dst, const S* src, int n) {
+  if (n >= 32)
+    std::memcpy(dst, src, sizeof(S) * size_t(n));
+  else
+    for (int i = 0; i < n; ++i) dst[i] = src[i];
+}
+}  // namespace
+
 template <class S>
 void im2col(const ConvGeometry& g, const Mat<S>& x, Mat<S>& cols) {
   const int oh = g.out_height(), ow = g.out_width(), c = g.in_channels, k = g.kernel;
@@ -26,15 +37,23 @@ void im2col(const ConvGeometry& g, const Mat<S>& x, Mat<S>& cols) {
     for (int oy = 0; oy < oh; ++oy)
       for (int ox = 0; ox < ow; ++ox) {
         S* col = cols.data() + (n * positions + Eigen::Index(oy) * ow + ox) * cols.rows();
+        const int ix0 = ox * g.stride - g.padding;
+        const bool row_inside = ix0 >= 0 && ix0 + k <= g.in_width;
         for (int ky = 0; ky < k; ++ky) {
           const int iy = oy * g.stride - g.padding + ky;
-          for (int kx = 0; kx < k; ++kx) {
-            const int ix = ox * g.stride - g.padding + kx;
-            S* dst = col + (ky * k + kx) * c;
-            if (iy < 0 || iy >= g.in_height || ix < 0 || ix >= g.in_width)
-              std::fill(dst, dst + c, S(0));
-            else
-              std::memcpy(dst, img + (Eigen::Index(iy) * g.in_width + ix) * c, sizeof(S) * size_t(c));
+          S* dst = col + ky * k * c;
+          if (iy < 0 || iy >= g.in_height) {
+            std::fill(dst, dst + k * c, S(0));
+          } else if (row_inside) {  // the k taps of this row are k * c contiguous values on both sides
+            copy_values(dst, img + (Eigen::Index(iy) * g.in_width + ix0) * c, k * c);
+          } else {
+            for (int kx = 0; kx < k; ++kx) {
+              const int ix = ix0 + kx;
+              if (ix < 0 || ix >= g.in_width)
+                std::fill(dst + kx * c, dst + (kx + 1) * c, S(0));
+              else
+                copy_values(dst + kx * c, img + (Eigen::Index(iy) * g.in_width + ix) * c, c);
+            }
           }
         }
       }
