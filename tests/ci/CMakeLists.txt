@@ -1,8 +1,9 @@
 # The CI manifest (experiments/ci.toml) end to end: every stage and
 # configuration of the paper at a tiny scale, from a fresh run folder; its
 # artifact hashes against experiments/ci.golden.json; a bit-exact replay of
-# episodes of every job that logs episodes; the real report in headless
-# Chromium (the page and its layout); and a rerun that reuses everything.
+# every episode of every job that logs episodes, and rewritten copies of a log
+# of each stage; the real report in headless Chromium (the page and its
+# layout); and a rerun that reuses everything.
 set(ci_run ${CMAKE_CURRENT_BINARY_DIR}/ci-run)
 set(ci_manifest ${PROJECT_SOURCE_DIR}/experiments/ci.toml)
 set(PERNAV_CI_RUN_DIR ${ci_run} CACHE INTERNAL "run folder of the ci manifest test")
@@ -22,12 +23,17 @@ add_test(NAME ci_manifest_golden_detects_tampering
 set_tests_properties(ci_manifest_golden_detects_tampering PROPERTIES
   FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
 
-add_test(NAME ci_manifest_replay
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay-each-kind.sh $<TARGET_FILE:runner> ${ci_run} datactl sim demos train eval)
-set_tests_properties(ci_manifest_replay PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 600)
+add_executable(ci_replay_tests replay_test.cpp)
+target_link_libraries(ci_replay_tests PRIVATE pernav::runner_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(ci_replay_tests PRIVATE
+  PERNAV_RUNNER_EXE="$<TARGET_FILE:runner>" PERNAV_CI_RUN_DIR="${ci_run}"
+  PERNAV_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+add_dependencies(ci_replay_tests runner)
+pernav_gtest_filter_test(NAME ci_manifest_replay TARGET ci_replay_tests FILTER "CiReplay.*")
+set_tests_properties(ci_manifest_replay PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 900)
 
 add_test(NAME ci_manifest_rerun_reuses_everything
-  COMMAND sh -c "'$<TARGET_FILE:runner>' run '${ci_manifest}' --out '${ci_run}' --plain 2>&1 | grep -q '^0 jobs ran, [0-9]* reused, 0 failed'")
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rerun-reuses-everything.sh $<TARGET_FILE:runner> ${ci_manifest} ${ci_run})
 set_tests_properties(ci_manifest_rerun_reuses_everything PROPERTIES
   FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
 

@@ -64,7 +64,7 @@ target_compile_definitions(runner_run_folder_tests PRIVATE
   PERNAV_TEST_MANIFEST="${CMAKE_CURRENT_SOURCE_DIR}/data/machinery.toml"
   PERNAV_CI_RUN_DIR="${PERNAV_CI_RUN_DIR}")
 add_dependencies(runner_run_folder_tests runner)
-add_test(NAME ci_manifest_index_status_compare COMMAND runner_run_folder_tests --gtest_filter=CiRun.*)
+pernav_gtest_filter_test(NAME ci_manifest_index_status_compare TARGET runner_run_folder_tests FILTER "CiRun.*")
 set_tests_properties(ci_manifest_index_status_compare PROPERTIES
   FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 300 RESOURCE_LOCK ci_run_folder)
 

@@ -71,25 +71,24 @@ TEST(Datactl, ResultsDoNotDependOnJobCount) {
 }
 
 TEST(Datactl, TrainingAndPolicyEpisodesReplayBitExact) {
+  // Every episode of the training log and of both sim jobs' logs (the
+  // manifest plans sim/office/mode3 and mode4, 2 episodes each).
   const fs::path train_log = runner_test::artifact_of(trained_run(), "datactl", "episodes.mcap");
   ASSERT_FALSE(train_log.empty());
   const std::string episodes = runner::read_file(train_log.parent_path() / "episodes.csv");
   const int count = int(std::count(episodes.begin(), episodes.end(), '\n')) - 1;
   ASSERT_GT(count, 10);
-  // The first (warm-up) episode and the last (the trained policy, with noise).
-  for (int k : {0, count - 1}) {
-    const runner_test::Result r = run("replay " + train_log.string() + " --episode " + std::to_string(k));
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    EXPECT_NE(r.output.find("bit-exact"), std::string::npos) << r.output;
-  }
+  std::vector<std::pair<fs::path, int>> logs{{train_log, count}};
   for (const auto& e : fs::directory_iterator(trained_run() / "artifacts" / "sim")) {
-    if (!fs::exists(e.path() / "episodes.mcap")) continue;
-    for (int k : {0, 1}) {
-      const runner_test::Result r =
-          run("replay " + (e.path() / "episodes.mcap").string() + " --episode " + std::to_string(k));
-      EXPECT_EQ(r.exit_code, 0) << r.output;
-      EXPECT_NE(r.output.find("bit-exact"), std::string::npos) << r.output;
-    }
+    EXPECT_TRUE(fs::exists(e.path() / "episodes.mcap")) << e.path() << ": a sim job without its log";
+    logs.emplace_back(e.path() / "episodes.mcap", 2);
+  }
+  EXPECT_EQ(logs.size(), 3u);
+  for (const auto& [log, n] : logs) {
+    const runner_test::Result r = run("replay " + log.string() + " --all");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const std::string all = std::to_string(n) + " of " + std::to_string(n) + " episodes bit-exact (";
+    EXPECT_EQ(r.output.rfind(all, 0), 0u) << log << ":\n" << r.output;
   }
 }
 

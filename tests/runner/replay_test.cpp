@@ -71,6 +71,17 @@ const logs::episode::LoggedEpisode& episode(int k) {
   return contents.episodes.at(size_t(k));
 }
 
+// An episode's messages by the layout of logs/README.md: four at its start
+// (/episode/start, /scene, /tf/camera, /goal/pose), five each step (/tf/robot,
+// /robot/pose, /action, /reward, /observation_hash), three more where the
+// human is (/tf/human, /human/pose, /human/marker), a depth frame every 3rd
+// step (the manifest's sim.depth_every) and one at its end.
+size_t expected_messages(const logs::episode::LoggedEpisode& e) {
+  size_t n = 4 + 1;
+  for (const auto& s : e.steps) n += 5 + (s.human ? 3 : 0) + (s.step % 3 == 0 ? 1 : 0);
+  return n;
+}
+
 Result replay(const fs::path& log, int k) {
   return run("replay " + log.string() + " --episode " + std::to_string(k) + " --manifest-dir " +
              kManifest.parent_path().string());
@@ -84,7 +95,8 @@ TEST(Replay, EveryMessageOfAnUntouchedLogIsReproduced) {
     for (const fs::path& log : {sim_log(), copy}) {
       const Result r = log == copy ? replay(log, k) : run("replay " + log.string() + " --episode " + std::to_string(k));
       EXPECT_EQ(r.exit_code, 0) << r.output;
-      EXPECT_NE(r.output.find("bit-exact (" + std::to_string(episode(k).steps.size()) + " steps, every one of its "),
+      EXPECT_NE(r.output.find("bit-exact (" + std::to_string(episode(k).steps.size()) + " steps, every one of its " +
+                              std::to_string(expected_messages(episode(k))) + " messages)\n"),
                 std::string::npos)
           << r.output;
     }
