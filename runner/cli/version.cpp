@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.h"
+#include "learn/kernels.h"
 
 #ifndef PERNAV_VERSION
 #error "PERNAV_VERSION must be the project version (runner/cli/CMakeLists.txt)"
@@ -53,6 +54,8 @@ std::string version_text() {
          "code:     " + PERNAV_GIT_DESCRIBE + " (git describe when the build was configured)\n" +
          "compiler: " + PERNAV_COMPILER + " (" + __VERSION__ + "), " + PERNAV_BUILD_TYPE + "\n" +
          "ISA:      " + isa_flags() + "\n" +
+         "kernels:  TD3's dense products on the fixed-order " + learn::kernels::isa_name(learn::kernels::active_isa()) +
+         " path (PERNAV_ISA=avx2 forces the narrow one; both give the same bits)\n" +
          "flags:    " + PERNAV_BUILD_FLAGS + "\n" +
          (std::string(PERNAV_BUILD_MARCH) == "-march=x86-64-v3"
               ? "golden:   the default ISA; results match the committed golden hashes"

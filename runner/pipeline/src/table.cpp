@@ -28,7 +28,7 @@ void plan_analysis(Planner& p);
 
 const std::vector<PipelineStage>& pipeline_stages() {
   static const std::vector<PipelineStage> stages = {
-      {{"datactl", 1, "the obstacle-avoidance data controller: plain TD3 on depth-bin minima and the goal, for sim jobs",
+      {{"datactl", 2, "the obstacle-avoidance data controller: plain TD3 on depth-bin minima and the goal, for sim jobs",
         &run_datactl_stage},
        &datactl_keys, &plan_datactl, nullptr},
       {{"sim", 1, "simulation episodes with the scripted (or datactl) controller: MCAP log, episode table, depth frames",
@@ -41,7 +41,7 @@ const std::vector<PipelineStage>& pipeline_stages() {
       {{"demos", 1, "the demonstration buffer: demonstrations replayed through the perception pipeline",
         &run_demos_stage},
        &demos_keys, nullptr, &plan_demos},
-      {{"train", 1, "a navigation controller trained with TD3 (+BC) on VAE states", &run_train_stage}, &train_keys,
+      {{"train", 2, "a navigation controller trained with TD3 (+BC) on VAE states", &run_train_stage}, &train_keys,
        nullptr, &plan_train},
       {{"eval", 1, "episodes of a trained controller with a fixed policy", &run_eval_stage}, &eval_keys, nullptr, &plan_eval},
       {{"analysis", 6,
