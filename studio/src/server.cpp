@@ -5,6 +5,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 
@@ -138,14 +140,19 @@ int serve_studio(const StudioDef& def) {
   }
   add_api_routes(server, f, training);
 
+  // httplib's stop() does nothing until listen has begun (is_running), so a
+  // signal that comes right after the line above waits for that first.
+  std::atomic<bool> listen_returned{false};
   std::thread waiter([&] {
     int sig = 0;
     sigwait(&stop_signals, &sig);
+    while (!listen_returned && !server.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     server.stop();
   });
   std::printf("studio: http://%s:%d/ (experiments %s)\n", def.host.c_str(), port, f.experiments.c_str());
   std::fflush(stdout);
   const bool ok = server.listen_after_bind();
+  listen_returned = true;
   // listen returned without a signal (a socket error): wake the waiter.
   kill(getpid(), SIGUSR1);
   waiter.join();

@@ -249,6 +249,13 @@ TEST(StudioServer, StopsCleanlyOnSigtermAndSigint) {
     EXPECT_EQ(server.stop(sig), 0);
     EXPECT_EQ(server.line(), "studio: stopped");
   }
+  // A signal right after the server says it listens (before httplib's loop has
+  // begun) stops it as well: -1 would be a server that ignored it.
+  for (const int sig : {SIGTERM, SIGINT, SIGTERM, SIGINT}) {
+    studio_test::StudioProcess server(experiments);
+    EXPECT_EQ(server.stop(sig), 0) << "signal " << sig;
+    EXPECT_EQ(server.line(), "studio: stopped");
+  }
   studio_test::fs::remove_all(experiments);
 }
 

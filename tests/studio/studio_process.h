@@ -84,11 +84,19 @@ class StudioProcess {
     if (!s.empty() && s.back() == '\n') s.pop_back();
     return s;
   }
-  // Sends `sig`, waits; the exit code (or 128 + signal).
+  // Sends `sig`, waits up to 20 s; the exit code (or 128 + signal), or -1
+  // when the server did not stop (then it is killed).
   int stop(int sig = SIGTERM) {
     ::kill(pid_, sig);
     int status = 0;
-    ::waitpid(pid_, &status, 0);
+    pid_t done = 0;
+    for (int i = 0; i < 2000 && (done = ::waitpid(pid_, &status, WNOHANG)) == 0; ++i) ::usleep(10000);
+    if (done == 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, &status, 0);
+      pid_ = -1;
+      return -1;
+    }
     pid_ = -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
