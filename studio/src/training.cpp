@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -63,8 +65,14 @@ Training::~Training() { stop(); }
 
 json Training::start(const std::string& name, const std::vector<std::string>& scenarios) {
   std::lock_guard lock(mutex_);
+  // Every refusal that can be decided beforehand comes before anything is
+  // written: a refused request leaves the experiments folder as it was.
   if (running_) throw RequestError(409, "a training run ('" + name_ + "') is still going");
-  if (!fs::exists(runner_)) throw RequestError(503, "the runner " + runner_.string() + " does not exist (build it, or pass --runner)");
+  std::error_code ec;
+  if (!fs::exists(runner_, ec)) throw RequestError(503, "the runner " + runner_.string() + " does not exist (build it, or pass --runner)");
+  if (!fs::is_regular_file(runner_, ec) || access(runner_.c_str(), X_OK) != 0) {
+    throw RequestError(503, "the runner " + runner_.string() + " is not an executable file (pass --runner)");
+  }
   std::set<std::string> scenes;
   const auto index = demos::load_index(folders_.index.string());
   for (const auto& want : scenarios) {
@@ -73,13 +81,44 @@ json Training::start(const std::string& name, const std::vector<std::string>& sc
     scenes.insert(it->scene);
   }
   const fs::path dir = folders_.studio_runs / name;
-  fs::create_directories(dir);
   const fs::path manifest = dir / "manifest.toml";
-  demos::write_file_atomically(manifest.string(), manifest_text(name, {scenes.begin(), scenes.end()}, scenarios));
   const fs::path out = dir / "run";
-
+  const std::string text = manifest_text(name, {scenes.begin(), scenes.end()}, scenarios);
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) throw RequestError(503, "cannot create a pipe for the runner");
+
+  // Then the writes, undone if the runner cannot be started after all (a file
+  // that is executable but no program): the folders this request created are
+  // removed, a manifest that was there before gets its bytes back.
+  const bool had_runs = fs::exists(folders_.studio_runs, ec), had_dir = fs::exists(dir, ec);
+  std::optional<std::string> old_manifest;
+  if (fs::exists(manifest, ec)) {
+    std::ifstream in(manifest, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    old_manifest = s.str();
+  }
+  auto undo = [&] {
+    std::error_code ignored;
+    if (old_manifest) {
+      demos::write_file_atomically(manifest.string(), *old_manifest);
+    } else {
+      fs::remove(manifest, ignored);
+    }
+    fs::remove(manifest.string() + ".tmp", ignored);
+    if (!had_dir) fs::remove(dir, ignored);
+    if (!had_runs) fs::remove(folders_.studio_runs, ignored);
+  };
+  try {
+    fs::create_directories(dir);
+    demos::write_file_atomically(manifest.string(), text);  // temp name, then rename
+  } catch (const std::exception& e) {
+    close(fds[0]);
+    close(fds[1]);
+    undo();
+    throw RequestError(503, std::string("cannot write the manifest: ") + e.what());
+  }
+
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
@@ -101,7 +140,8 @@ json Training::start(const std::string& name, const std::vector<std::string>& sc
   close(fds[1]);
   if (rc != 0) {
     close(fds[0]);
-    throw RequestError(503, "cannot start " + runner);
+    undo();
+    throw RequestError(503, "cannot start the runner " + runner + ": " + std::strerror(rc));
   }
   if (reader_ != nullptr) {
     reader_->join();
@@ -114,7 +154,7 @@ json Training::start(const std::string& name, const std::vector<std::string>& sc
   lines_.clear();
   reader_ = new std::thread([this, fd = fds[0]] { read_output(fd); });
   return {{"name", name}, {"manifest", fs::relative(manifest, folders_.experiments).string()},
-          {"run", fs::relative(out, folders_.experiments).string()}, {"manifest_text", manifest_text(name, {scenes.begin(), scenes.end()}, scenarios)}};
+          {"run", fs::relative(out, folders_.experiments).string()}, {"manifest_text", text}};
 }
 
 void Training::read_output(int fd) {

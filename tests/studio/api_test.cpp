@@ -1,6 +1,8 @@
 // The studio's HTTP API against the real server: refused requests (malformed
 // JSON, oversized bodies, foreign Host or Origin, path traversal, rejected
-// demonstrations, overwriting) get their status code and write nothing;
+// demonstrations, overwriting, training refusals) get their status code and
+// write nothing, neither in the experiments folder nor where an escaping path
+// would lead;
 // saving writes a file the demonstrations loader reads and lists it in the
 // index; re-saving unchanged keeps the bytes; the depth preview is the
 // camera's frame; SIGTERM and SIGINT stop the server cleanly.
@@ -19,31 +21,44 @@ namespace {
 
 using nlohmann::json;
 using studio_test::fs::path;
+using studio_test::changes;
 using studio_test::snapshot;
+namespace fs = studio_test::fs;
 
 class StudioApi : public ::testing::Test {
  protected:
   void SetUp() override {
     experiments_ = studio_test::copy_experiments(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    server_ = std::make_unique<studio_test::StudioProcess>(experiments_);
-    client_ = std::make_unique<httplib::Client>("127.0.0.1", server_->port());
-    before_ = snapshot(experiments_);
+    root_ = studio_test::root_of(experiments_);
+    start_server("/nonexistent/runner");
+    before_ = snapshot(root_);
   }
   void TearDown() override {
     client_.reset();
     server_.reset();
-    studio_test::fs::remove_all(experiments_);
+    fs::remove_all(root_);
+  }
+  // A server whose "train on it" starts `runner`; snapshots are the caller's.
+  void start_server(const path& runner) {
+    client_.reset();
+    server_.reset();
+    server_ = std::make_unique<studio_test::StudioProcess>(experiments_, runner.string());
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", server_->port());
+    client_->set_read_timeout(30, 0);  // a request that hangs fails the test
   }
   httplib::Result post(const std::string& url, const std::string& body, const httplib::Headers& headers = {}) {
     return client_->Post(url.c_str(), headers, body, "application/json");
   }
   void expect_refused(const httplib::Result& r, int status, const std::string& fragment) {
+    // The root holds the experiments folder and every place a "../" could reach from it.
+    const studio_test::Snapshot after = snapshot(root_);
+    EXPECT_TRUE(after == before_) << "a refused request changed " << root_.string() << ":\n" << changes(before_, after);
     ASSERT_TRUE(r) << "no response";
     EXPECT_EQ(r->status, status) << r->body;
     const json body = json::parse(r->body, nullptr, false);
-    ASSERT_TRUE(body.is_object() && body.contains("error")) << r->body;
-    EXPECT_NE(body.at("error").get<std::string>().find(fragment), std::string::npos) << body.dump();
-    EXPECT_EQ(snapshot(experiments_), before_) << "a refused request changed the experiments folder";
+    ASSERT_TRUE(body.is_object() && body.contains("error") && body.at("error").is_string()) << "no error named: " << r->body;
+    const std::string error = body.at("error").get<std::string>();
+    EXPECT_TRUE(error.find(fragment) != std::string::npos) << "the error '" << error << "' does not say '" << fragment << "'";
   }
   json demo_json(const std::string& file) {
     auto r = client_->Get(("/api/demonstration?file=" + file).c_str());
@@ -51,10 +66,10 @@ class StudioApi : public ::testing::Test {
     return json::parse(r->body);
   }
 
-  path experiments_;
+  path experiments_, root_;
   std::unique_ptr<studio_test::StudioProcess> server_;
   std::unique_ptr<httplib::Client> client_;
-  std::map<std::string, std::string> before_;
+  studio_test::Snapshot before_;
 };
 
 // A valid save request: a copy of armchair_encounter_1 (walking human) as a new file.
@@ -117,6 +132,78 @@ TEST_F(StudioApi, PathTraversalInNamesIsRefusedWith400) {
   EXPECT_EQ(r->status, 404);
 }
 
+// POST /api/train's refusals: each names its cause and writes nothing, the
+// studio-runs folder included (the snapshot lists folders, even empty ones).
+TEST_F(StudioApi, TrainRefusesMalformedRequestsWith400) {
+  start_server(studio_test::fake_runner(root_ / "bin" / "runner", "#!/bin/sh\nexit 0\n"));
+  before_ = snapshot(root_);
+  expect_refused(post("/api/train", "{\"name\": \"x\", \"scenarios\": ["), 400, "malformed JSON");
+  expect_refused(post("/api/train", R"(["couch_static"])"), 400, "must be a JSON object");
+  expect_refused(post("/api/train", R"({"scenarios": ["couch_static"]})"), 400, "name: expected a string");
+  expect_refused(post("/api/train", R"({"name": 7, "scenarios": ["couch_static"]})"), 400, "name: expected a string");
+  expect_refused(post("/api/train", R"({"name": "Run", "scenarios": ["couch_static"]})"), 400, "name 'Run' is not a name");
+  expect_refused(post("/api/train", R"({"name": "run"})"), 400, "scenarios: expected a list of scenario names");
+  expect_refused(post("/api/train", R"({"name": "run", "scenarios": []})"), 400, "scenarios: expected a list of scenario names");
+  expect_refused(post("/api/train", R"({"name": "run", "scenarios": "couch_static"})"), 400, "scenarios: expected a list");
+  expect_refused(post("/api/train", R"({"name": "run", "scenarios": ["couch_static", 3]})"), 400, "scenario: expected a string");
+  EXPECT_FALSE(fs::exists(experiments_ / "studio-runs"));
+}
+
+TEST_F(StudioApi, TrainRefusesAnUnknownScenarioWith422) {
+  start_server(studio_test::fake_runner(root_ / "bin" / "runner", "#!/bin/sh\nexit 0\n"));
+  before_ = snapshot(root_);
+  expect_refused(post("/api/train", R"({"name": "run", "scenarios": ["couch_static", "no_such_scenario"]})"), 422,
+                 "no scenario 'no_such_scenario' in the index");
+  EXPECT_FALSE(fs::exists(experiments_ / "studio-runs"));
+}
+
+TEST_F(StudioApi, TrainRefusesWithoutAWorkingRunnerWith503) {
+  const json request = {{"name", "run"}, {"scenarios", {"couch_static"}}};
+  // No runner at the path (the fixture's server).
+  expect_refused(post("/api/train", request.dump()), 503, "the runner /nonexistent/runner does not exist");
+  // A file that may not be executed.
+  const path plain = root_ / "bin" / "plain";
+  fs::create_directories(plain.parent_path());
+  std::ofstream(plain) << "#!/bin/sh\nexit 0\n";
+  fs::permissions(plain, fs::perms::owner_read | fs::perms::owner_write);
+  start_server(plain);
+  before_ = snapshot(root_);
+  expect_refused(post("/api/train", request.dump()), 503, "is not an executable file");
+  // Executable, but no program: only starting it tells, after the manifest is
+  // written; the refusal takes the folders and the manifest back, and a
+  // manifest of an earlier run of that name keeps its bytes.
+  start_server(studio_test::fake_runner(root_ / "bin" / "garbage", "not a program\n"));
+  before_ = snapshot(root_);
+  expect_refused(post("/api/train", request.dump()), 503, "cannot start the runner " + (root_ / "bin" / "garbage").string());
+  EXPECT_FALSE(fs::exists(experiments_ / "studio-runs"));
+  fs::create_directories(experiments_ / "studio-runs" / "earlier");
+  std::ofstream(experiments_ / "studio-runs" / "earlier" / "manifest.toml") << "# an earlier run's manifest\n";
+  before_ = snapshot(root_);
+  expect_refused(post("/api/train", json{{"name", "earlier"}, {"scenarios", {"couch_static"}}}.dump()), 503, "cannot start the runner");
+}
+
+TEST_F(StudioApi, TrainRefusesASecondRunWith409WhileOneRuns) {
+  // A runner that runs until it is stopped (exec: the studio's SIGTERM reaches it).
+  start_server(studio_test::fake_runner(root_ / "bin" / "runner", "#!/bin/sh\nexec sleep 120\n"));
+  auto r = post("/api/train", R"({"name": "first", "scenarios": ["couch_static"]})");
+  ASSERT_TRUE(r && r->status == 200) << (r ? r->body : "no response");
+  EXPECT_EQ(json::parse(r->body).at("manifest"), "studio-runs/first/manifest.toml");
+  const path manifest = experiments_ / "studio-runs" / "first" / "manifest.toml";
+  ASSERT_TRUE(fs::exists(manifest));
+  EXPECT_FALSE(fs::exists(manifest.string() + ".tmp"));
+  EXPECT_NE(studio_test::read_file(manifest).find("use = [\"couch_static\"]"), std::string::npos);
+  auto status = client_->Get("/api/train");
+  ASSERT_TRUE(status && status->status == 200);
+  ASSERT_EQ(json::parse(status->body).at("running"), true) << status->body;
+
+  before_ = snapshot(root_);
+  expect_refused(post("/api/train", R"({"name": "second", "scenarios": ["desk_static"]})"), 409,
+                 "a training run ('first') is still going");
+  expect_refused(post("/api/train", R"({"name": "first", "scenarios": ["desk_static"]})"), 409, "still going");
+  // 409 comes before the other checks: an unknown scenario changes nothing either.
+  expect_refused(post("/api/train", R"({"name": "third", "scenarios": ["no_such_scenario"]})"), 409, "still going");
+}
+
 TEST_F(StudioApi, ARejectedDemonstrationIsRefusedWith422AndPlacesTheError) {
   json d = demo_json("couch_static_1").at("demo");
   // Straight through the wall between the living room and the hall (x = 7 m), above its door.
@@ -175,7 +262,7 @@ TEST_F(StudioApi, SavingWritesALoadableFileListedInTheIndex) {
   EXPECT_EQ(again.back().scenario.files, (std::vector<std::string>{"my_armchair_1.toml", "my_armchair_2.toml"}));
 
   // Overwriting needs asking: 409 and nothing changed, then overwrite = true.
-  before_ = snapshot(experiments_);
+  before_ = snapshot(root_);
   expect_refused(post("/api/save", save_request(second, "my_armchair_1").dump()), 409, "exists");
   json confirmed = save_request(second, "my_armchair_1");
   confirmed["overwrite"] = true;
@@ -191,7 +278,7 @@ TEST_F(StudioApi, ResavingUnchangedKeepsTheBytes) {
     auto r = post("/api/save", save_request(loaded.at("demo"), name).dump());
     ASSERT_TRUE(r && r->status == 200) << (r ? r->body : "");
     EXPECT_FALSE(json::parse(r->body).at("written"));
-    EXPECT_EQ(snapshot(experiments_), before_);
+    EXPECT_EQ(snapshot(root_), before_);
   }
   // A file the studio wrote is reproduced exactly from its values.
   json d = demo_json("desk_static_2").at("demo");
@@ -256,7 +343,7 @@ TEST(StudioServer, StopsCleanlyOnSigtermAndSigint) {
     EXPECT_EQ(server.stop(sig), 0) << "signal " << sig;
     EXPECT_EQ(server.line(), "studio: stopped");
   }
-  studio_test::fs::remove_all(experiments);
+  fs::remove_all(studio_test::root_of(experiments));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The studio tests drive the real `runner studio`: a copy of the
 // experiments folder's scenes and demonstrations, the server on a free port,
-// and a fingerprint of every file to prove that a refused request wrote nothing.
+// and a fingerprint of every file and folder to prove that a refused request
+// wrote nothing.
 #pragma once
 
 #include <signal.h>
@@ -28,24 +29,61 @@ inline std::string read_file(const fs::path& p) {
   return s.str();
 }
 
-// A fresh experiments folder holding copies of scenes/ and demonstrations/.
+// A fresh experiments folder holding copies of scenes/ and demonstrations/,
+// inside a folder of its own (root_of): a path that escaped the experiments
+// folder ("../../evil") would land there, where a test can see it.
 inline fs::path copy_experiments(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("pernav_studio_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(dir);
+  const fs::path root = fs::temp_directory_path() / ("pernav_studio_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path dir = root / "experiments";
+  fs::remove_all(root);
   fs::create_directories(dir);
   const fs::path src = fs::path(PERNAV_SOURCE_DIR) / "experiments";
   fs::copy(src / "scenes", dir / "scenes", fs::copy_options::recursive);
   fs::copy(src / "demonstrations", dir / "demonstrations", fs::copy_options::recursive);
   return dir;
 }
+inline fs::path root_of(const fs::path& experiments) { return experiments.parent_path(); }
 
-// Relative path -> content of every file under `dir`.
-inline std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> out;
+// Relative path -> content of every file under `dir`; folders (even empty
+// ones) as "NAME/" -> "(folder)", symbolic links as their target.
+using Snapshot = std::map<std::string, std::string>;
+inline Snapshot snapshot(const fs::path& dir) {
+  Snapshot out;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = read_file(e.path());
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (e.is_symlink()) {
+      out[rel] = "(link to " + fs::read_symlink(e.path()).string() + ")";
+    } else if (e.is_directory()) {
+      out[rel + "/"] = "(folder)";
+    } else if (e.is_regular_file()) {
+      out[rel] = read_file(e.path());
+    } else {
+      out[rel] = "(special file)";
+    }
   }
   return out;
+}
+
+// What differs between two snapshots, one path a line; empty when equal.
+inline std::string changes(const Snapshot& before, const Snapshot& after) {
+  std::string out;
+  for (const auto& [p, content] : after) {
+    auto it = before.find(p);
+    if (it == before.end()) out += "  added " + p + "\n";
+    else if (it->second != content) out += "  changed " + p + "\n";
+  }
+  for (const auto& [p, content] : before) {
+    if (after.find(p) == after.end()) out += "  removed " + p + "\n";
+  }
+  return out;
+}
+
+// An executable shell script standing in for the runner.
+inline fs::path fake_runner(const fs::path& file, const std::string& body) {
+  fs::create_directories(file.parent_path());
+  std::ofstream(file, std::ios::binary) << body;
+  fs::permissions(file, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec);
+  return file;
 }
 
 class StudioProcess {
