@@ -113,8 +113,16 @@ TEST_F(StudioApi, ForeignHostOrOriginIsRefusedWith403) {
 }
 
 TEST_F(StudioApi, PathTraversalInNamesIsRefusedWith400) {
+  // The traversal targets are folders this test owns: "../../evil" from
+  // demonstrations/ or studio-runs/ is ROOT/evil, and the absolute names point
+  // into ROOT too; expect_refused snapshots ROOT whole. The runner here starts
+  // (and exits), so a train request that got through would write its manifest.
+  start_server(studio_test::fake_runner(root_ / "bin" / "runner", "#!/bin/sh\nexit 0\n"));
+  before_ = snapshot(root_);
+  ASSERT_TRUE(before_.count("experiments/demonstrations/index.toml") == 1 && before_.count("bin/runner") == 1);
   const json d = demo_json("couch_static_1").at("demo");
-  for (const std::string file : {"../../evil", "../index", "/tmp/evil", "a/b", "..", "Upper", ".hidden", ""}) {
+  const std::string absolute = (root_ / "evil_absolute").string();
+  for (const std::string& file : std::vector<std::string>{"../../evil", "../index", absolute, "a/b", "..", "Upper", ".hidden", ""}) {
     SCOPED_TRACE(file);
     expect_refused(post("/api/save", save_request(d, file).dump()), 400, "is not a name");
   }
@@ -124,6 +132,13 @@ TEST_F(StudioApi, PathTraversalInNamesIsRefusedWith400) {
   json bad_scene = d;
   bad_scene["scene"] = "../scenes/living_room";
   expect_refused(post("/api/save", save_request(bad_scene, "fine").dump()), 400, "scene");
+  for (const std::string& name : std::vector<std::string>{"../../evil", "../evil", absolute, "..", "a/b"}) {
+    SCOPED_TRACE("train " + name);
+    expect_refused(post("/api/train", json{{"name", name}, {"scenarios", {"couch_static"}}}.dump()), 400,
+                   "name '" + name + "' is not a name");
+  }
+  expect_refused(post("/api/train", json{{"name", "fine"}, {"scenarios", {"../../couch_static"}}}.dump()), 400,
+                 "scenario '../../couch_static' is not a name");
   expect_refused(client_->Get("/api/demonstration?file=../index"), 400, "is not a name");
   expect_refused(client_->Get("/api/scene?name=..%2Fscenes%2Fliving_room"), 400, "is not a name");
   expect_refused(client_->Get("/api/episodes?run=runs/x&job=../../etc"), 400, "is not a name");
