@@ -102,13 +102,20 @@ function humanReady() {
   return state.human.kind === 'walking' ? state.human.trajectory.length >= 2 : !!state.human.position;
 }
 
-let checkTimer = null;
+// Checks asked for and answered: the depth preview's frame is published (see
+// requestDepth) only once the latest check has answered.
+let checkTimer = null, checksAsked = 0, checksAnswered = 0;
 function scheduleCheck() {
   clearTimeout(checkTimer);
+  ++checksAsked;
+  unpublishFrame();
   checkTimer = setTimeout(runCheck, 150);
 }
 async function runCheck() {
+  const asked = checksAsked;
+  const answered = () => { if (asked === checksAsked) checksAnswered = asked; };
   if (state.robot.length < 2 || !humanReady()) {
+    answered();
     state.check = null;
     showVerdict('pending', state.robot.length < 2 ? 'draw a robot path: press and drag from start to goal'
       : 'place the human: click where they stand, or draw their walk');
@@ -127,6 +134,7 @@ async function runCheck() {
     state.check = null;
     showVerdict('bad', e.message);
   }
+  answered();
   setupTime();
   draw();
 }
@@ -216,11 +224,16 @@ function drawScene(svg) {
   el('text', { x: x0 + 1.1, y: -y0 + 0.06, 'font-size': 0.16 }, g, '1 m');
 }
 
-function poseAt(t) {
+// The driven step at time t: [t, x, y, yaw, (hx, hy)], and its index.
+function stepAt(t) {
   const steps = state.check && state.check.steps;
   if (!steps || !steps.length) return null;
   const k = Math.max(0, Math.min(steps.length - 1, Math.round(t / 0.1)));
-  return steps[k];
+  return { k, s: steps[k] };
+}
+function poseAt(t) {
+  const at = stepAt(t);
+  return at ? at.s : null;
 }
 
 function drawDemo(svg) {
@@ -382,32 +395,46 @@ let depthTimer = null, depthSeq = 0;
 function onTime() {
   const t = Number($('time').value);
   $('time-label').textContent = `t = ${t.toFixed(1)} s of ${Number($('time').max).toFixed(1)} s`;
+  unpublishFrame();
   draw();
   clearTimeout(depthTimer);
   depthTimer = setTimeout(requestDepth, 60);
 }
+// The shown frame's facts as attributes of #depth-info: data-t (the slider's
+// value it was asked for), data-step (the step's index), data-pose, data-hash.
+// They are removed when the slider moves or a check is asked for, and set
+// again when the frame for the slider's time (and the latest check) arrives.
+function unpublishFrame() {
+  const info = $('depth-info');
+  for (const k of ['t', 'step', 'pose', 'hash']) delete info.dataset[k];
+}
 async function requestDepth() {
-  let pose = null, human = null;
+  let pose = null, human = null, k = 0;
+  const t = $('time').value;
   if (state.playback) {
     const e = state.playback.episode;
-    const k = Math.min(e.robot.length - 1, Math.round(Number($('time').value) / 0.1));
+    k = Math.min(e.robot.length - 1, Math.round(Number(t) / 0.1));
     pose = [e.robot[k][0], e.robot[k][1], e.robot_yaw[k]];
     if (e.human.length) human = e.human[Math.min(e.human.length - 1, k)];
   } else {
-    const s = poseAt(Number($('time').value));
-    if (!s) return;
-    pose = [s[1], s[2], s[3]];
-    if (s.length > 4) human = [s[4], s[5]];
+    const at = stepAt(Number(t));
+    if (!at) return;
+    k = at.k;
+    pose = [at.s[1], at.s[2], at.s[3]];
+    if (at.s.length > 4) human = [at.s[4], at.s[5]];
   }
-  const seq = ++depthSeq;
+  const seq = ++depthSeq, asked = checksAsked;
   try {
     const d = await api('POST', '/api/depth', { scene: state.scene.name, x: pose[0], y: pose[1], yaw: pose[2], human });
     if (seq !== depthSeq) return;
     paintDepth(d);
     const info = $('depth-info');
     info.textContent = `depth camera ${d.width}×${d.height}, ${d.hfov_deg}°, at (${pose[0].toFixed(2)}, ${pose[1].toFixed(2)}), heading ${(pose[2] * 180 / Math.PI).toFixed(0)}°; frame xxh64 ${d.hash}`;
+    if (asked !== checksAsked || checksAnswered !== checksAsked || t !== $('time').value) return;
     info.dataset.hash = d.hash;
     info.dataset.pose = JSON.stringify({ x: pose[0], y: pose[1], yaw: pose[2], human });
+    info.dataset.step = String(k);
+    info.dataset.t = t;
   } catch (e) {
     $('depth-info').textContent = e.message;
   }

@@ -5,7 +5,8 @@
 // demonstrations loader and drive check (demos_preview) and the index lists
 // it (demos::load_all); a path through a wall is marked where the robot hits
 // it and nothing is written; loading and re-saving unedited files keeps their
-// bytes; the depth preview's hash is the camera's for that pose. With
+// bytes; the depth preview's hash is the camera's at the pose of the slider's
+// time, as the pipeline drives the saved file. With
 // --runner, also "train on it" to the end and the playback of its episodes.
 //   node page.test.mjs --studio RUNNER --probe EXE --demos-preview EXE --source DIR --chromium EXE --work DIR [--chromium EXE] [--runner EXE]
 import { execFileSync, spawn } from 'node:child_process';
@@ -98,6 +99,11 @@ async function loadForEditing(file) {
   await page.waitForFunction((f) => document.getElementById('save-result').textContent === `editing ${f}.toml`, file);
   return waitVerdict('ok');
 }
+// The depth preview's frame for the slider's time (and the latest check) has
+// arrived: the page sets #depth-info's data-t to the slider's value then.
+async function waitFrame() {
+  await page.waitForFunction(() => document.getElementById('depth-info').dataset.t === document.getElementById('time').value, null, { timeout: 15000 });
+}
 async function waitVerdict(cls) {
   await page.waitForFunction((c) => document.getElementById('verdict').className === c, cls, { timeout: 15000 });
   return verdict();
@@ -156,18 +162,6 @@ try {
   await page.waitForFunction(() => document.querySelector('.robot-point[data-index="2"]').getAttribute('cx') === '4.3');
   v = await waitVerdict('ok');
 
-  step('the depth preview at t = 3 s is the camera\'s frame');
-  await page.$eval('#time', (s) => { s.value = '3'; s.dispatchEvent(new Event('input')); });
-  await page.waitForFunction(() => (document.getElementById('depth-info').dataset.pose || '').length > 0 && document.getElementById('time-label').textContent.startsWith('t = 3.0'));
-  await page.waitForTimeout(400);
-  const depth = await page.$eval('#depth-info', (e) => ({ hash: e.dataset.hash, pose: JSON.parse(e.dataset.pose) }));
-  const probeArgs = ['depth', join(experiments, 'scenes', 'living_room.toml'), String(depth.pose.x), String(depth.pose.y), String(depth.pose.yaw)];
-  if (depth.pose.human) probeArgs.push(String(depth.pose.human[0]), String(depth.pose.human[1]));
-  const cameraHash = execFileSync(args.probe, probeArgs, { encoding: 'utf8' }).trim();
-  expect(depth.hash === cameraHash, `depth preview hash ${depth.hash} != the camera's ${cameraHash} at ${JSON.stringify(depth.pose)}`);
-  expect(depth.pose.human !== null, 'the walking human is not in the preview at t = 3 s');
-  await page.screenshot({ path: join(args.work, 'studio.png') });
-
   step('save into a new scenario');
   await page.selectOption('#scenario', '');
   await page.fill('#scenario-name', 'my_armchair');
@@ -186,6 +180,24 @@ try {
   expect(/^my_armchair living_room .*my_armchair_1\.toml$/m.test(index), `index lacks the new file:\n${index}`);
   const savedBytes = readFileSync(saved, 'utf8');
   expect(/\[human\]\ntrajectory = \[/.test(savedBytes), 'saved file has no walking human');
+
+  // What the page shows against an independent source: the saved file driven
+  // by the pipeline (studio_probe driven: demos::drive, the camera), at the
+  // step of the slider's time, not the pose the page reports.
+  step('the depth preview at t = 3 s is the camera\'s frame at the pose of t = 3 s');
+  await page.$eval('#time', (s) => { s.value = '3'; s.dispatchEvent(new Event('input')); });
+  await waitFrame();
+  const depth = await page.$eval('#depth-info', (e) => ({ t: e.dataset.t, step: Number(e.dataset.step), hash: e.dataset.hash, pose: JSON.parse(e.dataset.pose) }));
+  const driven = JSON.parse(execFileSync(args.probe, ['driven', join(experiments, 'scenes', 'living_room.toml'), saved, '3'], { encoding: 'utf8' }));
+  expect(Math.abs(driven.t_s - 3) < 1e-9, `the driven demonstration has no step at t = 3 s (nearest ${driven.t_s})`);
+  expect(depth.t === '3' && depth.step === driven.step, `the frame is of step ${depth.step} (t = ${depth.t}), the slider's time is step ${driven.step}`);
+  const near = (a, b) => Math.abs(a - b) < 1e-9;
+  expect(near(depth.pose.x, driven.pose[0]) && near(depth.pose.y, driven.pose[1]) && near(depth.pose.yaw, driven.pose[2]),
+    `the frame's pose ${JSON.stringify(depth.pose)} is not the driven robot's at t = 3 s ${JSON.stringify(driven.pose)}`);
+  expect(driven.human !== null && depth.pose.human !== null && near(depth.pose.human[0], driven.human[0]) && near(depth.pose.human[1], driven.human[1]),
+    `the human in the frame ${JSON.stringify(depth.pose.human)} is not the walking human at t = 3 s ${JSON.stringify(driven.human)}`);
+  expect(depth.hash === driven.hash, `depth preview hash ${depth.hash} != the camera's ${driven.hash} at the pose of t = 3 s ${JSON.stringify(driven.pose)}`);
+  await page.screenshot({ path: join(args.work, 'studio.png') });
 
   step('a path through a wall: the error at the wall, nothing written');
   const before = snapshot();
@@ -237,7 +249,7 @@ try {
     expect(/my_armchair_1\.toml/.test(info), `playback: ${info}`);
     expect(await page.$('#playback-robot') !== null, 'no played-back robot path');
     await page.$eval('#time', (s) => { s.value = String(Math.min(3, Number(s.max))); s.dispatchEvent(new Event('input')); });
-    await page.waitForTimeout(500);
+    await waitFrame();
     await page.screenshot({ path: join(args.work, 'studio-playback.png') });
 
     step('play back a training episode from its MCAP log');
