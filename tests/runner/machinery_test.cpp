@@ -801,10 +801,22 @@ TEST(Machinery, ValidationIsRecordedAndLeavesTrainingUnchanged) {
   EXPECT_EQ(output_sha(plain, "training.csv"), output_sha(validated, "training.csv"));
   const std::string csv = runner::read_file(artifact_of(validated, "train", "validation.csv"));
   EXPECT_TRUE(artifact_of(plain, "train", "validation.csv").empty());
-  // Validations after steps 100 and 200 and at the end (260): one random-mode row each, 2 scenes x 2 modes.
+  // A validation follows the first episode to end at or past each multiple
+  // of 100 steps, and the one that ends the training (260 steps): counted
+  // from the episode table's total_steps, one random-mode row each.
+  const std::string episodes = runner::read_file(artifact_of(validated, "train", "episodes.csv"));
+  int expected = 0, next = 100;
+  for (size_t p = episodes.find('\n'); p != std::string::npos && p + 1 < episodes.size(); p = episodes.find('\n', p + 1)) {
+    const size_t eol = episodes.find('\n', p + 1);
+    const int total = std::stoi(episodes.substr(episodes.rfind(',', eol) + 1));
+    if (total < next && total < 260) continue;
+    ++expected;
+    while (next <= total) next += 100;
+  }
   int rows = 0;
   for (size_t p = csv.find("\n"); p != std::string::npos && p + 1 < csv.size(); p = csv.find("\n", p + 1)) ++rows;
-  EXPECT_EQ(rows, 3) << csv;
+  EXPECT_GE(expected, 2) << episodes;
+  EXPECT_EQ(rows, expected) << csv << episodes;
   EXPECT_NE(csv.find(",random,4,"), std::string::npos) << csv;
   fs::remove_all(plain);
   fs::remove_all(validated);
