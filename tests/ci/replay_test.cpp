@@ -67,20 +67,21 @@ TEST(CiReplay, EveryEpisodeOfEveryLogOfEveryStageIsBitExact) {
     for (const fs::path& log : logs) {
       const std::vector<runner::ReplayResult> results = runner::replay_every_episode(log);
       EXPECT_EQ(results.size(), tabled_episodes(log, stage)) << log;
-      int validations = 0, interrupted = 0;
+      int validations = 0, followed = 0;
       for (size_t i = 0; i < results.size(); ++i) {
         const runner::ReplayResult& r = results[i];
         EXPECT_TRUE(r.bit_exact) << log << " episode " << r.episode << ": step " << r.first_differing_step << " "
                                  << r.topic << " (" << r.field << "): " << r.detail;
         EXPECT_GT(r.messages_compared, 0) << log << " episode " << r.episode;
         validations += left_out(r, "/training/validation");
-        interrupted += i + 1 < results.size() && left_out(r, "/training/validation") > 0;
+        followed += i + 1 < results.size() && left_out(r, "/training/validation") > 0;
       }
       if (stage == "train") {
-        // Every validation point is counted once, and ci.toml validates at
-        // step 200 of 300, inside an episode that goes on afterwards.
+        // Every validation point is counted once, and one (ci.toml validates
+        // after step 200 of 300) follows an episode that is not the log's
+        // last: its messages lie in that episode's window, at its last step.
         EXPECT_EQ(size_t(validations), data_rows(log.parent_path() / "validation.csv")) << log;
-        EXPECT_GT(interrupted, 0) << log << ": no episode replayed across a validation";
+        EXPECT_GT(followed, 0) << log << ": no episode that a validation follows was replayed";
       } else {
         EXPECT_EQ(validations, 0) << log;
       }
