@@ -56,3 +56,11 @@ foreach(manifest quick paper)
             --out ${CMAKE_CURRENT_BINARY_DIR}/${manifest}-plan)
   set_tests_properties(${manifest}_manifest_plans PROPERTIES LABELS ci TIMEOUT 60)
 endforeach()
+
+# The same manifest with the kernels' narrow path forced (PERNAV_ISA=avx2):
+# the fixed-order kernels give the AVX-512 path's bits, so the same golden
+# file holds (learn/README.md).
+set(ci_run_avx2 ${CMAKE_CURRENT_BINARY_DIR}/ci-run-avx2)
+add_test(NAME ci_manifest_avx2_golden
+  COMMAND sh -c "rm -rf '${ci_run_avx2}' && PERNAV_ISA=avx2 '$<TARGET_FILE:runner>' run '${ci_manifest}' --out '${ci_run_avx2}' --plain --quiet && '$<TARGET_FILE:runner>' golden '${ci_manifest}' --out '${ci_run_avx2}'")
+set_tests_properties(ci_manifest_avx2_golden PROPERTIES LABELS ci TIMEOUT 900)
