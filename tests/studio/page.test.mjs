@@ -263,6 +263,25 @@ try {
       const points = await page.$eval('#playback-robot', (p) => p.getAttribute('points').split(' ').length);
       expect(points >= 2, `the MCAP episode drew ${points} robot points`);
     }
+
+    step('replay every episode of every log of the studio\'s run');
+    // The work folder is made anew above, so the training just run is the only one.
+    const runs = readdirSync(join(experiments, 'studio-runs'));
+    expect(runs.length === 1, `studio-runs holds ${runs.join(', ')}`);
+    const run = join(experiments, 'studio-runs', runs[0], 'run', 'artifacts');
+    const logs = readdirSync(run).flatMap((stage) => readdirSync(join(run, stage))
+      .map((key) => join(run, stage, key, 'episodes.mcap')).filter((f) => existsSync(f)));
+    expect(logs.length >= 3, `the studio's run has ${logs.length} episode logs`);
+    for (const log of logs) {
+      let out = '';
+      try {
+        out = execFileSync(args.runner, ['replay', log, '--all'], { encoding: 'utf8' });
+      } catch (e) {
+        out = `exit ${e.status}: ${e.stdout}${e.stderr}`;
+      }
+      const m = /^(\d+) of (\d+) episodes bit-exact/m.exec(out);
+      expect(m !== null && m[1] === m[2] && Number(m[2]) > 0, `replay ${log}: ${out.trim()}`);
+    }
   }
 } catch (e) {
   failures.push(`${e.stack}`);
