@@ -3,6 +3,7 @@ add_library(pernav_world2d STATIC
   src/geometry.cpp
   src/grid.cpp
   src/pedestrian.cpp
+  src/scene_generator.cpp
   src/scene_loader.cpp
   src/scripted.cpp)
 target_include_directories(pernav_world2d PUBLIC include PRIVATE src)

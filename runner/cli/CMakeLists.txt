@@ -7,6 +7,7 @@ add_executable(runner
   recover.cpp
   replay.cpp
   run.cpp
+  scenes.cpp
   status.cpp
   sim.cpp
   studio.cpp

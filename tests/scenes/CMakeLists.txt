@@ -1,0 +1,3 @@
+pernav_add_test(scene_generator_tests
+  SOURCES scene_generator_test.cpp
+  LIBS pernav::world2d pernav::common)
