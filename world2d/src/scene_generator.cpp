@@ -362,7 +362,33 @@ std::optional<Piece> place(const FurnitureKind& kind, const std::string& name, c
     p.depth = kind.round ? p.width : round_to(rng.uniform(kind.depth_lo, kind.depth_hi), 0.01);
     p.height = std::min(round_to(rng.uniform(kind.height_lo, kind.height_hi), 0.01), ceiling - 0.05);
     p.yaw_deg = 0.0;
-    if (kind.against_wall) {
+    // A chair stands at a table or a desk of its room when there is one.
+    const Piece* host = nullptr;
+    if (std::string(kind.name) == "chair" && rng.bernoulli(0.8)) {
+      std::vector<const Piece*> hosts;
+      for (const Piece& q : placed) {
+        const bool table = q.name.rfind("table", 0) == 0 || q.name.rfind("desk", 0) == 0;
+        if (table && q.center.x > in.x0 && q.center.x < in.x1 && q.center.y > in.y0 && q.center.y < in.y1) hosts.push_back(&q);
+      }
+      if (!hosts.empty()) host = hosts[rng.below(hosts.size())];
+    }
+    if (host != nullptr) {
+      const uint64_t side = rng.below(4);  // below, above, left of, right of the host
+      double sx = p.width, sy = p.depth;  // depth points at the host
+      if (side >= 2) std::swap(sx, sy);
+      const double gap = rng.uniform(0.04, 0.12);
+      const double hx = 0.5 * host->width, hy = 0.5 * host->depth;
+      double cx, cy;
+      if (side < 2) {
+        cx = host->center.x + rng.uniform(-std::max(0.0, hx - 0.5 * sx), std::max(0.0, hx - 0.5 * sx));
+        cy = host->center.y + (side == 0 ? -1.0 : 1.0) * (hy + gap + 0.5 * sy);
+      } else {
+        cy = host->center.y + rng.uniform(-std::max(0.0, hy - 0.5 * sy), std::max(0.0, hy - 0.5 * sy));
+        cx = host->center.x + (side == 2 ? -1.0 : 1.0) * (hx + gap + 0.5 * sx);
+      }
+      p.center = {round_to(cx, 0.001), round_to(cy, 0.001)};
+      p.width = sx, p.depth = sy;
+    } else if (kind.against_wall) {
       const uint64_t side = rng.below(4);  // bottom, top, left, right
       double sx = p.width, sy = p.depth;  // the box's extent in x and y
       if (side >= 2) std::swap(sx, sy);
@@ -398,7 +424,9 @@ std::optional<Piece> place(const FurnitureKind& kind, const std::string& name, c
     if (!inside_rect(p.footprint, in)) continue;
     bool ok = true;
     for (const Polygon& k : keep_out) ok = ok && polygon_distance(p.footprint, k) > 0.0;
-    for (const Piece& q : placed) ok = ok && polygon_distance(p.footprint, q.footprint) >= kPieceGap_m;
+    for (const Piece& q : placed) {
+      ok = ok && polygon_distance(p.footprint, q.footprint) >= (&q == host ? 0.03 : kPieceGap_m);
+    }
     if (ok) return p;
   }
   return std::nullopt;
@@ -433,7 +461,21 @@ std::string generate_scene_text(const SceneSpec& spec, uint64_t seed, int k, int
     for (int c = 0; c < count; ++c) {
       const int idx = used[item.kind]++;
       const std::string name = idx == 0 ? item.kind : item.kind + "_" + std::to_string(idx + 1);
-      const size_t room = rng.below(static_cast<uint64_t>(n));
+      size_t room = rng.below(static_cast<uint64_t>(n));
+      if (item.kind == "chair") {  // mostly in a room with a table or a desk
+        std::vector<size_t> with_table;
+        for (size_t r = 0; r < static_cast<size_t>(n); ++r) {
+          const Rect in = interior(L, r, th);
+          for (const Piece& q : L.pieces) {
+            if ((q.name.rfind("table", 0) == 0 || q.name.rfind("desk", 0) == 0) && q.center.x > in.x0 &&
+                q.center.x < in.x1) {
+              with_table.push_back(r);
+              break;
+            }
+          }
+        }
+        if (!with_table.empty() && rng.bernoulli(0.8)) room = with_table[rng.below(with_table.size())];
+      }
       common::Rng prng = rng.fork(1000 + 100 * it + static_cast<uint64_t>(c));
       auto p = place(kind, name, interior(L, room, th), keep_out, L.pieces, spec.ceiling_height_m, prng);
       if (!p) {
