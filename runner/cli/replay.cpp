@@ -2,7 +2,6 @@
 // compare every message of each.
 #include <cstdio>
 #include <cstdlib>
-#include <algorithm>
 
 #include "commands.h"
 #include "pipeline/replay.h"
@@ -40,11 +39,7 @@ bool print_every_result(const std::vector<ReplayResult>& results) {
     exact += r.bit_exact;
     steps += r.steps_compared;
     messages += r.messages_compared;
-    for (const LeftOutTopic& l : r.left_out) {
-      auto it = std::find_if(left_out.begin(), left_out.end(), [&](const LeftOutTopic& t) { return t.topic == l.topic; });
-      if (it == left_out.end()) it = left_out.insert(left_out.end(), {l.topic, 0, l.why});
-      it->messages += l.messages;
-    }
+    for (const LeftOutTopic& l : r.left_out) add_left_out(left_out, l);
   }
   std::printf("%d of %zu episodes bit-exact (%ld steps, %ld messages compared)%s\n", exact, results.size(), steps,
               messages, left_out_text(left_out).c_str());

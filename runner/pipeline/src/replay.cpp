@@ -272,10 +272,7 @@ std::vector<Entry> entries(const logs::ReadResult& all, uint64_t from_ns, uint64
     if (m.log_time_ns < from_ns || m.log_time_ns >= to_ns) continue;
     const std::string& t = topic[m.channel_id];
     if (const NotReplayed* n = not_replayed(t)) {
-      if (!left_out) continue;
-      auto it = std::find_if(left_out->begin(), left_out->end(), [&](const LeftOutTopic& l) { return l.topic == t; });
-      if (it == left_out->end()) it = left_out->insert(left_out->end(), {t, 0, std::string(n->why)});
-      ++it->messages;
+      if (left_out) add_left_out(*left_out, {t, 1, std::string(n->why)});
       continue;
     }
     out.push_back({m.log_time_ns, t, &m.data});
@@ -456,6 +453,12 @@ class LogReplay {
 };
 
 }  // namespace
+
+void add_left_out(std::vector<LeftOutTopic>& left_out, const LeftOutTopic& topic) {
+  auto it = std::find_if(left_out.begin(), left_out.end(), [&](const LeftOutTopic& l) { return l.topic == topic.topic; });
+  if (it == left_out.end()) it = left_out.insert(left_out.end(), {topic.topic, 0, topic.why});
+  it->messages += topic.messages;
+}
 
 ReplayResult replay_episode(const fs::path& log, int episode, const fs::path& manifest_dir,
                             const fs::path& detail_log) {

@@ -20,6 +20,10 @@ struct LeftOutTopic {
   std::string why;
 };
 
+// Adds `topic`'s messages to the list: to its entry if it has one, else as a
+// new one at the end.
+void add_left_out(std::vector<LeftOutTopic>& left_out, const LeftOutTopic& topic);
+
 struct ReplayResult {
   int episode = 0;  // the episode replayed
   bool bit_exact = false;
