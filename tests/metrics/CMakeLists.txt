@@ -19,3 +19,6 @@ target_include_directories(metrics_cmd_frechet_test PRIVATE ${PROJECT_SOURCE_DIR
 pernav_add_test(metrics_plot_csv_test
   SOURCES plot_csv_test.cpp
   LIBS pernav::metrics)
+pernav_add_test(metrics_passing_test
+  SOURCES passing_test.cpp
+  LIBS pernav::metrics)
