@@ -7,6 +7,7 @@ add_executable(runner
   recover.cpp
   replay.cpp
   run.cpp
+  personas.cpp
   scenes.cpp
   status.cpp
   sim.cpp
@@ -17,6 +18,7 @@ target_link_libraries(runner PRIVATE pernav::runner_pipeline pernav::runner_engi
 if(TARGET pernav_metrics)
   target_link_libraries(runner PRIVATE pernav::metrics)
 endif()
+target_link_libraries(runner PRIVATE pernav::personas)
 # Where scripts and the READMEs expect it: build/runner/runner.
 set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/runner)
 

@@ -24,6 +24,7 @@ void register_studio(CLI::App& app);
 void register_compare(CLI::App& app);
 void register_recover(CLI::App& app);
 void register_scenes(CLI::App& app);
+void register_personas(CLI::App& app);
 // --version and help (version.cpp).
 void register_version_and_help(CLI::App& app);
 // argv with `help [CMD]` as `[CMD] --help`.

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   runner::register_compare(app);
   runner::register_recover(app);
   runner::register_scenes(app);
+  runner::register_personas(app);
   runner::register_version_and_help(app);
   try {
     std::vector<char*> args = runner::help_as_flag(app, argc, argv);

@@ -134,14 +134,19 @@ Demonstration parse_checked(const std::string& text, const std::string& source_n
 std::vector<Scenario> load_index_checked(const std::string& path, const std::string& text) {
   const Reader r(path);
   const toml::table root = r.parse(text);
-  r.only_keys(root, "", {"scenario"});
+  // A persona's index (experiments/personas/) names the persona; the pipeline
+  // reads only the scenarios.
+  r.only_keys(root, "", {"scenario", "persona", "persona_description"});
+  for (const char* key : {"persona", "persona_description"}) {
+    if (const toml::node* n = root.get(key)) r.line_of_text(*n, key);
+  }
   const toml::array& list = r.array(r.require(root, "", "scenario"), "scenario");
   std::vector<Scenario> out;
   std::set<std::string> names;
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string p = "scenario[" + std::to_string(i) + "].";
     const toml::table& t = r.table(*list.get(i), p.substr(0, p.size() - 1));
-    r.only_keys(t, p, {"name", "scene", "title", "description", "human", "showcased", "files"});
+    r.only_keys(t, p, {"name", "scene", "title", "description", "human", "showcased", "obstacle", "files"});
     Scenario s;
     s.name = r.line_of_text(r.require(t, p, "name"), p + "name");
     if (!names.insert(s.name).second) r.fail(t.get("name"), p + "name", "duplicate scenario '" + s.name + "'");
@@ -153,6 +158,7 @@ std::vector<Scenario> load_index_checked(const std::string& path, const std::str
     if (kind != "static" && kind != "dynamic") r.fail(&h, p + "human", "must be \"static\" or \"dynamic\"");
     s.human_static = kind == "static";
     s.showcased = r.boolean(r.require(t, p, "showcased"), p + "showcased");
+    if (const toml::node* o = t.get("obstacle")) s.obstacle = r.line_of_text(*o, p + "obstacle");
     const toml::node& f = r.require(t, p, "files");
     const toml::array& files = r.array(f, p + "files");
     if (files.empty()) r.fail(&f, p + "files", "must list at least one demonstration");

@@ -236,9 +236,13 @@ struct Scenario {
   std::string description;
   bool human_static = true;
   bool showcased = false;  // one of the paper's four (Fig. 8 rows 1-4)
+  std::string obstacle;    // optional: the furniture the preference passes (personas)
   std::vector<std::string> files;  // relative to the index's folder
 };
 // Reads experiments/demonstrations/index.toml; errors "FILE:LINE: KEY: problem".
+// A persona's index may add top-level `persona` and `persona_description`
+// (one-line strings, not returned) and a per-scenario `obstacle`; files may be
+// relative paths out of the folder ("../../couch_static_1.toml").
 std::vector<Scenario> load_index(const std::string& path);
 
 struct ScenarioDemonstrations {
