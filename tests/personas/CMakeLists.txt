@@ -4,3 +4,4 @@ pernav_add_test(personas_tests
 add_executable(personas_measure personas_measure.cpp)
 target_link_libraries(personas_measure PRIVATE pernav::personas)
 target_compile_definitions(personas_measure PRIVATE PERNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(personas_tests PRIVATE tomlplusplus::tomlplusplus)

@@ -32,6 +32,14 @@ int try_spec(const std::string& root, const std::string& spec_path) {
 int main(int argc, char** argv) {
   const std::string root = PERNAV_SOURCE_DIR;
   if (argc > 2 && std::string(argv[1]) == "--try") return try_spec(root, argv[2]);
+  // --generate SPEC OUT: what `runner personas generate SPEC --out OUT` does (seed 1),
+  // run from the source tree, for a build without the runner.
+  if (argc > 3 && std::string(argv[1]) == "--generate") {
+    const std::string index = "experiments/demonstrations/index.toml", scenes = "experiments/scenes";
+    const auto spec = personas::load_persona_spec(argv[2], index, scenes);
+    for (const auto& g : personas::generate_persona(spec, index, scenes, argv[3], {})) std::printf("%s\n", g.path.c_str());
+    return 0;
+  }
   const std::string index = argc > 1 ? argv[1] : root + "/experiments/demonstrations/index.toml";
   for (const auto& sd : demos::load_all(index)) {
     const world2d::Scene scene = world2d::load_scene_by_name(root + "/experiments/scenes", sd.scenario.scene);

@@ -189,7 +189,7 @@ double extent_towards(const world2d::Scene& scene, const std::string& name, Vec2
 // One route S -> vias -> G for the current timing, or empty.
 std::vector<Vec2> route(const Context& c, const std::vector<Vec2>& current, const Candidate& cand, double offset_s,
                         common::Rng& rng) {
-  const Vec2 start = c.paper.path.points().front(), goal = c.paper.goal();
+  const Vec2 start = c.paper.path.points().front(), goal = c.paper.path.points().back();
   world2d::OccupancyGrid grid = c.search_grid;
   std::vector<std::pair<double, Vec2>> vias;  // (arc position on the current route, point)
   auto arc_of = [&](Vec2 p) {
@@ -330,7 +330,11 @@ std::string judge(const Context& c, const std::vector<Vec2>& path, const std::st
     return std::string("the smoothed path is not a valid drawing: ") + e.what();
   }
   rank = 1;
-  p.driven = demos::drive(p.demo, c.scene);
+  try {
+    p.driven = demos::drive(p.demo, c.scene);
+  } catch (const demos::DemonstrationError& e) {
+    return std::string("cannot be driven: ") + e.what();
+  }
   const std::string why = demos::rejection(p.demo, p.driven, c.scene);
   if (!why.empty()) return "rejected when driven: " + why;
   rank = 2;
@@ -423,7 +427,7 @@ PlannedDemonstration plan_demonstration(const demos::Demonstration& paper, const
   if (!request.obstacle.empty()) c.obstacle_centre = furniture_centre(scene, request.obstacle);
   c.clearance_m = request.clearance_m.value_or(request.person_side != Side::any ? 0.55 : 0.0);
 
-  const std::vector<Vec2> direct = world2d::plan_path(c.search_grid, paper.path.points().front(), paper.goal(), 40.0);
+  const std::vector<Vec2> direct = world2d::plan_path(c.search_grid, paper.path.points().front(), paper.path.points().back(), 40.0);
   std::string best_reason = "no route from the start to the goal on the robot's grid";
   const std::vector<Candidate> cands = candidates(paper.human.has_value());
   bool any_route = false;
