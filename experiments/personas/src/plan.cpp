@@ -7,8 +7,6 @@
 // the passing; the first one that is accepted and shows the request wins.
 #include <algorithm>
 #include <charconv>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <sstream>
 
@@ -238,10 +236,7 @@ std::vector<Vec2> route(const Context& c, const std::vector<Vec2>& current, cons
     const double off = extent_towards(c.scene, c.request.obstacle, o, toward) + world2d::kRobotRadius_m + cand.obstacle_margin_m;
     vias.push_back({0.0, add(add(o, scale(toward, off)), jitter())});
   }
-  const bool debug = std::getenv("PERSONAS_DEBUG") != nullptr;
-  if (debug) std::fprintf(stderr, "approach t=%.2f person (%.2f, %.2f) dir (%.2f, %.2f)\n", a.t_s, a.person.x, a.person.y, a.relative_dir.x, a.relative_dir.y);
   for (auto& v : vias) {
-    if (debug) std::fprintf(stderr, "  via (%.2f, %.2f) free %d\n", v.second.x, v.second.y, int(grid.is_free_at(v.second)));
     if (!grid.is_free_at(v.second)) {
       const auto cell = grid.nearest_free(v.second, 0.3);
       if (!cell) return {};
@@ -256,10 +251,7 @@ std::vector<Vec2> route(const Context& c, const std::vector<Vec2>& current, cons
   std::vector<Vec2> line{start};
   for (size_t i = 1; i < points.size(); ++i) {
     const std::vector<Vec2> leg = world2d::plan_path(grid, points[i - 1], points[i], 40.0);
-    if (leg.empty()) {
-      if (debug) std::fprintf(stderr, "  no leg (%.2f, %.2f) -> (%.2f, %.2f)\n", points[i - 1].x, points[i - 1].y, points[i].x, points[i].y);
-      return {};
-    }
+    if (leg.empty()) return {};
     line.insert(line.end(), leg.begin() + 1, leg.end());
   }
   line.back() = goal;
