@@ -59,7 +59,7 @@ void expect_same_situation(const demos::Demonstration& a, const demos::Demonstra
   EXPECT_EQ(a.path.points().front().y, p.path.points().front().y) << what;
   EXPECT_EQ(a.path.points().back().x, p.path.points().back().x) << what;
   EXPECT_EQ(a.path.points().back().y, p.path.points().back().y) << what;
-  EXPECT_EQ(a.start_delay_s, p.start_delay_s) << what;
+  // The start delay is what the robot does, not the situation: it may differ.
   ASSERT_EQ(a.human_is_static(), p.human_is_static()) << what;
   if (p.static_human) {
     EXPECT_EQ(a.static_human->x, p.static_human->x) << what;
@@ -76,7 +76,8 @@ void expect_same_situation(const demos::Demonstration& a, const demos::Demonstra
 
 class ShippedPersona : public ::testing::TestWithParam<std::string> {};
 
-// (a) every file loads, drives cleanly and keeps the paper's situation.
+// (a) every file loads, drives cleanly and keeps the paper's situation (start,
+// goal, human, scene; the robot's start delay may differ).
 TEST_P(ShippedPersona, EveryFileDrivesAndKeepsThePaperSituation) {
   const std::string index = kPersonas + "/" + GetParam() + "/index.toml";
   const auto all = demos::load_all(index);
@@ -257,6 +258,8 @@ TEST(PersonaSpec, BadSpecsNameFileAndLine) {
       {"name = \"couch_static\"\nperson_side = \"left\"\nobstacle = \"piano\"\nobstacle_side = \"left\"\n", ":7:"},
       {"name = \"couch_static\"\nperson_side = \"left\"\nclearance_m = 9.0\n", ":7:"},
       {"name = \"couch_static\"\nperson_side = \"left\"\ncolour = \"red\"\n", ":7:"},
+      {"name = \"couch_static\"\nperson_side = \"left\"\nstart_delay_s = \"soon\"\n", ":7:"},
+      {"name = \"couch_static\"\nperson_side = \"left\"\nstart_delay_s = 11.0\n", ":7:"},
   };
   for (const auto& [body, line] : bad) {
     try {
@@ -266,6 +269,21 @@ TEST(PersonaSpec, BadSpecsNameFileAndLine) {
       EXPECT_EQ(std::string(e.what()).rfind("bad.toml" + line, 0), 0u) << e.what();
     }
   }
+}
+
+// start_delay_s: a number is the only delay; "any" tries the paper's first,
+// then the grid nearest to it (ties: the shorter).
+TEST(PersonaSpec, StartDelay) {
+  const std::string head = "name = \"x\"\ndescription = \"d\"\n\n[[scenario]]\nname = \"flat_hall_crossing\"\nperson_side = \"right\"\n";
+  const auto fixed = personas::parse_persona_spec(head + "start_delay_s = 0.5\n", "s.toml", kPaper, kScenes);
+  EXPECT_EQ(personas::start_delays_to_try(fixed.scenarios.at(0), 1.5), std::vector<double>{0.5});
+  const auto kept = personas::parse_persona_spec(head, "s.toml", kPaper, kScenes);
+  EXPECT_EQ(personas::start_delays_to_try(kept.scenarios.at(0), 1.5), std::vector<double>{1.5});
+  const auto any = personas::parse_persona_spec(head + "start_delay_s = \"any\"\n", "s.toml", kPaper, kScenes);
+  const auto d = personas::start_delays_to_try(any.scenarios.at(0), 1.5);
+  ASSERT_EQ(d.size(), 25u);  // 1.5, then 0..6 s every 0.25 s without 1.5
+  EXPECT_EQ(std::vector<double>(d.begin(), d.begin() + 5), (std::vector<double>{1.5, 1.25, 1.75, 1.0, 2.0}));
+  EXPECT_EQ(d.back(), 6.0);
 }
 
 TEST(PersonaIndex, AcceptsPersonaKeysAndObstacle) {

@@ -61,10 +61,13 @@ std::vector<GeneratedFile> generate_persona(const PersonaSpec& spec, const std::
       obstacle = q->obstacle;
       const world2d::Scene scene = world2d::load_scene_by_name(scenes_dir, s.scene);
       for (size_t k = 0; k < sd.demonstrations.size(); ++k) {
+        const std::string delay = q->start_delay_s ? "the spec's"
+                                  : q->start_delay_any ? "the planner's choice (the spec's \"any\")"
+                                                       : "the paper file's";
         const std::vector<std::string> header = {
             title + ", demonstration " + std::to_string(k + 1) + " of " + std::to_string(sd.demonstrations.size()) + ".",
             "Persona " + spec.name + " (" + spec.source_path + ", seed " + std::to_string(settings.seed) +
-                "): the situation (start, goal, human, delay) of the paper's " + s.files[k] + ".",
+                "): the situation (start, goal, human) of the paper's " + s.files[k] + "; start delay: " + delay + ".",
             "Robot path: control points of a centripetal Catmull-Rom spline (the goal is its end)."};
         GeneratedFile g;
         g.scenario = s.name;

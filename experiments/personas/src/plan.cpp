@@ -145,6 +145,10 @@ struct Candidate {
   // A walking person's disc is also blocked over +-window_s around the passing
   // (conservative; where the person walks through a door it closes the door).
   double window_s = 0.0;
+  // Without the via beside the person: the route only avoids the person's
+  // blocked disc (a wide clearance behind a walking person does not fit a via
+  // in the room; the timing, e.g. a longer start delay, makes the side).
+  bool person_via = true;
 };
 
 std::vector<Candidate> candidates(bool walking) {
@@ -157,6 +161,12 @@ std::vector<Candidate> candidates(bool walking) {
           for (double shift : {0.0, 0.4, -0.4}) out.push_back({slack, shift, margin, offset, window});
         }
       }
+    }
+  }
+  // Appended, so the candidates above keep their random streams.
+  for (double window : walking ? std::vector<double>{0.0, 1.0} : std::vector<double>{0.0}) {
+    for (double margin : {0.15, 0.35}) {
+      for (double offset : offsets) out.push_back({0.0, 0.0, margin, offset, window, false});
     }
   }
   return out;
@@ -218,7 +228,7 @@ std::vector<Vec2> route(const Context& c, const std::vector<Vec2>& current, cons
       }
     }
   }
-  if (c.request.person_side != Side::any) {
+  if (c.request.person_side != Side::any && cand.person_via) {
     const Vec2 n = left_normal(a.relative_dir);
     const double off = c.clearance_m + cand.slack_m;
     const Vec2 side = c.request.person_side == Side::left ? scale(n, -off) : scale(n, off);
@@ -413,43 +423,65 @@ PlannedDemonstration plan_demonstration(const demos::Demonstration& paper, const
                                         const ScenarioRequest& request, const std::string& description,
                                         const std::vector<std::string>& header, const PlanSettings& settings,
                                         uint64_t stream) {
-  Context c{paper, scene, request, settings, {}, {}, request.cruise_speed_mps.value_or(paper.cruise_speed_mps), {}, 0.0};
-  c.search_grid = world2d::OccupancyGrid::build(scene, world2d::kRobotRadius_m + settings.inflation_margin_m, settings.resolution_m);
-  c.hard_grid = world2d::OccupancyGrid::build(scene, world2d::kRobotRadius_m + settings.hard_margin_m, settings.resolution_m);
-  if (!request.obstacle.empty()) c.obstacle_centre = furniture_centre(scene, request.obstacle);
-  c.clearance_m = request.clearance_m.value_or(request.person_side != Side::any ? 0.55 : 0.0);
-
-  const std::vector<Vec2> direct = world2d::plan_path(c.search_grid, paper.path.points().front(), paper.path.points().back(), 40.0);
+  const world2d::OccupancyGrid search_grid =
+      world2d::OccupancyGrid::build(scene, world2d::kRobotRadius_m + settings.inflation_margin_m, settings.resolution_m);
+  const world2d::OccupancyGrid hard_grid =
+      world2d::OccupancyGrid::build(scene, world2d::kRobotRadius_m + settings.hard_margin_m, settings.resolution_m);
+  const std::vector<Vec2> direct = world2d::plan_path(search_grid, paper.path.points().front(), paper.path.points().back(), 40.0);
   std::string best_reason = "no route from the start to the goal on the robot's grid";
   const std::vector<Candidate> cands = candidates(paper.human.has_value());
+  const std::vector<double> delays = start_delays_to_try(request, paper.start_delay_s);
   bool any_route = false;
   int best_rank = -1;
-  for (size_t ci = 0; ci < cands.size() && !direct.empty(); ++ci) {
-    common::Rng rng(settings.seed, "personas/" + request.scenario, stream * 1000 + ci);
-    // Start from the paper's own path: its timing is the situation's. Each
-    // re-placement is driven and judged; the first that shows the request wins.
-    std::vector<Vec2> current = paper.path.points();
-    for (int it = 0; it < settings.timing_iterations; ++it) {
-      std::vector<Vec2> next;
-      try {
-        next = route(c, current, cands[ci], it == 0 ? cands[ci].passing_offset_s : 0.0, rng);
-      } catch (const std::invalid_argument&) {
-        next.clear();
+  for (size_t di = 0; di < delays.size() && !direct.empty(); ++di) {
+    // The situation is the paper's (start, goal, human); the wait is the robot's.
+    demos::Demonstration situation = paper;
+    situation.start_delay_s = delays[di];
+    Context c{situation, scene, request, settings, search_grid, hard_grid,
+              request.cruise_speed_mps.value_or(paper.cruise_speed_mps), {}, 0.0};
+    if (!request.obstacle.empty()) c.obstacle_centre = furniture_centre(scene, request.obstacle);
+    c.clearance_m = request.clearance_m.value_or(request.person_side != Side::any ? 0.55 : 0.0);
+    for (size_t ci = 0; ci < cands.size(); ++ci) {
+      // The paper's delay keeps the streams it always had; other delays get their own.
+      common::Rng rng(settings.seed, "personas/" + request.scenario, stream * 1000 + ci + di * 1000000);
+      // Start from the paper's own path: its timing is the situation's. Each
+      // re-placement is driven and judged; the first that shows the request wins.
+      std::vector<Vec2> current = paper.path.points();
+      for (int it = 0; it < settings.timing_iterations; ++it) {
+        std::vector<Vec2> next;
+        try {
+          next = route(c, current, cands[ci], it == 0 ? cands[ci].passing_offset_s : 0.0, rng);
+        } catch (const std::invalid_argument&) {
+          next.clear();
+        }
+        if (next.empty() || same(next, current)) break;
+        any_route = true;
+        current = std::move(next);
+        PlannedDemonstration p;
+        int rank = 0;
+        std::string why = judge(c, current, description, header, p, rank);
+        if (why.empty()) return p;
+        // The reason of the candidate that came furthest (drove but missed the
+        // request, over rejected, over not drawable) says best why it is refused.
+        if (rank > best_rank) {
+          best_reason = why;
+          if (delays.size() > 1) {
+            std::ostringstream m;
+            m << why << " (start delay " << delays[di] << " s)";
+            best_reason = m.str();
+          }
+          best_rank = rank;
+        }
       }
-      if (next.empty() || same(next, current)) break;
-      any_route = true;
-      current = std::move(next);
-      PlannedDemonstration p;
-      int rank = 0;
-      std::string why = judge(c, current, description, header, p, rank);
-      if (why.empty()) return p;
-      // The reason of the candidate that came furthest (drove but missed the
-      // request, over rejected, over not drawable) says best why it is refused.
-      if (rank > best_rank) best_reason = why, best_rank = rank;
     }
   }
   if (!direct.empty() && !any_route) {
     best_reason = "no route beside the person/obstacle on the requested side (walls or furniture block it)";
+  }
+  if (delays.size() > 1) {
+    std::ostringstream m;
+    m << best_reason << "; start delays 0-" << kMaxSearchedStartDelay_s << " s tried";
+    best_reason = m.str();
   }
   throw PersonaError("scenario " + request.scenario + ": " + best_reason);
 }

@@ -2,6 +2,7 @@
 // "FILE:LINE: KEY: problem", found before any planning starts.
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -66,8 +67,8 @@ PersonaSpec parse_checked(const std::string& text, const std::string& source, co
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string p = "scenario[" + std::to_string(i) + "].";
     const toml::table& t = r.table(*list.get(i), p.substr(0, p.size() - 1));
-    r.only_keys(t, p, {"name", "person_side", "obstacle", "obstacle_side", "clearance_m", "cruise_speed_mps", "title",
-                       "description"});
+    r.only_keys(t, p, {"name", "person_side", "obstacle", "obstacle_side", "clearance_m", "cruise_speed_mps",
+                       "start_delay_s", "title", "description"});
     ScenarioRequest q;
     const toml::node& n = r.require(t, p, "name");
     q.scenario = one_line(r, n, p + "name");
@@ -108,6 +109,19 @@ PersonaSpec parse_checked(const std::string& text, const std::string& source, co
         r.fail(v, p + "cruise_speed_mps", "must lie in (0, 0.5] m/s (the Kobuki's limit)");
       }
     }
+    if (const toml::node* v = t.get("start_delay_s")) {
+      if (v->is_string()) {
+        if (r.string(*v, p + "start_delay_s") != "any") r.fail(v, p + "start_delay_s", "must be a number of seconds or \"any\"");
+        q.start_delay_any = true;
+      } else {
+        q.start_delay_s = r.number(*v, p + "start_delay_s");
+        if (!(*q.start_delay_s >= 0.0 && *q.start_delay_s <= kMaxStartDelay_s)) {
+          std::ostringstream m;
+          m << "must lie in [0, " << kMaxStartDelay_s << "] s (or be \"any\"), got " << *q.start_delay_s;
+          r.fail(v, p + "start_delay_s", m.str());
+        }
+      }
+    }
     if (const toml::node* s = t.get("title")) q.title = one_line(r, *s, p + "title");
     if (const toml::node* s = t.get("description")) q.description = one_line(r, *s, p + "description");
     if (q.person_side == Side::any && q.obstacle.empty() && !q.clearance_m) {
@@ -119,6 +133,21 @@ PersonaSpec parse_checked(const std::string& text, const std::string& source, co
 }
 
 }  // namespace
+
+std::vector<double> start_delays_to_try(const ScenarioRequest& q, double paper_delay_s) {
+  if (q.start_delay_s) return {*q.start_delay_s};
+  std::vector<double> out{paper_delay_s};
+  if (!q.start_delay_any) return out;
+  std::vector<double> grid;
+  const int n = static_cast<int>(std::lround(kMaxSearchedStartDelay_s / kStartDelayStep_s));
+  for (int i = 0; i <= n; ++i) {
+    if (i * kStartDelayStep_s != paper_delay_s) grid.push_back(i * kStartDelayStep_s);
+  }
+  std::stable_sort(grid.begin(), grid.end(),
+                   [&](double a, double b) { return std::abs(a - paper_delay_s) < std::abs(b - paper_delay_s); });
+  out.insert(out.end(), grid.begin(), grid.end());
+  return out;
+}
 
 PersonaSpec parse_persona_spec(const std::string& text, const std::string& source_name, const std::string& paper_index,
                                const std::string& scenes_dir) {

@@ -3,9 +3,12 @@
 // (experiments/persona-specs/NAME.toml) asks, per scenario, on which side the
 // robot passes the person (and a named obstacle) and how far from the person
 // it keeps; the generator re-plans the robot's path in each of the paper's
-// situations (start, goal, human, start delay and scene kept exactly), drives
-// it, checks it like any demonstration and verifies the request with
-// metrics::passing_of_person / passing_of_point. Units: metres, seconds.
+// situations (start, goal, human and scene kept exactly: the situation the
+// evaluation episodes of a scenario use), drives it, checks it like any
+// demonstration and verifies the request with metrics::passing_of_person /
+// passing_of_point. The robot's start delay is what the robot does, not part
+// of the situation: a spec may set it or let the planner choose it.
+// Units: metres, seconds.
 #pragma once
 
 #include <cstdint>
@@ -36,6 +39,10 @@ const char* to_string(Side s);
 // 0.25 m) nearly touch; above it no room of the scenes holds the detour.
 inline constexpr double kMinClearance_m = 0.5;
 inline constexpr double kMaxClearance_m = 3.0;
+// start_delay_s: what demonstrations accept, and the values "any" tries.
+inline constexpr double kMaxStartDelay_s = 10.0;
+inline constexpr double kStartDelayStep_s = 0.25;
+inline constexpr double kMaxSearchedStartDelay_s = 6.0;
 
 struct ScenarioRequest {
   std::string scenario;
@@ -45,8 +52,17 @@ struct ScenarioRequest {
   Side obstacle_side = Side::any;    // set iff obstacle is
   std::optional<double> clearance_m;       // min robot-person centre distance
   std::optional<double> cruise_speed_mps;  // else the paper file's
+  // The robot's wait before it moves: a fixed value, else the paper file's;
+  // with start_delay_any the planner tries the paper's first, then the values
+  // of kStartDelayGrid_s nearest to it (ties: the shorter), the first met wins.
+  std::optional<double> start_delay_s;
+  bool start_delay_any = false;
   std::string title, description;          // of the index entry; else generated
 };
+
+// The start delays a request tries, in order, in the situation of a paper
+// file whose delay is paper_delay_s (one value unless start_delay_any).
+std::vector<double> start_delays_to_try(const ScenarioRequest& request, double paper_delay_s);
 
 struct PersonaSpec {
   std::string source_path;
@@ -88,7 +104,7 @@ std::string demonstration_toml(const std::vector<std::string>& header, const std
                                const demos::Demonstration& situation);
 
 // One demonstration for `request` in the situation of `paper` (its start,
-// goal, human and delay are kept exactly). Throws PersonaError
+// goal and human are kept exactly; the start delay is the request's). Throws PersonaError
 // "scenario NAME: why" when no candidate path is accepted and shows the request.
 PlannedDemonstration plan_demonstration(const demos::Demonstration& paper, const world2d::Scene& scene,
                                         const ScenarioRequest& request, const std::string& description,
