@@ -9,7 +9,7 @@ target_include_directories(pernav_runner_pipeline PUBLIC include PRIVATE src)
 target_link_libraries(pernav_runner_pipeline
   PUBLIC pernav::runner_engine
   PRIVATE NLopt::nlopt_cxx PkgConfig::SPNG)
-foreach(module world2d raycast logs learn metrics demos claims)
+foreach(module world2d raycast logs learn metrics demos personas claims)
   if(TARGET pernav_${module})
     target_link_libraries(pernav_runner_pipeline PUBLIC pernav::${module})
   endif()

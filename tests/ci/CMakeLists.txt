@@ -32,6 +32,13 @@ add_dependencies(ci_replay_tests runner)
 pernav_gtest_filter_test(NAME ci_manifest_replay TARGET ci_replay_tests FILTER "CiReplay.*")
 set_tests_properties(ci_manifest_replay PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 900)
 
+add_executable(ci_personas_tests personas_test.cpp)
+target_link_libraries(ci_personas_tests PRIVATE pernav::runner_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(ci_personas_tests PRIVATE
+  PERNAV_CI_RUN_DIR="${ci_run}" PERNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+pernav_gtest_filter_test(NAME ci_manifest_personas TARGET ci_personas_tests FILTER "CiPersonas.*")
+set_tests_properties(ci_manifest_personas PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120)
+
 add_test(NAME ci_manifest_rerun_reuses_everything
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rerun-reuses-everything.sh $<TARGET_FILE:runner> ${ci_manifest} ${ci_run})
 set_tests_properties(ci_manifest_rerun_reuses_everything PROPERTIES
@@ -50,7 +57,7 @@ set_tests_properties(ci_manifest_report_layout PROPERTIES FIXTURES_REQUIRED ci_r
 
 # The quick and paper manifests are too long for the test command; they must
 # at least load and plan (every key known, every file present).
-foreach(manifest quick paper)
+foreach(manifest quick paper personas)
   add_test(NAME ${manifest}_manifest_plans
     COMMAND $<TARGET_FILE:runner> status ${PROJECT_SOURCE_DIR}/experiments/${manifest}.toml
             --out ${CMAKE_CURRENT_BINARY_DIR}/${manifest}-plan)

@@ -37,7 +37,9 @@ const std::vector<std::string>& metric_names() {
                                                  "intimate_share",
                                                  "personal_share",
                                                  "path_irregularity",
-                                                 "mean_jerk"};
+                                                 "mean_jerk",
+                                                 "side_agreement",
+                                                 "clearance_error_m"};
   return names;
 }
 

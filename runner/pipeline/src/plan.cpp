@@ -5,10 +5,12 @@
 #include <set>
 #include <stdexcept>
 
+#include "claims/claims.h"
 #include "common/rng.h"
 #include "demos/demos.h"
 #include "job_names.h"
 #include "navstate.h"
+#include "personas/personas.h"
 
 namespace runner {
 namespace fs = std::filesystem;
@@ -76,6 +78,9 @@ const settings::Fields<ControllerSettings>& controller_fields() {
           .the_papers_default(),
       field("train_as", &C::train_as,
             "evaluate the controller trained under this other name instead of training one (VAE-HU: VAE-HA)"),
+      field("persona", &C::persona,
+            "learn from this persona's demonstrations (personas.dir/PERSONA/index.toml, the same situations as "
+            "demos.index's) instead of demos.index's (persona \"paper\")"),
   };
   return f;
 }
@@ -135,6 +140,7 @@ PipelineSettings PipelineSettings::read(const Manifest& m) {
   read_train_settings(m, s.train);
   read_eval_settings(m, s.eval);
   read_analysis_settings(m, s.analysis);
+  read_personas_settings(m, s.personas);
   return s;
 }
 
@@ -196,12 +202,14 @@ DrivenFile drive_demonstration(const json& ref, const fs::path& manifest_dir) {
   return d;
 }
 
-json demonstration_refs(const Manifest& m, const ScenesSettings& scenes, const std::vector<std::string>& wanted,
-                        const std::string& key) {
+namespace {
+
+// The demonstration files of the named scenarios of an index (none named:
+// every scenario); index_key names the manifest key that gave the index,
+// use_key the one that named the scenarios, for errors.
+json index_refs(const Manifest& m, const ScenesSettings& scenes, const fs::path& index, const std::string& index_key,
+                const std::vector<std::string>& wanted, const std::string& use_key) {
   json refs = json::array();
-  const std::string index_key = settings::key_of("demos", demos_fields(), &DemosSettings::index);
-  if (m.get<std::string>(index_key).empty()) return refs;
-  const fs::path index = m.path(index_key);
   std::vector<demos::Scenario> scenarios;
   try {
     scenarios = demos::load_index(index.string());
@@ -210,8 +218,8 @@ json demonstration_refs(const Manifest& m, const ScenesSettings& scenes, const s
   }
   for (const std::string& w : wanted) {
     if (std::none_of(scenarios.begin(), scenarios.end(), [&](const auto& s) { return s.name == w; })) {
-      const auto& v = m.values().at(key);
-      throw ManifestError({v.file + ":" + std::to_string(v.line) + ": " + key + ": no scenario named '" + w +
+      const auto& v = m.values().at(use_key);
+      throw ManifestError({v.file + ":" + std::to_string(v.line) + ": " + use_key + ": no scenario named '" + w +
                            "' in " + index.string()});
     }
   }
@@ -226,6 +234,27 @@ json demonstration_refs(const Manifest& m, const ScenesSettings& scenes, const s
     }
   }
   return refs;
+}
+
+}  // namespace
+
+json demonstration_refs(const Manifest& m, const ScenesSettings& scenes, const std::vector<std::string>& wanted,
+                        const std::string& key) {
+  const std::string index_key = settings::key_of("demos", demos_fields(), &DemosSettings::index);
+  if (m.get<std::string>(index_key).empty()) return json::array();
+  return index_refs(m, scenes, m.path(index_key), index_key, wanted, key);
+}
+
+json persona_refs(const Manifest& m, const PipelineSettings& s, const std::string& persona, const std::string& key) {
+  const std::string use_key = settings::key_of("demos", demos_fields(), &DemosSettings::use);
+  if (persona == kPaperPersona) return demonstration_refs(m, s.scenes, s.demos.use, use_key);
+  const fs::path index = m.path(settings::key_of("personas", personas_fields(), &PersonasSettings::dir)) / persona / "index.toml";
+  if (!fs::is_regular_file(index)) {
+    const auto& v = m.values().at(key);
+    throw ManifestError({v.file + ":" + std::to_string(v.line) + ": " + key + ": no persona '" + persona + "' (" +
+                         index.string() + " is missing)"});
+  }
+  return index_refs(m, s.scenes, index, key, s.demos.use, use_key);
 }
 
 Planner::Planner(const Manifest& manifest, Graph& graph, const ControllerFocus* focus_on)
@@ -290,6 +319,8 @@ json Planner::nav_params(const std::string& name, const std::string& trained, ui
             {"max_steps", s.train.max_steps},
             {"reward", training_reward()}};
   p.update(state_params(trained));
+  // Only for another persona than the paper's, so that the other keys stay as they were.
+  if (persona_of(trained) != kPaperPersona) p["persona"] = persona_of(trained);
   return p;
 }
 
@@ -304,7 +335,33 @@ std::string Planner::demos_job(const std::string& controller) const {
   if (c.memory_lag_steps > 0) name += "/memory_lag_" + std::to_string(c.memory_lag_steps);
   if (c.time_left) name += "/time_left";
   if (c.obstacle_memory_steps > 0) name += "/obstacle_memory_" + std::to_string(c.obstacle_memory_steps);
+  if (persona_of(controller) != kPaperPersona) name += "/persona_" + persona_of(controller);
   return name;
+}
+
+std::string Planner::persona_of(const std::string& controller) const {
+  const std::string& persona = this->controller(controller).persona;
+  return persona.empty() ? kPaperPersona : persona;
+}
+
+const json& Planner::demo_files_of(const std::string& controller) const {
+  return persona_files.at(persona_of(controller));
+}
+
+json claims_file_ref(const Planner& p, const std::string& key) {
+  const fs::path file = p.m.path(key);
+  if (!fs::is_regular_file(file)) {
+    const std::string problem = "no claims file " + file.string();
+    // Left at its default, the key has no line of the manifest to point at.
+    if (!p.m.is_set(key)) throw ManifestError({p.m.file().string() + ": " + key + ": " + problem});
+    throw p.error_at(key, problem);
+  }
+  try {
+    claims::load_claims(file.string());
+  } catch (const claims::ClaimsError& e) {
+    throw ManifestError(e.errors());
+  }
+  return {{"file", fs::relative(file, p.m.dir()).lexically_normal().string()}, {"sha256", sha256_file(file)}};
 }
 
 ManifestError Planner::error_at(const std::string& key, const std::string& problem) const {
@@ -313,6 +370,84 @@ ManifestError Planner::error_at(const std::string& key, const std::string& probl
 }
 
 namespace {
+
+// Where a persona's demonstration differs from the paper's of the same name
+// in what the person and the room do (start, goal, human), or "": a persona
+// changes what the robot does only (its path, speed and start delay, which
+// the evaluation episodes do not take), so that every column of the matrix
+// is measured on the same episodes.
+std::string situation_difference(const demos::Demonstration& persona, const demos::Demonstration& paper) {
+  auto same = [](world2d::Vec2 a, world2d::Vec2 b) { return a.x == b.x && a.y == b.y; };
+  if (persona.scene != paper.scene) return "scene";
+  if (!same(persona.path.points().front(), paper.path.points().front())) return "start (robot.path's first point)";
+  if (!same(persona.path.points().back(), paper.path.points().back())) return "goal (robot.path's last point)";
+  if (persona.static_human.has_value() != paper.static_human.has_value()) return "kind of human";
+  if (persona.static_human && !same(*persona.static_human, *paper.static_human)) return "human.position";
+  if (persona.human) {
+    const auto &a = persona.human->points(), &b = paper.human->points();
+    const bool equal = a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const auto& x, const auto& y) {
+                         return x.t_s == y.t_s && x.x == y.x && x.y == y.y;
+                       });
+    if (!equal) return "human.trajectory";
+  }
+  return "";
+}
+
+// The obstacles a persona's index names per scenario, centred in its scene;
+// two personas naming different ones for a scenario are an error.
+void add_obstacles(Planner& p, const std::string& persona, const std::string& key) {
+  if (persona == kPaperPersona) return;
+  const fs::path index = p.m.path(settings::key_of("personas", personas_fields(), &PersonasSettings::dir)) / persona / "index.toml";
+  for (const demos::Scenario& sc : demos::load_index(index.string())) {
+    if (sc.obstacle.empty()) continue;
+    if (!p.s.demos.use.empty() && std::find(p.s.demos.use.begin(), p.s.demos.use.end(), sc.name) == p.s.demos.use.end()) continue;
+    json& named = p.scenario_obstacles[sc.name];
+    if (!named.is_null() && named.at("name") != sc.obstacle) {
+      throw p.error_at(key, "persona '" + persona + "' names obstacle '" + sc.obstacle + "' for scenario " + sc.name +
+                                ", another persona '" + named.at("name").get<std::string>() + "'");
+    }
+    const world2d::Scene scene = world2d::load_scene((p.m.dir() / scene_file(p.s.scenes, sc.scene)).string());
+    const world2d::Vec2 c = personas::furniture_centre(scene, sc.obstacle);
+    named = {{"name", sc.obstacle}, {"centre", {c.x, c.y}}};
+  }
+}
+
+// Each persona named by a controller or by personas.compare, its files
+// checked against the paper's situations before anything runs.
+void add_personas(Planner& p) {
+  std::vector<std::pair<std::string, std::string>> named;  // persona, the key naming it
+  for (const std::string& c : p.controllers) {
+    named.push_back({p.persona_of(c), settings::key_of("controllers." + c, controller_fields(), &ControllerSettings::persona)});
+  }
+  for (const std::string& c : p.s.personas.compare) {
+    named.push_back({c, settings::key_of("personas", personas_fields(), &PersonasSettings::compare)});
+  }
+  std::map<std::pair<std::string, std::string>, fs::path> paper;  // (scenario, file name) -> file
+  for (const json& d : p.demo_files) {
+    const fs::path f = d.at("file").get<std::string>();
+    paper[{d.at("scenario").get<std::string>(), f.filename().string()}] = p.m.dir() / f;
+  }
+  for (const auto& [persona, key] : named) {
+    if (p.persona_files.count(persona)) continue;
+    json refs = persona_refs(p.m, p.s, persona, key);
+    for (const json& d : refs) {
+      const fs::path file = p.m.dir() / d.at("file").get<std::string>();
+      const auto twin = paper.find({d.at("scenario").get<std::string>(), file.filename().string()});
+      if (twin == paper.end()) {
+        throw ManifestError({file.string() + ": persona '" + persona + "' has no paper demonstration of this name in "
+                             "scenario " + d.at("scenario").get<std::string>() + " (demos.index)"});
+      }
+      const std::string differs = situation_difference(demos::load_demonstration(file.string()),
+                                                       demos::load_demonstration(twin->second.string()));
+      if (!differs.empty()) {
+        throw ManifestError({file.string() + ": persona '" + persona + "': its " + differs + " differs from " +
+                             twin->second.string() + "'s; a persona may change the robot's path only"});
+      }
+    }
+    p.persona_files[persona] = std::move(refs);
+    add_obstacles(p, persona, key);
+  }
+}
 
 void plan_stages(Planner& p) {
   const Manifest& m = p.m;
@@ -333,7 +468,9 @@ void plan_stages(Planner& p) {
                            "', which scenes.use does not list"});
     }
   }
-  // The stages over every camera (demos, train, eval, analysis).
+  p.persona_files[kPaperPersona] = p.demo_files;
+  add_personas(p);
+  // The stages over every camera (demos, train, eval, analysis, personas).
   for (const PipelineStage& stage : pipeline_stages()) {
     if (stage.plan) stage.plan(p);
   }

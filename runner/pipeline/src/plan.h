@@ -42,6 +42,11 @@ struct Planner {
   std::vector<double> fovs;
   nlohmann::json scene_refs;  // every scene of scenes.use, as scene_ref gives it
   nlohmann::json demo_files;  // the demonstrations of demos.use (demonstration_refs)
+  // Every persona a controller learns from or the matrix compares, with its
+  // files of demos.use (persona_refs); "paper" is demo_files.
+  std::map<std::string, nlohmann::json> persona_files;
+  // The scenarios whose persona indexes name an obstacle: {scenario: {name, centre: [x, y]}}.
+  nlohmann::json scenario_obstacles = nlohmann::json::object();
   std::map<double, std::vector<std::string>> sim_jobs;  // per field of view
   std::map<double, std::string> datactl_jobs, vae_jobs, predictor_jobs;
   // With a focus, `controllers` holds the focused one and the one it is
@@ -63,8 +68,11 @@ struct Planner {
   nlohmann::json nav_params(const std::string& name, const std::string& trained, uint64_t job_seed) const;
   // The reward terms (paper Sec. III-D) as training episodes see them.
   nlohmann::json training_reward() const;
-  // The demonstration buffer's name for a controller's state space.
+  // The demonstration buffer's name for a controller's state space and persona.
   std::string demos_job(const std::string& controller) const;
+  // The persona a controller learns from ("paper" unless it names one), and its files.
+  std::string persona_of(const std::string& controller) const;
+  const nlohmann::json& demo_files_of(const std::string& controller) const;
   // A ManifestError at the place where `key` was set.
   ManifestError error_at(const std::string& key, const std::string& problem) const;
 };
@@ -97,6 +105,16 @@ nlohmann::json scene_ref(const Manifest& manifest, const ScenesSettings& scenes,
 nlohmann::json demonstration_refs(const Manifest& manifest, const ScenesSettings& scenes,
                                   const std::vector<std::string>& scenarios,
                                   const std::string& key);
+
+// The files of a persona as demonstration_refs gives them: "paper" is
+// demos.index, another personas.dir/PERSONA/index.toml, with demos.use's
+// scenarios; `key` is the manifest key that named the persona, for errors.
+nlohmann::json persona_refs(const Manifest& manifest, const PipelineSettings& settings, const std::string& persona,
+                            const std::string& key);
+
+// The claims file a manifest key names, as a job parameter {file, sha256},
+// checked when the run is planned: a malformed file fails before any job runs.
+nlohmann::json claims_file_ref(const Planner& planner, const std::string& key);
 
 // The file a job parameter names as {file, sha256} (relative to
 // manifest_dir), after checking that it did not change since planning.

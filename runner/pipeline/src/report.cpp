@@ -68,6 +68,12 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
   for (const char* f : {"rates.json", "frechet.json", "social.json", "trajectories.json", "claims.json", "aggregates.json"}) {
     fs::copy_file(store.dir(*analysis) / f, input / f);
   }
+  // The persona cross-evaluation, where the manifest has one.
+  if (const Job* personas = graph.find("personas")) {
+    for (const char* f : {"persona_matrix.json", "persona_claims.json"}) {
+      if (fs::exists(store.dir(*personas) / f)) fs::copy_file(store.dir(*personas) / f, input / f);
+    }
+  }
   // Compute time per stage from the artifacts (reused ones keep the time they took when made).
   std::map<std::string, std::pair<int, double>> stages;
   std::vector<std::string> order;

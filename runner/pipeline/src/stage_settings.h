@@ -43,6 +43,7 @@ struct ControllerSettings {  // controllers.NAME.*
   bool time_left = false;
   int obstacle_memory_steps = 0;
   std::string train_as;
+  std::string persona;  // learns from personas.dir/PERSONA/index.toml; empty: demos.index (persona "paper")
 };
 
 struct RewardSettings {  // reward.*: collision and timeout are both sets' (paper Sec. III-D)
@@ -127,6 +128,17 @@ struct AnalysisSettings {  // analysis.*
   std::string claims = "claims/paper.toml";
 };
 
+// The cross-evaluation of issue 33: controllers trained on different
+// persons' demonstrations, each measured against every person's.
+struct PersonasSettings {  // personas.*
+  std::string dir = "demonstrations/personas";
+  std::vector<std::string> compare;      // the matrix's columns; empty: no cross-evaluation
+  std::vector<std::string> controllers;  // its rows
+  std::string claims;                    // decided on the matrix; empty: none
+};
+// The persona every controller learns from when it names none: demos.index.
+inline constexpr const char* kPaperPersona = "paper";
+
 // Every section, read once from a validated manifest.
 struct PipelineSettings {
   RunSettings run;
@@ -141,6 +153,7 @@ struct PipelineSettings {
   TrainSettings train;
   EvalSettings eval;
   AnalysisSettings analysis;
+  PersonasSettings personas;
   static PipelineSettings read(const Manifest& manifest);
 };
 
@@ -163,6 +176,8 @@ void read_eval_settings(const Manifest& m, EvalSettings& s);
 void eval_keys(Schema& schema);
 void read_analysis_settings(const Manifest& m, AnalysisSettings& s);
 void analysis_keys(Schema& schema);
+void read_personas_settings(const Manifest& m, PersonasSettings& s);
+void personas_keys(Schema& schema);
 void tune_keys(Schema& schema);  // tune.cpp
 
 // The key tables other files name keys from (settings::key_of).
@@ -170,5 +185,6 @@ const settings::Fields<ControllerSettings>& controller_fields();  // under "cont
 const settings::Fields<RewardSettings>& reward_fields();          // under "reward"
 const settings::Fields<DemosSettings>& demos_fields();            // under "demos"
 const settings::Fields<TrainSettings>& train_fields();            // under "train"
+const settings::Fields<PersonasSettings>& personas_fields();      // under "personas"
 
 }  // namespace runner

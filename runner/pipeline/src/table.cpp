@@ -16,6 +16,7 @@ void run_demos_stage(StageContext& ctx);
 void run_train_stage(StageContext& ctx);
 void run_eval_stage(StageContext& ctx);
 void run_analysis_stage(StageContext& ctx);
+void run_personas_stage(StageContext& ctx);
 void run_tune_synthetic_stage(StageContext& ctx);  // in tune.cpp, planned by tune itself
 void plan_datactl(Planner& p, double fov_deg);
 void plan_sim(Planner& p, double fov_deg);
@@ -25,6 +26,7 @@ void plan_demos(Planner& p);
 void plan_train(Planner& p);
 void plan_eval(Planner& p);
 void plan_analysis(Planner& p);
+void plan_personas(Planner& p);
 
 const std::vector<PipelineStage>& pipeline_stages() {
   static const std::vector<PipelineStage> stages = {
@@ -49,6 +51,11 @@ const std::vector<PipelineStage>& pipeline_stages() {
         "decided across seeds and the aggregate table",
         &run_analysis_stage},
        &analysis_keys, nullptr, &plan_analysis},
+      {{"personas", 1,
+        "the persona cross-evaluation: every row controller's scenario episodes against every column persona's "
+        "demonstrations (passing side, closest approach, f(t*), F), with intervals across seeds and its claims file",
+        &run_personas_stage},
+       &personas_keys, nullptr, &plan_personas},
       {{"tune_synthetic", 1,
         "test objective of runner tune (tune.synthetic): a known function of the tuned keys, written as the analysis "
         "stage's rates.json and frechet.json",

@@ -20,6 +20,7 @@
 #include "metrics/frechet.h"
 #include "metrics/social.h"
 #include "plan.h"
+#include "scoring.h"
 #include "engine/stage.h"
 #include "job_names.h"
 
@@ -38,33 +39,6 @@ struct Episode {
   size_t run = 0;    // its eval job's claims::EvaluatedRun
   json data;         // one entry of an eval job's episodes.json
 };
-
-metrics::EpisodeRecord to_metrics(const json& e) {
-  metrics::EpisodeRecord r;
-  const auto& robot = e.at("robot");
-  const auto& yaw = e.at("robot_yaw");
-  for (size_t i = 0; i < robot.size(); ++i) {
-    r.robot.push_back({double(i) * world2d::kControlDt_s, robot[i][0].get<double>(), robot[i][1].get<double>(),
-                       yaw[i].get<double>()});
-  }
-  const auto& human = e.at("human");
-  // The human is listed at every step it was present; it is present at all
-  // steps or at none (modes 1-3, 5 or mode 4). The final pose repeats the last.
-  if (human.size() + 1 == robot.size()) {
-    for (const auto& h : human) r.human.push_back({true, h[0].get<double>(), h[1].get<double>()});
-    r.human.push_back(r.human.back());
-  }
-  r.outcome = metrics::outcome_from_string(e.at("outcome").get<std::string>());
-  const std::string with = e.at("collided_with").get<std::string>();
-  if (r.outcome == metrics::Outcome::collision) {
-    r.collided_with = with == "human" ? metrics::CollisionWith::human
-                      : with == "furniture" ? metrics::CollisionWith::furniture
-                                            : metrics::CollisionWith::wall;
-  }
-  r.goal_x_m = e.at("goal")[0].get<double>();
-  r.goal_y_m = e.at("goal")[1].get<double>();
-  return r;
-}
 
 json ci(const metrics::Rate& r) { return json::array({r.lo95, r.hi95}); }
 
@@ -214,7 +188,9 @@ Evaluations read_evaluations(const StageContext& ctx) {
     const json& p = meta.at("params");
     const std::string config = p.value("evaluated_as", p.at("controller").get<std::string>());
     const int seed = job_names::eval_seed_index(name);
-    in.runs.push_back({config, std::to_string(seed), p.contains("ablation"), {}});
+    // A controller of another persona is a variant, as an ablation is: the
+    // paper's claims about "every other configuration" leave it out.
+    in.runs.push_back({config, std::to_string(seed), p.contains("ablation") || p.contains("persona"), {}});
     for (const json& e : json::parse(read_file(dir / "episodes.json"))) {
       in.episodes.push_back({config, seed, in.runs.size() - 1, e});
     }
@@ -228,28 +204,24 @@ Evaluations read_evaluations(const StageContext& ctx) {
 json frechet_row(const Episode& episode, const Evaluations& in, int index, claims::EvaluatedEpisode& evaluated) {
   const json& e = episode.data;
   const std::string scenario = e.at("scenario").get<std::string>();
-  metrics::Curve a, b;
-  for (const auto& pt : e.at("robot")) a.push_back({pt[0].get<double>(), pt[1].get<double>()});
+  metrics::Curve drawn;
   for (const auto& v : in.scenarios.at(scenario).drawn_by_file.at(e.at("demonstration").get<std::string>())) {
-    b.push_back({v.x, v.y});
+    drawn.push_back({v.x, v.y});
   }
-  const metrics::DeviationResult dev = metrics::deviation_aware_frechet(a, b);
-  const double full = metrics::frechet_distance(a, b), discrete = metrics::discrete_frechet_distance(a, b);
-  // f(t*) <= F <= F_discrete hold exactly; min() only absorbs the last-bit
-  // differences of three separate bisections, which the report checks.
-  evaluated.t_star = dev.t_star;
-  evaluated.f_t_star_m = std::min(dev.f_star_m, full);
-  evaluated.frechet_m = std::min(full, discrete);
-  evaluated.discrete_frechet_m = discrete;
+  const DemonstrationScore score = score_against(robot_curve(e), drawn);
+  evaluated.t_star = score.deviation.t_star;
+  evaluated.f_t_star_m = score.f_t_star_m;
+  evaluated.frechet_m = score.frechet_m;
+  evaluated.discrete_frechet_m = score.discrete_frechet_m;
   return {{"scenario", scenario},
           {"config", episode.config},
           {"seed", episode.seed},
           {"episode", index},
-          {"t_star", dev.t_star},
-          {"f_t_star_m", *evaluated.f_t_star_m},
-          {"frechet_m", *evaluated.frechet_m},
-          {"discrete_frechet_m", discrete},
-          {"direction", metrics::to_string(dev.direction)}};
+          {"t_star", score.deviation.t_star},
+          {"f_t_star_m", score.f_t_star_m},
+          {"frechet_m", score.frechet_m},
+          {"discrete_frechet_m", score.discrete_frechet_m},
+          {"direction", metrics::to_string(score.deviation.direction)}};
 }
 
 // Rates per (config, training seed, human mode, scene, scenario); social
@@ -271,7 +243,7 @@ Scores score_episodes(Evaluations& in, Progress& progress) {
     // or walking): the paper's "demo behaviour", mode 5, in Fig. 6.
     const int mode = scenario.empty() ? e.at("human_mode").get<int>() : 5;
     const std::string scene = e.at("scene").get<std::string>();
-    const metrics::EpisodeRecord record = to_metrics(e);
+    const metrics::EpisodeRecord record = summary_record(e);
     out.by_seed[{episode.config, episode.seed, mode, scene, scenario}].push_back(record);
     out.groups[{episode.config, mode, scene, scenario}].push_back(record);
     claims::EvaluatedEpisode& evaluated = in.runs[episode.run].episodes.emplace_back();
@@ -377,25 +349,6 @@ const settings::Fields<AnalysisSettings>& analysis_fields() {
   return f;
 }
 
-// The claims file of analysis.claims as a job parameter {file, sha256},
-// checked when the run is planned: a malformed file fails before any job runs.
-json claims_ref(const Planner& p) {
-  const std::string key = settings::key_of("analysis", analysis_fields(), &AnalysisSettings::claims);
-  const fs::path file = p.m.path(key);
-  if (!fs::is_regular_file(file)) {
-    const std::string problem = "no claims file " + file.string();
-    // Left at its default, the key has no line of the manifest to point at.
-    if (!p.m.is_set(key)) throw ManifestError({p.m.file().string() + ": " + key + ": " + problem});
-    throw p.error_at(key, problem);
-  }
-  try {
-    claims::load_claims(file.string());
-  } catch (const claims::ClaimsError& e) {
-    throw ManifestError(e.errors());
-  }
-  return {{"file", fs::relative(file, p.m.dir()).lexically_normal().string()}, {"sha256", sha256_file(file)}};
-}
-
 }  // namespace
 
 void analysis_keys(Schema& schema) { settings::append_keys(schema, "analysis", analysis_fields()); }
@@ -435,14 +388,14 @@ void plan_analysis(Planner& p) {
   }
   if (p.focus) {
     // The claims file is checked first, as the run's analysis checks it.
-    plan_seed_analyses(p, evals.empty() ? json() : json{{"frechet", "continuous"}, {"claims", claims_ref(p)}});
+    plan_seed_analyses(p, evals.empty() ? json() : json{{"frechet", "continuous"}, {"claims", claims_file_ref(p, settings::key_of("analysis", analysis_fields(), &AnalysisSettings::claims))}});
     return;
   }
   if (evals.empty()) return;
   Job job;
   job.stage = "analysis";
   job.name = "analysis";
-  job.params = {{"frechet", "continuous"}, {"claims", claims_ref(p)}};
+  job.params = {{"frechet", "continuous"}, {"claims", claims_file_ref(p, settings::key_of("analysis", analysis_fields(), &AnalysisSettings::claims))}};
   job.inputs = evals;
   p.g.add(std::move(job));
 }

@@ -162,7 +162,7 @@ void plan_demos(Planner& p) {
     Job job;
     job.stage = "demos";
     job.name = p.demos_job(controller);
-    job.params = {{"files", p.demo_files},
+    job.params = {{"files", p.demo_files_of(controller)},
                   {"camera_hfov_deg", p.own_fov(controller)},
                   {"max_steps", p.s.train.max_steps},
                   {"reward", reward_params(p.s.reward.demonstration)}};

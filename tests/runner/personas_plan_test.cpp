@@ -1,0 +1,155 @@
+// Planning the persona cross-evaluation (issue 33) on the ci manifest: a
+// persona's controller learns from its own files, the paper's jobs keep their
+// keys (so personas.toml reuses paper.toml's run), the personas job reads the
+// rows' scenario evaluations, and a persona that changes a situation, or
+// names no folder, is refused before anything runs, naming the file or key.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "engine/graph.h"
+#include "pipeline/pipeline.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kExperiments = fs::path(PERNAV_SOURCE_DIR) / "experiments";
+
+class PersonasPlan : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("pernav_personas_plan_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // ci.toml with the shipped folders named absolutely, plus `extra`.
+  fs::path manifest(const std::string& extra, const fs::path& personas_dir = kExperiments / "demonstrations/personas") {
+    const fs::path f = dir_ / "m.toml";
+    std::ofstream(f) << "include = [\"" << (kExperiments / "ci.toml").string() << "\"]\n"
+                     << "[scenes]\ndir = \"" << (kExperiments / "scenes").string() << "\"\n"
+                     << "[demos]\nindex = \"" << (kExperiments / "demonstrations/index.toml").string() << "\"\n"
+                     << "[analysis]\nclaims = \"" << (kExperiments / "claims/paper.toml").string() << "\"\n"
+                     << "[personas]\ndir = \"" << personas_dir.string() << "\"\n"
+                     << "claims = \"" << (kExperiments / "claims/personas.toml").string() << "\"\n"
+                     << extra;
+    return f;
+  }
+
+  // Copies of the shipped personas, opposite_side's room_entrance_1.toml with `from` replaced by `to`.
+  fs::path edited_persona(const std::string& from, const std::string& to) {
+    const fs::path root = dir_ / "personas";
+    fs::create_directories(root);
+    for (const char* persona : {"opposite_side", "wide_berth"}) {
+      fs::copy(kExperiments / "demonstrations/personas" / persona, root / persona, fs::copy_options::recursive);
+      // Inherited files are named relative to the persona's folder: point them at the shipped paper files again.
+      const fs::path index = root / persona / "index.toml";
+      std::string text = read(index);
+      const std::string abs = (kExperiments / "demonstrations").string() + "/";
+      for (size_t at = text.find("../../"); at != std::string::npos; at = text.find("../../", at + abs.size())) {
+        text.replace(at, 6, abs);
+      }
+      std::ofstream(index) << text;
+    }
+    const fs::path file = root / "opposite_side/room_entrance_1.toml";
+    std::string demo = read(file);
+    const size_t at = demo.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) demo.replace(at, from.size(), to);
+    std::ofstream(file) << demo;
+    return root;
+  }
+
+  static std::string read(const fs::path& p) {
+    std::ifstream in(p);
+    return {std::istreambuf_iterator<char>(in), {}};
+  }
+
+  std::string plan_error(const fs::path& m) {
+    try {
+      runner::plan(runner::load_manifest(m));
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "expected a planning error for " << m;
+    return "";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(PersonasPlan, APersonasControllerLearnsFromItsOwnFilesAndThePapersJobsKeepTheirKeys) {
+  // ci.toml as shipped, and without its persona controllers and matrix (the paper's run), side by side.
+  std::string text = read(kExperiments / "ci.toml");
+  for (const char* d : {"scenes", "demonstrations", "claims"}) fs::create_symlink(kExperiments / d, dir_ / d);
+  std::ofstream(dir_ / "with.toml") << text;
+  const fs::path plain = dir_ / "plain.toml";
+  std::ofstream(plain) << text.substr(0, text.find("[controllers.VAE-HA-opposite_side]"));
+  const runner::Graph with = runner::plan(runner::load_manifest(dir_ / "with.toml"));
+  const runner::Graph without = runner::plan(runner::load_manifest(plain));
+  size_t compared = 0;
+  for (const runner::Job& j : without.jobs()) {
+    if (j.stage == "analysis") continue;  // it reads every evaluation, the persona rows' too
+    const runner::Job* other = with.find(j.name);
+    ASSERT_NE(other, nullptr) << j.name;
+    EXPECT_EQ(other->key, j.key) << j.name;
+    ++compared;
+  }
+  EXPECT_GT(compared, 30u);
+
+  const runner::Job& demos = with.at("demos/with_goal_distance/persona_opposite_side");
+  ASSERT_FALSE(demos.params.at("files").empty());
+  size_t own = 0;
+  for (const json& f : demos.params.at("files")) {
+    own += f.at("file").get<std::string>().find("personas/opposite_side/") != std::string::npos;
+  }
+  EXPECT_EQ(own, 3u);  // room_entrance's three: ci's scenarios flip nowhere else
+  const runner::Job& train = with.at("train/VAE-HA-opposite_side/seed0");
+  EXPECT_NE(std::find(train.inputs.begin(), train.inputs.end(), demos.name), train.inputs.end());
+  EXPECT_EQ(train.params.at("persona"), "opposite_side");
+  EXPECT_FALSE(with.at("train/VAE-HA/seed0").params.contains("persona"));
+
+  const runner::Job& matrix = with.at("personas");
+  EXPECT_EQ(matrix.inputs, (std::vector<std::string>{"eval/VAE-HA/seed0/scenarios", "eval/VAE-HA-opposite_side/seed0/scenarios",
+                                                     "eval/VAE-HA-wide_berth/seed0/scenarios", "eval/VAE-ND/seed0/scenarios"}));
+  ASSERT_EQ(matrix.params.at("columns").size(), 3u);
+  EXPECT_EQ(matrix.params.at("columns")[0].at("files"), with.at("eval/VAE-HA/seed0/scenarios").params.at("scenario_demos"));
+}
+
+TEST_F(PersonasPlan, ADifferentStartDelayIsTheRobotsChoice) {
+  const fs::path personas = edited_persona("cruise_speed_mps = 0.5\n", "cruise_speed_mps = 0.5\nstart_delay_s = 0.3\n");
+  EXPECT_NO_THROW(runner::plan(runner::load_manifest(manifest("", personas))));
+}
+
+TEST_F(PersonasPlan, APersonaThatMovesTheHumanIsRefusedNamingTheFile) {
+  const fs::path personas = edited_persona("[2.5, 5.0, 3.25]", "[2.5, 5.1, 3.25]");
+  const std::string e = plan_error(manifest("", personas));
+  EXPECT_NE(e.find("opposite_side/room_entrance_1.toml: persona 'opposite_side': its human.trajectory differs"),
+            std::string::npos)
+      << e;
+}
+
+TEST_F(PersonasPlan, APersonaThatMovesTheGoalIsRefused) {
+  const fs::path personas = edited_persona("[3.8, 2.4]]", "[3.8, 2.5]]");
+  const std::string e = plan_error(manifest("", personas));
+  EXPECT_NE(e.find("its goal (robot.path's last point) differs"), std::string::npos) << e;
+}
+
+TEST_F(PersonasPlan, AnUnknownPersonaNamesTheKeyAndLine) {
+  const std::string e = plan_error(manifest("[controllers.VAE-HA-nobody]\npersona = \"nobody\"\n"));
+  EXPECT_NE(e.find("controllers.VAE-HA-nobody.persona: no persona 'nobody'"), std::string::npos) << e;
+  EXPECT_NE(e.find("m.toml:"), std::string::npos) << e;
+}
+
+TEST_F(PersonasPlan, ARowWithoutScenarioEvaluationIsRefused) {
+  const std::string e = plan_error(manifest("[eval]\nepisodes_per_demo = 0\n"));
+  EXPECT_NE(e.find("personas.controllers: VAE-HA has no scenario evaluation"), std::string::npos) << e;
+}
+
+}  // namespace
