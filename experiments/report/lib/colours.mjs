@@ -41,3 +41,28 @@ export function configColourMap(configs) {
   }
   return map;
 }
+
+// One colour per persona (its demonstrations, dashed, in the persona overlay): apart from the
+// configurations' palette and from the trajectories' robot blue and human red; "paper" gets the
+// demonstration orange of the other trajectory plots.
+const PERSONA_PALETTE = ['#ff8c1a', '#00a087', '#c51b8a', '#6a3d9a', '#8c510a', '#7f7f00'];
+
+export function personaColourMap(personas) {
+  const map = new Map();
+  const used = new Set();
+  let extra = 5;
+  const ordered = [...new Set(personas)];
+  if (ordered.includes('paper')) {
+    map.set('paper', PERSONA_PALETTE[0]);
+    used.add(PERSONA_PALETTE[0]);
+  }
+  let k = ordered.includes('paper') ? 1 : 0;
+  for (const p of ordered) {
+    if (map.has(p)) continue;
+    let colour = PERSONA_PALETTE[k++];
+    while (colour === undefined || used.has(colour)) colour = generated(extra++);
+    map.set(p, colour);
+    used.add(colour);
+  }
+  return map;
+}

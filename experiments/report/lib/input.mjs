@@ -1,7 +1,7 @@
 // Reads and checks the analysis stage's JSON files (schema: ../README.md).
 // Every check runs before anything is written, so a bad input never leaves a
 // partial report behind; every error names the file and the field.
-import { readFileSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 
 export class InputError extends Error {
@@ -403,8 +403,9 @@ function checkTest(c, t, p) {
 }
 
 // claims.json: the claims module's results_json (experiments/claims/src/output.cpp).
-function checkClaims(doc) {
-  const c = checker('claims.json');
+// persona_claims.json has the same format (the personas stage's claims).
+function checkClaims(doc, file = 'claims.json') {
+  const c = checker(file);
   // The old format (a list of {claim, paper, ours, holds}: one seed's point estimates) is no longer read.
   if (Array.isArray(doc)) c.err('', 'a list (the old claims format); expected the claims module\'s results {statistics, claims}');
   const [stats, sp] = c.field(doc, 'statistics', '');
@@ -500,6 +501,105 @@ function checkSeeds(file, rows) {
   });
 }
 
+export const PERSONA_METRICS = ['side_agreement', 'clearance_error_m', 'min_human_distance_m', 'f_t_star_m', 't_star', 'frechet_m', 'success'];
+const SHARE_METRICS = ['side_agreement', 't_star', 'success'];
+const SIDES = ['left', 'right', 'not_passed'];
+
+// persona_matrix.json: the personas stage's cross-evaluation (runner/pipeline/src/stages/personas.cpp).
+function checkPersonaMatrix(doc) {
+  const c = checker('persona_matrix.json');
+  c.object(doc, '');
+  const names = (key) => {
+    const [v, p] = c.field(doc, key, '');
+    const seen = new Set();
+    c.array(v, p, 1).forEach((n, k) => {
+      c.string(n, `${p}[${k}]`);
+      if (seen.has(n)) c.err(`${p}[${k}]`, `${JSON.stringify(n)} listed twice`);
+      seen.add(n);
+    });
+    return seen;
+  };
+  const rows = names('rows'), columns = names('columns'), scenarios = names('scenarios');
+  const known = (set, what) => (v, p) => {
+    c.string(v, p);
+    if (!set.has(v)) c.err(p, `${JSON.stringify(v)} is not one of the ${what} (${[...set].join(', ')})`);
+    return v;
+  };
+  const [obstacles, op] = c.field(doc, 'obstacles', '');
+  c.object(obstacles, op);
+  for (const sc of Object.keys(obstacles).sort()) {
+    const p = `${op}.${sc}`;
+    known(scenarios, 'scenarios')(sc, p);
+    c.string(...c.field(obstacles[sc], 'name', p));
+    c.point(...c.field(obstacles[sc], 'centre', p));
+  }
+  const [stats, sp] = c.field(doc, 'statistics', '');
+  c.number(...c.field(stats, 'resamples', sp), { min: 1, integer: true });
+  const confidence = c.number(...c.field(stats, 'confidence', sp), { min: 0, max: 1 });
+  if (confidence === 0 || confidence === 1) c.err(`${sp}.confidence`, 'expected a value strictly between 0 and 1');
+  c.number(...c.field(stats, 'seed', sp), { integer: true });
+  const [cells, cp] = c.field(doc, 'cells', '');
+  const seen = new Set();
+  c.array(cells, cp, 1).forEach((r, k) => {
+    const p = `${cp}[${k}]`;
+    const row = known(rows, 'rows')(...c.field(r, 'row', p));
+    const column = known(columns, 'columns')(...c.field(r, 'column', p));
+    const scenario = c.nullable(...c.field(r, 'scenario', p), known(scenarios, 'scenarios'));
+    const metric = c.oneOf(...c.field(r, 'metric', p), PERSONA_METRICS);
+    const unit = c.oneOf(...c.field(r, 'unit', p), ['seed', 'episode']);
+    const seeds = c.number(...c.field(r, 'seeds', p), { min: 1, integer: true });
+    c.number(...c.field(r, 'episodes', p), { min: 1, integer: true });
+    if ((unit === 'seed') !== (seeds >= 2)) c.err(`${p}.unit`, `unit "${unit}" with ${seeds} seeds (episodes are the unit below two seeds)`);
+    const share = SHARE_METRICS.includes(metric);
+    // Shares lie in [0, 1], distances are >= 0.
+    checkInterval(c, ...c.field(r, 'mean', p), { nullable: true, min: 0, max: share ? 1 : Infinity });
+    const key = JSON.stringify([row, column, scenario, metric]);
+    if (seen.has(key)) c.err(p, `second cell for row ${row}, column ${column}, scenario ${scenario}, metric ${metric}`);
+    seen.add(key);
+  });
+  const side = (v, p) => c.oneOf(v, p, SIDES);
+  const [refs, rp] = c.field(doc, 'references', '');
+  c.array(refs, rp, 1).forEach((r, k) => {
+    const p = `${rp}[${k}]`;
+    known(columns, 'columns')(...c.field(r, 'persona', p));
+    known(scenarios, 'scenarios')(...c.field(r, 'scenario', p));
+    c.string(...c.field(r, 'file', p));
+    side(...c.field(r, 'side', p));
+    c.nullable(...c.field(r, 'obstacle_side', p), side);
+    c.number(...c.field(r, 'closest_m', p), { min: 0 });
+    c.polyline(...c.field(r, 'drawn', p), 2);
+  });
+  const [episodes, ep] = c.field(doc, 'episodes', '');
+  c.array(episodes, ep).forEach((e, k) => {
+    const p = `${ep}[${k}]`;
+    known(rows, 'rows')(...c.field(e, 'row', p));
+    // The training seed, as the runner writes it (a string) or a number.
+    const [seed, seedP] = c.field(e, 'seed', p);
+    if (typeof seed === 'string') { if (!/^\d+$/.test(seed)) c.err(seedP, `expected a training seed index, got ${JSON.stringify(seed)}`); } else c.number(seed, seedP, { min: 0, integer: true });
+    known(scenarios, 'scenarios')(...c.field(e, 'scenario', p));
+    c.string(...c.field(e, 'file', p));
+    c.oneOf(...c.field(e, 'outcome', p), ['success', 'collision', 'timeout']);
+    side(...c.field(e, 'side', p));
+    c.nullable(...c.field(e, 'obstacle_side', p), side);
+    c.number(...c.field(e, 'closest_m', p), { min: 0 });
+  });
+  return doc;
+}
+
+// The persona cross-evaluation: both files or neither.
+function loadPersonas(dir) {
+  const has = ['persona_matrix.json', 'persona_claims.json'].map((f) => existsSync(join(dir, f)));
+  if (!has[0] && !has[1]) return null;
+  if (has[0] !== has[1]) {
+    const [present, missing] = has[0] ? ['persona_matrix.json', 'persona_claims.json'] : ['persona_claims.json', 'persona_matrix.json'];
+    throw new InputError(missing, '', `file is missing in ${dir}, but ${present} is there (the personas stage writes both)`);
+  }
+  return {
+    matrix: checkPersonaMatrix(readJson(dir, 'persona_matrix.json')),
+    claims: checkClaims(readJson(dir, 'persona_claims.json'), 'persona_claims.json'),
+  };
+}
+
 // Loads every input; throws InputError on the first problem found.
 export function loadAnalysis(dir) {
   const run = checkRun(readJson(dir, 'run.json'));
@@ -517,5 +617,7 @@ export function loadAnalysis(dir) {
     trajectories: checkTrajectories(readJson(dir, 'trajectories.json')),
     aggregates: checkAggregates(readJson(dir, 'aggregates.json')),
     learningCurves: checkLearningCurves(readJson(dir, 'learning_curves.json')),
+    // null without a cross-evaluation (persona_matrix.json and persona_claims.json absent).
+    personas: loadPersonas(dir),
   };
 }

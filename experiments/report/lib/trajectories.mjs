@@ -166,15 +166,9 @@ function furnitureNames(scene, P) {
   return out.join('');
 }
 
-// One cell of the grid: the floor plan with the demonstration and every episode,
-// drawn at pxPerM pixels per metre (the caller gives every cell the same).
-export function trajectoryCell(entry, { id, pxPerM, padM = PAD_M, bounds: b }) {
-  const P = projector(b, pxPerM, padM);
-  const scene = entry.scene;
+// The floor plan: rooms and their names, furniture, walls (furniture names go on top, last).
+function sceneMarks(scene, P) {
   const out = [];
-  out.push(`<svg xmlns="http://www.w3.org/2000/svg" id="${escapeXml(id)}" class="traj" role="img" width="${f2(P.widthPx)}" height="${f2(P.heightPx)}" viewBox="0 0 ${f2(P.widthPx)} ${f2(P.heightPx)}" data-extent-m="${f2(P.wM)} ${f2(P.hM)}" data-px-per-m="${P.s.toFixed(4)}" data-config="${escapeXml(entry.config)}" data-scenario="${escapeXml(entry.scenario)}" font-family="DejaVu Sans, Liberation Sans, Arial, sans-serif">`);
-  out.push(`<title>${escapeXml(`${entry.title}: ${entry.config}, ${entry.episodes.length} episodes`)}</title>`);
-  out.push(`<rect width="100%" height="100%" fill="white"/>`);
   for (const room of scene.rooms) {
     out.push(`<path class="room" d="${pathOf(room.polygon, P, true)}" fill="${COLOURS.room}" stroke="none"/>`);
   }
@@ -196,6 +190,19 @@ export function trajectoryCell(entry, { id, pxPerM, padM = PAD_M, bounds: b }) {
       out.push(`<path class="wall" d="${pathOf(w.polygon, P, true)}" fill="${COLOURS.wall}" stroke="${COLOURS.wall}" stroke-width="0.6"/>`);
     }
   }
+  return out.join('');
+}
+
+// One cell of the grid: the floor plan with the demonstration and every episode,
+// drawn at pxPerM pixels per metre (the caller gives every cell the same).
+export function trajectoryCell(entry, { id, pxPerM, padM = PAD_M, bounds: b }) {
+  const P = projector(b, pxPerM, padM);
+  const scene = entry.scene;
+  const out = [];
+  out.push(`<svg xmlns="http://www.w3.org/2000/svg" id="${escapeXml(id)}" class="traj" role="img" width="${f2(P.widthPx)}" height="${f2(P.heightPx)}" viewBox="0 0 ${f2(P.widthPx)} ${f2(P.heightPx)}" data-extent-m="${f2(P.wM)} ${f2(P.hM)}" data-px-per-m="${P.s.toFixed(4)}" data-config="${escapeXml(entry.config)}" data-scenario="${escapeXml(entry.scenario)}" font-family="DejaVu Sans, Liberation Sans, Arial, sans-serif">`);
+  out.push(`<title>${escapeXml(`${entry.title}: ${entry.config}, ${entry.episodes.length} episodes`)}</title>`);
+  out.push(`<rect width="100%" height="100%" fill="white"/>`);
+  out.push(sceneMarks(scene, P));
   out.push(`<path class="demonstration" d="${pathOf(entry.demonstration, P)}" fill="none" stroke="${COLOURS.demo}" stroke-width="3.2" stroke-linecap="round" stroke-linejoin="round" opacity="0.95"/>`);
   // Episode humans that replay the demonstration's human (or a prefix of it, when
   // the episode ended early) are not drawn twice.
@@ -218,13 +225,7 @@ export function trajectoryCell(entry, { id, pxPerM, padM = PAD_M, bounds: b }) {
         out.push(`<circle class="in-view" cx="${f2(P.x(run[0][0]))}" cy="${f2(P.y(run[0][1]))}" r="1.4" fill="${COLOURS.inView}" fill-opacity="0.8"/>`);
       }
     }
-    const [ex, ey] = e.robot[e.robot.length - 1];
-    if (e.outcome === 'collision') {
-      const cx = P.x(ex), cy = P.y(ey), r = 3.2;
-      out.push(`<path class="end-collision" d="M${f2(cx - r)},${f2(cy - r)}L${f2(cx + r)},${f2(cy + r)}M${f2(cx - r)},${f2(cy + r)}L${f2(cx + r)},${f2(cy - r)}" stroke="#111" stroke-width="1.4"/>`);
-    } else if (e.outcome === 'timeout') {
-      out.push(`<circle class="end-timeout" cx="${f2(P.x(ex))}" cy="${f2(P.y(ey))}" r="3" fill="white" stroke="#111" stroke-width="1.2"/>`);
-    }
+    out.push(endMarks(e, P));
   }
   // Furniture names above the trajectories so they stay readable.
   out.push(furnitureNames(scene, P));
@@ -241,17 +242,78 @@ export function trajectoryCell(entry, { id, pxPerM, padM = PAD_M, bounds: b }) {
       out.push(`<polygon class="goal" points="${star(P.x(e.goal[0]), P.y(e.goal[1]), 7)}" fill="${COLOURS.goal}" stroke="white" stroke-width="0.8"/>`);
     }
   }
-  // A one-metre scale bar instead of axes.
+  out.push(scaleBar(P));
+  out.push('</svg>');
+  return out.join('');
+}
+
+// A one-metre scale bar instead of axes.
+function scaleBar(P) {
   const sx = 6, sy = P.heightPx - 6;
-  out.push(`<g class="scale-bar"><path d="M${f2(sx)},${f2(sy)}H${f2(sx + P.s)}" stroke="#111" stroke-width="2"/><text x="${f2(sx + P.s / 2)}" y="${f2(sy - 4)}" text-anchor="middle" font-size="8" fill="#111">1 m</text></g>`);
+  return `<g class="scale-bar"><path d="M${f2(sx)},${f2(sy)}H${f2(sx + P.s)}" stroke="#111" stroke-width="2"/><text x="${f2(sx + P.s / 2)}" y="${f2(sy - 4)}" text-anchor="middle" font-size="8" fill="#111">1 m</text></g>`;
+}
+
+function endMarks(e, P) {
+  const [ex, ey] = e.robot[e.robot.length - 1];
+  if (e.outcome === 'collision') {
+    const cx = P.x(ex), cy = P.y(ey), r = 3.2;
+    return `<path class="end-collision" d="M${f2(cx - r)},${f2(cy - r)}L${f2(cx + r)},${f2(cy + r)}M${f2(cx - r)},${f2(cy + r)}L${f2(cx + r)},${f2(cy - r)}" stroke="#111" stroke-width="1.4"/>`;
+  }
+  if (e.outcome === 'timeout') {
+    return `<circle class="end-timeout" cx="${f2(P.x(ex))}" cy="${f2(P.y(ey))}" r="3" fill="white" stroke="#111" stroke-width="1.2"/>`;
+  }
+  return '';
+}
+
+// The persona overlay of one scenario: the floor plan, the scenario's human, every persona's
+// demonstrations (dashed, a colour per persona) and every row controller's robot paths (a colour
+// per row), at pxPerM pixels per metre (the caller gives every cell the same).
+// scene: trajectories.json's scene; humanDemo: its human_demo; references: [{persona, colour, drawn}];
+// rows: [{config, colour, episodes}] (trajectories.json's episodes).
+export function personaCell({ scenario, title, scene, humanDemo, references, rows }, { id, pxPerM, padM = PAD_M, bounds: b }) {
+  const P = projector(b, pxPerM, padM);
+  const out = [];
+  const episodes = rows.reduce((a, r) => a + r.episodes.length, 0);
+  out.push(`<svg xmlns="http://www.w3.org/2000/svg" id="${escapeXml(id)}" class="traj persona-traj" role="img" width="${f2(P.widthPx)}" height="${f2(P.heightPx)}" viewBox="0 0 ${f2(P.widthPx)} ${f2(P.heightPx)}" data-extent-m="${f2(P.wM)} ${f2(P.hM)}" data-px-per-m="${P.s.toFixed(4)}" data-scenario="${escapeXml(scenario)}" font-family="DejaVu Sans, Liberation Sans, Arial, sans-serif">`);
+  out.push(`<title>${escapeXml(`${title}: ${references.length} demonstrations, ${rows.length} controllers, ${episodes} episodes`)}</title>`);
+  out.push(`<rect width="100%" height="100%" fill="white"/>`);
+  out.push(sceneMarks(scene, P));
+  out.push(humanMarks(humanDemo, P, { strong: true }));
+  for (const r of rows) {
+    for (const e of r.episodes) {
+      if (e.robot.length >= 2) {
+        out.push(`<path class="robot" data-config="${escapeXml(r.config)}" d="${pathOf(e.robot, P)}" fill="none" stroke="${r.colour}" stroke-width="1.4" stroke-opacity="0.85" stroke-linejoin="round"/>`);
+      }
+      out.push(endMarks(e, P));
+    }
+  }
+  // The demonstrations above the robots: they are what the robots are measured against.
+  for (const ref of references) {
+    out.push(`<path class="persona-demo" data-persona="${escapeXml(ref.persona)}" d="${pathOf(ref.drawn, P)}" fill="none" stroke="${ref.colour}" stroke-width="2.4" stroke-dasharray="6 3" stroke-linecap="round" stroke-linejoin="round" opacity="0.95"/>`);
+  }
+  out.push(furnitureNames(scene, P));
+  const starts = new Set(), goals = new Set();
+  for (const e of rows.flatMap((r) => r.episodes)) {
+    const sk = `${f2(P.x(e.start[0]))},${f2(P.y(e.start[1]))}`;
+    if (!starts.has(sk)) {
+      starts.add(sk);
+      out.push(`<circle class="start" cx="${f2(P.x(e.start[0]))}" cy="${f2(P.y(e.start[1]))}" r="3.2" fill="${COLOURS.start}"/>`);
+    }
+    const gk = `${f2(P.x(e.goal[0]))},${f2(P.y(e.goal[1]))}`;
+    if (!goals.has(gk)) {
+      goals.add(gk);
+      out.push(`<polygon class="goal" points="${star(P.x(e.goal[0]), P.y(e.goal[1]), 7)}" fill="${COLOURS.goal}" stroke="white" stroke-width="0.8"/>`);
+    }
+  }
+  out.push(scaleBar(P));
   out.push('</svg>');
   return out.join('');
 }
 
 // The extent shared by every cell of one scenario row, so cells compare directly.
-export function rowBounds(entries) {
+export function rowBounds(entries, more = []) {
   // Cells of a row may show different scenes (the ablations remove furniture): take them all.
-  const extra = [];
+  const extra = [...more];
   for (const e of entries) {
     extra.push(...e.scene.walls.map(wallPoints), ...e.scene.rooms.map((r) => r.polygon), ...e.scene.furniture.map((f) => f.polygon));
     extra.push(e.demonstration, e.human_demo);
