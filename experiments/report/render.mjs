@@ -12,7 +12,8 @@ import {
   aggregateRows, claimRows, frechetSeeds, learningSummary, frechetSummary, rateSeeds, orderConfigs, orderOf, PAPER_CONFIGS, rateRowsFlat, rateSummary, SOCIAL_METRICS, socialRowsFlat, socialSummary, toCsv,
 } from './lib/tables.mjs';
 import { extentM, legendSvg, rowBounds, trajectoryCell } from './lib/trajectories.mjs';
-import { configColourMap } from './lib/colours.mjs';
+import { configColourMap, personaColourMap } from './lib/colours.mjs';
+import { EPISODE_COLUMNS, episodeRows, heatmapSvg, MATRIX_COLUMNS, matrixRows, personaOverlays, REFERENCE_COLUMNS, referenceRows } from './lib/personas.mjs';
 import { page } from './lib/page.mjs';
 
 // Columns of the tables, for those that came out empty: a CSV always names its columns.
@@ -28,6 +29,9 @@ const EMPTY_COLUMNS = {
   aggregates: ['metric', 'population', 'config', 'unit', 'seeds', 'episodes', 'mean', 'mean_ci_lo', 'mean_ci_hi',
     'iqm', 'iqm_ci_lo', 'iqm_ci_hi', 't_star', 't_star_ci_lo', 't_star_ci_hi'],
   learning_curves: ['config', 'seed', 'step', 'split', 'episodes', 'success', 'collision', 'timeout', 'mean_speed_mps', 'mean_return'],
+  persona_matrix: MATRIX_COLUMNS,
+  persona_references: REFERENCE_COLUMNS,
+  persona_episodes: EPISODE_COLUMNS,
   learning_summary: ['config', 'split', 'validation', 'seeds', 'step', 'episodes', 'success_mean', 'success_min', 'success_max',
     'collision_mean', 'timeout_mean', 'mean_speed_mps'],
 };
@@ -98,7 +102,8 @@ export async function renderReport(analysisDir, outDir) {
 
   // One colour per configuration over every file, so each figure shows it alike.
   const colours = configColourMap(orderConfigs([a.rates, a.frechet, a.social, a.trajectories.scenarios, a.aggregates.rows, a.learningCurves]
-    .flatMap((rows) => rows.map((r) => r.config))));
+    .flatMap((rows) => rows.map((r) => r.config)).concat(a.personas ? a.personas.matrix.rows : [])));
+  const personaColours = personaColourMap(a.personas ? a.personas.matrix.columns : []);
   const rates = rateSummary(a.rates);
   const rateConfigs = orderConfigs(a.rates.map((r) => r.config));
   const fScenarios = orderOf(a.frechet.map((r) => r.scenario));
@@ -120,6 +125,12 @@ export async function renderReport(analysisDir, outDir) {
       .map((r) => Object.fromEntries(EMPTY_COLUMNS.learning_curves.map((c) => [c, r[c]])))),
     learning_summary: learningSummary(a.learningCurves),
   };
+  if (a.personas) {
+    tables.persona_matrix = matrixRows(a.personas.matrix);
+    tables.persona_references = referenceRows(a.personas.matrix);
+    tables.persona_episodes = episodeRows(a.personas.matrix);
+    tables.persona_claims = claimRows(a.personas.claims);
+  }
   const distribution = (field, title, domain) => distributionChart(a.frechet, {
     field, title, domain, scenarios: fScenarios, configs: fConfigs, colours, seeds: frechetSeeds(a.frechet, field),
   });
@@ -129,6 +140,14 @@ export async function renderReport(analysisDir, outDir) {
     aggregateRows: tables.aggregates,
     aggregateStats: a.aggregates.statistics,
     colours,
+    personaColours,
+    personas: a.personas ? {
+      matrix: a.personas.matrix,
+      claims: a.personas.claims,
+      sideSvg: heatmapSvg(a.personas.matrix, 'side_agreement', colours),
+      fSvg: heatmapSvg(a.personas.matrix, 'f_t_star_m', colours),
+      overlays: personaOverlays(a.personas.matrix, a.trajectories, colours, personaColours),
+    } : null,
     grid: trajectoryGrid(a.trajectories),
     legend: legendSvg(),
     ratesSvg: await ratesChart(rates, rateConfigs, colours, rateSeeds(a.rates)),
@@ -167,7 +186,7 @@ export async function renderReport(analysisDir, outDir) {
       continue;
     }
     const empty = EMPTY_COLUMNS[name];
-    writeAtomic(join(tablesDir, `${name}.csv`), toCsv(t, t.length ? Object.keys(t[0]) : empty));
+    writeAtomic(join(tablesDir, `${name}.csv`), toCsv(t, t.length ? Object.keys(t[0]) : (empty ?? EMPTY_COLUMNS.claims)));
     writeAtomic(join(tablesDir, `${name}.json`), JSON.stringify(t, null, 1) + '\n');
   }
   writeAtomic(join(outDir, 'index.html'), html);
@@ -178,7 +197,7 @@ async function main(argv) {
   if (argv.length !== 2 || argv.includes('--help') || argv.includes('-h')) {
     process.stderr.write('usage: node experiments/report/render.mjs ANALYSIS_DIR OUT_DIR\n'
       + '  reads run.json, rates.json, frechet.json, social.json, trajectories.json, claims.json, aggregates.json,\n'
-      + '  learning_curves.json from ANALYSIS_DIR;\n'
+      + '  learning_curves.json (and, with a persona cross-evaluation, persona_matrix.json, persona_claims.json) from ANALYSIS_DIR;\n'
       + '  writes OUT_DIR/index.html and OUT_DIR/tables/*.csv, *.json\n');
     return 2;
   }

@@ -3,6 +3,7 @@
 // offline and cannot reach the network.
 import { learningPlateaus, PLATEAU_GAIN } from './tables.mjs';
 import { escapeXml as esc } from './trajectories.mjs';
+import { cellOf, personaOfRow } from './personas.mjs';
 
 const pct = (v) => (v === null || v === undefined ? '–' : `${(100 * v).toFixed(1)} %`);
 const num = (v, d = 3) => (v === null || v === undefined ? '–' : v.toFixed(d));
@@ -83,6 +84,17 @@ table.aggregates tr.sub th { background: #eef1f4; font-weight: normal; font-size
 table.aggregates td.behind { color: #555; }
 table.aggregates td.tstar { background: #f6f8fb; }
 p.note { font-size: 13px; color: #444; max-width: 1100px; }
+h3 { font-size: 15px; margin: 18px 0 4px; }
+div.persona-tables { display: flex; flex-wrap: wrap; gap: 8px 18px; align-items: flex-start; }
+table.personas td.diag { outline: 3px solid #e07b00; outline-offset: -3px; }
+table.personas tr.demo td { background: #f6f8fb; }
+svg.persona-key { vertical-align: middle; margin-right: 4px; }
+.persona, .row-key { white-space: nowrap; margin-right: 10px; }
+div.persona-heatmaps { display: flex; flex-wrap: wrap; gap: 0 18px; align-items: flex-start; }
+div.persona-cells { display: flex; flex-wrap: wrap; gap: 10px; }
+div.persona-cell { width: min-content; }
+div.persona-cell-head { font-size: 13px; margin: 2px 0; }
+div.persona-cell.missing { color: #888; font-size: 12px; }
 `;
 
 function links(base, label = 'table') {
@@ -146,7 +158,8 @@ function testCells(t) {
     + `<td>${poi}</td><td class="t n">${t.seeds} training runs, ${t.episodes} episodes<br>${unit}</td>`;
 }
 
-function claimsSection(doc) {
+// The verdicts of a claims module's results (claims.json, persona_claims.json): counts, one row per test, notes.
+function claimsBody(doc, tableId, csv) {
   const { claims, statistics: st } = doc;
   const count = (v) => claims.filter((c) => c.verdict === v).length;
   const rows = claims.map((c) => {
@@ -158,9 +171,8 @@ function claimsSection(doc) {
   const fewSeeds = claims.some((c) => c.tests.some((t) => t.unit === 'seed' && t.fewest_seeds < 10));
   const oneSeed = claims.some((c) => c.tests.some((t) => t.unit === 'episode'));
   const pct0 = `${(100 * st.confidence).toFixed(0)} %`;
-  return `<section id="sec-claims" data-claims-format="results"><h2>Paper vs us</h2>
-<p class="note verdict-counts">${claims.length} claims: ${verdictBadge('supported')} ${count('supported')} ${verdictBadge('contradicted')} ${count('contradicted')} ${verdictBadge('inconclusive')} ${count('inconclusive')} ${verdictBadge('not evaluated')} ${count('not evaluated')}</p>
-<table class="data claims" id="table-claims"><tr><th class="t">claim (ours)</th><th class="t">paper</th><th class="t">verdict</th><th class="t">test</th><th class="t">figure [${pct0} interval], claimed side</th><th>P(improvement)</th><th class="t">behind it</th></tr>
+  return `<p class="note verdict-counts">${claims.length} claims: ${verdictBadge('supported')} ${count('supported')} ${verdictBadge('contradicted')} ${count('contradicted')} ${verdictBadge('inconclusive')} ${count('inconclusive')} ${verdictBadge('not evaluated')} ${count('not evaluated')}</p>
+<table class="data claims" id="${tableId}"><tr><th class="t">claim (ours)</th><th class="t">paper</th><th class="t">verdict</th><th class="t">test</th><th class="t">figure [${pct0} interval], claimed side</th><th>P(improvement)</th><th class="t">behind it</th></tr>
 ${rows}
 </table>
 <p class="note">Supported: the ${pct0} interval of the figure lies on the claimed side of the boundary; contradicted: on the other side; inconclusive: it touches or spans the boundary.
@@ -169,7 +181,12 @@ with one seed the interval is over episodes and says how sure we are of these ne
 ${fewSeeds ? '* Fewer than 10 seeds per configuration: the percentile bootstrap\'s intervals are narrower than their confidence says (measured coverage in experiments/claims/README.md). ' : ''}${oneSeed ? 'One seed: see above. ' : ''}
 P(improvement): the probability that a seed of the deciding configuration beats one of the other side, per stratum (Agarwal et al. 2021).</p>
 <p class="note stats">${esc(st.method)}; ${st.resamples} resamples, seed ${st.seed}; claims file ${esc(st.claims_file)}.</p>
-${links('claims', 'table (one row per test)')}</section>`;
+${links(csv, 'table (one row per test)')}`;
+}
+
+function claimsSection(doc) {
+  return `<section id="sec-claims" data-claims-format="results"><h2>Paper vs us</h2>
+${claimsBody(doc, 'table-claims', 'claims')}</section>`;
 }
 
 // The aggregate table: per metric, configuration and population the mean and the IQM with their intervals; t* beside f(t*).
@@ -344,6 +361,72 @@ ${flat.map((r) => `<tr><td class="t">${configName(r.config, colours)}</td><td cl
 ${links('social', 'all rows')}</section>`;
 }
 
+// Persona cross-evaluation (issue 33): heatmaps, per-scenario tables, the claims, the overlays.
+const SIDE_WORD = { left: 'left', right: 'right', not_passed: 'not passed' };
+function sideCounts(list) {
+  const n = (s) => list.filter((x) => x === s).length;
+  return ['left', 'right', 'not_passed'].filter((s) => n(s) > 0).map((s) => `${SIDE_WORD[s]} ×${n(s)}`).join(', ') || '–';
+}
+const rangeM = (v) => (v.length === 0 ? '–' : `${num(v.reduce((a, x) => a + x, 0) / v.length, 2)} m <span class="ci">(${num(Math.min(...v), 2)}–${num(Math.max(...v), 2)})</span>`);
+
+function personaSection(ps, colours, personaColours) {
+  const { matrix: m, claims, sideSvg, fSvg, overlays } = ps;
+  const pooled = m.cells.filter((c) => c.scenario === null && (c.metric === 'side_agreement' || c.metric === 'f_t_star_m'));
+  const span = (key) => {
+    const v = [...new Set(pooled.map((c) => c[key]))].sort((a, b) => a - b);
+    return v.length === 1 ? String(v[0]) : `${v[0]}–${v[v.length - 1]}`;
+  };
+  const oneSeed = pooled.some((c) => c.unit === 'episode');
+  const st = m.statistics;
+  const pct0 = `${(100 * st.confidence).toFixed(0)} %`;
+  const behind = `${span('seeds')} training seed${span('seeds') === '1' ? '' : 's'} and ${span('episodes')} episodes per cell${oneSeed ? ' (one seed: the interval is over episodes)' : ''}; mean with its ${pct0} stratified-bootstrap interval across training seeds (${st.resamples} resamples, seed ${st.seed})`;
+  const iv = (c, share) => {
+    if (!c || c.mean.point === null) return '–';
+    const f = (v) => (v === null ? '–' : share ? (100 * v).toFixed(1) : v.toFixed(3));
+    return `${f(c.mean.point)}${share ? ' %' : ' m'} <span class="ci">[${f(c.mean.ci[0])}, ${f(c.mean.ci[1])}]</span>`;
+  };
+  const personaName = (p) => `<span class="persona" data-persona="${esc(p)}"><svg class="persona-key" width="22" height="10" viewBox="0 0 22 10"><path d="M1,5H21" stroke="${personaColours.get(p)}" stroke-width="2.4" stroke-dasharray="6 3"/></svg>${esc(p).replace(/([/_-])/g, '$1<wbr>')}</span>`;
+  const rowName = (r) => `${configName(r, colours)}${personaOfRow(r) ? '' : ' <span class="ci">(no persona)</span>'}`;
+  const tables = m.scenarios.map((sc) => {
+    const refs = m.references.filter((r) => r.scenario === sc);
+    const obstacle = m.obstacles[sc];
+    const head = `<tr><th class="t">${esc(sc)}</th>${m.columns.map((p) => `<th class="t">${personaName(p)}</th>`).join('')}<th class="t">own passing (episodes)</th></tr>`;
+    const demo = (p, f) => f(refs.filter((r) => r.persona === p));
+    const refRows = [
+      `<tr class="demo"><td class="t">demonstrated side${obstacle ? ` (obstacle ${esc(obstacle.name)})` : ''}</td>${m.columns.map((p) => `<td class="t">${demo(p, (rs) => sideCounts(rs.map((r) => r.side)) + (obstacle ? `; obstacle ${sideCounts(rs.map((r) => r.obstacle_side))}` : ''))}</td>`).join('')}<td></td></tr>`,
+      `<tr class="demo"><td class="t">demonstrated closest approach, mean (min–max)</td>${m.columns.map((p) => `<td>${demo(p, (rs) => rangeM(rs.map((r) => r.closest_m)))}</td>`).join('')}<td></td></tr>`,
+    ];
+    const body = m.rows.map((row, k) => {
+      const eps = m.episodes.filter((e) => e.row === row && e.scenario === sc);
+      const cells = m.columns.map((p) => {
+        const diag = personaOfRow(row) === p;
+        return `<td class="${diag ? 'diag' : ''}" data-row="${esc(row)}" data-column="${esc(p)}">side ${iv(cellOf(m, row, p, sc, 'side_agreement'), true)}<br>f(t*) ${iv(cellOf(m, row, p, sc, 'f_t_star_m'), false)}</td>`;
+      }).join('');
+      return `<tr${k === 0 ? ' class="sep"' : ''}><td class="t">${rowName(row)}</td>${cells}<td class="t">${sideCounts(eps.map((e) => e.side))}<br><span class="ci">closest ${eps.length ? `${num(eps.reduce((a, e) => a + e.closest_m, 0) / eps.length, 2)} m` : '–'}</span></td></tr>`;
+    }).join('\n');
+    return `<table class="data personas" id="table-personas-${esc(sc.toLowerCase().replace(/[^a-z0-9]+/g, '-'))}" data-scenario="${esc(sc)}">${head}\n${refRows.join('\n')}\n${body}</table>`;
+  }).join('\n');
+  const legend = `<p class="persona-legend">${m.columns.map((p) => personaName(p)).join(' ')} <span class="ci">demonstrations (dashed)</span>&nbsp;&nbsp; ${m.rows.map((r) => `<span class="row-key"><svg class="persona-key" width="22" height="10" viewBox="0 0 22 10"><path d="M1,5H21" stroke="${colours.get(r)}" stroke-width="2"/></svg>${configName(r, colours)}</span>`).join(' ')} <span class="ci">robot paths</span></p>`;
+  const overlayCells = overlays.cells.map((c) => (c.svg
+    ? `<div class="persona-cell"><div class="persona-cell-head"><b>${esc(c.scenario)}</b> <span class="ci">${c.episodes} episodes of ${c.rowsDrawn.length} controllers</span>${c.same.map((g) => `<br><span class="ci same-demos">same demonstrations (drawn over each other): ${g.map(esc).join(' = ')}</span>`).join('')}</div>${c.svg}</div>`
+    : `<div class="persona-cell missing"><b>${esc(c.scenario)}</b>: trajectories.json has no entry of this scenario</div>`)).join('');
+  return `<section id="sec-personas"><h2>Personas: does the robot do what its person showed it?</h2>
+<p class="note">Each row controller's demonstration-scenario episodes are measured against each column persona's demonstration of the same situation (start, goal, human).
+Side agreement: the share of episodes passing the person${Object.keys(m.obstacles).length ? ' (and the scenario\'s obstacle)' : ''} on the same side as that persona's demonstration; f(t*): the deviation-aware Fréchet distance to it.
+A controller that learned from persona P (VAE-HA-P; VAE-HA learned from the paper's demonstrations) should agree best with column P: its cell is framed.</p>
+<div class="persona-heatmaps"><figure id="fig-persona-side">${sideSvg}<figcaption>Side agreement, pooled over the ${m.scenarios.length} scenarios: ${behind}. Framed: the row's own persona. Episodes that never pass the person count as disagreeing.</figcaption></figure>
+<figure id="fig-persona-ftstar">${fSvg}<figcaption>f(t*) in metres (lower is closer), pooled over the ${m.scenarios.length} scenarios: ${behind}. Framed: the row's own persona.</figcaption></figure></div>
+<h3>Per scenario</h3>
+<p class="note">Per scenario: each persona's demonstrated passing side and closest approach to the person (over its demonstrations of the scenario), then each controller's side agreement and f(t*) against each persona (${pct0} intervals), and the sides its own episodes passed on.</p>
+<div class="persona-tables">${tables}</div>
+${links('persona_matrix', 'matrix cells')}${links('persona_references', 'demonstrations')}${links('persona_episodes', 'episodes')}
+<h3>Persona claims</h3>
+<div id="sec-persona-claims">${claimsBody(claims, 'table-persona-claims', 'persona_claims')}</div>
+<h3>Trajectories against the personas</h3>
+<figure id="fig-persona-trajectories">${legend}<div class="persona-cells">${overlayCells}</div><figcaption>Per scenario with demonstrations: each persona's demonstrations (dashed, one colour per persona) over the floor plan, and every row controller's robot paths in that scenario (one colour per controller, as elsewhere on the page; trajectories.json's episodes); the human red, start black, goal a blue star, × a collision, ○ a timeout. Every cell at ${overlays.pxPerM === null ? '–' : overlays.pxPerM.toFixed(1)} pixels per metre (bar: 1 m).</figcaption></figure>
+</section>`;
+}
+
 export function page(parts) {
   const { run } = parts;
   return `<!DOCTYPE html>
@@ -355,9 +438,10 @@ export function page(parts) {
 <body>
 ${header(run)}
 <main>
-<nav><a href="#sec-claims">Paper vs us</a><a href="#sec-aggregates">Aggregates</a><a href="#sec-trajectories">Trajectories</a><a href="#sec-rates">Rates</a><a href="#sec-frechet">Fréchet</a><a href="#sec-social">Social metrics</a><a href="#sec-learning">Learning curves</a><a href="tables/run.json">run.json</a></nav>
+<nav><a href="#sec-claims">Paper vs us</a><a href="#sec-aggregates">Aggregates</a>${parts.personas ? '<a href="#sec-personas">Personas</a>' : ''}<a href="#sec-trajectories">Trajectories</a><a href="#sec-rates">Rates</a><a href="#sec-frechet">Fréchet</a><a href="#sec-social">Social metrics</a><a href="#sec-learning">Learning curves</a><a href="tables/run.json">run.json</a></nav>
 ${claimsSection(parts.claims)}
 ${aggregateSection(parts.aggregateRows, parts.aggregateStats, parts.colours)}
+${parts.personas ? personaSection(parts.personas, parts.colours, parts.personaColours) : ''}
 ${trajectorySection(parts.grid, parts.legend, parts.colours)}
 ${ratesSection(parts.ratesSvg, parts.rateSummary, parts.rateRows, parts.colours)}
 ${frechetSection(parts.tStarSvg, parts.fStarSvg, parts.frechetSummary, run, parts.colours)}
