@@ -10,6 +10,7 @@
 import { mkdirSync, renameSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { aggregates, claimsResults, episodeTable } from './fixture-claims.mjs';
+import { personaFiles } from './fixture-personas.mjs';
 
 const [outDir, seedArg = '1', episodesArg = '8', seedsArg = '3'] = process.argv.slice(2);
 const SEED = Number(seedArg);
@@ -372,9 +373,14 @@ writeJson('run.json', {
 writeJson('rates.json', rateRows);
 writeJson('frechet.json', frechetRows);
 writeJson('social.json', social());
-writeJson('trajectories.json', trajectories());
+const traj = trajectories();
+writeJson('trajectories.json', traj);
+// The persona cross-evaluation (fixture-personas.mjs).
+const personas = personaFiles(traj, TRAINING_SEEDS, EPISODES_SHOWN, stream);
+writeJson('persona_matrix.json', personas.matrix);
+writeJson('persona_claims.json', personas.claims);
 const table = episodeTable(rateRows, frechetRows);
 writeJson('claims.json', claimsResults(table));
 writeJson('aggregates.json', aggregates(table));
 writeJson('learning_curves.json', learningCurves());
-process.stdout.write(`fixture: wrote 8 files (${TRAINING_SEEDS.length} training seeds) to ${outDir}\n`);
+process.stdout.write(`fixture: wrote 10 files (${TRAINING_SEEDS.length} training seeds) to ${outDir}\n`);

@@ -44,7 +44,7 @@ div.grid-scroll + div.grid-scroll { margin-top: 10px; border-top: 1px solid #e2e
 table.grid { border-collapse: collapse; }
 table.grid th { font-size: 13px; font-weight: 600; padding: 2px 4px; }
 table.grid th.col { vertical-align: bottom; text-align: center; }
-figure svg.traj { max-width: none; }
+figure svg.traj, figure svg.persona-traj { max-width: none; }
 .swatch { display: inline-block; width: 10px; height: 10px; margin-right: 5px; border: 1px solid rgba(0, 0, 0, 0.35); vertical-align: baseline; }
 table.grid th.row { text-align: left; vertical-align: middle; width: 150px; font-weight: normal; font-size: 12px; }
 table.grid th.row b { display: block; font-size: 13px; }

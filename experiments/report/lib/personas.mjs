@@ -58,7 +58,8 @@ export function heatmapSvg(matrix, kind, colours) {
   const labelW = 24 + Math.max(...matrix.rows.map((r) => textPx(r, 12)));
   const cellW = Math.max(120, 12 + Math.max(...matrix.columns.map((c) => textPx(c, 12))));
   const cellH = 44, headH = 34, legendH = 40;
-  const width = labelW + cellW * matrix.columns.length + 8;
+  // Wide enough for the colour scale and its words (steps x 16 px, then up to 200 px of text).
+  const width = Math.max(labelW + cellW * matrix.columns.length + 8, labelW + 160 + 10 + 210);
   const height = headH + cellH * matrix.rows.length + legendH;
   const id = `fig-persona-${share ? 'side' : 'ftstar'}`;
   const out = [];

@@ -274,7 +274,7 @@ export function personaCell({ scenario, title, scene, humanDemo, references, row
   const P = projector(b, pxPerM, padM);
   const out = [];
   const episodes = rows.reduce((a, r) => a + r.episodes.length, 0);
-  out.push(`<svg xmlns="http://www.w3.org/2000/svg" id="${escapeXml(id)}" class="traj persona-traj" role="img" width="${f2(P.widthPx)}" height="${f2(P.heightPx)}" viewBox="0 0 ${f2(P.widthPx)} ${f2(P.heightPx)}" data-extent-m="${f2(P.wM)} ${f2(P.hM)}" data-px-per-m="${P.s.toFixed(4)}" data-scenario="${escapeXml(scenario)}" font-family="DejaVu Sans, Liberation Sans, Arial, sans-serif">`);
+  out.push(`<svg xmlns="http://www.w3.org/2000/svg" id="${escapeXml(id)}" class="persona-traj" role="img" width="${f2(P.widthPx)}" height="${f2(P.heightPx)}" viewBox="0 0 ${f2(P.widthPx)} ${f2(P.heightPx)}" data-extent-m="${f2(P.wM)} ${f2(P.hM)}" data-px-per-m="${P.s.toFixed(4)}" data-scenario="${escapeXml(scenario)}" font-family="DejaVu Sans, Liberation Sans, Arial, sans-serif">`);
   out.push(`<title>${escapeXml(`${title}: ${references.length} demonstrations, ${rows.length} controllers, ${episodes} episodes`)}</title>`);
   out.push(`<rect width="100%" height="100%" fill="white"/>`);
   out.push(sceneMarks(scene, P));
