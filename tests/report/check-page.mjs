@@ -27,6 +27,9 @@ const aggregates = input('aggregates.json');
 const social = input('social.json');
 const learning = input('learning_curves.json');
 const seeded = rates.some((r) => r.seed !== undefined);
+// The persona cross-evaluation, when the run has one.
+const personas = existsSync(join(analysisDir, 'persona_matrix.json'))
+  ? { matrix: input('persona_matrix.json'), claims: input('persona_claims.json') } : null;
 // How each verdict of the claims module is drawn: class and text.
 const BADGES = { supported: ['supported', '✔ supported'], contradicted: ['contradicted', '✘ contradicted'],
   inconclusive: ['inconclusive', '? inconclusive'], 'not evaluated': ['not-evaluated', '– not evaluated'] };
@@ -216,6 +219,7 @@ try {
   const fCells = new Set(frechet.map((r) => `${r.scenario}/${r.config}`)).size + new Set(frechet.map((r) => r.config)).size;
   expect(rows['table-frechet'] === fCells + 1, `table-frechet: ${rows['table-frechet']} rows`);
   await checkClaims(page);
+  await checkPersonas(page);
   await checkAggregates(page);
 
   // Fonts: the text of the header, a table and a Vega axis label is drawn with a real font face.
@@ -407,6 +411,78 @@ async function checkAggregates(page) {
     const show = (i) => (i.point === null ? '–' : `${i.point.toFixed(3)} [${i.ci[0].toFixed(3)}, ${i.ci[1].toFixed(3)}]`);
     expect(g.mean === show(r.mean) && g.iqm === show(r.iqm), `aggregate ${key}: mean "${g.mean}", IQM "${g.iqm}", expected "${show(r.mean)}", "${show(r.iqm)}"`);
     if (r.metric === 'f_t_star_m') expect(g.tStar !== null && /\d/.test(g.tStar), `aggregate ${key}: f(t*) without t* beside it`);
+  }
+}
+
+// The persona section: both heatmaps with a cell per (row, column) showing the pooled figure, the row's own
+// persona framed and no other; a table per scenario; the persona claims' verdicts; an overlay per scenario with
+// references, every persona's demonstrations and every row's robot paths, all cells at one scale with equal aspect.
+async function checkPersonas(page) {
+  const got = await page.evaluate(() => ({
+    section: document.getElementById('sec-personas') !== null,
+    maps: Object.fromEntries(['fig-persona-side', 'fig-persona-ftstar'].map((id) => [id, [...document.querySelectorAll(`#${id} g.hm-cell`)].map((g) => ({
+      row: g.dataset.row, column: g.dataset.column, value: g.dataset.value, diagonal: g.dataset.diagonal, framed: g.querySelector('rect.diagonal') !== null,
+      text: g.textContent }))])),
+    tables: [...document.querySelectorAll('#sec-personas table.personas')].map((t) => ({ scenario: t.dataset.scenario, text: t.textContent })),
+    claims: [...document.querySelectorAll('#table-persona-claims tr[data-claim]')].map((tr) => ({ id: tr.dataset.claim,
+      verdicts: [...tr.querySelectorAll('.verdict')].map((v) => `${v.className}|${v.textContent}`) })),
+    overlays: [...document.querySelectorAll('#fig-persona-trajectories svg.persona-traj')].map((svg) => {
+      const box = svg.getBoundingClientRect();
+      return { scenario: svg.dataset.scenario, demos: [...svg.querySelectorAll('path.persona-demo')].map((p) => p.dataset.persona),
+        robots: [...svg.querySelectorAll('path.robot')].map((p) => p.dataset.config), pxPerM: svg.dataset.pxPerM,
+        extent: svg.dataset.extentM, w: box.width, h: box.height };
+    }),
+  }));
+  if (!personas) {
+    expect(!got.section, 'a persona section without persona_matrix.json');
+    return;
+  }
+  const m = personas.matrix;
+  expect(got.section, 'persona section missing');
+  const own = (row) => (row === 'VAE-HA' ? 'paper' : row.startsWith('VAE-HA-') ? row.slice(7) : null);
+  for (const [id, metric] of [['fig-persona-side', 'side_agreement'], ['fig-persona-ftstar', 'f_t_star_m']]) {
+    const cells = got.maps[id];
+    expect(cells.length === m.rows.length * m.columns.length, `${id}: ${cells.length} cells, expected ${m.rows.length} x ${m.columns.length}`);
+    for (const g of cells) {
+      const c = m.cells.find((x) => x.row === g.row && x.column === g.column && x.scenario === null && x.metric === metric);
+      const where = `${id} ${g.row} vs ${g.column}`;
+      if (!c) { fail(`${where}: drawn without a pooled cell`); continue; }
+      expect(Math.abs(Number(g.value) - c.mean.point) < 1e-6, `${where}: value ${g.value}, the file says ${c.mean.point}`);
+      const shown = metric === 'side_agreement' ? `${(100 * c.mean.point).toFixed(1)} %` : `${c.mean.point.toFixed(3)} m`;
+      expect(g.text.includes(shown), `${where}: "${g.text}" does not print ${shown}`);
+      const lo = metric === 'side_agreement' ? (100 * c.mean.ci[0]).toFixed(1) : c.mean.ci[0].toFixed(3);
+      expect(g.text.includes(`[${lo}, `), `${where}: "${g.text}" does not print the interval from ${lo}`);
+      const diagonal = own(g.row) === g.column;
+      expect(g.framed === diagonal && g.diagonal === String(diagonal), `${where}: framed ${g.framed}, but ${diagonal ? 'it is' : 'it is not'} the row's own persona`);
+    }
+  }
+  expect(JSON.stringify(got.tables.map((t) => t.scenario)) === JSON.stringify(m.scenarios), `persona tables for ${got.tables.map((t) => t.scenario)}, expected ${m.scenarios}`);
+  for (const t of got.tables) {
+    for (const r of m.references.filter((x) => x.scenario === t.scenario)) {
+      const word = r.side === 'not_passed' ? 'not passed' : r.side;
+      expect(t.text.includes(`${word} ×`), `persona table ${t.scenario}: demonstrated side ${word} (${r.persona}) not shown`);
+    }
+    for (const row of m.rows) expect(t.text.includes(row), `persona table ${t.scenario}: row ${row} missing`);
+  }
+  const BADGE = { supported: 'verdict supported|✔ supported', contradicted: 'verdict contradicted|✘ contradicted',
+    inconclusive: 'verdict inconclusive|? inconclusive', 'not evaluated': 'verdict not-evaluated|– not evaluated' };
+  const tests = personas.claims.claims.flatMap((c) => c.tests.map((t, k) => ({ c, t, k })));
+  expect(got.claims.length === tests.length, `table-persona-claims: ${got.claims.length} rows, expected ${tests.length}`);
+  tests.forEach(({ c, t, k }, i) => {
+    const want = [...(k === 0 ? [BADGE[c.verdict]] : []), ...(c.tests.length > 1 ? [BADGE[t.verdict]] : [])];
+    expect(JSON.stringify(got.claims[i]?.verdicts) === JSON.stringify(want), `persona claim ${c.id}: drawn ${JSON.stringify(got.claims[i]?.verdicts)}, expected ${JSON.stringify(want)}`);
+  });
+  const withRefs = m.scenarios.filter((sc) => m.references.some((r) => r.scenario === sc));
+  expect(JSON.stringify(got.overlays.map((o) => o.scenario)) === JSON.stringify(withRefs), `persona overlays for ${got.overlays.map((o) => o.scenario)}, expected ${withRefs}`);
+  for (const o of got.overlays) {
+    const refs = m.references.filter((r) => r.scenario === o.scenario).map((r) => r.persona).sort();
+    expect(JSON.stringify([...o.demos].sort()) === JSON.stringify(refs), `persona overlay ${o.scenario}: demonstrations of ${o.demos}, expected ${refs}`);
+    const robots = traj.scenarios.filter((e) => e.scenario === o.scenario && m.rows.includes(e.config))
+      .flatMap((e) => e.episodes.filter((ep) => ep.robot.length >= 2).map(() => e.config)).sort();
+    expect(JSON.stringify([...o.robots].sort()) === JSON.stringify(robots), `persona overlay ${o.scenario}: ${o.robots.length} robot paths, expected ${robots.length}`);
+    expect(o.pxPerM === got.overlays[0].pxPerM, `persona overlay ${o.scenario}: ${o.pxPerM} px/m, the first ${got.overlays[0].pxPerM}`);
+    const [wM, hM] = o.extent.split(' ').map(Number);
+    expect(Math.abs(o.w / wM - o.h / hM) < 0.02 * (o.w / wM), `persona overlay ${o.scenario}: unequal aspect (${(o.w / wM).toFixed(2)} vs ${(o.h / hM).toFixed(2)} px/m)`);
   }
 }
 
