@@ -153,6 +153,31 @@ const cases = [
     name: 'not JSON', cli: true, expect: ['social.json', 'line 3, column', 'not valid JSON'],
     mutate: (d) => save(d, 'social.json', '[\n {"config": "VAE-HA",\n  "episodes": 50,, "x": 1}\n]\n'),
   },
+  // The persona cross-evaluation (persona_matrix.json, persona_claims.json).
+  {
+    name: 'persona cell with an unknown row', cli: true, expect: ['persona_matrix.json', 'cells[4].row', '"VAE-XX" is not one of the rows'],
+    mutate: (d) => { const m = load(d, 'persona_matrix.json'); m.cells[4].row = 'VAE-XX'; save(d, 'persona_matrix.json', m); },
+  },
+  {
+    name: 'persona reference without its closest approach', expect: ['persona_matrix.json', 'references[1].closest_m', 'missing'],
+    mutate: (d) => { const m = load(d, 'persona_matrix.json'); delete m.references[1].closest_m; save(d, 'persona_matrix.json', m); },
+  },
+  {
+    name: 'persona side agreement above 1', expect: ['persona_matrix.json', 'cells[0].mean.point', '[0, 1]'],
+    mutate: (d) => { const m = load(d, 'persona_matrix.json'); m.cells[0].mean.point = 1.2; save(d, 'persona_matrix.json', m); },
+  },
+  {
+    name: 'persona episode on an unknown side', expect: ['persona_matrix.json', 'episodes[2].side', 'expected one of'],
+    mutate: (d) => { const m = load(d, 'persona_matrix.json'); m.episodes[2].side = 'middle'; save(d, 'persona_matrix.json', m); },
+  },
+  {
+    name: 'persona claims with a verdict its interval does not give', expect: ['persona_claims.json', 'claims[0].tests[0].verdict', 'gives'],
+    mutate: (d) => { const c = load(d, 'persona_claims.json'); c.claims[0].tests[0].verdict = 'contradicted'; c.claims[0].verdict = 'contradicted'; c.claims[0].holds = false; save(d, 'persona_claims.json', c); },
+  },
+  {
+    name: 'persona matrix without its claims', cli: true, expect: ['persona_claims.json', 'missing', 'persona_matrix.json is there'],
+    mutate: (d) => rmSync(join(d, 'persona_claims.json')),
+  },
 ];
 
 const failures = [];
