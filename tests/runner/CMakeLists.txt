@@ -70,5 +70,5 @@ set_tests_properties(ci_manifest_index_status_compare PROPERTIES
 
 # Issue 14: hindsight relabelling of training episodes (train.hindsight_goals).
 pernav_add_test(runner_hindsight_tests SOURCES hindsight_test.cpp LIBS pernav::runner_core)
-pernav_add_test(runner_personas_plan_tests SOURCES personas_plan_test.cpp LIBS pernav::runner_core)
-target_compile_definitions(runner_personas_plan_tests PRIVATE PERNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+pernav_add_test(runner_variants_plan_tests SOURCES variants_plan_test.cpp LIBS pernav::runner_core)
+target_compile_definitions(runner_variants_plan_tests PRIVATE PERNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

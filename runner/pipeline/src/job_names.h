@@ -29,6 +29,11 @@ inline std::string scenario_eval(const std::string& controller, int seed_index, 
   return eval(controller, seed_index) + "/scenarios" + (ablation.empty() ? "" : "/" + ablation);
 }
 
+// Its evaluation on random episodes in the held-out scenes of eval.scenes.
+inline std::string heldout_eval(const std::string& controller, int seed_index) {
+  return eval(controller, seed_index) + "/held_out";
+}
+
 // runner tune's analysis of one training seed's evaluations.
 inline std::string seed_analysis(int seed_index) { return "analysis/seed" + std::to_string(seed_index); }
 

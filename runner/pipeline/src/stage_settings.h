@@ -122,6 +122,8 @@ struct EvalSettings {  // eval.*
   int episodes_per_demo = 0;
   std::vector<std::string> ablations;
   std::vector<std::string> ablation_controllers{"VAE-HA"};
+  std::vector<std::string> scenes;  // held out: random-mode evaluation only (issue 37)
+  std::string scenes_dir;           // their folder; empty: scenes.dir
 };
 
 struct AnalysisSettings {  // analysis.*

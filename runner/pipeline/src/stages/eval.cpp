@@ -112,6 +112,59 @@ void plan_scenario_evals(Planner& p, const std::string& name, int i, const std::
 
 }  // namespace
 
+const settings::Fields<EvalSettings>& eval_fields();
+
+namespace {
+
+// The held-out scenes as job parameters, checked: none is a training scene,
+// each has its file.
+json heldout_scene_refs(const Planner& p) {
+  const EvalSettings& e = p.s.eval;
+  const std::string key = settings::key_of("eval", eval_fields(), &EvalSettings::scenes);
+  ScenesSettings heldout = p.s.scenes;
+  if (!e.scenes_dir.empty()) heldout.dir = e.scenes_dir;
+  json refs = json::array();
+  for (const std::string& name : e.scenes) {
+    if (std::find(p.scenes.begin(), p.scenes.end(), name) != p.scenes.end()) {
+      throw p.error_at(key, "'" + name + "' is in scenes.use: a held-out scene is one no other stage reads");
+    }
+    const fs::path file = p.m.dir() / heldout.dir / (name + ".toml");
+    if (!fs::is_regular_file(file)) throw p.error_at(key, "no scene file " + file.lexically_normal().string());
+    refs.push_back(scene_ref(p.m, heldout, name));
+  }
+  return refs;
+}
+
+// Every controller and seed on random episodes in the held-out scenes, with
+// the training's settings otherwise: the same human modes and episode count
+// per scene and mode as eval.episodes.
+void plan_heldout_evals(Planner& p) {
+  if (p.s.eval.episodes == 0) {
+    throw p.error_at(settings::key_of("eval", eval_fields(), &EvalSettings::scenes),
+                     "held-out scenes take eval.episodes per scene and human mode: set eval.episodes > 0");
+  }
+  const json scenes = heldout_scene_refs(p);
+  for (const std::string& name : p.controllers) {
+    const std::string trained = p.trained_as(name);
+    for (int i = 0; i < p.s.train.seeds; ++i) {
+      Job job;
+      job.stage = "eval";
+      job.name = job_names::heldout_eval(name, i);
+      job.params = p.nav_params(name, trained, uint64_t(p.seed));
+      job.params["scenes"] = scenes;
+      job.params["held_out"] = true;
+      job.params["evaluated_as"] = name + "/held_out";
+      job.params["human_modes"] = p.s.eval.human_modes;
+      job.params["episodes"] = p.s.eval.episodes;
+      job.inputs = p.state_inputs(trained);
+      job.inputs.push_back(job_names::train(trained, i));
+      p.g.add(std::move(job));
+    }
+  }
+}
+
+}  // namespace
+
 const settings::Fields<EvalSettings>& eval_fields() {
   using settings::field;
   using E = EvalSettings;
@@ -127,6 +180,10 @@ const settings::Fields<EvalSettings>& eval_fields() {
           .one_of({"opposite_human", "no_human", "no_furniture", "no_human_no_furniture"}),
       field("ablation_controllers", &E::ablation_controllers,
             "controllers whose scenario evaluation is repeated for each of eval.ablations"),
+      field("scenes", &E::scenes,
+            "held-out scenes (names in eval.scenes_dir): random-mode evaluation episodes there, as configuration "
+            "NAME/held_out, in scenes no other stage reads (not in scenes.use)"),
+      field("scenes_dir", &E::scenes_dir, "folder of eval.scenes, relative to the manifest (empty: scenes.dir)").path(),
   };
   return f;
 }
@@ -159,6 +216,7 @@ void plan_eval(Planner& p) {
       }
     }
   }
+  if (!e.scenes.empty() && !p.focus) plan_heldout_evals(p);
   for (const std::string& name : e.ablations.empty() ? std::vector<std::string>{} : e.ablation_controllers) {
     if (!p.s.controllers.count(name)) {
       throw p.error_at(settings::key_of("eval", eval_fields(), &EvalSettings::ablation_controllers),

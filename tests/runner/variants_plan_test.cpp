@@ -1,8 +1,10 @@
-// Planning the persona cross-evaluation (issue 33) on the ci manifest: a
-// persona's controller learns from its own files, the paper's jobs keep their
-// keys (so personas.toml reuses paper.toml's run), the personas job reads the
-// rows' scenario evaluations, and a persona that changes a situation, or
-// names no folder, is refused before anything runs, naming the file or key.
+// Planning variants of the ci manifest. The persona cross-evaluation (issue
+// 33): a persona's controller learns from its own files, the paper's jobs
+// keep their keys (so personas.toml reuses paper.toml's run), the personas
+// job reads the rows' scenario evaluations, and a persona that changes a
+// situation, or names no folder, is refused before anything runs, naming the
+// file or key. Held-out scenes (issue 37): only the held-out evaluations read
+// them; every other job keeps its key.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -36,6 +38,7 @@ class PersonasPlan : public ::testing::Test {
                      << "[scenes]\ndir = \"" << (kExperiments / "scenes").string() << "\"\n"
                      << "[demos]\nindex = \"" << (kExperiments / "demonstrations/index.toml").string() << "\"\n"
                      << "[analysis]\nclaims = \"" << (kExperiments / "claims/paper.toml").string() << "\"\n"
+                     << "[eval]\nscenes_dir = \"" << (kExperiments / "heldout-scenes").string() << "\"\n"
                      << "[personas]\ndir = \"" << personas_dir.string() << "\"\n"
                      << "claims = \"" << (kExperiments / "claims/personas.toml").string() << "\"\n"
                      << extra;
@@ -71,9 +74,9 @@ class PersonasPlan : public ::testing::Test {
     return {std::istreambuf_iterator<char>(in), {}};
   }
 
-  std::string plan_error(const fs::path& m) {
+  std::string plan_error(const fs::path& m, const std::vector<std::string>& overrides = {}) {
     try {
-      runner::plan(runner::load_manifest(m));
+      runner::plan(runner::load_manifest(m, overrides));
     } catch (const std::exception& e) {
       return e.what();
     }
@@ -87,7 +90,7 @@ class PersonasPlan : public ::testing::Test {
 TEST_F(PersonasPlan, APersonasControllerLearnsFromItsOwnFilesAndThePapersJobsKeepTheirKeys) {
   // ci.toml as shipped, and without its persona controllers and matrix (the paper's run), side by side.
   std::string text = read(kExperiments / "ci.toml");
-  for (const char* d : {"scenes", "demonstrations", "claims"}) fs::create_symlink(kExperiments / d, dir_ / d);
+  for (const char* d : {"scenes", "heldout-scenes", "demonstrations", "claims"}) fs::create_symlink(kExperiments / d, dir_ / d);
   std::ofstream(dir_ / "with.toml") << text;
   const fs::path plain = dir_ / "plain.toml";
   std::ofstream(plain) << text.substr(0, text.find("[controllers.VAE-HA-opposite_side]"));
@@ -122,6 +125,56 @@ TEST_F(PersonasPlan, APersonasControllerLearnsFromItsOwnFilesAndThePapersJobsKee
   EXPECT_EQ(matrix.params.at("columns")[0].at("files"), with.at("eval/VAE-HA/seed0/scenarios").params.at("scenario_demos"));
 }
 
+// ci.toml's plan with `overrides` (--set), in dir with the shipped folders linked.
+runner::Graph plan_with(const fs::path& dir, const std::vector<std::string>& overrides) {
+  for (const char* d : {"scenes", "heldout-scenes", "demonstrations", "claims"}) {
+    if (!fs::exists(dir / d)) fs::create_symlink(kExperiments / d, dir / d);
+  }
+  if (!fs::exists(dir / "ci.toml")) fs::copy_file(kExperiments / "ci.toml", dir / "ci.toml");
+  return runner::plan(runner::load_manifest(dir / "ci.toml", overrides));
+}
+
+TEST_F(PersonasPlan, HeldOutScenesReachTheirEvaluationsOnly) {
+  // Two of the training folder's scenes that ci.toml does not use, against none held out.
+  const runner::Graph plain = plan_with(dir_, {"eval.scenes=[]"});
+  const runner::Graph held = plan_with(dir_, {"eval.scenes_dir=\"" + (kExperiments / "scenes").string() + "\"", "eval.scenes=[\"kitchen\", \"bedroom\"]"});
+  size_t heldout = 0, others = 0;
+  for (const runner::Job& j : held.jobs()) {
+    const std::string params = j.params.dump();
+    const bool mentions = params.find("kitchen.toml") != std::string::npos || params.find("bedroom.toml") != std::string::npos;
+    if (j.name.size() > 9 && j.name.substr(j.name.size() - 9) == "/held_out") {
+      ++heldout;
+      EXPECT_EQ(j.params.at("scenes").size(), 2u) << j.name;
+      EXPECT_EQ(j.params.at("scenes")[0].at("name"), "kitchen") << j.name;
+      EXPECT_EQ(j.params.at("evaluated_as").get<std::string>().find("/held_out") != std::string::npos, true) << j.name;
+      continue;
+    }
+    EXPECT_FALSE(mentions) << j.name << " reads a held-out scene";
+    if (j.stage == "analysis" || j.stage == "personas") continue;  // they read the held-out evaluations' results
+    const runner::Job* before = plain.find(j.name);
+    ASSERT_NE(before, nullptr) << j.name;
+    EXPECT_EQ(before->key, j.key) << j.name;
+    ++others;
+  }
+  EXPECT_EQ(heldout, 8u);  // every controller of ci.toml (the paper's six and the two personas'), one seed
+  EXPECT_GT(others, 30u);
+}
+
+TEST_F(PersonasPlan, AHeldOutSceneThatTheRunTrainsInIsRefused) {
+  try {
+    plan_with(dir_, {"eval.scenes_dir=\"" + (kExperiments / "scenes").string() + "\"", "eval.scenes=[\"office\"]"});
+    ADD_FAILURE() << "office is in ci's scenes.use";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("eval.scenes: 'office' is in scenes.use"), std::string::npos) << e.what();
+  }
+  try {
+    plan_with(dir_, {"eval.scenes=[\"no_such_room\"]"});
+    ADD_FAILURE() << "no_such_room has no file";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("eval.scenes: no scene file"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(PersonasPlan, ADifferentStartDelayIsTheRobotsChoice) {
   const fs::path personas = edited_persona("cruise_speed_mps = 0.5\n", "cruise_speed_mps = 0.5\nstart_delay_s = 0.3\n");
   EXPECT_NO_THROW(runner::plan(runner::load_manifest(manifest("", personas))));
@@ -148,7 +201,7 @@ TEST_F(PersonasPlan, AnUnknownPersonaNamesTheKeyAndLine) {
 }
 
 TEST_F(PersonasPlan, ARowWithoutScenarioEvaluationIsRefused) {
-  const std::string e = plan_error(manifest("[eval]\nepisodes_per_demo = 0\n"));
+  const std::string e = plan_error(manifest(""), {"eval.episodes_per_demo=0"});
   EXPECT_NE(e.find("personas.controllers: VAE-HA has no scenario evaluation"), std::string::npos) << e;
 }
 
