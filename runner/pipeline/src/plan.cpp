@@ -245,10 +245,14 @@ json demonstration_refs(const Manifest& m, const ScenesSettings& scenes, const s
   return index_refs(m, scenes, m.path(index_key), index_key, wanted, key);
 }
 
+fs::path persona_index(const Manifest& m, const std::string& persona) {
+  return m.path(settings::key_of("personas", personas_fields(), &PersonasSettings::dir)) / persona / "index.toml";
+}
+
 json persona_refs(const Manifest& m, const PipelineSettings& s, const std::string& persona, const std::string& key) {
   const std::string use_key = settings::key_of("demos", demos_fields(), &DemosSettings::use);
   if (persona == kPaperPersona) return demonstration_refs(m, s.scenes, s.demos.use, use_key);
-  const fs::path index = m.path(settings::key_of("personas", personas_fields(), &PersonasSettings::dir)) / persona / "index.toml";
+  const fs::path index = persona_index(m, persona);
   if (!fs::is_regular_file(index)) {
     const auto& v = m.values().at(key);
     throw ManifestError({v.file + ":" + std::to_string(v.line) + ": " + key + ": no persona '" + persona + "' (" +
@@ -397,8 +401,7 @@ std::string situation_difference(const demos::Demonstration& persona, const demo
 // two personas naming different ones for a scenario are an error.
 void add_obstacles(Planner& p, const std::string& persona, const std::string& key) {
   if (persona == kPaperPersona) return;
-  const fs::path index = p.m.path(settings::key_of("personas", personas_fields(), &PersonasSettings::dir)) / persona / "index.toml";
-  for (const demos::Scenario& sc : demos::load_index(index.string())) {
+  for (const demos::Scenario& sc : demos::load_index(persona_index(p.m, persona).string())) {
     if (sc.obstacle.empty()) continue;
     if (!p.s.demos.use.empty() && std::find(p.s.demos.use.begin(), p.s.demos.use.end(), sc.name) == p.s.demos.use.end()) continue;
     json& named = p.scenario_obstacles[sc.name];
@@ -490,20 +493,7 @@ Graph plan_controller(const Manifest& m, const ControllerFocus& focus, std::vect
   Planner p(m, planned, &focus);
   plan_stages(p);
   analyses = p.seed_analyses;
-  // The jobs the analyses read, directly or not, in planning order.
-  std::set<std::string> needed;
-  std::vector<std::string> todo = analyses;
-  while (!todo.empty()) {
-    const std::string name = todo.back();
-    todo.pop_back();
-    if (!needed.insert(name).second) continue;
-    for (const std::string& in : planned.at(name).inputs) todo.push_back(in);
-  }
-  Graph g(stage_versions(stage_table()));
-  for (const Job& job : planned.jobs()) {
-    if (needed.count(job.name)) g.add(job);
-  }
-  return g;
+  return planned.needed_by(analyses);
 }
 
 }  // namespace runner

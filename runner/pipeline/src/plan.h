@@ -111,6 +111,8 @@ nlohmann::json demonstration_refs(const Manifest& manifest, const ScenesSettings
 // scenarios; `key` is the manifest key that named the persona, for errors.
 nlohmann::json persona_refs(const Manifest& manifest, const PipelineSettings& settings, const std::string& persona,
                             const std::string& key);
+// A persona's index other than "paper"'s: personas.dir/PERSONA/index.toml.
+std::filesystem::path persona_index(const Manifest& manifest, const std::string& persona);
 
 // The claims file a manifest key names, as a job parameter {file, sha256},
 // checked when the run is planned: a malformed file fails before any job runs.
