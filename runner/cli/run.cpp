@@ -25,12 +25,36 @@ struct ManifestArgs {
   std::string manifest;
   std::vector<std::string> overrides;
   std::string out;  // run folder; default runs/<run.name>
+  std::vector<std::string> only;  // job names or name prefixes; empty: every job
 };
 
 void add_manifest_args(CLI::App* cmd, ManifestArgs& a) {
   cmd->add_option("manifest", a.manifest, "manifest file (TOML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--set", a.overrides, "override a manifest key: key=value (TOML value syntax)");
   cmd->add_option("--out", a.out, "run folder (default: runs/<run.name>)");
+}
+
+void add_only_arg(CLI::App* cmd, ManifestArgs& a) {
+  cmd->add_option("--only", a.only,
+                  "only these jobs and the jobs they read: a job name (e.g. personas) or a prefix of names "
+                  "(train/VAE-HA takes every seed); repeatable");
+}
+
+// The jobs --only names: a name, or every job under NAME/. An unknown one is
+// an error before anything runs.
+std::vector<std::string> only_targets(const Graph& g, const std::vector<std::string>& only) {
+  std::vector<std::string> targets;
+  for (const std::string& o : only) {
+    const size_t before = targets.size();
+    for (const Job& job : g.jobs()) {
+      if (job.name == o || job.name.rfind(o + "/", 0) == 0) targets.push_back(job.name);
+    }
+    if (targets.size() == before) {
+      throw std::runtime_error("--only " + o + ": the manifest plans no job named " + o + " or " + o +
+                               "/... (runner status --jobs lists them)");
+    }
+  }
+  return targets;
 }
 
 struct Loaded {
@@ -43,6 +67,7 @@ struct Loaded {
 Loaded load(const ManifestArgs& a, bool check_inputs = false) {
   Manifest m = load_manifest(a.manifest, a.overrides);
   Graph g = plan(m);
+  if (!a.only.empty()) g = g.needed_by(only_targets(g, a.only));
   if (check_inputs) check_job_inputs(g, m.dir());
   fs::path run_dir = a.out.empty() ? default_run_folder(m) : fs::path(a.out);
   return {std::move(m), std::move(g), run_dir};
@@ -63,6 +88,7 @@ void register_run(CLI::App& app) {
   static bool quiet = false, json = false, plain = false;
   CLI::App* cmd = app.add_subcommand("run", "run every stage of a manifest, reusing finished artifacts");
   add_manifest_args(cmd, args);
+  add_only_arg(cmd, args);
   cmd->add_option("-j,--jobs", options.jobs,
                   "jobs at once (default: number of cores; slurm: tasks of an array at once, default no limit); "
                   "results do not depend on it");
@@ -97,6 +123,7 @@ void register_status(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "status", "show done / pending / failed / damaged / interrupted jobs per stage; exit 1 if any failed, is damaged or was interrupted");
   add_manifest_args(cmd, args);
+  add_only_arg(cmd, args);
   cmd->add_flag("--jobs", jobs, "a line per job: name, stage, state, wall time, key, artifact folder");
   cmd->callback([] {
     Loaded l = load(args, true);

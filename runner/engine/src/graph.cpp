@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <unistd.h>
@@ -43,6 +44,22 @@ const Job& Graph::at(const std::string& name) const {
 const Job* Graph::find(const std::string& name) const {
   auto it = by_name_.find(name);
   return it == by_name_.end() ? nullptr : &jobs_[it->second];
+}
+
+Graph Graph::needed_by(const std::vector<std::string>& targets) const {
+  std::set<std::string> needed;
+  std::vector<std::string> todo = targets;
+  while (!todo.empty()) {
+    const std::string name = todo.back();
+    todo.pop_back();
+    if (!needed.insert(name).second) continue;
+    for (const std::string& in : at(name).inputs) todo.push_back(in);
+  }
+  Graph g(stage_versions_);
+  for (const Job& job : jobs_) {
+    if (needed.count(job.name)) g.add(job);
+  }
+  return g;
 }
 
 ArtifactStore::ArtifactStore(fs::path run_dir) : run_dir_(std::move(run_dir)) {}

@@ -34,6 +34,10 @@ class Graph {
   const std::vector<Job>& jobs() const { return jobs_; }
   const Job& at(const std::string& name) const;
   const Job* find(const std::string& name) const;
+  // The targets and every job they read, directly or not, in this graph's
+  // order and with the same keys: what a run of only those targets needs.
+  // Throws std::out_of_range on an unknown name.
+  Graph needed_by(const std::vector<std::string>& targets) const;
 
  private:
   std::map<std::string, int> stage_versions_;
