@@ -87,6 +87,44 @@ TEST(Machinery, GraphExpansionAndKeys) {
   EXPECT_EQ(renamed.jobs()[2].key, vae.key);
 }
 
+TEST(Machinery, NeededByKeepsTheTargetsTheirInputsTheOrderAndTheKeys) {
+  runner::Graph g({{"a", 1}, {"b", 2}});
+  g.add({"a", "x", json{{"p", 1}}, {}, "", 0});
+  g.add({"b", "z", json{{"p", 2}}, {}, "", 0});
+  g.add({"b", "y", json{{"p", 3}}, {"x"}, "", 0});
+  g.add({"a", "w", json{{"p", 4}}, {"y"}, "", 0});
+  const runner::Graph w = g.needed_by({"w"});
+  ASSERT_EQ(w.jobs().size(), 3u);
+  EXPECT_EQ(w.jobs()[0].name, "x");
+  EXPECT_EQ(w.jobs()[1].name, "y");
+  EXPECT_EQ(w.jobs()[2].name, "w");
+  for (const runner::Job& j : w.jobs()) EXPECT_EQ(j.key, g.at(j.name).key) << j.name;
+  const runner::Graph z = g.needed_by({"z"});
+  ASSERT_EQ(z.jobs().size(), 1u);
+  EXPECT_EQ(z.jobs()[0].name, "z");
+  EXPECT_THROW(g.needed_by({"v"}), std::out_of_range);
+}
+
+TEST(Machinery, OnlyRunsTheNamedJobsAndTheRestLater) {
+  const fs::path dir = fresh_dir("only");
+  Result none = run("run " + kManifest.string() + " --out " + dir.string() + " --plain --only sim/office/mode2");
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.output.find("--only sim/office/mode2: the manifest plans no job named"), std::string::npos) << none.output;
+  EXPECT_FALSE(fs::exists(dir / "artifacts"));
+  Result one = run("run " + kManifest.string() + " --out " + dir.string() + " --plain --only sim/office/mode1");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  EXPECT_NE(one.output.find("1 jobs ran, 0 reused"), std::string::npos) << one.output;
+  // A prefix takes every job under it.
+  Result sims = run("run " + kManifest.string() + " --out " + dir.string() + " --plain --only sim");
+  ASSERT_EQ(sims.exit_code, 0) << sims.output;
+  EXPECT_NE(sims.output.find("1 jobs ran, 1 reused"), std::string::npos) << sims.output;
+  Result all = run("run " + kManifest.string() + " --out " + dir.string() + " --plain");
+  ASSERT_EQ(all.exit_code, 0) << all.output;
+  EXPECT_NE(all.output.find("1 jobs ran, 2 reused"), std::string::npos) << all.output;
+  EXPECT_EQ(content_hashes(dir), reference());
+  fs::remove_all(dir);
+}
+
 TEST(Machinery, RerunReusesEverything) {
   const fs::path dir = fresh_dir("rerun");
   Result first = run("run " + kManifest.string() + " --out " + dir.string() + " --plain");
