@@ -55,6 +55,13 @@ pernav_tool_test(ci_manifest_report_layout TOOLS node,chromium
           ${CMAKE_CURRENT_BINARY_DIR}/ci-layout.png)
 set_tests_properties(ci_manifest_report_layout PROPERTIES FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 120 RESOURCE_LOCK ci_run_folder)
 
+# The Foxglove layout shipped with the logs (logs/foxglove) against every
+# episode log of the ci run, each by itself: its topics, schemas, frames and
+# plot paths exist.
+pernav_tool_test(ci_manifest_foxglove_layout TOOLS node
+  COMMAND sh -c "node '${PROJECT_SOURCE_DIR}/tests/logs/mcap-check/layout.mjs' '${PROJECT_SOURCE_DIR}/logs/foxglove/pernav-episode.layout.json' '${ci_run}'/artifacts/*/*/episodes.mcap")
+set_tests_properties(ci_manifest_foxglove_layout PROPERTIES FIXTURES_REQUIRED ci_run LABELS "ci;logs" TIMEOUT 120)
+
 # The quick and paper manifests are too long for the test command; they must
 # at least load and plan (every key known, every file present).
 foreach(manifest quick paper personas)
