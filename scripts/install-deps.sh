@@ -9,6 +9,7 @@ packages=(
   libzstd-dev liblz4-dev libspng-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libcpp-httplib-dev libxxhash-dev libssl-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
   nodejs npm
 )
 # Tests only: the report's headless render (and its fonts), the one-node
