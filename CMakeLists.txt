@@ -8,6 +8,7 @@ option(PERNAV_NATIVE "Build for the host CPU (-march=native); does not match gol
 option(PERNAV_BUILD_TESTS "Build the tests" ON)
 option(PERNAV_BUILD_BENCH "Build the benchmarks" ON)
 option(PERNAV_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(PERNAV_BUILD_PYTHON "Build the Python module pernav (python/; needs pybind11-dev, python3-numpy)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -25,6 +26,13 @@ if(PERNAV_NATIVE)
   add_compile_definitions(PERNAV_NATIVE_BUILD=1)
 else()
   add_compile_options(-march=x86-64-v3)
+endif()
+
+if(PERNAV_BUILD_PYTHON)
+  # The module links the static libraries into a shared object. Without
+  # semantic interposition PIC code is compiled as the default PIE code is.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
 endif()
 
 find_package(Threads REQUIRED)
@@ -49,6 +57,10 @@ foreach(module common learn logs world2d raycast experiments studio runner)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+if(PERNAV_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(PERNAV_BUILD_TESTS)
   enable_testing()

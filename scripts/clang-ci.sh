@@ -41,7 +41,7 @@ fi
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_C_COMPILER="$(command -v clang-14)" -DCMAKE_CXX_COMPILER="$(command -v clang++-14)" \
   -DCMAKE_CXX_COMPILER_LAUNCHER="$launcher" -DCMAKE_C_COMPILER_LAUNCHER="$launcher" \
-  -DPERNAV_BUILD_TESTS=OFF -DPERNAV_BUILD_BENCH=OFF
+  -DPERNAV_BUILD_TESTS=OFF -DPERNAV_BUILD_BENCH=OFF -DPERNAV_BUILD_PYTHON=OFF
 cmake --build "$dir" -j "${PERNAV_BUILD_JOBS:-${JOBS:-$(nproc)}}" --target runner
 [ "$build_only" -eq 0 ] || exit 0
 rm -rf "$run"

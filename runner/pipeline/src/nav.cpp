@@ -44,27 +44,32 @@ NavSpec nav_spec_from_params(const json& p, const fs::path& manifest_dir) {
 std::vector<ScenarioDemo> scenario_demos_from_params(const json& refs, const NavSpec& nav, const fs::path& manifest_dir) {
   std::vector<ScenarioDemo> out;
   for (const json& d : refs) {
-    const fs::path file = planned_file(d, manifest_dir);
-    const demos::Demonstration demo = demos::load_demonstration(file.string());
-    ScenarioDemo sd;
-    sd.scenario = d.at("scenario").get<std::string>();
-    sd.file = d.at("file").get<std::string>();
-    for (size_t i = 0; i < nav.scenes.size(); ++i) {
-      if (nav.scenes[i].name == demo.scene) sd.scene = int(i);
-    }
-    sd.spec = demos::episode_spec(demo, nav.max_steps);
-    sd.spec.reward = nav.reward;
-    sd.drawn_path = demo.path.sampled(0.05);
-    if (demo.static_human) sd.human_path = {*demo.static_human};
-    if (sd.spec.human_trajectory) {
-      for (const auto& tp : sd.spec.human_trajectory->points) sd.human_path.push_back({tp.x, tp.y});
-    }
-    out.push_back(std::move(sd));
+    out.push_back(scenario_demo(planned_file(d, manifest_dir), d.at("file").get<std::string>(),
+                                d.at("scenario").get<std::string>(), nav));
   }
   return out;
 }
 
 }  // namespace
+
+ScenarioDemo scenario_demo(const fs::path& file, const std::string& planned_name, const std::string& scenario,
+                           const NavSpec& nav) {
+  const demos::Demonstration demo = demos::load_demonstration(file.string());
+  ScenarioDemo sd;
+  sd.scenario = scenario;
+  sd.file = planned_name;
+  for (size_t i = 0; i < nav.scenes.size(); ++i) {
+    if (nav.scenes[i].name == demo.scene) sd.scene = int(i);
+  }
+  sd.spec = demos::episode_spec(demo, nav.max_steps);
+  sd.spec.reward = nav.reward;
+  sd.drawn_path = demo.path.sampled(0.05);
+  if (demo.static_human) sd.human_path = {*demo.static_human};
+  if (sd.spec.human_trajectory) {
+    for (const auto& tp : sd.spec.human_trajectory->points) sd.human_path.push_back({tp.x, tp.y});
+  }
+  return sd;
+}
 
 // A start around the demonstrated one, clear of obstacles (the paper
 // randomizes the start and keeps the goal); the demonstrated start if 50

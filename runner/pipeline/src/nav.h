@@ -68,6 +68,12 @@ struct ScenarioDemo {
   std::vector<world2d::Vec2> human_path;  // one point: static
 };
 
+// The scenario of a demonstration file in `nav`'s scenes (the scene of the
+// demonstration's name; else scene 0); `planned_name` is the file as the plan
+// names it, which keys the scenario's episodes (eval_episode_spec).
+ScenarioDemo scenario_demo(const std::filesystem::path& file, const std::string& planned_name,
+                           const std::string& scenario, const NavSpec& nav);
+
 // A train job's settings: the loop's (TrainLoop: steps, warm-up, the
 // diagnosis' knobs) and the agent's, read from its parameters through the
 // same tables that wrote them (stages/train.cpp).

@@ -11,21 +11,11 @@
 #include <utility>
 #include <vector>
 
+#include "pipeline/observation.h"
 #include "raycast/raycast.h"
 #include "world2d/world2d.h"
 
 namespace runner {
-
-// What the robot perceives at one step (before it acts).
-struct Observation {
-  std::vector<float> depth_m;  // clean frame
-  raycast::HumanDetection human;
-  world2d::Polar goal;
-  // The robot's pose as drift-free wheel odometry would give it (the world's
-  // pose). Only the obstacle memory reads it (navstate.h); not hashed, so
-  // observation hashes stay as they were.
-  world2d::Pose2 odometry;
-};
 
 // The band of heights a pixel's hit must lie in to be an obstacle: below it
 // is floor, above it ceiling or out of the robot's way.
@@ -44,9 +34,6 @@ std::vector<float> obstacle_scan(std::span<const float> depth_m, const raycast::
 inline std::pair<double, double> to_normalized(const world2d::Action& a) {
   return {a.v_mps / world2d::kMaxLinear_mps * 2.0 - 1.0, a.omega_rps / world2d::kMaxAngular_rps};
 }
-
-// The hash of an observation: depth bytes, then detection, then goal.
-uint64_t observation_hash(const Observation& obs);
 
 struct StepRecord {
   double t_s = 0.0;  // time of the observation
@@ -79,10 +66,6 @@ using Controller = std::function<world2d::Action(const world2d::Episode&, const 
 using StepHook = std::function<void(const StepRecord&, const Observation&)>;
 // Called once after the reset, with the episode's start, goal, mode and key.
 using StartHook = std::function<void(const EpisodeRecord&)>;
-
-// What the robot perceives in the episode's present state (also after its
-// last step: the next state of a transition that a time limit cut off).
-void observe(const world2d::Episode& episode, raycast::DepthCamera& camera, Observation& obs);
 
 // Resets `episode` with (scene, rng key, spec) and runs it to its end; the
 // record (and what the start hook sees) carries the episode's index in its job.

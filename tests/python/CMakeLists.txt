@@ -1,0 +1,18 @@
+# The Python module's tests: Debian's pytest under Debian's python3, the
+# module from the build (python/). ci_run/ re-drives the ci run's logged eval
+# episodes and needs its fixture; the rest needs nothing but the build.
+if(NOT PERNAV_BUILD_PYTHON)
+  return()
+endif()
+# No cache or bytecode is written into the source tree.
+set(pytest /usr/bin/python3 -m pytest -q -p no:cacheprovider)
+set(python_env "PYTHONPATH=${PERNAV_PYTHON_DIR}" PYTHONDONTWRITEBYTECODE=1)
+
+add_test(NAME python_env_tests
+  COMMAND ${pytest} ${CMAKE_CURRENT_SOURCE_DIR} --ignore=${CMAKE_CURRENT_SOURCE_DIR}/ci_run)
+set_tests_properties(python_env_tests PROPERTIES ENVIRONMENT "${python_env}" LABELS python TIMEOUT 300)
+
+add_test(NAME python_ci_redrive COMMAND ${pytest} ${CMAKE_CURRENT_SOURCE_DIR}/ci_run)
+set_tests_properties(python_ci_redrive PROPERTIES
+  ENVIRONMENT "${python_env};PERNAV_CI_RUN_DIR=${PERNAV_CI_RUN_DIR}"
+  FIXTURES_REQUIRED ci_run LABELS "python;ci" TIMEOUT 600)
