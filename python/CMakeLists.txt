@@ -7,7 +7,8 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 REQUIRED CONFIG)
 
 # NO_EXTRAS: no LTO, the project's flags only.
-pybind11_add_module(_pernav MODULE NO_EXTRAS src/module.cpp src/env_bindings.cpp src/logs_bindings.cpp)
+pybind11_add_module(_pernav MODULE NO_EXTRAS src/module.cpp src/env_bindings.cpp src/logs_bindings.cpp
+  src/policy_bindings.cpp)
 target_link_libraries(_pernav PRIVATE pernav::runner_pipeline Python::NumPy Threads::Threads)
 target_compile_definitions(_pernav PRIVATE PERNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(_pernav PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/pernav)

@@ -9,9 +9,10 @@ import os
 import numpy as np
 
 from . import _pernav
-from ._pernav import SOURCE_DIR, read_log
+from ._pernav import SOURCE_DIR, Policy, read_log, to_command
 
-__all__ = ["Box", "Dict", "Env", "VecEnv", "gymnasium_env", "open_run", "read_log", "SOURCE_DIR"]
+__all__ = ["Box", "Dict", "Env", "Policy", "VecEnv", "gymnasium_env", "open_run", "read_log", "to_command",
+           "SOURCE_DIR"]
 
 
 class Box:

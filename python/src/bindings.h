@@ -7,5 +7,6 @@ namespace pernav_py {
 
 void bind_env(pybind11::module_& m);
 void bind_logs(pybind11::module_& m);
+void bind_policy(pybind11::module_& m);
 
 }  // namespace pernav_py

@@ -30,4 +30,5 @@ PYBIND11_MODULE(_pernav, m) {
   m.attr("SOURCE_DIR") = PERNAV_SOURCE_DIR;
   pernav_py::bind_env(m);
   pernav_py::bind_logs(m);
+  pernav_py::bind_policy(m);
 }

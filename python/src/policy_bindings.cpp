@@ -1,0 +1,95 @@
+// pernav.Policy: a train job's controller (runner::NavPolicy, pipeline/policy.h)
+// acting on Env's observations, the same action bits as the runner's eval.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+
+#include "bindings.h"
+#include "pipeline/policy.h"
+
+namespace py = pybind11;
+
+namespace pernav_py {
+namespace {
+
+template <class T>
+py::array_t<T, py::array::c_style> part(const py::dict& obs, const char* key, std::vector<py::ssize_t> shape) {
+  if (!obs.contains(key)) throw py::value_error(std::string("obs: no '") + key + "' (an Env observation has depth, goal, human, pose)");
+  const py::array a = py::array::ensure(obs[key]);
+  if (!a || !py::isinstance<py::array_t<T>>(a)) {
+    throw py::value_error(std::string("obs['") + key + "']: expected an array of " + std::string(py::str(py::dtype::of<T>())));
+  }
+  if (std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()) != shape) {
+    const std::vector<py::ssize_t> got(a.shape(), a.shape() + a.ndim());
+    throw py::value_error(std::string("obs['") + key + "']: shape " + std::string(py::str(py::tuple(py::cast(got)))) +
+                          ", expected " + std::string(py::str(py::tuple(py::cast(shape)))));
+  }
+  return py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(a);
+}
+
+// The runner's Observation from an Env observation (its depth exactly; the
+// doubles as Env wrote them).
+runner::Observation observation(const py::dict& obs) {
+  runner::Observation o;
+  const auto depth = part<float>(obs, "depth", {80, 128});
+  o.depth_m.assign(depth.data(), depth.data() + depth.size());
+  const auto goal = part<double>(obs, "goal", {2});
+  const auto human = part<double>(obs, "human", {3});
+  const auto pose = part<double>(obs, "pose", {3});
+  o.goal = {goal.data()[0], goal.data()[1]};
+  if (human.data()[0] != 0.0 && human.data()[0] != 1.0) throw py::value_error("obs['human'][0]: k_H is 0 or 1");
+  o.human = {int(human.data()[0]), human.data()[1], human.data()[2]};
+  o.odometry = {pose.data()[0], pose.data()[1], pose.data()[2]};
+  return o;
+}
+
+class Policy {
+ public:
+  explicit Policy(const runner::PolicySettings& s) : policy_(s) {}
+  py::array_t<float> act(const py::dict& obs, bool episode_start) {
+    const runner::Observation o = observation(obs);
+    std::vector<float> a;
+    {
+      py::gil_scoped_release free;
+      a = policy_.act(o, episode_start);
+    }
+    py::array_t<float> out(py::ssize_t(a.size()));
+    std::copy(a.begin(), a.end(), out.mutable_data());
+    return out;
+  }
+  int state_dim() const { return policy_.state_dim(); }
+
+ private:
+  runner::NavPolicy policy_;
+};
+
+}  // namespace
+
+void bind_policy(py::module_& m) {
+  py::class_<Policy>(m, "Policy")
+      .def_static(
+          "load",
+          [](const std::string& train_dir, std::optional<bool> human_detection, std::optional<std::string> manifest_dir) {
+            runner::PolicySettings s;
+            s.train_dir = train_dir;
+            s.manifest_dir = manifest_dir.value_or(std::string(PERNAV_SOURCE_DIR) + "/experiments");
+            s.human_detection = human_detection;
+            return std::make_unique<Policy>(s);
+          },
+          py::arg("train_dir"), py::kw_only(), py::arg("human_detection") = py::none(),
+          py::arg("manifest_dir") = py::none(),
+          "A train artifact's controller with its VAE (and predictor) from the same run folder.")
+      .def("act", &Policy::act, py::arg("obs"), py::kw_only(), py::arg("episode_start"),
+           "The normalized action (float32, (2,)) for an Env observation; episode_start=True at an episode's first.")
+      .def_property_readonly("state_dim", &Policy::state_dim);
+  m.def(
+      "to_command",
+      [](double linear, double angular) {
+        const world2d::Action a = world2d::from_normalized(linear, angular);
+        return py::make_tuple(a.v_mps, a.omega_rps);
+      },
+      py::arg("linear"), py::arg("angular"), "The robot's command (m/s, rad/s) of a normalized action, as Env.step takes it.");
+}
+
+}  // namespace pernav_py
