@@ -75,7 +75,13 @@ void bind_policy(py::module_& m) {
             s.train_dir = train_dir;
             s.manifest_dir = manifest_dir.value_or(std::string(PERNAV_SOURCE_DIR) + "/experiments");
             s.human_detection = human_detection;
-            return std::make_unique<Policy>(s);
+            try {
+              return std::make_unique<Policy>(s);
+            } catch (const std::invalid_argument&) {
+              throw;  // EnvError and EnvFileMissing: translated by the module
+            } catch (const std::runtime_error& e) {  // a checkpoint or artifact the agent cannot take
+              throw py::value_error("Policy.load: " + train_dir + ": " + e.what());
+            }
           },
           py::arg("train_dir"), py::kw_only(), py::arg("human_detection") = py::none(),
           py::arg("manifest_dir") = py::none(),

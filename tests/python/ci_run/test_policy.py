@@ -5,6 +5,8 @@ the logged commands bit for bit, in the order the eval job ran them."""
 import json
 import os
 
+import pytest
+
 import pernav
 from test_redrive import common_settings, eval_jobs, planned
 
@@ -39,3 +41,43 @@ def test_policy_act_reproduces_every_logged_eval_command():
             configurations.add(p["controller"])
     assert {"VAE-HA", "LSTM-HP", "VAE-NG", "VAE-FOV-120"} <= configurations, configurations
     assert acted > 10000, acted
+
+
+def train_artifact(name):
+    [job] = [j for j in pernav.open_run(os.environ["PERNAV_CI_RUN_DIR"]) if j["name"] == name]
+    return job["artifact"]
+
+
+def test_a_checkpoint_of_another_state_space_is_a_value_error(tmp_path):
+    ha, ng = train_artifact("train/VAE-HA/seed0"), train_artifact("train/VAE-NG/seed0")
+    # VAE-HA's artifact with VAE-NG's checkpoint (no d_G), its VAE linked in beside it as in a run folder.
+    bad = tmp_path / "artifacts" / "train" / "bad"
+    bad.mkdir(parents=True)
+    for f in ("meta.json",):
+        (bad / f).write_bytes(open(os.path.join(ha, f), "rb").read())
+    (bad / "agent.ckpt").write_bytes(open(os.path.join(ng, "agent.ckpt"), "rb").read())
+    vae = input_dir(ha, "vae")
+    (tmp_path / "artifacts" / "vae").mkdir()
+    os.symlink(vae, tmp_path / "artifacts" / "vae" / os.path.basename(vae))
+    with pytest.raises(ValueError, match=r"Policy.load: .*bad.*agent.ckpt.*sizes differ"):
+        pernav.Policy.load(str(bad))
+
+
+def test_what_is_not_a_train_artifact_is_refused_naming_it(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no file .*absent/meta.json"):
+        pernav.Policy.load(str(tmp_path / "absent"))
+    vae = input_dir(train_artifact("train/VAE-HA/seed0"), "vae")
+    with pytest.raises(ValueError, match="is a vae artifact, not a train one"):
+        pernav.Policy.load(vae)
+
+
+def test_an_observation_that_is_not_envs_is_a_value_error():
+    policy = pernav.Policy.load(train_artifact("train/VAE-HA/seed0"))
+    obs, _ = pernav.Env(scene="living_room").reset(seed=1)
+    with pytest.raises(ValueError, match="obs: no 'goal'"):
+        policy.act({k: v for k, v in obs.items() if k != "goal"}, episode_start=True)
+    with pytest.raises(ValueError, match=r"obs\['depth'\]: expected an array of float32"):
+        policy.act(dict(obs, depth=obs["depth"].astype("float64")), episode_start=True)
+    with pytest.raises(ValueError, match=r"obs\['depth'\]: shape \(80, 127\)"):
+        policy.act(dict(obs, depth=obs["depth"][:, :127]), episode_start=True)
+    assert policy.act(obs, episode_start=True).shape == (2,)
