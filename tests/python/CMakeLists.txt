@@ -1,6 +1,7 @@
 # The Python module's tests: Debian's pytest under Debian's python3, the
 # module from the build (python/). ci_run/ re-drives the ci run's logged eval
-# episodes and needs its fixture; the rest needs nothing but the build.
+# episodes and needs its fixture (and the folder unchanged while it reads
+# it: the lock of the tests that rewrite it); the rest needs only the build.
 if(NOT PERNAV_BUILD_PYTHON)
   return()
 endif()
@@ -15,4 +16,4 @@ set_tests_properties(python_env_tests PROPERTIES ENVIRONMENT "${python_env}" LAB
 add_test(NAME python_ci_redrive COMMAND ${pytest} ${CMAKE_CURRENT_SOURCE_DIR}/ci_run)
 set_tests_properties(python_ci_redrive PROPERTIES
   ENVIRONMENT "${python_env};PERNAV_CI_RUN_DIR=${PERNAV_CI_RUN_DIR}"
-  FIXTURES_REQUIRED ci_run LABELS "python;ci" TIMEOUT 600)
+  FIXTURES_REQUIRED ci_run LABELS "python;ci" TIMEOUT 600 RESOURCE_LOCK ci_run_folder)
