@@ -18,16 +18,34 @@ namespace {
 
 py::tuple pose_tuple(const ep::Pose2& p) { return py::make_tuple(p.x_m, p.y_m, p.yaw_rad); }
 
+// The depth frames of the steps that logged one (uint16 mm, 0: no return)
+// and those steps' positions in the episode.
+py::dict depth_dict(const ep::LoggedEpisode& e, const std::vector<py::ssize_t>& steps) {
+  const ep::DepthFrame& f0 = *e.steps[size_t(steps[0])].depth;
+  const size_t pixels = size_t(f0.width) * f0.height;
+  const py::ssize_t k = py::ssize_t(steps.size());
+  py::array_t<uint16_t> depth({k, py::ssize_t(f0.height), py::ssize_t(f0.width)});
+  for (py::ssize_t j = 0; j < k; ++j) {
+    const auto& mm = e.steps[size_t(steps[size_t(j)])].depth->depth_mm;
+    if (mm.size() != pixels) throw py::value_error("read_log: depth frames of different sizes in one episode");
+    std::copy(mm.begin(), mm.end(), depth.mutable_data() + j * py::ssize_t(pixels));
+  }
+  py::dict d;
+  d["depth_mm"] = depth;
+  d["depth_step"] = py::array_t<py::ssize_t>(k, steps.data());
+  return d;
+}
+
 // Per step: the robot (x, y, yaw) and the human (x, y, yaw; NaN where not
 // logged), the action (linear, angular normalised; v m/s, omega rad/s), the
-// reward and the observation hash; the depth frames (uint16 mm) where logged.
+// reward and the observation hash; the depth frames where logged.
 py::dict steps_dict(const ep::LoggedEpisode& e) {
   const py::ssize_t n = py::ssize_t(e.steps.size());
   py::array_t<double> robot({n, py::ssize_t(3)}), human({n, py::ssize_t(3)}), action({n, py::ssize_t(4)});
   py::array_t<double> reward(n);
   py::array_t<uint64_t> hash(n), time_ns(n);
   double *r = robot.mutable_data(), *h = human.mutable_data(), *a = action.mutable_data();
-  bool all_depth = n > 0;
+  std::vector<py::ssize_t> depth_steps;
   for (py::ssize_t i = 0; i < n; ++i) {
     const ep::LoggedStep& s = e.steps[size_t(i)];
     const double hv[3] = {s.human ? s.human->x_m : NAN, s.human ? s.human->y_m : NAN, s.human ? s.human->yaw_rad : NAN};
@@ -39,7 +57,7 @@ py::dict steps_dict(const ep::LoggedEpisode& e) {
     reward.mutable_data()[i] = s.reward;
     hash.mutable_data()[i] = s.observation_hash;
     time_ns.mutable_data()[i] = s.time_ns;
-    all_depth = all_depth && s.depth.has_value();
+    if (s.depth) depth_steps.push_back(i);
   }
   py::dict d;
   d["time_ns"] = time_ns;
@@ -48,16 +66,7 @@ py::dict steps_dict(const ep::LoggedEpisode& e) {
   d["action"] = action;
   d["reward"] = reward;
   d["observation_hash"] = hash;
-  if (all_depth) {
-    const ep::DepthFrame& f0 = *e.steps[0].depth;
-    py::array_t<uint16_t> depth({n, py::ssize_t(f0.height), py::ssize_t(f0.width)});
-    for (py::ssize_t i = 0; i < n; ++i) {
-      const auto& mm = e.steps[size_t(i)].depth->depth_mm;
-      if (mm.size() != size_t(f0.width) * f0.height) throw py::value_error("depth frames of different sizes in one episode");
-      std::copy(mm.begin(), mm.end(), depth.mutable_data() + i * py::ssize_t(mm.size()));
-    }
-    d["depth_mm"] = depth;
-  }
+  if (!depth_steps.empty()) d.attr("update")(depth_dict(e, depth_steps));
   return d;
 }
 
