@@ -108,7 +108,7 @@ std::optional<uint64_t> episode_option(const std::optional<py::dict>& options) {
 std::vector<world2d::Action> parse_actions(const py::handle& a, size_t rows) {
   const py::array arr = py::array::ensure(a);
   if (!arr) throw py::value_error("action: not an array of numbers");
-  if (arr.dtype().kind() != 'f') {
+  if (arr.dtype().kind() != 'f' || (arr.itemsize() != 4 && arr.itemsize() != 8)) {
     throw py::value_error("action: dtype " + std::string(py::str(arr.dtype())) +
                           ", expected float32 (the action space's) or float64");
   }

@@ -198,6 +198,7 @@ def test_gymnasium_env_is_a_gymnasium_env_where_gymnasium_is_installed():
     (np.zeros(3, np.float32), r"action: shape \(3,\), expected \(2,\)"),
     (np.zeros((1, 2), np.float32), r"action: shape \(1, 2\), expected \(2,\)"),
     (np.zeros(2, np.int64), r"action: dtype int64, expected float32"),
+    (np.zeros(2, np.float16), r"action: dtype float16, expected float32"),
     (np.array([np.nan, 0.0], np.float32), r"action: .*nan.* is not finite"),
     (np.array([0.0, np.inf]), r"action: .*inf.* is not finite"),
     ("ahead", r"action: dtype <U5"),
