@@ -11,7 +11,7 @@ import numpy as np
 from . import _pernav
 from ._pernav import SOURCE_DIR, Policy, read_log, to_command
 
-__all__ = ["Box", "Dict", "Env", "Policy", "VecEnv", "gymnasium_env", "open_run", "read_log", "to_command",
+__all__ = ["Box", "Dict", "Env", "Policy", "VecEnv", "gymnasium_env", "open_run", "read_log", "run_tables", "to_command",
            "SOURCE_DIR"]
 
 
@@ -154,3 +154,21 @@ def open_run(run_dir):
     return [dict(job, name=name, artifact=os.path.join(os.path.abspath(run_dir), job["artifact"])
                  if job.get("artifact") else None)
             for name, job in jobs.items()]
+
+
+def run_tables(run_dir, frames=False):
+    """The analysis tables of a run: {"rates", "frechet", "claims"}, each a list
+    of dicts (rows as the analysis job wrote them); frames=True: pandas
+    DataFrames (python3-pandas)."""
+    [analysis] = [j for j in open_run(run_dir) if j["stage"] == "analysis"] or [None]
+    if analysis is None or analysis["state"] != "done":
+        raise ValueError(f"run_tables: {run_dir} has no finished analysis job")
+    tables = {}
+    for name in ("rates", "frechet", "claims"):
+        with open(os.path.join(analysis["artifact"], name + ".json")) as f:
+            data = json.load(f)
+        tables[name] = data["claims"] if name == "claims" else data
+    if frames:
+        import pandas
+        tables = {k: pandas.DataFrame(v) for k, v in tables.items()}
+    return tables

@@ -81,3 +81,13 @@ def test_open_run_lists_the_ci_runs_jobs():
     for j in jobs:
         assert j["state"] == "done" and os.path.isdir(j["artifact"]), j
         assert j["key"] == index[j["name"]]["key"] and j["stage"] == index[j["name"]]["stage"]
+
+
+def test_run_tables_give_the_analysis_rows_and_each_rate_row_adds_up():
+    t = pernav.run_tables(RUN)
+    assert {"VAE-HA", "VAE-HU", "VAE-NG", "LSTM-HP", "VAE-FOV-120", "VAE-ND"} <= {r["config"] for r in t["rates"]}
+    for r in t["rates"]:
+        assert abs(r["success"] + r["collision"] + r["timeout"] - 1.0) < 1e-12, r
+        assert r["success_ci"][0] <= r["success"] <= r["success_ci"][1], r
+    assert {r["scenario"] for r in t["frechet"]} >= {"couch_static"}
+    assert all({"id", "claim", "verdict"} <= c.keys() for c in t["claims"]) and t["claims"]
