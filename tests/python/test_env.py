@@ -253,3 +253,37 @@ def test_stepping_an_ended_episode_is_an_error_not_a_crash():
     env.step(np.zeros(2, np.float32))
     with pytest.raises(RuntimeError, match="reset first"):
         env.step(np.zeros(2, np.float32))
+
+
+def test_gymnasium_env_subclasses_gymnasium_env_and_converts_the_spaces(monkeypatch):
+    """With a stand-in for gymnasium (not in Debian 12): the class derives from
+    its Env, its spaces are gymnasium's with the same bounds, reset seeds both."""
+    import sys
+    import types
+
+    gym = types.ModuleType("gymnasium")
+    seeds = []
+
+    class GymEnv:
+        def reset(self, *, seed=None, options=None):
+            seeds.append(seed)
+
+    class Box:
+        def __init__(self, low, high, shape, dtype):
+            self.low, self.high, self.shape, self.dtype = low, high, shape, dtype
+
+    class Dict:
+        def __init__(self, spaces):
+            self.spaces = spaces
+
+    gym.Env = GymEnv
+    gym.spaces = types.SimpleNamespace(Box=Box, Dict=Dict)
+    monkeypatch.setitem(sys.modules, "gymnasium", gym)
+    env = pernav.gymnasium_env(scene=SCENE)
+    assert isinstance(env, GymEnv) and isinstance(env, pernav.Env)
+    assert isinstance(env.action_space, Box) and env.action_space.shape == (2,)
+    np.testing.assert_array_equal(env.action_space.low, [-1, -1])
+    depth = env.observation_space.spaces["depth"]
+    assert isinstance(depth, Box) and depth.shape == (80, 128) and depth.dtype == np.float32
+    obs, info = env.reset(seed=9)
+    assert seeds == [9] and info["seed"] == 9 and obs["depth"].shape == (80, 128)
