@@ -17,18 +17,19 @@ ours() {
 }
 
 # Jobs still on the cluster go first, so no slurmstepd outlives its slurmd.
-ctld=$(awk '$1 == "slurmctld" { print $2 }' "$pids")
+ctld=$(awk '$1 == "slurmctld" { print $2; exit }' "$pids")
 if [ -n "$ctld" ] && ours slurmctld "$ctld"; then
   export SLURM_CONF=$state/slurm.conf
   scancel --me 2>/dev/null || true
   for _ in $(seq 100); do [ -z "$(squeue -h --me 2>/dev/null)" ] && break; sleep 0.1; done
 fi
 
-# slurmd first, munged last: the slurm daemons talk to munge while they stop.
-for name in slurmd slurmctld munged; do
-  pid=$(awk -v n="$name" '$1 == n { print $2 }' "$pids")
-  [ -n "$pid" ] || continue
-  ours "$name" "$pid" || continue
+# Every node's slurmd first, munged last: the slurm daemons talk to munge
+# while they stop. A line of a slurmd that scripts/slurm-node.sh killed (or
+# restarted under a new PID) names a dead process and is passed over.
+stop() {
+  local name=$1 pid=$2
+  ours "$name" "$pid" || return 0
   kill -TERM "$pid"
   for _ in $(seq 100); do ours "$name" "$pid" || break; sleep 0.1; done
   if ours "$name" "$pid"; then
@@ -36,5 +37,10 @@ for name in slurmd slurmctld munged; do
     kill -KILL "$pid"
   fi
   echo "slurm-stop: stopped $name ($pid)"
+}
+for name in slurmd slurmctld munged; do
+  while read -r n pid _; do
+    [ "$n" = "$name" ] && stop "$name" "$pid"
+  done <"$pids"
 done
 rm -f "$pids"
