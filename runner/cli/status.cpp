@@ -41,6 +41,7 @@ void print_job_lines(const std::vector<JobRecord>& records) {
     if (r.state == JobState::kFailed || r.state == JobState::kDamaged) {
       std::printf("%*s  %s\n", int(width), "", r.message.c_str());
     }
+    if (!r.note.empty()) std::printf("%*s  lost on the way: %s\n", int(width), "", r.note.c_str());
   }
 }
 
@@ -51,7 +52,9 @@ int print_status(const Graph& graph, const ArtifactStore& store, bool jobs) {
   std::map<std::string, Counts> per_stage;
   std::vector<std::string> order;
   Counts all;
+  int lost = 0;
   for (const JobRecord& r : records) {
+    lost += !r.note.empty();
     if (!per_stage.count(r.stage)) order.push_back(r.stage);
     count(per_stage[r.stage], r.state);
     count(all, r.state);
@@ -74,6 +77,10 @@ int print_status(const Graph& graph, const ArtifactStore& store, bool jobs) {
   if (all.interrupted) {
     std::printf("%d jobs interrupted: their runner stopped while they ran (kill -9, a crash, a lost node); "
                 "run the manifest again to redo them\n", all.interrupted);
+  }
+  if (lost) {
+    std::printf("%d jobs had their Slurm task lost (a node failed, or Slurm requeued it) and were run again%s\n",
+                lost, jobs ? "" : " (runner status --jobs says which)");
   }
   if (all.failed || all.damaged) {
     std::printf("%d failed, %d damaged%s\n", all.failed, all.damaged,

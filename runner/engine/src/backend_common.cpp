@@ -142,6 +142,8 @@ void Display::record(const std::string& what, const Job& job, const std::string&
   StageTimes& t = stages_[job.stage];
   if (what == "reused" || what == "started" || what == "skipped") t.waiting = std::max(0, t.waiting - 1);
   if (what == "started") started_[job.name] = now;
+  // A lost task's job waits to start again.
+  if ((what == "resubmitted" || what == "requeued") && started_.erase(job.name)) ++t.waiting;
   double wall = 0.0;
   if (started_.count(job.name)) wall = std::chrono::duration<double>(now - started_[job.name]).count();
   if (what == "done") t.finished_wall_s.push_back(wall);
@@ -152,6 +154,7 @@ void Display::record(const std::string& what, const Job& job, const std::string&
   else if (what == "done") index_->set(job, JobState::kDone);
   else if (what == "failed") index_->set(job, JobState::kFailed, wall, extra);
   else if (what == "skipped") index_->set(job, JobState::kSkipped, 0.0, extra);
+  else if (what == "resubmitted" || what == "requeued") index_->lost(job, extra);
 }
 
 std::string Display::overall(const std::vector<Running>& running, size_t finished, double t) const {

@@ -3,7 +3,10 @@
 // node, so the artifacts are the local backend's, byte for byte. The run
 // folder must be on a file system the nodes share. squeue says what is still
 // queued; the artifact itself (ArtifactStore::check) says whether a task
-// succeeded, and scontrol says why one did not.
+// succeeded, and scontrol says why one did not. A task lost with its node
+// (NODE_FAIL and the like) is submitted again, up to --slurm-retries times:
+// the runner, not Slurm, requeues, so the retry is bounded, immediate, and
+// shows in the run index.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -148,7 +151,7 @@ std::string task_script(const SlurmOptions& o) {
   s += "line=$((SLURM_ARRAY_TASK_ID + 1))\n"
        "IFS=$'\\t' read -r job log progress < <(sed -n \"${line}p\" \"$1\") ||\n"
        "  { echo \"pernav task: no line $line in $1\"; exit 2; }\n"
-       "echo \"pernav task ${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID} on $(hostname): $job\"\n"
+       "echo \"pernav task ${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID} on node ${SLURMD_NODENAME:-?} (host $(hostname)): $job\"\n"
        "set +e\n"
        "PERNAV_PROGRESS_FD=3 " + runner + " job \"$job\" >\"$log\" 2>&1 3>\"$progress\"\n"
        "rc=$?\n"
@@ -196,13 +199,38 @@ std::string field(const std::string& text, const std::string& name) {
 struct TaskEnd {
   std::string state;      // COMPLETED, FAILED, CANCELLED, TIMEOUT, OUT_OF_MEMORY, ...; "" if Slurm forgot
   std::string exit_code;  // "code:signal"
+  std::string node;       // where it ran, if anywhere
 };
 
 // Slurm keeps a finished task for MinJobAge (300 s by default).
 TaskEnd task_end(const std::string& task_id) {
   const CommandResult r = run_command({"scontrol", "-o", "show", "job", task_id});
   if (r.exit_code != 0) return {};
-  return {field(r.output, "JobState"), field(r.output, "ExitCode")};
+  std::string node = field(r.output, "NodeList");
+  if (node == "(null)") node.clear();
+  return {field(r.output, "JobState"), field(r.output, "ExitCode"), node};
+}
+
+// Ended through no fault of its job: its node died, never booted, or the
+// task was preempted; or Slurm no longer knows the task at all (its record
+// lost with a restarted controller). Running the job again is the remedy;
+// a job is deterministic, so a second run gives the same artifact.
+bool lost_with_node(const TaskEnd& end) {
+  return end.state.empty() || end.state == "NODE_FAIL" || end.state == "BOOT_FAIL" || end.state == "PREEMPTED";
+}
+
+// The node the task script says it ran on (the last attempt's, if Slurm
+// itself requeued it), or "".
+std::string node_in_log(const fs::path& slurm_log) {
+  std::ifstream in(slurm_log);
+  std::string node;
+  const std::string mark = " on node ";
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("pernav task ", 0) != 0) continue;
+    const auto at = line.find(mark);
+    if (at != std::string::npos) node = line.substr(at + mark.size(), line.find(' ', at + mark.size()) - at - mark.size());
+  }
+  return node;
 }
 
 struct Task {
@@ -227,7 +255,9 @@ void read_progress_file(Task& t) {
 // A task that has left the queue: ran if its artifact is complete, failed
 // otherwise, with Slurm's word on it; nullopt while the artifact of a task
 // Slurm calls COMPLETED may still be on its way through the file system.
-std::optional<JobOutcome> outcome_of(Task& t, const ArtifactStore& store, double now_s) {
+// `lost` says whether a failed task was lost with its node (lost_with_node).
+std::optional<JobOutcome> outcome_of(Task& t, const ArtifactStore& store, double now_s, bool* lost) {
+  *lost = false;
   const Job& job = *t.job;
   std::string problem;
   if (store.check(job, &problem) == ArtifactStore::State::kComplete) {
@@ -244,8 +274,10 @@ std::optional<JobOutcome> outcome_of(Task& t, const ArtifactStore& store, double
     if (t.completed_at_s < 0) t.completed_at_s = now_s;
     return std::nullopt;
   }
+  *lost = lost_with_node(end);
   std::string why = "slurm task " + t.id + " " +
                     (end.state.empty() ? "ended (its state is no longer known to Slurm)" : end.state) +
+                    (*lost && !end.node.empty() ? " on " + end.node : "") +
                     (end.exit_code.empty() ? "" : ", exit code " + end.exit_code);
   if (end.state == "COMPLETED") why += ", but its artifact is incomplete: " + problem;
   // Without a job log the task failed before the job (its setup, the
@@ -304,7 +336,11 @@ class Submitter {
     const SlurmOptions& o = options_.slurm;
     std::string array = "--array=0-" + std::to_string(jobs.size() - 1);
     if (options_.jobs > 0) array += "%" + std::to_string(options_.jobs);
+    // --no-requeue: a task lost with its node comes back to the runner, which
+    // submits it again at once (Slurm would hold a requeued task for two
+    // minutes); --slurm-arg=--requeue, coming after it, gives Slurm's way back.
     std::vector<std::string> argv = {"sbatch", "--parsable", array, "--job-name=pernav-" + stage,
+                                     "--no-requeue",
                                      "--output=" + (dir_ / "logs" / "%A_%a.out").string(),
                                      "--chdir=" + fs::absolute(store_.run_dir()).string(),
                                      "--cpus-per-task=" + std::to_string(o.cpus_per_task)};
@@ -423,10 +459,18 @@ void submit_ready(std::vector<const Job*>& pending, const Graph& graph, const Ar
   }
 }
 
-// The tasks squeue no longer lists: their outcome from their artifacts.
+// What the runner does about tasks that left the queue.
+struct Retries {
+  int allowed = 0;                   // --slurm-retries
+  std::map<std::string, int> used;   // job name -> resubmissions so far
+  std::vector<const Job*> resubmit;  // lost, to go out again with the next wave
+};
+
+// The tasks squeue no longer lists: their outcome from their artifacts; a
+// task lost with its node goes back for resubmission while retries last.
 void collect_finished(std::vector<Task>& tasks, const std::map<std::string, std::string>& queued,
                       const ArtifactStore& store, double now_s, Display& display, RunSummary& summary,
-                      std::map<std::string, Status>& state) {
+                      std::map<std::string, Status>& state, Retries& retries) {
   for (auto it = tasks.begin(); it != tasks.end();) {
     Task& t = *it;
     const Job& job = *t.job;
@@ -435,25 +479,51 @@ void collect_finished(std::vector<Task>& tasks, const std::map<std::string, std:
         t.started = true;
         t.view.started = std::chrono::steady_clock::now();
         display.event("started", job, "slurm " + t.id);
+      } else if (t.started && q->second != "RUNNING" && q->second != "COMPLETING") {
+        // Slurm itself requeued it (--slurm-arg=--requeue, or the cluster's
+        // preemption): it will start again from the beginning.
+        t.started = false;
+        t.progress_read = 0;
+        t.view = Running{};
+        t.view.job = &job;
+        display.event("requeued", job, "slurm " + t.id + " is " + q->second + " again (requeued by Slurm)");
       }
       if (t.started) read_progress_file(t);
       ++it;
       continue;
     }
-    const std::optional<JobOutcome> outcome = outcome_of(t, store, now_s);
+    bool lost = false;
+    const std::optional<JobOutcome> outcome = outcome_of(t, store, now_s, &lost);
     if (!outcome) {
       ++it;
       continue;
     }
-    state[job.name] = outcome->status;
-    summary.outcomes.push_back(*outcome);
-    if (outcome->status == Status::kRan) {
+    if (outcome->status == Status::kFailed && lost && retries.used[job.name] < retries.allowed) {
+      const int n = ++retries.used[job.name];
+      const std::string why = outcome->message.substr(0, outcome->message.find(';'));
+      display.event("resubmitted", job,
+                    why + "; submitted again (" + std::to_string(n) + " of " + std::to_string(retries.allowed) +
+                        " retries)");
+      fs::remove(t.progress_file);
+      retries.resubmit.push_back(&job);
+      it = tasks.erase(it);
+      continue;
+    }
+    JobOutcome o = *outcome;
+    if (o.status == Status::kFailed && lost) {
+      o.message += "; lost " + std::to_string(retries.used[job.name] + 1) + " times, not submitted again (--slurm-retries " +
+                   std::to_string(retries.allowed) + ")";
+    }
+    state[job.name] = o.status;
+    summary.outcomes.push_back(o);
+    if (o.status == Status::kRan) {
       char extra[64];
-      std::snprintf(extra, sizeof extra, "%.1f s", outcome->wall_s);
-      display.event("done", job, extra);
+      std::snprintf(extra, sizeof extra, "%.1f s", o.wall_s);
+      const std::string node = node_in_log(t.slurm_log);
+      display.event("done", job, extra + (node.empty() ? "" : " on " + node));
       fs::remove(t.progress_file);
     } else {
-      display.event("failed", job, outcome->message);
+      display.event("failed", job, o.message);
     }
     it = tasks.erase(it);
   }
@@ -485,11 +555,16 @@ RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOp
   std::vector<const Job*> pending = jobs_to_run(graph, store, display, summary, state);
   std::vector<Task> tasks;  // submitted, not finished
   int squeue_failures = 0;
+  Retries retries;
+  retries.allowed = options.slurm.retries;
 
   try {
-    while (!pending.empty() || !tasks.empty()) {
+    while (!pending.empty() || !tasks.empty() || !retries.resubmit.empty()) {
       if (g_signal) die_of_signal(g_signal, submitter, tasks, options, display);
 
+      // Lost jobs go out again at once, as an array of their own or with a wave.
+      pending.insert(pending.begin(), retries.resubmit.begin(), retries.resubmit.end());
+      retries.resubmit.clear();
       submit_ready(pending, graph, store, options, submitter, display, summary, state, tasks);
       if (tasks.empty()) {
         if (!pending.empty()) throw std::logic_error("job graph has jobs that can never start");
@@ -507,7 +582,7 @@ RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOp
       }
       squeue_failures = 0;
 
-      collect_finished(tasks, *queued, store, seconds_since(t0), display, summary, state);
+      collect_finished(tasks, *queued, store, seconds_since(t0), display, summary, state, retries);
       std::vector<Running> running;
       for (const Task& t : tasks) {
         if (t.started) running.push_back(t.view);
@@ -543,6 +618,10 @@ void add_backend_options(CLI::App* cmd, RunOptions& options) {
                   "the command that starts the runner on a node (default: this runner's absolute path), "
                   "e.g. 'apptainer exec pernav.sif runner'");
   cmd->add_option("--slurm-poll", s.poll_s, "seconds between squeue calls")->check(CLI::Range(0.1, 3600.0));
+  cmd->add_option("--slurm-retries", s.retries,
+                  "times a job whose task was lost with its node (NODE_FAIL, BOOT_FAIL, PREEMPTED, forgotten by "
+                  "Slurm) is submitted again")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--slurm-leave-running", s.leave_running,
                 "on SIGINT/SIGTERM/SIGHUP leave the submitted jobs in the queue instead of scancel");
 }

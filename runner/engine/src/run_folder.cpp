@@ -64,12 +64,24 @@ void RunIndex::set(const Job& job, JobState state, double wall_s, const std::str
   write();
 }
 
+void RunIndex::lost(const Job& job, const std::string& what) {
+  const auto it = by_name_.find(job.name);
+  if (it == by_name_.end()) return;
+  JobRecord& r = records_[it->second];
+  r.state = JobState::kPending;
+  r.wall_s = 0.0;
+  r.message.clear();
+  r.note += (r.note.empty() ? "" : "; ") + what;
+  write();
+}
+
 void RunIndex::write() const {
   ordered_json jobs = ordered_json::object();
   for (const JobRecord& r : records_) {
     ordered_json j = {{"key", r.key}, {"stage", r.stage}, {"state", job_state_name(r.state)},
                       {"wall_s", r.wall_s}, {"artifact", r.artifact}};
     if (!r.message.empty()) j["message"] = r.message;
+    if (!r.note.empty()) j["note"] = r.note;
     jobs[r.name] = j;
   }
   const ordered_json index = {{"runner_pid", ::getpid()}, {"jobs", jobs}};
@@ -92,6 +104,7 @@ std::map<std::string, JobRecord> read_index(const fs::path& run_dir) {
       r.state = job_state_from_name(j.at("state").get<std::string>());
       r.wall_s = j.value("wall_s", 0.0);
       r.message = j.value("message", std::string());
+      r.note = j.value("note", std::string());
       out[name] = r;
     }
   } catch (const std::exception& e) {
@@ -123,6 +136,7 @@ std::vector<JobRecord> job_states(const Graph& graph, const ArtifactStore& store
                 fs::relative(store.dir(job), store.run_dir()).string(), ""};
     const auto seen = index.find(job.name);
     const JobRecord* same_key = seen != index.end() && seen->second.key == job.key ? &seen->second : nullptr;
+    if (same_key) r.note = same_key->note;
     switch (store.check(job, &r.message)) {
       case ArtifactStore::State::kComplete:
         r.state = JobState::kDone;

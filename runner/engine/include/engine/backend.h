@@ -32,6 +32,7 @@ struct SlurmOptions {
                                          // empty: this runner's absolute path
   double poll_s = 5.0;                   // seconds between squeue calls
   bool leave_running = false;            // an interrupted runner leaves its tasks queued (no scancel)
+  int retries = 2;                       // times a job whose task was lost with its node is resubmitted
 };
 
 struct RunOptions {

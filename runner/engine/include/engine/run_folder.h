@@ -27,6 +27,7 @@ struct JobRecord {
   double wall_s = 0.0;   // done / reused: the job's own (meta.json); failed: as the runner measured it
   std::string artifact;  // the artifact folder, relative to the run folder
   std::string message;   // why it failed, was skipped or is damaged
+  std::string note;      // what befell it on the way, whatever its state: a Slurm task lost with its node
 };
 
 // RUN/index.json while a graph runs: every job of the graph, in graph order,
@@ -35,6 +36,8 @@ class RunIndex {
  public:
   RunIndex(const Graph& graph, const ArtifactStore& store);  // every job pending; writes the file
   void set(const Job& job, JobState state, double wall_s = 0.0, const std::string& message = "");
+  // The job is pending again after `what` (its task was lost), which its note keeps.
+  void lost(const Job& job, const std::string& what);
   static std::filesystem::path path(const std::filesystem::path& run_dir);
 
  private:

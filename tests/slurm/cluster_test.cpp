@@ -1,0 +1,295 @@
+// The Slurm backend on the two-node cluster the CTest fixture starts
+// (scripts/slurm-start.sh --nodes 2: nodes n1 and n2 with one CPU each,
+// sharing this machine's file system): the ci manifest's jobs land on both
+// nodes, those of one stage at once; the golden holds and the artifacts are
+// a local run's. Then n1 dies (scripts/slurm-node.sh kill) under a training
+// job: the runner submits that job again, it runs on n2, and the run ends
+// with the golden holding and `runner status` naming the lost task.
+// Where a task ran comes from two places: the task's own Slurm log
+// ($SLURMD_NODENAME) and slurmctld (`scontrol show job`, NodeList).
+#include <ctime>
+#include <iomanip>
+
+#include "slurm_helpers.h"
+
+namespace {
+
+using namespace slurm_test;
+
+const fs::path kManifest = PERNAV_SLURM_MANIFEST;
+const fs::path kState = PERNAV_CLUSTER_STATE;
+const fs::path kNodeScript = fs::path(PERNAV_SOURCE_DIR) / "scripts/slurm-node.sh";
+
+// The local backend's run of the manifest, the reference for every test here;
+// the second test finds it complete and reuses it.
+fs::path local_reference() {
+  const fs::path dir = fs::path(PERNAV_WORK_DIR) / "local-reference";
+  const Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --quiet");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return dir;
+}
+
+struct TaskRun {
+  std::string task;      // ARRAY_INDEX
+  std::string job;       // the job's name, from its job file
+  std::string log_node;  // $SLURMD_NODENAME, as the task script logged it
+  bool finished = false; // the task script logged its exit code
+  std::string state, ctld_node;  // slurmctld's word, while it still knows the task
+  std::time_t start = 0, end = 0;
+};
+
+std::time_t parse_time(const std::string& s) {
+  std::tm tm{};
+  std::istringstream in(s);
+  in >> std::get_time(&tm, "%Y-%m-%dT%H:%M:%S");
+  if (in.fail()) return 0;
+  tm.tm_isdst = -1;
+  return std::mktime(&tm);
+}
+
+std::string scontrol_field(const std::string& text, const std::string& name) {
+  const std::string key = " " + name + "=";
+  const std::string padded = " " + text;
+  const auto at = padded.find(key);
+  if (at == std::string::npos) return "";
+  const auto begin = at + key.size();
+  return padded.substr(begin, padded.find_first_of(" \n", begin) - begin);
+}
+
+// Every task of the run folder's arrays, from its Slurm log and from scontrol.
+std::vector<TaskRun> task_runs(const fs::path& run_dir) {
+  std::vector<TaskRun> out;
+  const std::regex head("^pernav task ([0-9]+_[0-9]+) on node (\\S+) \\(host [^)]*\\): (\\S+)$");
+  for (const auto& e : fs::directory_iterator(run_dir / "slurm/logs")) {
+    TaskRun t;
+    std::istringstream lines(runner::read_file(e.path()));
+    for (std::string line; std::getline(lines, line);) {
+      std::smatch m;
+      if (std::regex_match(line, m, head)) {
+        t.task = m[1];
+        t.log_node = m[2];
+        t.job = json::parse(runner::read_file(m[3].str())).at("name").get<std::string>();
+      }
+      if (line.rfind("pernav task: exit code ", 0) == 0) t.finished = true;
+    }
+    if (t.task.empty()) continue;
+    const Result r = shell("scontrol -o show job " + t.task);
+    if (r.exit_code == 0) {
+      t.state = scontrol_field(r.output, "JobState");
+      t.ctld_node = scontrol_field(r.output, "NodeList");
+      t.start = parse_time(scontrol_field(r.output, "StartTime"));
+      t.end = parse_time(scontrol_field(r.output, "EndTime"));
+    }
+    out.push_back(t);
+  }
+  std::sort(out.begin(), out.end(), [](const TaskRun& a, const TaskRun& b) { return a.task < b.task; });
+  return out;
+}
+
+void print_task_runs(const std::vector<TaskRun>& runs) {
+  for (const TaskRun& t : runs) {
+    std::printf("  task %-8s node %-3s (slurmctld: %-3s %-9s) %s\n", t.task.c_str(), t.log_node.c_str(),
+                t.ctld_node.empty() ? "-" : t.ctld_node.c_str(), t.state.empty() ? "forgotten" : t.state.c_str(),
+                t.job.c_str());
+  }
+}
+
+std::string stage_of(const std::string& job) { return job.substr(0, job.find('/')); }
+
+class SlurmTwoNodes : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { ::setenv("SLURM_CONF", PERNAV_SLURM_CONF, 0); }
+};
+
+TEST_F(SlurmTwoNodes, JobsOfAStageRunOnBothNodesAtOnceAndTheGoldenHolds) {
+  const Result nodes = shell("sinfo -h -N -o '%N %t %c'");
+  ASSERT_EQ(nodes.output, "n1 idle 1\nn2 idle 1\n") << "the fixture's cluster is not two idle one-CPU nodes";
+  const fs::path local = local_reference();
+  const fs::path dir = fresh_dir("spread");
+  const auto t0 = std::chrono::steady_clock::now();
+  const Result s = run("run " + kManifest.string() + " --out " + dir.string() +
+                       " --plain --backend slurm --slurm-poll 0.3");
+  const double wall_s = seconds_since(t0);
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  std::printf("%s on two nodes: %.1f s\n", kManifest.filename().c_str(), wall_s);
+
+  const std::set<std::string> jobs = job_names(kManifest);
+  EXPECT_NE(s.output.find(std::to_string(jobs.size()) + " jobs ran, 0 reused, 0 failed"), std::string::npos)
+      << s.output;
+  const std::vector<TaskRun> runs = task_runs(dir);
+  print_task_runs(runs);
+  ASSERT_EQ(runs.size(), jobs.size());
+  std::set<std::string> ran, nodes_used;
+  size_t known = 0;
+  for (const TaskRun& t : runs) {
+    ran.insert(t.job);
+    nodes_used.insert(t.log_node);
+    EXPECT_TRUE(t.finished) << t.task;
+    if (t.state.empty()) continue;  // older than MinJobAge
+    ++known;
+    EXPECT_EQ(t.state, "COMPLETED") << t.task;
+    EXPECT_EQ(t.ctld_node, t.log_node) << t.task << ": slurmctld and the task's log disagree on its node";
+  }
+  EXPECT_EQ(ran, jobs);
+  EXPECT_EQ(nodes_used, (std::set<std::string>{"n1", "n2"}));
+  EXPECT_GT(known, jobs.size() / 2) << "slurmctld forgot most tasks: the run took longer than MinJobAge";
+  // The done lines name the node as the logs do.
+  for (const TaskRun& t : runs) {
+    EXPECT_TRUE(std::regex_search(s.output, std::regex("done +" + std::regex_replace(t.job, std::regex("[.]"), "\\.") +
+                                                       "  [0-9.]+ s on " + t.log_node + "\n")))
+        << t.job << " on " << t.log_node;
+  }
+
+  // Two tasks of one stage, one on each node, running in the same seconds.
+  std::string overlap;
+  for (const TaskRun& a : runs) {
+    for (const TaskRun& b : runs) {
+      if (a.ctld_node == "n1" && b.ctld_node == "n2" && stage_of(a.job) == stage_of(b.job) && a.start < b.end &&
+          b.start < a.end) {
+        overlap = a.job + " (n1) and " + b.job + " (n2)";
+      }
+    }
+  }
+  EXPECT_FALSE(overlap.empty()) << "no stage had tasks running on both nodes at once";
+  std::printf("at once on both nodes: %s\n", overlap.c_str());
+
+  const Result golden = run("golden " + kManifest.string() + " --out " + dir.string());
+  EXPECT_EQ(golden.exit_code, 0) << golden.output;
+  EXPECT_EQ(artifact_files(dir), artifact_files(local));
+  fs::remove_all(dir);
+}
+
+// Brings the node back however the test ends, so the cluster is whole for the
+// next test and the stop script finds every slurmd it knows.
+struct NodeBack {
+  std::string node;
+  ~NodeBack() {
+    const Result r = shell("bash " + kNodeScript.string() + " start " + kState.string() + " " + node);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  }
+};
+
+TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
+  const fs::path local = local_reference();
+  const fs::path dir = fresh_dir("lost");
+  const fs::path output = dir.string() + ".out";
+  fs::create_directories(dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = start_runner({"run", kManifest.string(), "--out", dir.string(), "--plain", "--backend", "slurm",
+                                  "--slurm-poll", "0.3"},
+                                 output);
+
+  // A training task running on n1 that has started its work (its progress
+  // file has a line, so its temporary artifact folder exists).
+  std::string victim_task, victim_job;
+  while (victim_task.empty() && seconds_since(t0) < 600) {
+    const std::vector<std::string> arrays = arrays_of(dir);
+    std::istringstream lines(shell("squeue -h -w n1 -t RUNNING -o '%F_%K %j'").output);
+    for (std::string task, name; lines >> task >> name;) {
+      if (name != "pernav-train" || std::find(arrays.begin(), arrays.end(), task.substr(0, task.find('_'))) ==
+                                        arrays.end()) {
+        continue;
+      }
+      const fs::path log = dir / "slurm/logs" / (task + ".out");
+      const std::regex head("on node n1 \\(host [^)]*\\): (\\S+)");
+      std::smatch m;
+      const std::string text = fs::exists(log) ? runner::read_file(log) : "";
+      if (!std::regex_search(text, m, head)) continue;
+      const json spec = json::parse(runner::read_file(m[1].str()));
+      const fs::path progress = dir / "slurm/progress" / (spec.at("key").get<std::string>().substr(0, 16) + ".jsonl");
+      if (fs::exists(progress) && fs::file_size(progress) > 0) {
+        victim_task = task;
+        victim_job = spec.at("name").get<std::string>();
+        break;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  ASSERT_FALSE(victim_task.empty()) << "no training task ran on n1\n" << runner::read_file(output);
+  NodeBack back{"n1"};
+  const Result killed = shell("bash " + kNodeScript.string() + " kill " + kState.string() + " n1");
+  ASSERT_EQ(killed.exit_code, 0) << killed.output;
+  std::printf("killed n1 under %s (%s) after %.1f s: %s", victim_task.c_str(), victim_job.c_str(), seconds_since(t0),
+              killed.output.c_str());
+
+  // While the run goes on, status already tells of the lost task.
+  bool asked_mid_run = false;
+  int status = 0;
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (seconds_since(t0) > 800) {
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, &status, 0);
+      FAIL() << "the run did not end in 800 s\n" << runner::read_file(output);
+    }
+    if (!asked_mid_run && runner::read_file(output).find("resubmitted " + victim_job) != std::string::npos) {
+      const Result st = run("status " + kManifest.string() + " --out " + dir.string() + " --jobs");
+      EXPECT_NE(st.output.find("lost on the way: slurm task " + victim_task + " NODE_FAIL on n1"), std::string::npos)
+          << st.output;
+      asked_mid_run = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  }
+  const std::string out = runner::read_file(output);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  std::printf("%s with n1 lost: %.1f s\n", kManifest.filename().c_str(), seconds_since(t0));
+  EXPECT_TRUE(asked_mid_run) << "the run ended before status was asked\n" << out;
+
+  const std::set<std::string> jobs = job_names(kManifest);
+  EXPECT_NE(out.find(std::to_string(jobs.size()) + " jobs ran, 0 reused, 0 failed"), std::string::npos) << out;
+  EXPECT_NE(out.find("resubmitted " + victim_job + "  slurm task " + victim_task +
+                     " NODE_FAIL on n1, exit code 0:0; submitted again (1 of 2 retries)"),
+            std::string::npos)
+      << out;
+
+  // The killed attempt never ended; the job ran to its end again on n2.
+  const std::vector<TaskRun> runs = task_runs(dir);
+  print_task_runs(runs);
+  int attempts = 0;
+  for (const TaskRun& t : runs) {
+    if (t.job != victim_job) continue;
+    ++attempts;
+    if (t.task == victim_task) {
+      EXPECT_EQ(t.log_node, "n1");
+      EXPECT_FALSE(t.finished) << "the killed task logged its end";
+      EXPECT_EQ(t.state, "NODE_FAIL");
+    } else {
+      EXPECT_EQ(t.log_node, "n2");
+      EXPECT_TRUE(t.finished);
+      EXPECT_EQ(t.state, "COMPLETED");
+    }
+  }
+  EXPECT_EQ(attempts, 2);
+  EXPECT_EQ(runs.size(), jobs.size() + 1);
+
+  // Its half-written folder is still there, beside a complete artifact that
+  // is not it.
+  const runner::Graph graph = runner::plan(runner::load_manifest(kManifest, {}));
+  const runner::ArtifactStore store(dir);
+  for (const runner::Job& job : graph.jobs()) {
+    if (job.name != victim_job) continue;
+    std::string problem;
+    EXPECT_EQ(store.check(job, &problem), runner::ArtifactStore::State::kComplete) << problem;
+    int temporaries = 0;
+    for (const auto& e : fs::directory_iterator(store.dir(job).parent_path())) {
+      temporaries += e.path().filename().string().rfind(".tmp-" + store.dir(job).filename().string() + "-", 0) == 0;
+    }
+    EXPECT_EQ(temporaries, 1) << "the killed attempt's temporary folder";
+  }
+
+  const Result st = run("status " + kManifest.string() + " --out " + dir.string() + " --jobs");
+  EXPECT_EQ(st.exit_code, 0) << st.output;
+  EXPECT_TRUE(std::regex_search(st.output, std::regex(std::regex_replace(victim_job, std::regex("[.]"), "\\.") +
+                                                      " +train +done .*\n +lost on the way: slurm task " +
+                                                      victim_task + " NODE_FAIL on n1")))
+      << st.output;
+  const Result summary = run("status " + kManifest.string() + " --out " + dir.string());
+  EXPECT_NE(summary.output.find("1 jobs had their Slurm task lost"), std::string::npos) << summary.output;
+
+  const Result golden = run("golden " + kManifest.string() + " --out " + dir.string());
+  EXPECT_EQ(golden.exit_code, 0) << golden.output;
+  EXPECT_EQ(artifact_files(dir), artifact_files(local));
+  fs::remove_all(dir);
+  fs::remove(output);
+}
+
+}  // namespace
