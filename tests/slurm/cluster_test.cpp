@@ -82,7 +82,11 @@ std::vector<TaskRun> task_runs(const fs::path& run_dir) {
     }
     out.push_back(t);
   }
-  std::sort(out.begin(), out.end(), [](const TaskRun& a, const TaskRun& b) { return a.task < b.task; });
+  // In submission order: array id, then index.
+  const auto order = [](const TaskRun& t) {
+    return std::make_pair(std::stol(t.task), std::stol(t.task.substr(t.task.find('_') + 1)));
+  };
+  std::sort(out.begin(), out.end(), [&](const TaskRun& a, const TaskRun& b) { return order(a) < order(b); });
   return out;
 }
 
@@ -282,6 +286,11 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
                                                       " +train +done .*\n +lost on the way: slurm task " +
                                                       victim_task + " NODE_FAIL on n1")))
       << st.output;
+  std::smatch line;
+  if (std::regex_search(out, line, std::regex("resubmitted [^\n]*\n"))) std::printf("runner: %s", line.str().c_str());
+  if (std::regex_search(st.output, line, std::regex(" +lost on the way: [^\n]*\n"))) {
+    std::printf("runner status --jobs: %s", line.str().c_str());
+  }
   const Result summary = run("status " + kManifest.string() + " --out " + dir.string());
   EXPECT_NE(summary.output.find("1 jobs had their Slurm task lost"), std::string::npos) << summary.output;
 
