@@ -479,7 +479,7 @@ void collect_finished(std::vector<Task>& tasks, const std::map<std::string, std:
         t.started = true;
         t.view.started = std::chrono::steady_clock::now();
         display.event("started", job, "slurm " + t.id);
-      } else if (t.started && q->second != "RUNNING" && q->second != "COMPLETING") {
+      } else if (t.started && (q->second == "PENDING" || q->second.rfind("REQUEUE", 0) == 0)) {
         // Slurm itself requeued it (--slurm-arg=--requeue, or the cluster's
         // preemption): it will start again from the beginning.
         t.started = false;
