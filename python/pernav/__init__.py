@@ -156,12 +156,17 @@ def open_run(run_dir):
             for name, job in jobs.items()]
 
 
+# The index states of a job whose artifact is complete: made by the last run,
+# or made earlier and taken as it was (runner/README.md, "The run folder").
+FINISHED_STATES = ("done", "reused")
+
+
 def run_tables(run_dir, frames=False):
     """The analysis tables of a run: {"rates", "frechet", "claims"}, each a list
     of dicts (rows as the analysis job wrote them); frames=True: pandas
     DataFrames (python3-pandas)."""
     [analysis] = [j for j in open_run(run_dir) if j["stage"] == "analysis"] or [None]
-    if analysis is None or analysis["state"] != "done":
+    if analysis is None or analysis["state"] not in FINISHED_STATES:
         raise ValueError(f"run_tables: {run_dir} has no finished analysis job")
     tables = {}
     for name in ("rates", "frechet", "claims"):

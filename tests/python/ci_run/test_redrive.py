@@ -79,7 +79,8 @@ def test_open_run_lists_the_ci_runs_jobs():
         index = json.load(f)["jobs"]
     assert sorted(j["name"] for j in jobs) == sorted(index)
     for j in jobs:
-        assert j["state"] == "done" and os.path.isdir(j["artifact"]), j
+        # "reused" after ci_manifest_rerun_reuses_everything has run the folder again.
+        assert j["state"] in ("done", "reused") and os.path.isdir(j["artifact"]), j
         assert j["key"] == index[j["name"]]["key"] and j["stage"] == index[j["name"]]["stage"]
 
 
