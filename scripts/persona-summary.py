@@ -39,18 +39,19 @@ def matrix(m, metric, scenario):
 
 
 def side_shares(m):
-    """(row, scenario) -> {persona: share of the row's episodes on that persona's side}."""
-    sides = defaultdict(set)  # (scenario, file) -> {persona: side}
+    """(row, scenario) -> {persona: share of the row's episodes on that persona's
+    side}: of the person and, where the scenario names one, of the obstacle,
+    as the stage's side_agreement counts it."""
     persona_side = {}
     for r in m["references"]:
-        persona_side[(r["persona"], r["scenario"], r["file"])] = r["side"]
+        persona_side[(r["persona"], r["scenario"], r["file"])] = (r["side"], r["obstacle_side"])
     counts = defaultdict(lambda: defaultdict(int))
     totals = defaultdict(int)
     for e in m["episodes"]:
         key = (e["row"], e["scenario"])
         totals[key] += 1
         for persona in m["columns"]:
-            if persona_side.get((persona, e["scenario"], e["file"])) == e["side"]:
+            if persona_side.get((persona, e["scenario"], e["file"])) == (e["side"], e["obstacle_side"]):
                 counts[key][persona] += 1
     return {k: {p: counts[k][p] / totals[k] for p in m["columns"]} for k in totals}
 
