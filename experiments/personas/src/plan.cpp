@@ -6,12 +6,12 @@
 // measured. Candidates differ in the slack of the via and its shift along
 // the passing; the first one that is accepted and shows the request wins.
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <sstream>
 
 #include "common/rng.h"
 #include "personas/personas.h"
+#include "toml_text.h"
 
 namespace personas {
 
@@ -38,22 +38,7 @@ bool same(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   return true;
 }
 
-std::string number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, r.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
 
-std::string quoted(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
 
 Vec2 human_at(const demos::Demonstration& d, double t_s) {
   return d.static_human ? *d.static_human : d.human->position_at(t_s);
@@ -354,17 +339,17 @@ std::string demonstration_toml(const std::vector<std::string>& header, const std
                                const demos::Demonstration& situation) {
   std::ostringstream o;
   for (const auto& h : header) o << "# " << h << "\n";
-  o << "scene = " << quoted(scene) << "\nscenario = " << quoted(scenario) << "\ndescription = " << quoted(description)
+  o << "scene = " << toml_quoted(scene) << "\nscenario = " << toml_quoted(scenario) << "\ndescription = " << toml_quoted(description)
     << "\n\n[robot]\npath = [";
-  for (size_t i = 0; i < path.size(); ++i) o << (i ? ", " : "") << "[" << number(path[i].x) << ", " << number(path[i].y) << "]";
-  o << "]\ncruise_speed_mps = " << number(cruise_speed_mps) << "\n";
-  if (situation.start_delay_s > 0.0) o << "start_delay_s = " << number(situation.start_delay_s) << "\n";
+  for (size_t i = 0; i < path.size(); ++i) o << (i ? ", " : "") << "[" << toml_number(path[i].x) << ", " << toml_number(path[i].y) << "]";
+  o << "]\ncruise_speed_mps = " << toml_number(cruise_speed_mps) << "\n";
+  if (situation.start_delay_s > 0.0) o << "start_delay_s = " << toml_number(situation.start_delay_s) << "\n";
   o << "\n[human]\n";
   if (situation.static_human) {
-    o << "position = [" << number(situation.static_human->x) << ", " << number(situation.static_human->y) << "]\n";
+    o << "position = [" << toml_number(situation.static_human->x) << ", " << toml_number(situation.static_human->y) << "]\n";
   } else {
     o << "# (t, x, y): a cubic Hermite spline in time, standing at both ends.\ntrajectory = [\n";
-    for (const auto& p : situation.human->points()) o << "  [" << number(p.t_s) << ", " << number(p.x) << ", " << number(p.y) << "],\n";
+    for (const auto& p : situation.human->points()) o << "  [" << toml_number(p.t_s) << ", " << toml_number(p.x) << ", " << toml_number(p.y) << "],\n";
     o << "]\n";
   }
   return o.str();

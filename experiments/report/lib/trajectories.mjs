@@ -193,6 +193,25 @@ function sceneMarks(scene, P) {
   return out.join('');
 }
 
+// Each distinct start (a dot) and goal (a star) of the episodes, once.
+function startAndGoalMarks(episodes, P) {
+  const marks = [];
+  const starts = new Set(), goals = new Set();
+  for (const e of episodes) {
+    const sk = `${f2(P.x(e.start[0]))},${f2(P.y(e.start[1]))}`;
+    if (!starts.has(sk)) {
+      starts.add(sk);
+      marks.push(`<circle class="start" cx="${f2(P.x(e.start[0]))}" cy="${f2(P.y(e.start[1]))}" r="3.2" fill="${COLOURS.start}"/>`);
+    }
+    const gk = `${f2(P.x(e.goal[0]))},${f2(P.y(e.goal[1]))}`;
+    if (!goals.has(gk)) {
+      goals.add(gk);
+      marks.push(`<polygon class="goal" points="${star(P.x(e.goal[0]), P.y(e.goal[1]), 7)}" fill="${COLOURS.goal}" stroke="white" stroke-width="0.8"/>`);
+    }
+  }
+  return marks;
+}
+
 // One cell of the grid: the floor plan with the demonstration and every episode,
 // drawn at pxPerM pixels per metre (the caller gives every cell the same).
 export function trajectoryCell(entry, { id, pxPerM, padM = PAD_M, bounds: b }) {
@@ -229,19 +248,7 @@ export function trajectoryCell(entry, { id, pxPerM, padM = PAD_M, bounds: b }) {
   }
   // Furniture names above the trajectories so they stay readable.
   out.push(furnitureNames(scene, P));
-  const starts = new Set(), goals = new Set();
-  for (const e of entry.episodes) {
-    const sk = `${f2(P.x(e.start[0]))},${f2(P.y(e.start[1]))}`;
-    if (!starts.has(sk)) {
-      starts.add(sk);
-      out.push(`<circle class="start" cx="${f2(P.x(e.start[0]))}" cy="${f2(P.y(e.start[1]))}" r="3.2" fill="${COLOURS.start}"/>`);
-    }
-    const gk = `${f2(P.x(e.goal[0]))},${f2(P.y(e.goal[1]))}`;
-    if (!goals.has(gk)) {
-      goals.add(gk);
-      out.push(`<polygon class="goal" points="${star(P.x(e.goal[0]), P.y(e.goal[1]), 7)}" fill="${COLOURS.goal}" stroke="white" stroke-width="0.8"/>`);
-    }
-  }
+  out.push(...startAndGoalMarks(entry.episodes, P));
   out.push(scaleBar(P));
   out.push('</svg>');
   return out.join('');
@@ -292,19 +299,7 @@ export function personaCell({ scenario, title, scene, humanDemo, references, row
     out.push(`<path class="persona-demo" data-persona="${escapeXml(ref.persona)}" d="${pathOf(ref.drawn, P)}" fill="none" stroke="${ref.colour}" stroke-width="2.4" stroke-dasharray="6 3" stroke-linecap="round" stroke-linejoin="round" opacity="0.95"/>`);
   }
   out.push(furnitureNames(scene, P));
-  const starts = new Set(), goals = new Set();
-  for (const e of rows.flatMap((r) => r.episodes)) {
-    const sk = `${f2(P.x(e.start[0]))},${f2(P.y(e.start[1]))}`;
-    if (!starts.has(sk)) {
-      starts.add(sk);
-      out.push(`<circle class="start" cx="${f2(P.x(e.start[0]))}" cy="${f2(P.y(e.start[1]))}" r="3.2" fill="${COLOURS.start}"/>`);
-    }
-    const gk = `${f2(P.x(e.goal[0]))},${f2(P.y(e.goal[1]))}`;
-    if (!goals.has(gk)) {
-      goals.add(gk);
-      out.push(`<polygon class="goal" points="${star(P.x(e.goal[0]), P.y(e.goal[1]), 7)}" fill="${COLOURS.goal}" stroke="white" stroke-width="0.8"/>`);
-    }
-  }
+  out.push(...startAndGoalMarks(rows.flatMap((r) => r.episodes), P));
   out.push(scaleBar(P));
   out.push('</svg>');
   return out.join('');
