@@ -1,8 +1,10 @@
 // Authoring aid (experiments/personas/README.md): an optimistic bound on what timing allows.
-// Run from the source tree: build/tests/personas/personas_bound SCENE FILE.toml...
+// Run from the source tree: build/tests/personas/personas_bound [--no-ramp] SCENE FILE.toml...
 // Optimistic bound: start -> W1 -> W2 -> goal polylines, the robot leaving after delay D at
 // 0.5 m/s^2 up to 0.5 m/s, never slowing (turns, goal ignored); the polyline kept
 // 0.18 m from walls/furniture. Reports the best closest approach per winding sign.
+// --no-ramp: at 0.5 m/s from the first instant, as the world allows (it has no acceleration
+// limit; the demonstrations' driving model has one).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -10,8 +12,10 @@
 #include "world2d/world2d.h"
 using world2d::Vec2;
 int main(int argc, char** argv) {
-  auto scene = world2d::load_scene_by_name("experiments/scenes", argv[1]);
-  for (int i = 2; i < argc; ++i) {
+  const bool ramp = !(argc > 1 && std::string(argv[1]) == "--no-ramp");
+  const int first = ramp ? 1 : 2;
+  auto scene = world2d::load_scene_by_name("experiments/scenes", argv[first]);
+  for (int i = first + 1; i < argc; ++i) {
     auto d = demos::load_demonstration(argv[i]);
     Vec2 S = d.path.points().front(), G = d.path.points().back();
     double best[2] = {0, 0}; Vec2 bw[2][2]; double bd[2] = {0, 0};
@@ -34,7 +38,7 @@ int main(int argc, char** argv) {
       if (cum.back() > 8.0) continue;
       double closest = 1e9, wind = 0, prev = NAN;
       for (double t = 0; t <= 15; t += 0.05) {
-        double tt = std::max(0.0, t - D), s = tt < 1 ? 0.25 * tt * tt : 0.25 + 0.5 * (tt - 1);
+        double tt = std::max(0.0, t - D), s = !ramp ? 0.5 * tt : tt < 1 ? 0.25 * tt * tt : 0.25 + 0.5 * (tt - 1);
         s = std::min(s, cum.back());
         int k = 0; while (k < 2 && s > cum[k + 1]) ++k;
         double u = (s - cum[k]) / std::max(1e-9, cum[k + 1] - cum[k]);
