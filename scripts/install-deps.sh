@@ -10,6 +10,8 @@ packages=(
   libcpp-httplib-dev libxxhash-dev libssl-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest
+  # examples/python: bc_torch.py (PyTorch 1.13) and analyse_run.py (matplotlib); their tests fail without them.
+  python3-torch python3-matplotlib
   nodejs npm
 )
 # Tests only: the report's headless render (and its fonts), the one-node

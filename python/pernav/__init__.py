@@ -9,9 +9,10 @@ import os
 import numpy as np
 
 from . import _pernav
-from ._pernav import SOURCE_DIR, Policy, read_log, to_command
+from ._pernav import SOURCE_DIR, Policy, StateEncoder, read_demonstrations, read_log, to_command
 
-__all__ = ["Box", "Dict", "Env", "Policy", "VecEnv", "gymnasium_env", "open_run", "read_log", "run_tables", "to_command",
+__all__ = ["Box", "Dict", "Env", "Policy", "StateEncoder", "VecEnv", "gymnasium_env", "open_run", "read_demonstrations",
+           "read_log", "run_tables", "to_command",
            "SOURCE_DIR"]
 
 
@@ -162,17 +163,19 @@ FINISHED_STATES = ("done", "reused")
 
 
 def run_tables(run_dir, frames=False):
-    """The analysis tables of a run: {"rates", "frechet", "claims"}, each a list
-    of dicts (rows as the analysis job wrote them); frames=True: pandas
+    """The analysis tables of a run: {"rates", "frechet", "claims",
+    "aggregates"}, each a list of dicts (rows as the analysis job wrote them;
+    experiments/report/README.md describes them); frames=True: pandas
     DataFrames (python3-pandas)."""
     [analysis] = [j for j in open_run(run_dir) if j["stage"] == "analysis"] or [None]
     if analysis is None or analysis["state"] not in FINISHED_STATES:
         raise ValueError(f"run_tables: {run_dir} has no finished analysis job")
     tables = {}
-    for name in ("rates", "frechet", "claims"):
+    rows_of = {"claims": "claims", "aggregates": "rows"}
+    for name in ("rates", "frechet", "claims", "aggregates"):
         with open(os.path.join(analysis["artifact"], name + ".json")) as f:
             data = json.load(f)
-        tables[name] = data["claims"] if name == "claims" else data
+        tables[name] = data[rows_of[name]] if name in rows_of else data
     if frames:
         import pandas
         tables = {k: pandas.DataFrame(v) for k, v in tables.items()}

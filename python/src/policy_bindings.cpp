@@ -4,6 +4,8 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <filesystem>
+#include <optional>
 
 #include "bindings.h"
 #include "pipeline/policy.h"
@@ -64,6 +66,64 @@ class Policy {
   runner::NavPolicy policy_;
 };
 
+class StateEncoder {
+ public:
+  StateEncoder(const std::string& dir, std::optional<bool> human_detection) : encoder_(dir, human_detection) {}
+  py::array_t<float> encode(const py::dict& obs, const py::object& last_action, bool episode_start) {
+    const runner::Observation o = observation(obs);
+    world2d::Action last{};
+    if (!last_action.is_none()) {
+      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(last_action);
+      if (!a || a.ndim() != 1 || a.shape(0) != 2 || !std::isfinite(a.data()[0]) || !std::isfinite(a.data()[1])) {
+        throw py::value_error("last_action: expected the normalized action of the last step, 2 finite numbers");
+      }
+      last = world2d::from_normalized(a.data()[0], a.data()[1]);
+    } else if (!episode_start) {
+      throw py::value_error("last_action: needed after an episode's first observation");
+    }
+    std::vector<float> s;
+    {
+      py::gil_scoped_release free;
+      s = encoder_.encode(o, last, episode_start);
+    }
+    py::array_t<float> out(py::ssize_t(s.size()));
+    std::copy(s.begin(), s.end(), out.mutable_data());
+    return out;
+  }
+  int state_dim() const { return encoder_.state_dim(); }
+
+ private:
+  runner::StateEncoder encoder_;
+};
+
+// demos.bin as numpy arrays, read by the runner's own reader.
+py::dict read_demonstrations(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) {
+    PyErr_SetString(PyExc_FileNotFoundError, ("read_demonstrations: no file " + path).c_str());
+    throw py::error_already_set();
+  }
+  runner::DemoBuffer b;
+  try {
+    b = runner::read_demo_buffer(path);
+  } catch (const std::runtime_error& e) {
+    throw py::value_error("read_demonstrations: " + path + " is not a demonstration buffer: " + e.what());
+  }
+  const py::ssize_t n = py::ssize_t(b.rewards.size()), dim = b.state_dim;
+  auto array = [](const auto& v, std::vector<py::ssize_t> shape) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    py::array_t<T> a(shape);
+    std::copy(v.begin(), v.end(), a.mutable_data());
+    return a;
+  };
+  py::dict d;
+  d["states"] = array(b.states, {n, dim});
+  d["actions"] = array(b.actions, {n, 2});
+  d["rewards"] = array(b.rewards, {n});
+  d["next_states"] = array(b.next_states, {n, dim});
+  d["dones"] = array(b.dones, {n}).attr("astype")("bool");
+  return d;
+}
+
 }  // namespace
 
 void bind_policy(py::module_& m) {
@@ -89,6 +149,25 @@ void bind_policy(py::module_& m) {
       .def("act", &Policy::act, py::arg("obs"), py::kw_only(), py::arg("episode_start"),
            "The normalized action (float32, (2,)) for an Env observation; episode_start=True at an episode's first.")
       .def_property_readonly("state_dim", &Policy::state_dim);
+  py::class_<StateEncoder>(m, "StateEncoder")
+      .def(py::init([](const std::string& dir, std::optional<bool> human_detection) {
+             try {
+               return std::make_unique<StateEncoder>(dir, human_detection);
+             } catch (const std::invalid_argument&) {
+               throw;  // EnvError and EnvFileMissing: translated by the module
+             } catch (const std::runtime_error& e) {  // a VAE or predictor the encoder cannot take
+               throw py::value_error("StateEncoder: " + dir + ": " + e.what());
+             }
+           }),
+           py::arg("artifact_dir"), py::kw_only(),
+           py::arg("human_detection") = py::none(),
+           "The state of Env observations as a demos or train artifact's job builds it (its VAE, predictor, state space).")
+      .def("encode", &StateEncoder::encode, py::arg("obs"), py::kw_only(), py::arg("last_action") = py::none(),
+           py::arg("episode_start"),
+           "The state (float32, (state_dim,)) of an Env observation; last_action: the normalized action that led to it.")
+      .def_property_readonly("state_dim", &StateEncoder::state_dim);
+  m.def("read_demonstrations", &read_demonstrations, py::arg("path"),
+        "A demos job's demos.bin: {'states', 'actions', 'rewards', 'next_states', 'dones'} as numpy arrays, row by row.");
   m.def(
       "to_command",
       [](double linear, double angular) {

@@ -16,6 +16,7 @@
 #include "learn/td3.h"
 #include "learn/vae.h"
 #include "navstate.h"
+#include "pipeline/policy.h"
 #include "rollout.h"
 #include "stage_settings.h"
 #include "validation.h"
@@ -119,12 +120,6 @@ raycast::CameraSpec camera_spec(const NavSpec& nav);
 Controller policy_controller(learn::Td3Agent& agent, learn::BetaVae& vae, const StateSpec& state,
                              const learn::Predictor* predictor);
 
-// The demonstration buffer's transitions, row by row (stage_demos.cpp).
-struct DemoBuffer {
-  int state_dim = 0;
-  std::vector<float> states, actions, rewards, next_states;
-  std::vector<uint8_t> dones;
-};
 // The random stream of demonstration file's replay (nothing is sampled; fixed for replay).
 uint64_t demonstration_key(const std::filesystem::path& file);
 // The episode a demos job replays a demonstration in (its max_steps and demonstration reward).
@@ -134,7 +129,6 @@ void write_demo_buffer(const std::filesystem::path& path, const DemoBuffer& buff
 // (train.n_step): a window runs on while the next transition starts where
 // the last one ended, and ends at a done one.
 void add_demo_buffer(learn::Td3Agent& agent, const DemoBuffer& demos, int n_step, double gamma);
-DemoBuffer read_demo_buffer(const std::filesystem::path& path);  // throws naming the file and byte
 
 void run_train_stage(StageContext& ctx);
 // The train stage's loop for any state: warm-up, exploration, `updates_per_step`
