@@ -63,7 +63,7 @@ def plot(rows, seeds, out, width, height, dpi, title):
         for y, config in enumerate(configs):
             r = rows.get((config, population))
             if r is None:
-                ax.text(0.5, y, "not evaluated", ha="center", va="center", fontsize=8, color="0.5")
+                ax.text(0.5, y, "not evaluated", ha="center", va="center", fontsize=8, color="0.6", style="italic")
                 continue
             m = r["mean"]["point"]
             lo, hi = r["mean"]["ci"]
@@ -71,6 +71,8 @@ def plot(rows, seeds, out, width, height, dpi, title):
                         zorder=3)
             s = list(seeds[(config, population)].values())
             ax.scatter(s, [y + 0.22] * len(s), s=14, color="C1", zorder=2)
+            n = f"{r['seeds']} seeds" if r["unit"] == "seed" else f"{r['episodes']} episodes"
+            ax.text(hi + 0.03, y, f"{m:.2f}  ({n})", va="center", fontsize=8, color="0.25")
         ax.set_title(f"{population} episodes", fontsize=11)
         ax.set_xlim(-0.05, 1.05)
         ax.set_xlabel("success share")

@@ -18,7 +18,7 @@ import pytest
 import pernav
 
 RUN = os.environ.get("PERNAV_CI_RUN_DIR", "")
-EXAMPLES = os.path.join(pernav.SOURCE_DIR, "examples", "python")
+EXAMPLES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "examples", "python")
 DEMOS_JOB = "demos/with_goal_distance"
 
 
