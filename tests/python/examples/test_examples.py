@@ -5,7 +5,7 @@ one transition each), the analysis job's aggregates.json, the eval jobs'
 episode outcomes (their logs), and the PNG's own header. A missing PyTorch
 or matplotlib fails these tests naming the Debian package."""
 
-import importlib.util
+import importlib
 import json
 import os
 import re
@@ -23,8 +23,10 @@ DEMOS_JOB = "demos/with_goal_distance"
 
 
 def need(module, package):
-    assert importlib.util.find_spec(module) is not None, (
-        f"{module} is not importable: install Debian's {package} (scripts/install-deps.sh)")
+    try:
+        importlib.import_module(module)
+    except ImportError as e:
+        pytest.fail(f"{module} is not importable ({e}): install Debian's {package} (scripts/install-deps.sh)")
 
 
 def index_jobs():
