@@ -92,3 +92,8 @@ def test_run_tables_give_the_analysis_rows_and_each_rate_row_adds_up():
         assert r["success_ci"][0] <= r["success"] <= r["success_ci"][1], r
     assert {r["scenario"] for r in t["frechet"]} >= {"couch_static"}
     assert all({"id", "claim", "verdict"} <= c.keys() for c in t["claims"]) and t["claims"]
+    [analysis] = [j for j in pernav.open_run(RUN) if j["stage"] == "analysis"]
+    with open(os.path.join(analysis["artifact"], "aggregates.json")) as f:
+        assert t["aggregates"] == json.load(f)["rows"]
+    success = {(r["config"], r["population"]) for r in t["aggregates"] if r["metric"] == "success"}
+    assert success == {(r["config"], "random" if r["scenario"] is None else "scenario") for r in t["rates"]}
