@@ -69,17 +69,26 @@ class Policy {
 class StateEncoder {
  public:
   StateEncoder(const std::string& dir, std::optional<bool> human_detection) : encoder_(dir, human_detection) {}
-  py::array_t<float> encode(const py::dict& obs, const py::object& last_action, bool episode_start) {
+  // The last step's action as the policy gave it (normalized) or as the
+  // robot took it (the command, as logs and the demos stage hold it).
+  py::array_t<float> encode(const py::dict& obs, const py::object& last_action, const py::object& last_command,
+                            bool episode_start) {
     const runner::Observation o = observation(obs);
+    if (!last_action.is_none() && !last_command.is_none()) {
+      throw py::value_error("encode: give last_action or last_command, not both");
+    }
     world2d::Action last{};
-    if (!last_action.is_none()) {
-      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(last_action);
+    const py::object& given = last_action.is_none() ? last_command : last_action;
+    if (!given.is_none()) {
+      const char* name = last_action.is_none() ? "last_command" : "last_action";
+      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(given);
       if (!a || a.ndim() != 1 || a.shape(0) != 2 || !std::isfinite(a.data()[0]) || !std::isfinite(a.data()[1])) {
-        throw py::value_error("last_action: expected the normalized action of the last step, 2 finite numbers");
+        throw py::value_error(std::string(name) + ": expected 2 finite numbers");
       }
-      last = world2d::from_normalized(a.data()[0], a.data()[1]);
+      last = last_action.is_none() ? world2d::Action{a.data()[0], a.data()[1]}
+                                   : world2d::from_normalized(a.data()[0], a.data()[1]);
     } else if (!episode_start) {
-      throw py::value_error("last_action: needed after an episode's first observation");
+      throw py::value_error("encode: last_action or last_command is needed after an episode's first observation");
     }
     std::vector<float> s;
     {
@@ -163,8 +172,9 @@ void bind_policy(py::module_& m) {
            py::arg("human_detection") = py::none(),
            "The state of Env observations as a demos or train artifact's job builds it (its VAE, predictor, state space).")
       .def("encode", &StateEncoder::encode, py::arg("obs"), py::kw_only(), py::arg("last_action") = py::none(),
-           py::arg("episode_start"),
-           "The state (float32, (state_dim,)) of an Env observation; last_action: the normalized action that led to it.")
+           py::arg("last_command") = py::none(), py::arg("episode_start"),
+           "The state (float32, (state_dim,)) of an Env observation; last_action: the normalized action that led to "
+           "it, or last_command: its (v m/s, omega rad/s).")
       .def_property_readonly("state_dim", &StateEncoder::state_dim);
   m.def("read_demonstrations", &read_demonstrations, py::arg("path"),
         "A demos job's demos.bin: {'states', 'actions', 'rewards', 'next_states', 'dones'} as numpy arrays, row by row.");

@@ -54,11 +54,11 @@ def test_the_encoders_states_of_the_redriven_demonstrations_are_the_buffers():
             for t in range(len(logged["reward"])):
                 where = f"{job['name']} {entry['file']} step {t}"
                 assert info["observation_hash"] == int(logged["observation_hash"][t]), where
-                s = encoder.encode(obs, last_action=last, episode_start=t == 0)
+                s = encoder.encode(obs, last_command=last, episode_start=t == 0)
                 np.testing.assert_array_equal(s, b["states"][row + t], err_msg=where)
                 v, omega = logged["action"][t, 2:4]
                 obs, *_, info = env.step_command(float(v), float(omega))
-                last = logged["action"][t, 0:2]
+                last = logged["action"][t, 2:4]
             row += len(logged["reward"])
         assert row == len(b["states"])
         checked.add(job["name"])
