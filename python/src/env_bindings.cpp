@@ -5,7 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
-#include <barrier>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -216,33 +216,69 @@ class Env {
 };
 
 // n - 1 threads that wait for the next batch; the caller's thread takes index 0.
+//
+// A thread waiting for the other's half of a step spins (yielding) for a
+// while before it sleeps. With a blocking barrier each step took two
+// wake-ups, and on a loaded machine a woken thread waits for the scheduler
+// to give it a core (at nice 10 the kernel lets it preempt nothing for
+// milliseconds): VecEnv(2) kept 0.06 cores busy where one Env kept 0.11, at
+// the same CPU time per step, and ran at 0.44x one Env (bench/python). A
+// thread that spins stays runnable and sees the batch at once; after
+// kSpin it sleeps, so an idle VecEnv costs nothing.
 class Workers {
  public:
-  explicit Workers(int n) : start_(n), done_(n) {
-    for (int i = 1; i < n; ++i) threads_.emplace_back([this, i] { loop(i); });
+  explicit Workers(int n) {
+    for (int i = 1; i < n; ++i) threads_.emplace_back([this] { loop(); });
   }
   ~Workers() {
     stop_ = true;
-    start_.arrive_and_wait();
+    generation_.fetch_add(1, std::memory_order_release);
+    generation_.notify_all();
     for (auto& t : threads_) t.join();
   }
   void run(const std::function<void(int)>& job) {
     job_ = &job;
-    start_.arrive_and_wait();
+    next_.store(1, std::memory_order_relaxed);
+    pending_.store(int(threads_.size()), std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
+    generation_.notify_all();
     job(0);
-    done_.arrive_and_wait();
+    wait_until(pending_, [](int p) { return p == 0; });
   }
 
  private:
-  void loop(int i) {
-    for (;;) {
-      start_.arrive_and_wait();
-      if (stop_) return;
-      (*job_)(i);
-      done_.arrive_and_wait();
+  static constexpr auto kSpin = std::chrono::milliseconds(5);
+
+  // Waits until ready(value) holds: spins, then yields, then sleeps on the atomic.
+  template <class T, class Ready>
+  static T wait_until(std::atomic<T>& a, Ready ready) {
+    const auto deadline = std::chrono::steady_clock::now() + kSpin;
+    for (int k = 0;; ++k) {
+      const T v = a.load(std::memory_order_acquire);
+      if (ready(v)) return v;
+      if (k < 64) continue;
+      if (std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::yield();
+      } else {
+        a.wait(v, std::memory_order_acquire);
+      }
     }
   }
-  std::barrier<> start_, done_;
+
+  void loop() {
+    uint64_t seen = 0;
+    for (;;) {
+      seen = wait_until(generation_, [seen](uint64_t g) { return g != seen; });
+      if (stop_) return;
+      const int i = next_.fetch_add(1, std::memory_order_relaxed);
+      (*job_)(i);
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_all();
+    }
+  }
+
+  std::atomic<uint64_t> generation_{0};  // one more per batch (and at the end)
+  std::atomic<int> pending_{0};          // the threads still at this batch's job
+  std::atomic<int> next_{1};             // the index the next thread takes
   std::atomic<bool> stop_{false};
   const std::function<void(int)>* job_ = nullptr;
   std::vector<std::thread> threads_;

@@ -46,9 +46,11 @@ def test_the_encoders_states_of_the_redriven_demonstrations_are_the_buffers():
         b = pernav.read_demonstrations(os.path.join(job["artifact"], "demos.bin"))
         assert encoder.state_dim == b["states"].shape[1]
         log = pernav.read_log(os.path.join(job["artifact"], "episodes.mcap"), depth=False)
+        params = job_params(job)
         row = 0
-        for logged, entry in zip(log["episodes"], job_files(job)):
-            env = pernav.Env(demonstration=os.path.join(EXPERIMENTS, entry["file"]))
+        for logged, entry in zip(log["episodes"], params["files"]):
+            env = pernav.Env(demonstration=os.path.join(EXPERIMENTS, entry["file"]),
+                             camera_hfov_deg=params["camera_hfov_deg"], max_steps=params["max_steps"])
             obs, info = env.reset(seed=0, options={"episode": 0})
             last = None
             for t in range(len(logged["reward"])):
@@ -65,9 +67,9 @@ def test_the_encoders_states_of_the_redriven_demonstrations_are_the_buffers():
     assert "demos/with_goal_distance/predicted_pose" in checked  # the state that reads the last action
 
 
-def job_files(job):
+def job_params(job):
     with open(os.path.join(job["artifact"], "meta.json")) as f:
-        return json.load(f)["params"]["files"]
+        return json.load(f)["params"]
 
 
 def test_a_file_that_is_not_a_buffer_or_an_artifact_is_refused(tmp_path):
