@@ -77,12 +77,20 @@ def main():
     cpp2, cpp2_cpu = cpp(a.navenv_bench, a, 2)
     acts = actions(a.steps)
     env = pernav.Env(scene=a.scene)
-    py, py_cpu, py_cores = median_of([env_rate(env, acts) for _ in range(a.repeats)])
     vec = pernav.VecEnv(2, scene=a.scene)
-    v2, v2_cpu, v2_cores = median_of([vec_rate(vec, acts) for _ in range(a.repeats)])
+    # Interleaved, so that a change of the machine's load meets both alike;
+    # the ratio is the median of each repeat's own.
+    singles, vecs = [], []
+    for _ in range(a.repeats):
+        singles.append(env_rate(env, acts))
+        vecs.append(vec_rate(vec, acts))
+    ratio = statistics.median(v[0] / s[0] for s, v in zip(singles, vecs))
+    py, py_cpu, py_cores = median_of(singles)
+    v2, v2_cpu, v2_cores = median_of(vecs)
     print(f"{'C++ NavEnv':>14} {'Env.step':>10} {'VecEnv(2)':>10}   env steps/s, median of {a.repeats} x {a.steps}")
     print(f"{cpp1:14.0f} {py:10.0f} {v2:10.0f}")
-    print(f"Env.step / C++ = {py / cpp1:.2f}   VecEnv(2) / Env.step = {v2 / py:.2f}")
+    print(f"Env.step / C++ = {py / cpp1:.2f}   VecEnv(2) / Env.step = {v2 / py:.2f} "
+          f"(median of the repeats' own ratios {ratio:.2f})")
     print(f"CPU us per env step: C++ {cpp1_cpu:.0f}, Env.step {py_cpu:.0f} ({py_cores:.2f} cores busy), "
           f"VecEnv(2) {v2_cpu:.0f} ({v2_cores:.2f} cores busy)")
     print(f"C++ NavEnv in 2 threads: {cpp2:.0f} env steps/s ({cpp2 / cpp1:.2f}x one), {cpp2_cpu:.0f} CPU us per step "

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -217,17 +218,16 @@ class Env {
 
 // n - 1 threads that wait for the next batch; the caller's thread takes index 0.
 //
-// A thread waiting for the other's half of a step spins (yielding) for a
-// while before it sleeps. With a blocking barrier each step took two
-// wake-ups, and on a loaded machine a woken thread waits for the scheduler
-// to give it a core (at nice 10 the kernel lets it preempt nothing for
-// milliseconds): VecEnv(2) kept 0.06 cores busy where one Env kept 0.11, at
-// the same CPU time per step, and ran at 0.44x one Env (bench/python). A
-// thread that spins stays runnable and sees the batch at once; after
-// kSpin it sleeps, so an idle VecEnv costs nothing.
+// A thread waiting for the other's half of a step stays runnable (spinning,
+// then yielding) for spin_ before it sleeps. With a blocking barrier each
+// step took two wake-ups, and on the loaded machine a woken nice-10 thread
+// waited for a core: VecEnv(2) kept 0.06 cores busy where one Env kept 0.11
+// at the same CPU time per step, 0.44x one Env (bench/python/env_bench.py).
+// Runnable, it keeps the process's share of the machine and sees the batch
+// at once; after spin_ it sleeps, so an idle VecEnv costs nothing.
 class Workers {
  public:
-  explicit Workers(int n) {
+  explicit Workers(int n) : spin_(spin_budget()) {
     for (int i = 1; i < n; ++i) threads_.emplace_back([this] { loop(); });
   }
   ~Workers() {
@@ -247,12 +247,17 @@ class Workers {
   }
 
  private:
-  static constexpr auto kSpin = std::chrono::milliseconds(5);
+  // PERNAV_VECENV_SPIN_US, as OpenMP's KMP_BLOCKTIME: how long a thread
+  // waits runnable before it sleeps.
+  static std::chrono::microseconds spin_budget() {
+    const char* v = std::getenv("PERNAV_VECENV_SPIN_US");
+    return std::chrono::microseconds(v && *v ? std::max(0L, std::atol(v)) : kSpinUs);
+  }
 
   // Waits until ready(value) holds: spins, then yields, then sleeps on the atomic.
   template <class T, class Ready>
-  static T wait_until(std::atomic<T>& a, Ready ready) {
-    const auto deadline = std::chrono::steady_clock::now() + kSpin;
+  T wait_until(std::atomic<T>& a, Ready ready) const {
+    const auto deadline = std::chrono::steady_clock::now() + spin_;
     for (int k = 0;; ++k) {
       const T v = a.load(std::memory_order_acquire);
       if (ready(v)) return v;
@@ -276,6 +281,8 @@ class Workers {
     }
   }
 
+  static constexpr long kSpinUs = 5000;
+  const std::chrono::microseconds spin_;
   std::atomic<uint64_t> generation_{0};  // one more per batch (and at the end)
   std::atomic<int> pending_{0};          // the threads still at this batch's job
   std::atomic<int> next_{1};             // the index the next thread takes
