@@ -219,12 +219,12 @@ class Env {
 // n - 1 threads that wait for the next batch; the caller's thread takes index 0.
 //
 // A thread waiting for the other's half of a step stays runnable (spinning,
-// then yielding) for spin_ before it sleeps. With a blocking barrier each
-// step took two wake-ups, and on the loaded machine a woken nice-10 thread
-// waited for a core: VecEnv(2) kept 0.06 cores busy where one Env kept 0.11
-// at the same CPU time per step, 0.44x one Env (bench/python/env_bench.py).
-// Runnable, it keeps the process's share of the machine and sees the batch
-// at once; after spin_ it sleeps, so an idle VecEnv costs nothing.
+// then yielding) for spin_ before it sleeps, as OpenMP's KMP_BLOCKTIME: a
+// blocking barrier costs two wake-ups a step, and a woken nice-10 thread on
+// a loaded machine may wait for a core (once measured at 0.44x one Env, 0.06
+// cores busy against 0.11; later runs under the same load could not tell the
+// two apart, both held to the process's share of the machine). After spin_
+// it sleeps, so an idle VecEnv costs nothing.
 class Workers {
  public:
   explicit Workers(int n) : spin_(spin_budget()) {
