@@ -71,6 +71,7 @@ int print_status(const Graph& graph, const ArtifactStore& store, bool jobs) {
     }
   }
   std::printf("run folder: %s\n", store.run_dir().c_str());
+  for (const std::string& note : read_index_header(store.run_dir()).notes) std::printf("note: %s\n", note.c_str());
   if (const auto pid = lock_holder(store.run_dir())) {
     std::printf("runner process %d is working on this folder\n", *pid);
   }

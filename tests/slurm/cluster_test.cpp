@@ -301,4 +301,180 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
   fs::remove(output);
 }
 
+// The run folder's tasks Slurm still holds, as ARRAY_INDEX -> state.
+std::map<std::string, std::string> queued_states(const fs::path& run_dir) {
+  const std::vector<std::string> arrays = arrays_of(run_dir);
+  std::map<std::string, std::string> out;
+  std::istringstream lines(shell("squeue -h --me -r -o '%F_%K %T'").output);
+  for (std::string task, state; lines >> task >> state;) {
+    if (std::find(arrays.begin(), arrays.end(), task.substr(0, task.find('_'))) != arrays.end()) out[task] = state;
+  }
+  return out;
+}
+
+TEST_F(SlurmTwoNodes, KilledRunnerArraysAreAdoptedAndTheGoldenHolds) {
+  const fs::path local = local_reference();
+  const fs::path dir = fresh_dir("killed");
+  const fs::path output = dir.string() + ".out";
+  fs::create_directories(dir);
+  const std::vector<std::string> args = {"run", kManifest.string(), "--out", dir.string(), "--plain",
+                                         "--backend", "slurm", "--slurm-poll", "0.3"};
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = start_runner(args, output);
+
+  // Killed with a wave out: a task running and another queued beside it.
+  std::map<std::string, std::string> at_kill;
+  while (seconds_since(t0) < 600) {
+    at_kill = queued_states(dir);
+    const auto running = std::count_if(at_kill.begin(), at_kill.end(), [](const auto& t) { return t.second == "RUNNING"; });
+    if (running >= 1 && at_kill.size() >= 2) break;
+    at_kill.clear();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_FALSE(at_kill.empty()) << "no wave of two tasks, one running\n" << runner::read_file(output);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  const double killed_after_s = seconds_since(t0);
+  std::printf("runner killed -9 after %.1f s with these tasks queued:\n", killed_after_s);
+  for (const auto& [task, state] : at_kill) std::printf("  %s %s\n", task.c_str(), state.c_str());
+
+  const auto t1 = std::chrono::steady_clock::now();
+  const Result again = run([&] {
+    std::string line;
+    for (const std::string& a : args) line += (line.empty() ? "" : " ") + a;
+    return line;
+  }());
+  const double restart_s = seconds_since(t1);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  std::printf("%s: killed after %.1f s, the restarted run took %.1f s (%.1f s in all)\n", kManifest.filename().c_str(),
+              killed_after_s, restart_s, seconds_since(t0));
+  EXPECT_NE(again.output.find("runner.lock: runner process " + std::to_string(pid) + " died holding it"),
+            std::string::npos)
+      << again.output;
+
+  // What it adopted: tasks the killed runner had queued, each named once.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(again.output, m,
+                                std::regex("note +(adopted slurm array [^\n]* from runner process " +
+                                           std::to_string(pid) + ", which was killed[^\n]*)\n")))
+      << again.output;
+  const std::string note = m[1];
+  std::printf("runner: %s\n", note.c_str());
+  std::set<std::string> adopted_jobs;
+  const std::regex adopted_line("adopted +(\\S+)  slurm ([0-9]+_[0-9]+) \\((\\w+)\\)\n");
+  for (auto it = std::sregex_iterator(again.output.begin(), again.output.end(), adopted_line);
+       it != std::sregex_iterator(); ++it) {
+    EXPECT_TRUE(at_kill.count((*it)[2])) << (*it)[2] << " was not queued when the runner was killed";
+    EXPECT_TRUE(adopted_jobs.insert((*it)[1]).second) << (*it)[1] << " adopted twice";
+  }
+  EXPECT_FALSE(adopted_jobs.empty()) << again.output;
+  EXPECT_EQ(again.output.find("cancelled slurm tasks"), std::string::npos) << again.output;
+
+  // Every job ran once: no adopted job was submitted again.
+  const std::set<std::string> jobs = job_names(kManifest);
+  const std::vector<TaskRun> runs = task_runs(dir);
+  print_task_runs(runs);
+  std::map<std::string, int> finished;
+  for (const TaskRun& t : runs) finished[t.job] += t.finished;
+  for (const std::string& job : jobs) EXPECT_EQ(finished[job], 1) << job;
+  EXPECT_EQ(runs.size(), jobs.size());
+  EXPECT_EQ(queued_states(dir).size(), 0u) << "a task of the run is still in the queue";
+
+  // Nothing half-written is left or taken: no temporary folder, every
+  // artifact a local run's.
+  for (const auto& f : fs::recursive_directory_iterator(dir / "artifacts")) {
+    EXPECT_NE(f.path().filename().string().rfind(".tmp-", 0), 0u) << f.path();
+  }
+  const Result st = run("status " + kManifest.string() + " --out " + dir.string());
+  EXPECT_EQ(st.exit_code, 0) << st.output;
+  EXPECT_NE(st.output.find("note: " + note + "\n"), std::string::npos) << st.output;
+  std::printf("runner status: note: %s\n", note.c_str());
+  const Result golden = run("golden " + kManifest.string() + " --out " + dir.string());
+  EXPECT_EQ(golden.exit_code, 0) << golden.output;
+  EXPECT_EQ(artifact_files(dir), artifact_files(local));
+  fs::remove_all(dir);
+  fs::remove(output);
+}
+
+// A trace without its jobs_wall_s column, the one that depends on the machine.
+std::string without_wall(const fs::path& trace) {
+  std::istringstream lines(runner::read_file(trace));
+  std::string out, line;
+  long column = -1;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> fields;
+    std::istringstream cells(line);
+    for (std::string f; std::getline(cells, f, ',');) fields.push_back(f);
+    if (column < 0) column = std::find(fields.begin(), fields.end(), "jobs_wall_s") - fields.begin();
+    if (column < long(fields.size())) fields.erase(fields.begin() + column);
+    for (size_t i = 0; i < fields.size(); ++i) out += (i ? "," : "") + fields[i];
+    out += "\n";
+  }
+  return out;
+}
+
+TEST_F(SlurmTwoNodes, TuneOnTheClusterGivesTheLocalTrace) {
+  const fs::path manifest = fs::path(PERNAV_SOURCE_DIR) / "experiments/tune_ci.toml";
+  const fs::path golden = fs::path(PERNAV_SOURCE_DIR) / "experiments/tune_ci.trace.csv";
+  const fs::path local = fresh_dir("tune-local"), dir = fresh_dir("tune-slurm");
+  const fs::path output = dir.string() + ".out";
+  auto t0 = std::chrono::steady_clock::now();
+  const Result l = run("tune " + manifest.string() + " --out " + local.string());
+  const double local_s = seconds_since(t0);
+  ASSERT_EQ(l.exit_code, 0) << l.output;
+
+  t0 = std::chrono::steady_clock::now();
+  fs::create_directories(dir);
+  const pid_t pid = start_runner({"tune", manifest.string(), "--out", dir.string(), "--backend", "slurm",
+                                  "--slurm-poll", "0.3"},
+                                 output);
+  // While it runs, the folder is the search's: a run is refused.
+  while (arrays_of(dir).empty() && seconds_since(t0) < 300) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const Result refused = run("run " + manifest.string() + " --out " + dir.string() + " --backend slurm");
+  EXPECT_EQ(refused.exit_code, 4) << refused.output;
+  EXPECT_NE(refused.output.find("in use by another runner: process " + std::to_string(pid)), std::string::npos)
+      << refused.output;
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  const double slurm_s = seconds_since(t0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << runner::read_file(output);
+  std::printf("%s: local tune %.1f s, slurm tune on two nodes %.1f s\n", manifest.filename().c_str(), local_s, slurm_s);
+
+  EXPECT_EQ(without_wall(dir / "tune/trace.csv"), runner::read_file(golden));
+  EXPECT_EQ(without_wall(dir / "tune/trace.csv"), without_wall(local / "tune/trace.csv"));
+
+  // Every candidate's jobs are in the index, under its evaluation, finished.
+  const json index = json::parse(runner::read_file(dir / "index.json"));
+  std::map<std::string, std::set<std::string>> by_group;
+  for (const auto& [name, j] : index.at("jobs").items()) {
+    const std::string group = j.value("group", "");
+    EXPECT_EQ(name.rfind(group + "/", 0), 0u) << name;
+    by_group[group].insert(name.substr(group.size() + 1));
+    EXPECT_TRUE(j.at("state") == "done" || j.at("state") == "reused") << name << ": " << j.dump();
+  }
+  EXPECT_EQ(by_group.size(), 4u);
+  for (int e = 0; e < 4; ++e) {
+    const std::set<std::string>& names = by_group["evaluation" + std::to_string(e)];
+    EXPECT_TRUE(names.count("train/VAE-HA/seed0")) << "evaluation " << e;
+    EXPECT_TRUE(names.count("analysis/seed0")) << "evaluation " << e;
+  }
+
+  // Each candidate's training went to the cluster as a task of its own.
+  const std::vector<TaskRun> runs = task_runs(dir);
+  print_task_runs(runs);
+  std::set<std::string> nodes_used;
+  int trainings = 0;
+  for (const TaskRun& t : runs) {
+    EXPECT_TRUE(t.finished) << t.task;
+    nodes_used.insert(t.log_node);
+    trainings += t.job == "train/VAE-HA/seed0";
+  }
+  EXPECT_EQ(trainings, 4);
+  EXPECT_EQ(nodes_used, (std::set<std::string>{"n1", "n2"}));
+  fs::remove_all(local);
+  fs::remove_all(dir);
+  fs::remove(output);
+}
+
 }  // namespace

@@ -92,10 +92,15 @@ inline std::set<std::string> job_names(const fs::path& manifest, const std::vect
   return names;
 }
 
+// The arrays the run folder submitted: the first word of each line of
+// slurm/arrays.txt (the second names the array's list file).
 inline std::vector<std::string> arrays_of(const fs::path& run_dir) {
   std::vector<std::string> ids;
   std::istringstream lines(fs::exists(run_dir / "slurm/arrays.txt") ? runner::read_file(run_dir / "slurm/arrays.txt") : "");
-  for (std::string id; lines >> id;) ids.push_back(id);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    if (std::string id; words >> id) ids.push_back(id);
+  }
   return ids;
 }
 

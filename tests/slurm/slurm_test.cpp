@@ -2,7 +2,7 @@
 // (scripts/slurm-start.sh): a manifest gives the same artifacts, byte for
 // byte, on the local and the Slurm backend; a rerun submits only what is
 // missing; a failing task is named with both its logs; an interrupted runner
-// cancels its arrays, or leaves them when told and then refuses a second run.
+// cancels its arrays, or leaves them when told, and a second run adopts them.
 #include "slurm_helpers.h"
 
 namespace {
@@ -124,35 +124,46 @@ TEST_F(Slurm, InterruptedRunCancelsItsArrays) {
   fs::remove(output);
 }
 
-TEST_F(Slurm, LeftRunningArraysStayAndBlockASecondRun) {
+TEST_F(Slurm, LeftRunningArraysAreAdoptedByASecondRun) {
   const fs::path dir = fresh_dir("leave");
-  const fs::path output = dir.string() + ".out";
+  const fs::path output = dir.string() + ".out", second_output = dir.string() + ".second.out";
   fs::create_directories(dir);
-  const std::string episodes = "sim.episodes=2000";
-  const pid_t pid = start_runner({"run", kFailing.string(), "--out", dir.string(), "--plain", "--set", episodes,
-                                  "--backend", "slurm", "--slurm-poll", "0.3", "--slurm-leave-running"},
-                                 output);
+  const std::vector<std::string> args = {"run", kFailing.string(), "--out", dir.string(), "--plain", "--set",
+                                         "sim.episodes=2000", "--backend", "slurm", "--slurm-poll", "0.3"};
+  std::vector<std::string> leave = args;
+  leave.push_back("--slurm-leave-running");
+  const pid_t pid = start_runner(leave, output);
   ASSERT_TRUE(wait_until_running(dir)) << runner::read_file(output);
   ::kill(pid, SIGINT);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << runner::read_file(output);
   const std::vector<std::string> arrays = arrays_of(dir);
-  EXPECT_GT(queued_tasks(arrays), 0);
+  ASSERT_GT(queued_tasks(arrays), 0);
 
-  const Result second = run("run " + kFailing.string() + " --out " + dir.string() + " --set " + episodes + kSlurm);
-  EXPECT_NE(second.exit_code, 0);
-  EXPECT_NE(second.output.find("slurm/arrays.txt: Slurm arrays " + arrays.front() +
-                               " of an earlier run of this folder are still queued"),
-            std::string::npos)
-      << second.output;
-
-  EXPECT_EQ(shell("scancel " + arrays.front()).exit_code, 0);
+  // The second run takes the queued tasks over instead of submitting their
+  // jobs again, and its own SIGTERM then cancels them.
+  const pid_t second = start_runner(args, second_output);
   const auto t0 = std::chrono::steady_clock::now();
-  while (queued_tasks(arrays) > 0 && seconds_since(t0) < 60) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  while (runner::read_file(second_output).find("adopted  ") == std::string::npos && seconds_since(t0) < 60) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  const std::string seen = runner::read_file(second_output);
+  EXPECT_NE(seen.find("note     adopted slurm array " + arrays.front() + " ("), std::string::npos) << seen;
+  EXPECT_TRUE(std::regex_search(seen, std::regex("adopted  sim/\\S+  slurm " + arrays.front() + "_[0-9]+ \\(")))
+      << seen;
+  const Result st = run("status " + kFailing.string() + " --out " + dir.string() + " --set sim.episodes=2000");
+  EXPECT_NE(st.output.find("note: adopted slurm array " + arrays.front() + " ("), std::string::npos) << st.output;
+  EXPECT_EQ(arrays_of(dir), arrays) << "the second run submitted the adopted jobs again";
+  ::kill(second, SIGTERM);
+  ASSERT_EQ(::waitpid(second, &status, 0), second);
+  EXPECT_NE(runner::read_file(second_output).find("interrupted: cancelled Slurm arrays " + arrays.front()),
+            std::string::npos)
+      << runner::read_file(second_output);
   EXPECT_EQ(queued_tasks(arrays), 0);
   fs::remove_all(dir);
   fs::remove(output);
+  fs::remove(second_output);
 }
 
 }  // namespace

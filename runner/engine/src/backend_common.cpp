@@ -178,6 +178,17 @@ void Display::event(const std::string& what, const Job& job, const std::string& 
                extra.c_str());
 }
 
+void Display::note(const std::string& text) {
+  if (mode_ == OutputMode::kJson) {
+    std::printf("%s\n", json({{"event", "note"}, {"detail", text}}).dump().c_str());
+    std::fflush(stdout);
+    return;
+  }
+  if (mode_ == OutputMode::kQuiet) return;
+  clear();
+  std::fprintf(stderr, "note     %s\n", text.c_str());
+}
+
 void Display::progress(const std::vector<Running>& running, size_t finished) {
   const double t = seconds_since(start_);
   if (mode_ == OutputMode::kJson) {

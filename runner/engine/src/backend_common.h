@@ -73,6 +73,8 @@ class Display {
   Display(OutputMode mode, const Graph& graph, int slots, RunIndex* index);
   OutputMode mode() const { return mode_; }
   void event(const std::string& what, const Job& job, const std::string& extra = "");
+  // What befell the run rather than one job (RunIndex::note).
+  void note(const std::string& text);
   void progress(const std::vector<Running>& running, size_t finished);
   void clear();
 

@@ -69,7 +69,7 @@ bool process_alive(int pid) {
 }
 }  // namespace
 
-void remove_stale_temporaries(const ArtifactStore& store) {
+void remove_stale_temporaries(const ArtifactStore& store, const std::set<std::string>& being_written) {
   const fs::path root = store.run_dir() / "artifacts";
   if (!fs::exists(root)) return;
   for (const auto& stage_dir : fs::directory_iterator(root)) {
@@ -78,6 +78,7 @@ void remove_stale_temporaries(const ArtifactStore& store) {
       const std::string name = entry.path().filename().string();
       if (name.rfind(".tmp-", 0) != 0) continue;
       const auto dash = name.rfind('-');
+      if (being_written.count(name.substr(5, dash - 5))) continue;
       const int pid = std::atoi(name.c_str() + dash + 1);
       if (pid > 0 && process_alive(pid)) continue;  // still being written
       fs::remove_all(entry.path());
@@ -142,7 +143,7 @@ void read_progress(Running& r) {
 RunSummary run_local(const Graph& graph, const ArtifactStore& store, const RunOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const int max_jobs = options.jobs > 0 ? options.jobs : int(std::max(1u, std::thread::hardware_concurrency()));
-  RunIndex index(graph, store);
+  RunIndex index(graph, store, options.index_group);
   Display display(options.output, graph, max_jobs, &index);
   remove_stale_temporaries(store);
 

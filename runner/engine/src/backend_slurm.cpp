@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <csignal>
@@ -160,27 +161,34 @@ std::string task_script(const SlurmOptions& o) {
   return s;
 }
 
+struct Queued {
+  std::string state;    // PENDING, RUNNING, COMPLETING, ...
+  std::string workdir;  // sbatch --chdir: the run folder of the runner that submitted it
+};
+using QueuedTasks = std::map<std::string, Queued>;  // ARRAYID_INDEX -> what squeue says
+
 // Every task of the user's that Slurm still holds (pending, running,
-// completing), as ARRAYID_INDEX -> state; nullopt (and `error`) if squeue failed.
-std::optional<std::map<std::string, std::string>> queued_tasks(std::string* error) {
-  const CommandResult r = run_command({"squeue", "-h", "--me", "-r", "-o", "%F_%K %T"});
+// completing); nullopt (and `error`) if squeue failed.
+std::optional<QueuedTasks> queued_tasks(std::string* error) {
+  const CommandResult r = run_command({"squeue", "-h", "--me", "-r", "-o", "%F_%K %T %Z"});
   if (r.exit_code != 0) {
     *error = trim(r.output);
     return std::nullopt;
   }
-  // stderr is in the output too: only lines "DIGITS_DIGITS STATE" count.
-  std::map<std::string, std::string> tasks;
+  // stderr is in the output too: only lines "DIGITS_DIGITS STATE /PATH" count.
+  QueuedTasks tasks;
   std::istringstream lines(r.output);
   for (std::string line; std::getline(lines, line);) {
     std::istringstream words(line);
-    std::string id, state, rest;
-    if (!(words >> id >> state) || (words >> rest)) continue;
+    std::string id, state, workdir;
+    if (!(words >> id >> state)) continue;
+    std::getline(words >> std::ws, workdir);  // a path may hold spaces
     const auto sep = id.find('_');
     if (sep == 0 || sep == std::string::npos || sep + 1 == id.size() ||
-        id.find_first_not_of("0123456789_") != std::string::npos) {
+        id.find_first_not_of("0123456789_") != std::string::npos || workdir.rfind('/', 0) != 0) {
       continue;
     }
-    tasks[id] = state;
+    tasks[id] = {state, workdir};
   }
   return tasks;
 }
@@ -303,16 +311,19 @@ class Submitter {
 
   fs::path arrays_file() const { return dir_ / "arrays.txt"; }
 
-  // Arrays of earlier runs of this folder that still have tasks in the queue.
-  std::set<std::string> arrays_live(const std::map<std::string, std::string>& queued) const {
-    std::set<std::string> ids;
+  // Every array this folder ever submitted -> its list file ("" when an
+  // older runner's line names none): arrays.txt has a line "ID LIST" each.
+  std::map<std::string, fs::path> arrays() const {
+    std::map<std::string, fs::path> out;
     std::istringstream lines(arrays_);
-    for (std::string id; lines >> id;) ids.insert(id);
-    std::set<std::string> live;
-    for (const auto& [task, state] : queued) {
-      if (ids.count(array_of(task))) live.insert(array_of(task));
+    for (std::string line; std::getline(lines, line);) {
+      std::istringstream words(line);
+      std::string id, list;
+      if (!(words >> id)) continue;
+      std::getline(words >> std::ws, list);
+      out[id] = list;
     }
-    return live;
+    return out;
   }
 
   // Submits the jobs (one stage) as one array; returns their tasks.
@@ -362,7 +373,7 @@ class Submitter {
       throw std::runtime_error("sbatch failed (exit code " + std::to_string(r.exit_code) + "): " + trim(r.output) +
                                "\n  command: " + cmd);
     }
-    arrays_ += id + "\n";
+    arrays_ += id + " " + list_file.string() + "\n";
     write_file_atomic(arrays_file(), arrays_);
     for (size_t i = 0; i < jobs.size(); ++i) {
       tasks[i].id = id + "_" + std::to_string(i);
@@ -376,9 +387,16 @@ class Submitter {
   std::set<std::string> cancel_live(const std::vector<Task>& tasks) const {
     std::set<std::string> live;
     for (const Task& t : tasks) live.insert(array_of(t.id));
-    if (live.empty()) return live;
+    cancel_and_wait(live);
+    return live;
+  }
+
+  // scancel of these arrays or tasks (ARRAYID or ARRAYID_INDEX), then a wait
+  // until none of them is in the queue.
+  static void cancel_and_wait(const std::set<std::string>& ids) {
+    if (ids.empty()) return;
     std::vector<std::string> argv = {"scancel"};
-    argv.insert(argv.end(), live.begin(), live.end());
+    argv.insert(argv.end(), ids.begin(), ids.end());
     const CommandResult r = run_command(argv);
     if (r.exit_code != 0) std::fprintf(stderr, "scancel failed: %s\n", trim(r.output).c_str());
     const auto t0 = std::chrono::steady_clock::now();
@@ -387,12 +405,11 @@ class Submitter {
       const auto queued = queued_tasks(&error);
       bool any = false;
       if (queued) {
-        for (const auto& [task, state] : *queued) any = any || live.count(array_of(task));
+        for (const auto& [task, q] : *queued) any = any || ids.count(task) || ids.count(array_of(task));
         if (!any) break;
       }
       ::poll(nullptr, 0, 250);
     }
-    return live;
   }
 
  private:
@@ -401,6 +418,109 @@ class Submitter {
   fs::path dir_, script_;
   std::string arrays_;  // arrays.txt: every array ever submitted from this run folder
 };
+
+// What an earlier runner of this folder left in the queue (it was killed, or
+// interrupted with --slurm-leave-running): the tasks whose jobs this run
+// still has to do, which it takes over, and the others, which it cancels.
+struct Inherited {
+  std::vector<Task> adopted;
+  std::set<std::string> cancel;    // task ids
+  std::vector<std::string> notes;  // for the run index and the display
+};
+
+// Fields 0-2 (job file, log, progress file) of line `index` + 1 of a list file.
+std::vector<std::string> list_line(const fs::path& list, long index) {
+  std::ifstream in(list);
+  std::string line;
+  for (long i = 0; i <= index && std::getline(in, line);) ++i;
+  std::vector<std::string> fields;
+  std::istringstream tabs(line);
+  for (std::string f; std::getline(tabs, f, '\t');) fields.push_back(f);
+  return fields.size() == 3 ? fields : std::vector<std::string>{};
+}
+
+bool same_folder(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal() || fs::equivalent(a, b, ec);
+}
+
+// Why the task is not adopted, or "" when it is: its job must be one this
+// run has still to do (`todo`) and not yet taken from another task.
+std::string refusal(const fs::path& list, const std::vector<std::string>& line,
+                    const std::map<std::string, const Job*>& todo, const Inherited& so_far) {
+  if (list.empty()) return "its array's list file is not in slurm/arrays.txt";
+  if (line.empty()) return "its line of " + list.string() + " cannot be read";
+  const auto job = todo.find(line[0]);
+  if (job == todo.end()) return "its job is complete or not in this run's graph";
+  for (const Task& t : so_far.adopted) {
+    if (t.job == job->second) return "its job is already taken from task " + t.id;
+  }
+  return "";
+}
+
+// The adopted arrays as a person reads them: "12 (3 tasks: 1 RUNNING, 2 PENDING)".
+std::string adopted_text(const std::vector<Task>& adopted, const QueuedTasks& queued) {
+  std::map<std::string, std::map<std::string, int>> states;  // array -> state -> tasks
+  for (const Task& t : adopted) ++states[array_of(t.id)][queued.at(t.id).state];
+  std::string text;
+  for (const auto& [array, by_state] : states) {
+    int n = 0;
+    std::string parts;
+    for (const auto& [state, k] : by_state) {
+      n += k;
+      parts += (parts.empty() ? "" : ", ") + std::to_string(k) + " " + state;
+    }
+    text += (text.empty() ? "" : ", ") + array + " (" + std::to_string(n) + " tasks: " + parts + ")";
+  }
+  return text;
+}
+
+// Adopting rather than cancelling keeps the tasks' places in the queue and
+// the work of the running ones (hours, for a paper-scale training): they run
+// the same job files this run would submit, and their results arrive through
+// the same temporary folder and rename, so nothing is lost and nothing
+// half-written can be read. The run folder's lock says no other runner is
+// here, so no task of this folder has an owner any more.
+Inherited inherit_queued(const std::vector<const Job*>& pending, const ArtifactStore& store,
+                         const Submitter& submitter, const QueuedTasks& queued, int earlier_pid) {
+  std::map<std::string, const Job*> todo;  // absolute job file -> job
+  for (const Job* job : pending) todo[fs::absolute(store.job_file(*job)).string()] = job;
+  const std::map<std::string, fs::path> arrays = submitter.arrays();
+  const fs::path logs = fs::absolute(store.run_dir()) / "slurm" / "logs";
+  Inherited in;
+  std::map<std::string, std::vector<std::string>> refused;  // why -> task ids
+  for (const auto& [id, q] : queued) {
+    const auto array = arrays.find(array_of(id));
+    if (array == arrays.end() && !same_folder(q.workdir, store.run_dir())) continue;  // another folder's
+    const fs::path list = array == arrays.end() ? fs::path() : array->second;
+    const std::vector<std::string> line =
+        list.empty() ? std::vector<std::string>{} : list_line(list, std::stol(id.substr(id.find('_') + 1)));
+    const std::string why = refusal(list, line, todo, in);
+    if (!why.empty()) {
+      refused[why].push_back(id);
+      in.cancel.insert(id);
+      continue;
+    }
+    Task t;
+    t.job = todo.at(line[0]);
+    t.view.job = t.job;
+    t.id = id;
+    t.slurm_log = logs / (id + ".out");
+    t.progress_file = line[2];
+    in.adopted.push_back(std::move(t));
+  }
+  const std::string from = earlier_pid > 0 ? "runner process " + std::to_string(earlier_pid) : "an earlier runner";
+  if (!in.adopted.empty()) {
+    in.notes.push_back("adopted slurm array " + adopted_text(in.adopted, queued) + " from " + from +
+                       ", which was killed or interrupted with its tasks queued");
+  }
+  for (const auto& [why, ids] : refused) {
+    std::string list;
+    for (const std::string& id : ids) list += (list.empty() ? "" : ", ") + id;
+    in.notes.push_back("cancelled slurm tasks " + list + " left by " + from + ": " + why);
+  }
+  return in;
+}
 
 // Leaves the process the way the signal would have without the handler, after
 // cancelling (or, when told, leaving) what this run submitted.
@@ -468,25 +588,26 @@ struct Retries {
 
 // The tasks squeue no longer lists: their outcome from their artifacts; a
 // task lost with its node goes back for resubmission while retries last.
-void collect_finished(std::vector<Task>& tasks, const std::map<std::string, std::string>& queued,
+void collect_finished(std::vector<Task>& tasks, const QueuedTasks& queued,
                       const ArtifactStore& store, double now_s, Display& display, RunSummary& summary,
                       std::map<std::string, Status>& state, Retries& retries) {
   for (auto it = tasks.begin(); it != tasks.end();) {
     Task& t = *it;
     const Job& job = *t.job;
     if (auto q = queued.find(t.id); q != queued.end()) {
-      if (q->second == "RUNNING" && !t.started) {
+      const std::string& now_state = q->second.state;
+      if (now_state == "RUNNING" && !t.started) {
         t.started = true;
         t.view.started = std::chrono::steady_clock::now();
         display.event("started", job, "slurm " + t.id);
-      } else if (t.started && (q->second == "PENDING" || q->second.rfind("REQUEUE", 0) == 0)) {
+      } else if (t.started && (now_state == "PENDING" || now_state.rfind("REQUEUE", 0) == 0)) {
         // Slurm itself requeued it (--slurm-arg=--requeue, or the cluster's
         // preemption): it will start again from the beginning.
         t.started = false;
         t.progress_read = 0;
         t.view = Running{};
         t.view.job = &job;
-        display.event("requeued", job, "slurm " + t.id + " is " + q->second + " again (requeued by Slurm)");
+        display.event("requeued", job, "slurm " + t.id + " is " + now_state + " again (requeued by Slurm)");
       }
       if (t.started) read_progress_file(t);
       ++it;
@@ -529,31 +650,48 @@ void collect_finished(std::vector<Task>& tasks, const std::map<std::string, std:
   }
 }
 
+// Takes over what an earlier runner left queued (inherit_queued): cancels the
+// rest and waits until it is gone, then clears the temporary folders of dead
+// attempts but not those the adopted tasks are writing. Returns the adopted tasks.
+std::vector<Task> take_over_queue(std::vector<const Job*>& pending, const ArtifactStore& store,
+                                  const Submitter& submitter, const QueuedTasks& queued, int earlier_pid,
+                                  Display& display, RunIndex& index) {
+  Inherited in = inherit_queued(pending, store, submitter, queued, earlier_pid);
+  for (const std::string& note : in.notes) {
+    index.note(note);
+    display.note(note);
+  }
+  Submitter::cancel_and_wait(in.cancel);
+  std::set<std::string> being_written;
+  for (const Task& t : in.adopted) {
+    being_written.insert(store.dir(*t.job).filename().string());
+    pending.erase(std::find(pending.begin(), pending.end(), t.job));
+    display.event("adopted", *t.job, "slurm " + t.id + " (" + queued.at(t.id).state + ")");
+  }
+  remove_stale_temporaries(store, being_written);
+  return std::move(in.adopted);
+}
+
 }  // namespace
 
 RunSummary run_slurm(const Graph& graph, const ArtifactStore& store, const RunOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
+  const int earlier_pid = read_index_header(store.run_dir()).runner_pid;  // before this run's index replaces it
   // The cluster runs every ready job at once: the ETA's slots are the jobs.
-  RunIndex index(graph, store);
+  RunIndex index(graph, store, options.index_group);
   Display display(options.output, graph, int(graph.jobs().size()), &index);
   SignalGuard signals;
   std::string error;
   const auto queued_at_start = queued_tasks(&error);
   if (!queued_at_start) throw std::runtime_error("squeue failed: " + error);
   Submitter submitter(store, options);
-  // Two runners on one folder would run the same jobs twice, and the older
-  // one's temporary artifacts would look stale to this one.
-  if (const auto live = submitter.arrays_live(*queued_at_start); !live.empty()) {
-    throw std::runtime_error(submitter.arrays_file().string() + ": Slurm arrays " + join(live, ", ") +
-                             " of an earlier run of this folder are still queued; wait for them or scancel them");
-  }
-  remove_stale_temporaries(store);
   fs::create_directories(store.run_dir() / "logs");
 
   RunSummary summary;
   std::map<std::string, Status> state;  // finished jobs
   std::vector<const Job*> pending = jobs_to_run(graph, store, display, summary, state);
-  std::vector<Task> tasks;  // submitted, not finished
+  // submitted, not finished
+  std::vector<Task> tasks = take_over_queue(pending, store, submitter, *queued_at_start, earlier_pid, display, index);
   int squeue_failures = 0;
   Retries retries;
   retries.allowed = options.slurm.retries;

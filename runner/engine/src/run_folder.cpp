@@ -45,12 +45,46 @@ JobState job_state_from_name(const std::string& name) {
 
 fs::path RunIndex::path(const fs::path& run_dir) { return run_dir / "index.json"; }
 
-RunIndex::RunIndex(const Graph& graph, const ArtifactStore& store) : store_(store) {
+namespace {
+// An earlier index's records of groups other than `group`, as they stand in
+// the file; none when the file is missing or is not an index.
+void keep_other_groups(const fs::path& file, const std::string& group, std::vector<JobRecord>& records,
+                       std::vector<std::string>& groups) {
+  if (!fs::exists(file)) return;
+  const json index = json::parse(read_file(file), nullptr, false);
+  if (!index.is_object() || !index.contains("jobs") || !index["jobs"].is_object()) return;
+  for (const auto& [name, j] : index["jobs"].items()) {
+    const std::string g = j.value("group", std::string());
+    if (g.empty() || g == group) continue;
+    JobRecord r;
+    r.name = name;
+    r.stage = j.value("stage", std::string());
+    r.key = j.value("key", std::string());
+    r.state = job_state_from_name(j.value("state", std::string("pending")));
+    r.wall_s = j.value("wall_s", 0.0);
+    r.artifact = j.value("artifact", std::string());
+    r.message = j.value("message", std::string());
+    r.note = j.value("note", std::string());
+    records.push_back(std::move(r));
+    groups.push_back(g);
+  }
+}
+}  // namespace
+
+RunIndex::RunIndex(const Graph& graph, const ArtifactStore& store, const std::string& group)
+    : store_(store), group_(group) {
+  if (!group_.empty()) keep_other_groups(path(store.run_dir()), group_, records_, groups_);
   for (const Job& job : graph.jobs()) {
     by_name_[job.name] = records_.size();
-    records_.push_back({job.name, job.stage, job.key, JobState::kPending, 0.0,
-                        fs::relative(store.dir(job), store.run_dir()).string(), ""});
+    records_.push_back({group_.empty() ? job.name : group_ + "/" + job.name, job.stage, job.key, JobState::kPending,
+                        0.0, fs::relative(store.dir(job), store.run_dir()).string(), ""});
+    groups_.push_back(group_);
   }
+  write();
+}
+
+void RunIndex::note(const std::string& what) {
+  notes_.push_back(what);
   write();
 }
 
@@ -77,15 +111,34 @@ void RunIndex::lost(const Job& job, const std::string& what) {
 
 void RunIndex::write() const {
   ordered_json jobs = ordered_json::object();
-  for (const JobRecord& r : records_) {
+  for (size_t i = 0; i < records_.size(); ++i) {
+    const JobRecord& r = records_[i];
     ordered_json j = {{"key", r.key}, {"stage", r.stage}, {"state", job_state_name(r.state)},
                       {"wall_s", r.wall_s}, {"artifact", r.artifact}};
     if (!r.message.empty()) j["message"] = r.message;
     if (!r.note.empty()) j["note"] = r.note;
+    if (!groups_[i].empty()) j["group"] = groups_[i];
     jobs[r.name] = j;
   }
-  const ordered_json index = {{"runner_pid", ::getpid()}, {"jobs", jobs}};
+  ordered_json index = {{"runner_pid", ::getpid()}};
+  if (!notes_.empty()) index["notes"] = notes_;
+  index["jobs"] = jobs;
   write_file_atomic(path(store_.run_dir()), index.dump(1) + "\n");
+}
+
+IndexHeader read_index_header(const fs::path& run_dir) {
+  IndexHeader h;
+  const fs::path file = RunIndex::path(run_dir);
+  if (!fs::exists(file)) return h;
+  const json index = json::parse(read_file(file), nullptr, false);
+  if (!index.is_object()) throw std::runtime_error(file.string() + ": not a run index (not a JSON object)");
+  if (index.contains("runner_pid") && index["runner_pid"].is_number_integer()) h.runner_pid = index["runner_pid"];
+  if (index.contains("notes") && index["notes"].is_array()) {
+    for (const json& n : index["notes"]) {
+      if (n.is_string()) h.notes.push_back(n.get<std::string>());
+    }
+  }
+  return h;
 }
 
 namespace {

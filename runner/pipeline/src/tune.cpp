@@ -629,6 +629,8 @@ class Search {
       }
       RunOptions run = options_.run;
       run.manifest_dir = c.manifest.dir();
+      // Candidates share job names: each its own group, so the index keeps them all.
+      run.index_group = "evaluation" + std::to_string(index);
       const RunSummary summary = run_graph(c.graph, store_, run);
       if (!summary.ok()) {
         std::string why;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ struct RunOptions {
   std::filesystem::path manifest_dir;  // the manifest's folder
   Backend backend = Backend::kLocal;
   SlurmOptions slurm;
+  // The graph's group in the run index (RunIndex): runner tune names each
+  // candidate's, so the index keeps every candidate's jobs; "" for a run.
+  std::string index_group;
 };
 
 struct JobOutcome {
@@ -63,8 +67,10 @@ struct RunSummary {
 std::filesystem::path write_job_file(const Graph& graph, const Job& job, const ArtifactStore& store,
                                      const std::filesystem::path& manifest_dir);
 
-// Removes temporary artifact folders whose process is gone.
-void remove_stale_temporaries(const ArtifactStore& store);
+// Removes temporary artifact folders whose process is gone, except those of
+// the artifact folders named in `being_written` (KEY16): Slurm tasks still
+// running on other nodes, whose pids mean nothing on this host.
+void remove_stale_temporaries(const ArtifactStore& store, const std::set<std::string>& being_written = {});
 
 RunSummary run_local(const Graph& graph, const ArtifactStore& store, const RunOptions& options);
 

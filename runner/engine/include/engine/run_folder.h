@@ -31,21 +31,39 @@ struct JobRecord {
 };
 
 // RUN/index.json while a graph runs: every job of the graph, in graph order,
-// written to a temporary name and renamed after every change.
+// written to a temporary name and renamed after every change. With a group
+// (runner tune: one per candidate, whose graphs share job names), the jobs
+// are listed as GROUP/NAME and the other groups' records already in the file
+// stay, so the index holds every candidate's jobs.
 class RunIndex {
  public:
-  RunIndex(const Graph& graph, const ArtifactStore& store);  // every job pending; writes the file
+  // Every job pending; writes the file.
+  RunIndex(const Graph& graph, const ArtifactStore& store, const std::string& group = "");
   void set(const Job& job, JobState state, double wall_s = 0.0, const std::string& message = "");
   // The job is pending again after `what` (its task was lost), which its note keeps.
   void lost(const Job& job, const std::string& what);
+  // Something that befell the run rather than one job (Slurm arrays a killed
+  // runner left, adopted or cancelled); runner status prints it.
+  void note(const std::string& what);
   static std::filesystem::path path(const std::filesystem::path& run_dir);
 
  private:
   void write() const;
   const ArtifactStore& store_;
+  std::string group_;
   std::vector<JobRecord> records_;
+  std::vector<std::string> groups_;  // per record: its group ("" without one)
   std::map<std::string, size_t> by_name_;
+  std::vector<std::string> notes_;
 };
+
+// What the run index says beside its jobs: the pid of the runner that wrote
+// it last (0 without an index) and the run's notes (RunIndex::note).
+struct IndexHeader {
+  int runner_pid = 0;
+  std::vector<std::string> notes;
+};
+IndexHeader read_index_header(const std::filesystem::path& run_dir);
 
 // Each job of the graph as a person should see it. The artifact decides done
 // and damaged; for a job without one the index decides failed and skipped,
