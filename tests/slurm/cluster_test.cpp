@@ -301,13 +301,16 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
   fs::remove(output);
 }
 
-// The run folder's tasks Slurm still holds, as ARRAY_INDEX -> state.
+// The run folder's tasks Slurm still holds, as ARRAY_INDEX -> "STATE ARRAYNAME"
+// (pernav-STAGE).
 std::map<std::string, std::string> queued_states(const fs::path& run_dir) {
   const std::vector<std::string> arrays = arrays_of(run_dir);
   std::map<std::string, std::string> out;
-  std::istringstream lines(shell("squeue -h --me -r -o '%F_%K %T'").output);
-  for (std::string task, state; lines >> task >> state;) {
-    if (std::find(arrays.begin(), arrays.end(), task.substr(0, task.find('_'))) != arrays.end()) out[task] = state;
+  std::istringstream lines(shell("squeue -h --me -r -o '%F_%K %T %j'").output);
+  for (std::string task, state, name; lines >> task >> state >> name;) {
+    if (std::find(arrays.begin(), arrays.end(), task.substr(0, task.find('_'))) != arrays.end()) {
+      out[task] = state + " " + name;
+    }
   }
   return out;
 }
@@ -322,16 +325,19 @@ TEST_F(SlurmTwoNodes, KilledRunnerArraysAreAdoptedAndTheGoldenHolds) {
   const auto t0 = std::chrono::steady_clock::now();
   const pid_t pid = start_runner(args, output);
 
-  // Killed with a wave out: a task running and another queued beside it.
+  // Killed under a training (the work a restart must not throw away) with
+  // other tasks pending behind it.
   std::map<std::string, std::string> at_kill;
+  const auto count = [&at_kill](const std::string& prefix) {
+    return std::count_if(at_kill.begin(), at_kill.end(), [&](const auto& t) { return t.second.rfind(prefix, 0) == 0; });
+  };
   while (seconds_since(t0) < 600) {
     at_kill = queued_states(dir);
-    const auto running = std::count_if(at_kill.begin(), at_kill.end(), [](const auto& t) { return t.second == "RUNNING"; });
-    if (running >= 1 && at_kill.size() >= 2) break;
+    if (count("RUNNING pernav-train") >= 1 && count("PENDING") >= 1) break;
     at_kill.clear();
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  ASSERT_FALSE(at_kill.empty()) << "no wave of two tasks, one running\n" << runner::read_file(output);
+  ASSERT_FALSE(at_kill.empty()) << "no training ran with a task pending\n" << runner::read_file(output);
   ::kill(pid, SIGKILL);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);

@@ -6,7 +6,8 @@
 // succeeded, and scontrol says why one did not. A task lost with its node
 // (NODE_FAIL and the like) is submitted again, up to --slurm-retries times:
 // the runner, not Slurm, requeues, so the retry is bounded, immediate, and
-// shows in the run index.
+// shows in the run index. A runner that finds tasks of its folder queued by
+// one that died adopts them (inherit_queued).
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -530,7 +531,7 @@ Inherited inherit_queued(const std::vector<const Job*>& pending, const ArtifactS
   std::set<std::string> live;
   for (const Task& t : tasks) live.insert(array_of(t.id));
   if (options.slurm.leave_running) {
-    std::fprintf(stderr, "interrupted: Slurm arrays %s left in the queue (--slurm-leave-running); rerun when they are done\n",
+    std::fprintf(stderr, "interrupted: Slurm arrays %s left in the queue (--slurm-leave-running); the next run adopts them\n",
                  join(live, ", ").c_str());
   } else {
     live = submitter.cancel_live(tasks);
