@@ -362,7 +362,7 @@ TEST_F(SlurmTwoNodes, KilledRunnerArraysAreAdoptedAndTheGoldenHolds) {
   // What it adopted: tasks the killed runner had queued, each named once.
   std::smatch m;
   ASSERT_TRUE(std::regex_search(again.output, m,
-                                std::regex("note +(adopted slurm array [^\n]* from runner process " +
+                                std::regex("note +(adopted slurm arrays? [^\n]* from runner process " +
                                            std::to_string(pid) + ", which was killed[^\n]*)\n")))
       << again.output;
   const std::string note = m[1];

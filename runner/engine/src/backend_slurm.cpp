@@ -459,7 +459,12 @@ std::string refusal(const fs::path& list, const std::vector<std::string>& line,
   return "";
 }
 
-// The adopted arrays as a person reads them: "12 (3 tasks: 1 RUNNING, 2 PENDING)".
+std::string count_of(int n, const std::string& thing) {
+  return std::to_string(n) + " " + thing + (n == 1 ? "" : "s");
+}
+
+// The adopted arrays as a person reads them:
+// "slurm array 12 (3 tasks: 1 RUNNING, 2 PENDING)", "slurm arrays 12 (...), 14 (1 task: PENDING)".
 std::string adopted_text(const std::vector<Task>& adopted, const QueuedTasks& queued) {
   std::map<std::string, std::map<std::string, int>> states;  // array -> state -> tasks
   for (const Task& t : adopted) ++states[array_of(t.id)][queued.at(t.id).state];
@@ -471,9 +476,9 @@ std::string adopted_text(const std::vector<Task>& adopted, const QueuedTasks& qu
       n += k;
       parts += (parts.empty() ? "" : ", ") + std::to_string(k) + " " + state;
     }
-    text += (text.empty() ? "" : ", ") + array + " (" + std::to_string(n) + " tasks: " + parts + ")";
+    text += (text.empty() ? "" : ", ") + array + " (" + count_of(n, "task") + ": " + parts + ")";
   }
-  return text;
+  return (states.size() == 1 ? "slurm array " : "slurm arrays ") + text;
 }
 
 // Adopting rather than cancelling keeps the tasks' places in the queue and
@@ -512,7 +517,7 @@ Inherited inherit_queued(const std::vector<const Job*>& pending, const ArtifactS
   }
   const std::string from = earlier_pid > 0 ? "runner process " + std::to_string(earlier_pid) : "an earlier runner";
   if (!in.adopted.empty()) {
-    in.notes.push_back("adopted slurm array " + adopted_text(in.adopted, queued) + " from " + from +
+    in.notes.push_back("adopted " + adopted_text(in.adopted, queued) + " from " + from +
                        ", which was killed or interrupted with its tasks queued");
   }
   for (const auto& [why, ids] : refused) {
