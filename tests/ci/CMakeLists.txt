@@ -64,7 +64,7 @@ set_tests_properties(ci_manifest_foxglove_layout PROPERTIES FIXTURES_REQUIRED ci
 
 # The quick and paper manifests are too long for the test command; they must
 # at least load and plan (every key known, every file present).
-foreach(manifest quick paper personas)
+foreach(manifest quick paper personas generalization)
   add_test(NAME ${manifest}_manifest_plans
     COMMAND $<TARGET_FILE:runner> status ${PROJECT_SOURCE_DIR}/experiments/${manifest}.toml
             --out ${CMAKE_CURRENT_BINARY_DIR}/${manifest}-plan)
@@ -78,3 +78,12 @@ set(ci_run_avx2 ${CMAKE_CURRENT_BINARY_DIR}/ci-run-avx2)
 add_test(NAME ci_manifest_avx2_golden
   COMMAND sh -c "rm -rf '${ci_run_avx2}' && PERNAV_ISA=avx2 '$<TARGET_FILE:runner>' run '${ci_manifest}' --out '${ci_run_avx2}' --plain --quiet && '$<TARGET_FILE:runner>' golden '${ci_manifest}' --out '${ci_run_avx2}'")
 set_tests_properties(ci_manifest_avx2_golden PROPERTIES LABELS ci TIMEOUT 900)
+
+# The generalization experiment at ci scale (experiments/generalization_ci.toml,
+# issue 37): its arms, held-out evaluations and claims, every artifact against
+# generalization_ci.golden.json.
+set(gen_ci_manifest ${PROJECT_SOURCE_DIR}/experiments/generalization_ci.toml)
+set(gen_ci_run ${CMAKE_CURRENT_BINARY_DIR}/generalization-ci-run)
+add_test(NAME generalization_ci_manifest_golden
+  COMMAND sh -c "rm -rf '${gen_ci_run}' && '$<TARGET_FILE:runner>' run '${gen_ci_manifest}' --out '${gen_ci_run}' --plain --quiet && '$<TARGET_FILE:runner>' golden '${gen_ci_manifest}' --out '${gen_ci_run}'")
+set_tests_properties(generalization_ci_manifest_golden PROPERTIES LABELS ci TIMEOUT 600)

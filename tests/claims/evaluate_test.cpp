@@ -270,3 +270,23 @@ TEST(Aggregates, EveryConfigurationPopulationAndMetric) {
 }
 
 }  // namespace
+
+namespace {
+
+// (A - A/held_out) - (B - B/held_out): A's gap 0.1 against B's 0.3.
+TEST(Evaluate, SmallerGap) {
+  const claims::Table t{{near("A", 0.8), near("A/held_out", 0.7), near("B", 0.9), near("B/held_out", 0.6),
+                         near("C", 0.85), near("C/held_out", 0.75)}};
+  const std::string m = "metric = \"success\"\ncompare = \"smaller_gap\"\n";
+  const claims::TestResult r = run(m + "a = [\"A\", \"A/held_out\"]\nb = [\"B\", \"B/held_out\"]\n", t);
+  EXPECT_EQ(r.verdict, Verdict::supported);
+  EXPECT_NEAR(r.value.point, -0.2, 1e-12);
+  EXPECT_EQ(r.statement, "mean success: (A - A/held_out) - (B - B/held_out)");
+  EXPECT_FALSE(r.probability_of_improvement.has_value());
+  EXPECT_EQ(r.figures.size(), 4u);
+  EXPECT_EQ(run(m + "a = [\"B\", \"B/held_out\"]\nb = [\"A\", \"A/held_out\"]\n", t).verdict, Verdict::contradicted);
+  EXPECT_EQ(run(m + "a = [\"A\", \"A/held_out\"]\nb = [\"C\", \"C/held_out\"]\n", t).verdict, Verdict::inconclusive);
+  EXPECT_EQ(run(m + "a = [\"A\", \"A/held_out\"]\nb = [\"D\", \"D/held_out\"]\n", t).verdict, Verdict::not_evaluated);
+}
+
+}  // namespace

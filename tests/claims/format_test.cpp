@@ -156,3 +156,28 @@ TEST(Format, UnreadableFile) {
 }
 
 }  // namespace
+
+namespace {
+
+// A gap compares two differences: each side names its two configurations in order.
+TEST(Format, ASmallerGapSideIsTwoConfigurations) {
+  std::string text = with("compare", "compare = \"smaller_gap\"");
+  EXPECT_EQ(errors_of(text),
+            (std::vector<std::string>{
+                "x.toml:8: claim[1].a: compare = \"smaller_gap\" takes two configurations: [FIRST, SECOND]",
+                "x.toml:9: claim[1].b: compare = \"smaller_gap\" takes two configurations: [FIRST, SECOND]"}));
+  text = with("a", "a = [\"A\", \"A/held_out\"]");
+  text = text.replace(text.find("\nb = \"B\""), 8, "\nb = [\"B\", \"B/held_out\"]");
+  text = text.replace(text.find("\"less\""), 6, "\"smaller_gap\"");
+  const claims::ClaimsFile f = claims::parse_claims(text, "x.toml");
+  EXPECT_EQ(f.claims[0].tests[0].compare, claims::Compare::smaller_gap);
+  EXPECT_EQ(f.claims[0].tests[0].b.configurations, (std::vector<std::string>{"B", "B/held_out"}));
+}
+
+TEST(Format, TheGeneralizationClaimsParse) {
+  const claims::ClaimsFile f = claims::load_claims(PERNAV_SOURCE_DIR "/experiments/claims/generalization.toml");
+  ASSERT_EQ(f.claims.size(), 4u);
+  EXPECT_EQ(f.claims[0].tests[0].compare, claims::Compare::smaller_gap);
+}
+
+}  // namespace

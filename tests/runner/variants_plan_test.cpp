@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <map>
+#include <set>
 #include <string>
 
 #include "engine/graph.h"
@@ -206,3 +209,111 @@ TEST_F(PersonasPlan, ARowWithoutScenarioEvaluationIsRefused) {
 }
 
 }  // namespace
+
+// The generalization experiment (issue 37 item 4): a controller with
+// extra_scenes trains, with everything upstream of its training, in
+// scenes.use plus its scene set; the paper arm's jobs read no generated
+// scene and keep paper.toml's keys; no job but a held-out evaluation reads a
+// held-out scene. The expected scene lists are generalization_ci.toml's.
+namespace {
+
+class GeneralizationPlan : public PersonasPlan {};
+
+// Every scene name a job's parameters name, in order.
+std::vector<std::string> scene_names(const json& params) {
+  std::vector<std::string> names;
+  if (params.contains("scene")) names.push_back(params.at("scene").at("name").get<std::string>());
+  if (params.contains("scenes")) {
+    for (const json& s : params.at("scenes")) names.push_back(s.at("name").get<std::string>());
+  }
+  return names;
+}
+
+bool is_heldout_eval(const runner::Job& j) {
+  return j.name.size() > 9 && j.name.substr(j.name.size() - 9) == "/held_out";
+}
+
+}  // namespace
+
+TEST_F(GeneralizationPlan, TheGeneratedArmsUpstreamJobsReadTheGeneratedScenesAndThePaperArmsDoNot) {
+  const runner::Graph g = runner::plan(runner::load_manifest(kExperiments / "generalization_ci.toml"));
+  const std::vector<std::string> hand = {"living_room", "office"}, generated = {"home_s1_00", "home_s1_01"};
+  std::vector<std::string> both = hand;
+  both.insert(both.end(), generated.begin(), generated.end());
+
+  const runner::Graph arm = g.needed_by({"train/VAE-HA-generated/seed0"});
+  std::map<std::string, size_t> stages;
+  std::set<std::string> sim_scenes;
+  for (const runner::Job& j : arm.jobs()) {
+    ++stages[j.stage];
+    if (j.stage == "sim") sim_scenes.insert(scene_names(j.params).at(0));
+    if (j.stage == "datactl" || j.stage == "train") EXPECT_EQ(scene_names(j.params), both) << j.name;
+  }
+  EXPECT_EQ(sim_scenes, std::set<std::string>(both.begin(), both.end()));
+  EXPECT_EQ(stages["sim"], 8u);  // 4 scenes x human modes 1, 3
+  EXPECT_EQ(stages["datactl"], 1u);
+  EXPECT_EQ(stages["vae"], 1u);
+  EXPECT_EQ(stages["demos"], 1u);
+  EXPECT_EQ(g.at("eval/VAE-HA-generated/seed0").params.at("scenes").size(), 4u);  // evaluated in its training scenes
+
+  for (const std::string& target : {"train/VAE-HA/seed0", "eval/VAE-HA/seed0", "eval/VAE-HA/seed0/scenarios"}) {
+    for (const runner::Job& j : g.needed_by({target}).jobs()) {
+      for (const std::string& s : scene_names(j.params)) {
+        EXPECT_EQ(std::find(generated.begin(), generated.end(), s), generated.end()) << j.name << " reads " << s;
+      }
+      EXPECT_EQ(j.params.dump().find("generated-scenes"), std::string::npos) << j.name;
+      EXPECT_EQ(arm.find(j.name), nullptr) << j.name << " is upstream of both arms";
+    }
+  }
+}
+
+TEST_F(GeneralizationPlan, NoJobButAHeldOutEvaluationReadsAHeldOutScene) {
+  const runner::Graph g = runner::plan(runner::load_manifest(kExperiments / "generalization_ci.toml"));
+  const std::set<std::string> heldout = {"open_plan", "hallway", "generated/home_s2_00"};
+  size_t evaluations = 0;
+  for (const runner::Job& j : g.jobs()) {
+    if (j.stage == "analysis") continue;  // it reads the held-out evaluations' results
+    const std::vector<std::string> names = scene_names(j.params);
+    const bool reads = std::any_of(names.begin(), names.end(), [&](const std::string& n) { return heldout.count(n); });
+    if (is_heldout_eval(j)) {
+      ++evaluations;
+      EXPECT_EQ(std::set<std::string>(names.begin(), names.end()), heldout) << j.name;
+      continue;
+    }
+    EXPECT_FALSE(reads) << j.name << " reads a held-out scene";
+    EXPECT_EQ(j.params.dump().find("heldout-scenes"), std::string::npos) << j.name;
+  }
+  EXPECT_EQ(evaluations, 2u);  // both arms, one seed
+}
+
+TEST_F(GeneralizationPlan, ThePaperArmKeepsPaperTomlsKeys) {
+  const runner::Graph paper = runner::plan(runner::load_manifest(kExperiments / "paper.toml"));
+  const runner::Graph gen = runner::plan(runner::load_manifest(kExperiments / "generalization.toml"));
+  size_t compared = 0;
+  for (const runner::Job& j : paper.jobs()) {
+    if (j.stage == "analysis") continue;  // it reads every evaluation, the new arm's too
+    const runner::Job* other = gen.find(j.name);
+    ASSERT_NE(other, nullptr) << j.name;
+    EXPECT_EQ(other->key, j.key) << j.name;
+    ++compared;
+  }
+  EXPECT_GT(compared, 150u);
+  EXPECT_EQ(gen.at("train/VAE-HA-generated/seed4").params.at("scenes").size(), 30u);
+}
+
+TEST_F(GeneralizationPlan, BadSceneSetsAreRefusedNamingTheKey) {
+  std::string e = plan_error(manifest("[controllers.VAE-HA-x]\nextra_scenes = \"nope\"\n"));
+  EXPECT_NE(e.find("m.toml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("controllers.VAE-HA-x.extra_scenes: no scene set 'nope'"), std::string::npos) << e;
+  const std::string set = "[scene_sets.more]\ndir = \"" + (kExperiments / "scenes").string() + "\"\n";
+  e = plan_error(manifest(set + "use = [\"office\"]\n[controllers.VAE-HA-x]\nextra_scenes = \"more\"\n"));
+  EXPECT_NE(e.find("scene_sets.more.use: 'office' is in scenes.use already"), std::string::npos) << e;
+  e = plan_error(manifest(set + "use = [\"no_such_room\"]\n[controllers.VAE-HA-x]\nextra_scenes = \"more\"\n"));
+  EXPECT_NE(e.find("scene_sets.more.use: no scene file"), std::string::npos) << e;
+  // A held-out scene that a scene set trains in, by name.
+  e = plan_error(manifest(set + "use = [\"kitchen\"]\n[controllers.VAE-HA-x]\nextra_scenes = \"more\"\n"),
+                 {"eval.scenes_dir=\"" + (kExperiments / "scenes").string() + "\"", "eval.scenes=[\"kitchen\"]"});
+  EXPECT_NE(e.find("eval.scenes: 'kitchen' is in scene_sets.more.use"), std::string::npos) << e;
+  e = plan_error(manifest(""), {"eval.scenes_controllers=[\"nobody\"]"});
+  EXPECT_NE(e.find("eval.scenes_controllers: no controller named 'nobody'"), std::string::npos) << e;
+}

@@ -5,3 +5,7 @@ pernav_add_test(scene_generator_tests
 pernav_add_test(heldout_scenes_tests
   SOURCES heldout_scenes_test.cpp
   LIBS pernav::world2d pernav::common)
+
+pernav_add_test(generated_scenes_tests
+  SOURCES generated_scenes_test.cpp
+  LIBS pernav::world2d pernav::common)

@@ -105,6 +105,7 @@ struct Rule {
   bool claimed_above = true;
   bool a_high = true, b_high = true;  // which end of each side decides
   bool improvement_higher = true;     // the claim's direction of "better"
+  bool pairwise = true;               // a deciding pair of configurations has a P(improvement)
 };
 
 double extreme(const std::vector<double>& v, bool high) {
@@ -134,6 +135,10 @@ Rule rule_of(const Test& t) {
     case Compare::at_most:
       r.a_high = true, r.claimed_above = false, r.boundary = t.threshold;
       break;
+    case Compare::smaller_gap:
+      r.claimed_above = false, r.pairwise = false;
+      r.value = [](const std::vector<double>& a, const std::vector<double>& b) { return (a[0] - a[1]) - (b[0] - b[1]); };
+      return r;
   }
   const bool two = t.compare != Compare::at_least && t.compare != Compare::at_most;
   r.value = [a_high = r.a_high, b_high = r.b_high, two](const std::vector<double>& a, const std::vector<double>& b) {
@@ -191,7 +196,7 @@ Figures figures_of(const std::vector<Operand>& a, const std::vector<Operand>& b,
     }
   }
   f.value = rule.value(f.a, f.b);
-  if (!b.empty() && a[pair.first].parts.size() == 1 && b[pair.second].parts.size() == 1) {
+  if (rule.pairwise && !b.empty() && a[pair.first].parts.size() == 1 && b[pair.second].parts.size() == 1) {
     f.improvement = improvement(samples[pair.first], samples[a.size() + pair.second], rule.improvement_higher);
   }
   return f;
@@ -206,7 +211,11 @@ std::string statement(const Test& t, const Rule& rule, const std::vector<Operand
     return std::string(high ? "max(" : "min(") + joined(labels) + ")";
   };
   const char* aggregates[] = {"mean", "IQM", "median"};
-  std::string s = std::string(aggregates[int(t.aggregate)]) + " " + t.a.metric.label() + ": " + term(a, rule.a_high);
+  std::string s = std::string(aggregates[int(t.aggregate)]) + " " + t.a.metric.label() + ": ";
+  if (t.compare == Compare::smaller_gap) {
+    return s + "(" + a[0].label + " - " + a[1].label + ") - (" + b[0].label + " - " + b[1].label + ")";
+  }
+  s += term(a, rule.a_high);
   if (b.empty()) return s;
   s += " - " + term(b, rule.b_high);
   if (t.b.metric.label() != t.a.metric.label()) s += " (" + t.b.metric.label() + ")";

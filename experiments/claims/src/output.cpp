@@ -21,7 +21,7 @@ std::string fmt(double v) {
 }
 
 const char* compare_name(Compare c) {
-  static const char* names[] = {"best_of_set", "less", "greater", "not_worse", "at_least", "at_most"};
+  static const char* names[] = {"best_of_set", "less", "greater", "not_worse", "at_least", "at_most", "smaller_gap"};
   return names[int(c)];
 }
 

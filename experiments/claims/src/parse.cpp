@@ -254,7 +254,8 @@ Test Reader::test(const toml::table& t, const std::string& prefix) {
   if (c == nullptr) throw Bad{};
   std::string kind;
   attempt([&] {
-    kind = one_of(*c, prefix + "compare", {"best_of_set", "less", "greater", "not_worse", "at_least", "at_most"});
+    kind = one_of(*c, prefix + "compare",
+                  {"best_of_set", "less", "greater", "not_worse", "at_least", "at_most", "smaller_gap"});
   });
   if (kind.empty()) throw Bad{};
   static const std::map<std::string, std::pair<Compare, std::set<std::string>>> uses = {
@@ -263,7 +264,8 @@ Test Reader::test(const toml::table& t, const std::string& prefix) {
       {"greater", {Compare::greater, {"a", "b"}}},
       {"not_worse", {Compare::not_worse, {"a", "b", "margin", "better"}}},
       {"at_least", {Compare::at_least, {"a", "threshold"}}},
-      {"at_most", {Compare::at_most, {"a", "threshold"}}}};
+      {"at_most", {Compare::at_most, {"a", "threshold"}}},
+      {"smaller_gap", {Compare::smaller_gap, {"a", "b"}}}};
   const auto& [compare, needed] = uses.at(kind);
   out.compare = compare;
   for (const char* k : {"set", "others", "best", "a", "b", "margin", "better", "threshold"}) {
@@ -285,6 +287,13 @@ Test Reader::test(const toml::table& t, const std::string& prefix) {
   }
   if (const auto* a = t.get("a"); a && needed.count("a")) attempt([&] { out.a = side(*a, prefix + "a", defaults); });
   if (const auto* b = t.get("b"); b && needed.count("b")) attempt([&] { out.b = side(*b, prefix + "b", defaults); });
+  if (kind == "smaller_gap") {
+    for (const auto& [k, s] : {std::pair{"a", &out.a}, std::pair{"b", &out.b}}) {
+      if (t.contains(k) && (s->combine != Combine::every || s->all || s->configurations.size() != 2)) {
+        error(t.get(k), prefix + k, "compare = \"smaller_gap\" takes two configurations: [FIRST, SECOND]"), ok = false;
+      }
+    }
+  }
   if (const auto* m = t.get("margin"); m && needed.count("margin")) {
     attempt([&] {
       out.margin = number(*m, prefix + "margin");

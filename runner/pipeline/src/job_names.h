@@ -14,6 +14,9 @@ namespace runner::job_names {
 // The tag of a camera's field of view, "fov87.0".
 inline std::string fov_tag(double fov_deg) { return "fov" + nlohmann::json(fov_deg).dump(); }
 
+// The tag of the jobs that read a scene set besides scenes.use (controllers.NAME.extra_scenes), "scenes_SET".
+inline std::string scene_set_tag(const std::string& scene_set) { return "scenes_" + scene_set; }
+
 // A controller's training with seed index i.
 inline std::string train(const std::string& controller, int seed_index) {
   return "train/" + controller + "/seed" + std::to_string(seed_index);

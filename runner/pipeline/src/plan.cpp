@@ -37,6 +37,20 @@ const settings::Fields<ScenesSettings>& scenes_fields() {
 }
 
 
+// A scene set is a scenes table of its own; its list has no default, so that a
+// set names every scene it adds.
+const settings::Fields<ScenesSettings>& scene_set_fields() {
+  using settings::field;
+  static const settings::Fields<ScenesSettings> f = {
+      field("dir", &ScenesSettings::dir, "folder of the set's scene files, relative to the manifest").path(),
+      field("use", &ScenesSettings::use,
+            "scene names (file stems) that the controllers naming this set (controllers.*.extra_scenes) train in "
+            "besides scenes.use")
+          .no_default(),
+  };
+  return f;
+}
+
 fs::path scene_file(const ScenesSettings& scenes, const std::string& name) { return fs::path(scenes.dir) / (name + ".toml"); }
 
 std::string no_scene_file(const Manifest& m, const fs::path& file) {
@@ -81,6 +95,10 @@ const settings::Fields<ControllerSettings>& controller_fields() {
       field("persona", &C::persona,
             "learn from this persona's demonstrations (personas.dir/PERSONA/index.toml, the same situations as "
             "demos.index's) instead of demos.index's (persona \"paper\")"),
+      field(kExtraScenes, &C::extra_scenes,
+            "train in scenes.use plus the scene set of this name (scene_sets.NAME), with a data controller, sim "
+            "datasets, VAE, predictor and demonstration buffer of its own; its random-mode evaluation is in all of "
+            "them (empty: scenes.use alone)"),
   };
   return f;
 }
@@ -114,6 +132,7 @@ const settings::Fields<RewardSettings>& reward_fields() {
 void general_keys(Schema& schema) {
   settings::append_keys(schema, "run", run_fields());
   settings::append_keys(schema, "scenes", scenes_fields());
+  settings::append_keys(schema, "scene_sets.*", scene_set_fields());
   settings::append_keys(schema, "controllers.*", controller_fields());
   settings::append_keys(schema, "reward", reward_fields());
 }
@@ -121,6 +140,9 @@ void general_keys(Schema& schema) {
 void read_general_settings(const Manifest& m, PipelineSettings& s) {
   settings::read(m, "run", run_fields(), s.run);
   settings::read(m, "scenes", scenes_fields(), s.scenes);
+  for (const std::string& name : m.tables("scene_sets")) {
+    settings::read(m, "scene_sets." + name, scene_set_fields(), s.scene_sets[name]);
+  }
   for (const std::string& name : m.tables("controllers")) {
     settings::read(m, "controllers." + name, controller_fields(), s.controllers[name]);
   }
@@ -261,6 +283,27 @@ json persona_refs(const Manifest& m, const PipelineSettings& s, const std::strin
   return index_refs(m, s.scenes, index, key, s.demos.use, use_key);
 }
 
+namespace {
+
+// scenes.use's scenes followed by the set's, each checked: a set adds scenes,
+// so one of scenes.use, or a missing file, is an error at the set's list.
+json scene_set_refs(const Planner& p, const std::string& set, const json& base) {
+  const ScenesSettings& scenes = p.s.scene_sets.at(set);
+  const std::string key = settings::key_of("scene_sets." + set, scene_set_fields(), &ScenesSettings::use);
+  json refs = base;
+  for (const std::string& name : scenes.use) {
+    if (std::find(p.scenes.begin(), p.scenes.end(), name) != p.scenes.end()) {
+      throw p.error_at(key, "'" + name + "' is in scenes.use already: a scene set adds scenes to it");
+    }
+    const fs::path file = p.m.dir() / scene_file(scenes, name);
+    if (!fs::is_regular_file(file)) throw p.error_at(key, "no scene file " + file.lexically_normal().string());
+    refs.push_back(scene_ref(p.m, scenes, name));
+  }
+  return refs;
+}
+
+}  // namespace
+
 Planner::Planner(const Manifest& manifest, Graph& graph, const ControllerFocus* focus_on)
     : m(manifest),
       s(PipelineSettings::read(manifest)),
@@ -269,7 +312,7 @@ Planner::Planner(const Manifest& manifest, Graph& graph, const ControllerFocus* 
       scenes(s.scenes.use),
       controllers(m.tables("controllers")),
       sim_fov(s.sim.camera_hfov_deg),
-      fovs({sim_fov}),
+      sources({{sim_fov, ""}}),
       scene_refs(json::array()),
       focus(focus_on) {
   if (focus) {
@@ -277,13 +320,24 @@ Planner::Planner(const Manifest& manifest, Graph& graph, const ControllerFocus* 
     const std::string trained = trained_as(focus->controller);
     std::erase_if(controllers, [&](const std::string& c) { return c != focus->controller && c != trained; });
   }
-  for (const std::string& name : controllers) {
-    if (std::find(fovs.begin(), fovs.end(), own_fov(name)) == fovs.end()) fovs.push_back(own_fov(name));
-  }
   for (const std::string& scene : scenes) scene_refs.push_back(scene_ref(m, s.scenes, scene));
+  training_scene_refs[""] = scene_refs;
+  for (const std::string& name : controllers) {
+    const std::string& set = controller(name).extra_scenes;
+    if (!set.empty() && !s.scene_sets.count(set)) {
+      throw error_at(settings::key_of("controllers." + name, controller_fields(), &ControllerSettings::extra_scenes),
+                     "no scene set '" + set + "' (a table [scene_sets." + set + "])");
+    }
+    if (!training_scene_refs.count(set)) training_scene_refs[set] = scene_set_refs(*this, set, scene_refs);
+    if (std::find(sources.begin(), sources.end(), own_source(name)) == sources.end()) sources.push_back(own_source(name));
+  }
 }
 
 const ControllerSettings& Planner::controller(const std::string& name) const { return s.controllers.at(name); }
+
+DataSource Planner::own_source(const std::string& name) const { return {own_fov(name), controller(name).extra_scenes}; }
+
+const json& Planner::scene_refs_of(const DataSource& source) const { return training_scene_refs.at(source.scene_set); }
 
 double Planner::own_fov(const std::string& name) const {
   const double f = controller(name).camera_hfov_deg;
@@ -298,8 +352,8 @@ std::string Planner::trained_as(const std::string& name) const {
 }
 
 std::vector<std::string> Planner::state_inputs(const std::string& trained) const {
-  std::vector<std::string> inputs = {vae_jobs.at(own_fov(trained))};
-  if (predicts(trained)) inputs.push_back(predictor_jobs.at(own_fov(trained)));
+  std::vector<std::string> inputs = {vae_jobs.at(own_source(trained))};
+  if (predicts(trained)) inputs.push_back(predictor_jobs.at(own_source(trained)));
   return inputs;
 }
 
@@ -317,7 +371,7 @@ json Planner::state_params(const std::string& trained) const {
 json Planner::nav_params(const std::string& name, const std::string& trained, uint64_t job_seed) const {
   json p = {{"seed", job_seed},
             {"controller", trained},
-            {"scenes", scene_refs},
+            {"scenes", scene_refs_of(own_source(trained))},
             {"human_detection", controller(name).human_detection},
             {"camera_hfov_deg", own_fov(trained)},
             {"max_steps", s.train.max_steps},
@@ -325,6 +379,9 @@ json Planner::nav_params(const std::string& name, const std::string& trained, ui
   p.update(state_params(trained));
   // Only for another persona than the paper's, so that the other keys stay as they were.
   if (persona_of(trained) != kPaperPersona) p["persona"] = persona_of(trained);
+  // Likewise; the analysis tells such a controller's evaluations apart by it.
+  const std::string& set = controller(trained).extra_scenes;
+  if (!set.empty()) p[kExtraScenes] = set;
   return p;
 }
 
@@ -340,6 +397,7 @@ std::string Planner::demos_job(const std::string& controller) const {
   if (c.time_left) name += "/time_left";
   if (c.obstacle_memory_steps > 0) name += "/obstacle_memory_" + std::to_string(c.obstacle_memory_steps);
   if (persona_of(controller) != kPaperPersona) name += "/persona_" + persona_of(controller);
+  if (!c.extra_scenes.empty()) name += "/" + job_names::scene_set_tag(c.extra_scenes);
   return name;
 }
 
@@ -454,10 +512,10 @@ void add_personas(Planner& p) {
 
 void plan_stages(Planner& p) {
   const Manifest& m = p.m;
-  // The stages of one camera (datactl, sim, vae, predictor), camera by camera.
-  for (double fov : p.fovs) {
+  // The stages of one data source (datactl, sim, vae, predictor), source by source.
+  for (const DataSource& source : p.sources) {
     for (const PipelineStage& stage : pipeline_stages()) {
-      if (stage.plan_per_camera) stage.plan_per_camera(p, fov);
+      if (stage.plan_per_camera) stage.plan_per_camera(p, source);
     }
   }
   p.demo_files = demonstration_refs(m, p.s.scenes, p.s.demos.use,

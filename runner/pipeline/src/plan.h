@@ -24,6 +24,16 @@ struct ControllerFocus {
   nlohmann::json scenario_demos;  // as demonstration_refs gives them; empty: no scenario evaluation
 };
 
+// Where a controller's data controller, sim datasets, VAE and predictor come
+// from: one camera in one list of scenes, scenes.use alone (scene_set "") or
+// scenes.use plus a scene set (controllers.NAME.extra_scenes). The sources of
+// sim.camera_hfov_deg and scenes.use keep the plain job names.
+struct DataSource {
+  double fov;
+  std::string scene_set;
+  auto operator<=>(const DataSource&) const = default;
+};
+
 // What the stage planners share while a manifest becomes its graph: the
 // manifest and its settings, the graph so far, and the jobs a later stage
 // reads. Each stage's planner (plan_* in its stages/*.cpp, registered in
@@ -36,19 +46,21 @@ struct Planner {
   Graph& g;
   int64_t seed;
   std::vector<std::string> scenes, controllers;
-  // Every field of view a controller needs has its own sim datasets and VAE
-  // (VAE-FOV-120); the jobs of sim.camera_hfov_deg keep the plain names.
+  // Every field of view and scene list a controller needs has its own sim
+  // datasets and VAE (VAE-FOV-120; extra_scenes).
   double sim_fov;
-  std::vector<double> fovs;
+  std::vector<DataSource> sources;
   nlohmann::json scene_refs;  // every scene of scenes.use, as scene_ref gives it
+  // Per scene set: scene_refs followed by the set's scenes (set "": scene_refs).
+  std::map<std::string, nlohmann::json> training_scene_refs;
   nlohmann::json demo_files;  // the demonstrations of demos.use (demonstration_refs)
   // Every persona a controller learns from or the matrix compares, with its
   // files of demos.use (persona_refs); "paper" is demo_files.
   std::map<std::string, nlohmann::json> persona_files;
   // The scenarios whose persona indexes name an obstacle: {scenario: {name, centre: [x, y]}}.
   nlohmann::json scenario_obstacles = nlohmann::json::object();
-  std::map<double, std::vector<std::string>> sim_jobs;  // per field of view
-  std::map<double, std::string> datactl_jobs, vae_jobs, predictor_jobs;
+  std::map<DataSource, std::vector<std::string>> sim_jobs;
+  std::map<DataSource, std::string> datactl_jobs, vae_jobs, predictor_jobs;
   // With a focus, `controllers` holds the focused one and the one it is
   // trained as; eval plans the focused one only, analysis one job per seed.
   const ControllerFocus* focus;
@@ -56,6 +68,9 @@ struct Planner {
 
   const ControllerSettings& controller(const std::string& name) const;
   double own_fov(const std::string& controller) const;
+  DataSource own_source(const std::string& controller) const;
+  // The scenes a source's jobs and the trainings on it read, as scene_ref gives them.
+  const nlohmann::json& scene_refs_of(const DataSource& source) const;
   bool predicts(const std::string& controller) const;  // S-LSTM (LSTM-HP)
   // The controller whose training it evaluates (train_as), else itself.
   std::string trained_as(const std::string& controller) const;
@@ -78,12 +93,12 @@ struct Planner {
 };
 
 // A stage kind with its keys and its planner: plan_per_camera is called once
-// per field of view (datactl, sim, vae, predictor), plan once (the others);
+// per data source (datactl, sim, vae, predictor), plan once (the others);
 // any of the three may be null.
 struct PipelineStage {
   StageKind kind;
   void (*keys)(Schema& schema);  // appends the stage's manifest keys
-  void (*plan_per_camera)(Planner& planner, double fov_deg);
+  void (*plan_per_camera)(Planner& planner, const DataSource& source);
   void (*plan)(Planner& planner);
 };
 

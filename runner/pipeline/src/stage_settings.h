@@ -44,7 +44,11 @@ struct ControllerSettings {  // controllers.NAME.*
   int obstacle_memory_steps = 0;
   std::string train_as;
   std::string persona;  // learns from personas.dir/PERSONA/index.toml; empty: demos.index (persona "paper")
+  std::string extra_scenes;  // trains on scenes.use plus scene_sets.NAME (issue 37); empty: scenes.use alone
 };
+
+// The controller key naming a scene set, also the job parameter of its trainings and evaluations.
+inline constexpr const char* kExtraScenes = "extra_scenes";
 
 struct RewardSettings {  // reward.*: collision and timeout are both sets' (paper Sec. III-D)
   world2d::RewardParams training = world2d::RewardParams::training();
@@ -124,6 +128,7 @@ struct EvalSettings {  // eval.*
   std::vector<std::string> ablation_controllers{"VAE-HA"};
   std::vector<std::string> scenes;  // held out: random-mode evaluation only (issue 37)
   std::string scenes_dir;           // their folder; empty: scenes.dir
+  std::vector<std::string> scenes_controllers;  // who is evaluated there; empty: every controller
 };
 
 struct AnalysisSettings {  // analysis.*
@@ -145,6 +150,7 @@ inline constexpr const char* kPaperPersona = "paper";
 struct PipelineSettings {
   RunSettings run;
   ScenesSettings scenes;
+  std::map<std::string, ScenesSettings> scene_sets;  // scene_sets.NAME.*: more training scenes for some controllers
   std::map<std::string, ControllerSettings> controllers;
   RewardSettings reward;
   SimSettings sim;

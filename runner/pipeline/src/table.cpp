@@ -18,10 +18,10 @@ void run_eval_stage(StageContext& ctx);
 void run_analysis_stage(StageContext& ctx);
 void run_personas_stage(StageContext& ctx);
 void run_tune_synthetic_stage(StageContext& ctx);  // in tune.cpp, planned by tune itself
-void plan_datactl(Planner& p, double fov_deg);
-void plan_sim(Planner& p, double fov_deg);
-void plan_vae(Planner& p, double fov_deg);
-void plan_predictor(Planner& p, double fov_deg);
+void plan_datactl(Planner& p, const DataSource& source);
+void plan_sim(Planner& p, const DataSource& source);
+void plan_vae(Planner& p, const DataSource& source);
+void plan_predictor(Planner& p, const DataSource& source);
 void plan_demos(Planner& p);
 void plan_train(Planner& p);
 void plan_eval(Planner& p);

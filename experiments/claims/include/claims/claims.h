@@ -76,7 +76,10 @@ struct Side {
   Metric metric;
   Population population;
 };
-enum class Compare { best_of_set, less, greater, not_worse, at_least, at_most };
+// smaller_gap: a and b are [FIRST, SECOND] each; the claim is that a's
+// first-minus-second difference is below b's (a held-out scene's gap to the
+// training scenes, issue 37).
+enum class Compare { best_of_set, less, greater, not_worse, at_least, at_most, smaller_gap };
 enum class Aggregate { mean, iqm, median };
 // One comparison. best_of_set: a = the set, b = the others (all by default),
 // `higher_is_better` from best = "highest". not_worse: "a is not worse than b

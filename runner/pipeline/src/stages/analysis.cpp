@@ -188,10 +188,11 @@ Evaluations read_evaluations(const StageContext& ctx) {
     const json& p = meta.at("params");
     const std::string config = p.value("evaluated_as", p.at("controller").get<std::string>());
     const int seed = job_names::eval_seed_index(name);
-    // A controller of another persona, or one evaluated in held-out scenes, is
-    // a variant, as an ablation is: the paper's claims about "every other
-    // configuration" leave it out.
-    const bool variant = p.contains("ablation") || p.contains("persona") || p.contains("held_out");
+    // A controller of another persona or trained in more scenes, or one
+    // evaluated in held-out scenes, is a variant, as an ablation is: the
+    // paper's claims about "every other configuration" leave it out.
+    const bool variant = p.contains("ablation") || p.contains("persona") || p.contains("held_out") ||
+                         p.contains(kExtraScenes);
     in.runs.push_back({config, std::to_string(seed), variant, {}});
     for (const json& e : json::parse(read_file(dir / "episodes.json"))) {
       in.episodes.push_back({config, seed, in.runs.size() - 1, e});

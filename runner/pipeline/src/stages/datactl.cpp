@@ -145,14 +145,16 @@ const settings::Fields<DatactlSettings>& datactl_fields() {
 void datactl_keys(Schema& schema) { settings::append_keys(schema, "datactl", datactl_fields()); }
 void read_datactl_settings(const Manifest& m, DatactlSettings& s) { settings::read(m, "datactl", datactl_fields(), s); }
 
-// One data controller per field of view (sim.controller = "td3"), for the
-// sim jobs of that camera to drive with.
-void plan_datactl(Planner& p, double fov) {
+// One data controller per data source (sim.controller = "td3"), for the sim
+// jobs of that camera and those scenes to drive with.
+void plan_datactl(Planner& p, const DataSource& source) {
+  const double fov = source.fov;
   const DatactlSettings& d = p.s.datactl;
   if (p.s.sim.episodes == 0 || p.s.sim.controller != "td3") return;
   Job job;
   job.stage = "datactl";
   job.name = fov == p.sim_fov ? "datactl" : "datactl/" + job_names::fov_tag(fov);
+  if (!source.scene_set.empty()) job.name += "/" + job_names::scene_set_tag(source.scene_set);
   // The agent's settings go to td3 (as a train job's), the others stay outside.
   settings::write_params(d.loop, train_loop_params(), job.params);
   job.params["max_steps"] = d.max_steps;
@@ -160,11 +162,11 @@ void plan_datactl(Planner& p, double fov) {
   job.params["progress_reward"] = d.progress_reward;  // always: the datactl's shaping, unlike train's
   settings::write_params(d.td3, td3_params(), job.params["td3"]);
   job.params["seed"] = p.seed;
-  job.params["scenes"] = p.scene_refs;
+  job.params["scenes"] = p.scene_refs_of(source);
   job.params["human_modes"] = p.s.sim.human_modes;
   job.params["camera_hfov_deg"] = fov;
   job.params["reward"] = p.training_reward();
-  p.datactl_jobs[fov] = p.g.add(std::move(job)).name;
+  p.datactl_jobs[source] = p.g.add(std::move(job)).name;
 }
 
 }  // namespace runner

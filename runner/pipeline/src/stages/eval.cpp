@@ -116,8 +116,20 @@ const settings::Fields<EvalSettings>& eval_fields();
 
 namespace {
 
-// The held-out scenes as job parameters, checked: none is a training scene,
-// each has its file.
+// Where a controller trains in the scene `ref` (by name, file or content), or "".
+std::string training_use_of(const Planner& p, const json& ref) {
+  for (const auto& [set, refs] : p.training_scene_refs) {
+    for (const json& t : refs) {
+      if (t.at("name") != ref.at("name") && t.at("file") != ref.at("file") && t.at("sha256") != ref.at("sha256")) continue;
+      if (std::find(p.scenes.begin(), p.scenes.end(), t.at("name").get<std::string>()) != p.scenes.end()) return "scenes.use";
+      return "scene_sets." + set + ".use";
+    }
+  }
+  return "";
+}
+
+// The held-out scenes as job parameters, checked: none is a training scene
+// of any controller (by name, file or content), each has its file.
 json heldout_scene_refs(const Planner& p) {
   const EvalSettings& e = p.s.eval;
   const std::string key = settings::key_of("eval", eval_fields(), &EvalSettings::scenes);
@@ -130,7 +142,12 @@ json heldout_scene_refs(const Planner& p) {
     }
     const fs::path file = p.m.dir() / heldout.dir / (name + ".toml");
     if (!fs::is_regular_file(file)) throw p.error_at(key, "no scene file " + file.lexically_normal().string());
-    refs.push_back(scene_ref(p.m, heldout, name));
+    json ref = scene_ref(p.m, heldout, name);
+    const std::string trained_in = training_use_of(p, ref);
+    if (!trained_in.empty()) {
+      throw p.error_at(key, "'" + name + "' is in " + trained_in + ": a held-out scene is one no other stage reads");
+    }
+    refs.push_back(std::move(ref));
   }
   return refs;
 }
@@ -144,7 +161,15 @@ void plan_heldout_evals(Planner& p) {
                      "held-out scenes take eval.episodes per scene and human mode: set eval.episodes > 0");
   }
   const json scenes = heldout_scene_refs(p);
+  const std::vector<std::string>& only = p.s.eval.scenes_controllers;
+  for (const std::string& name : only) {
+    if (!p.s.controllers.count(name)) {
+      throw p.error_at(settings::key_of("eval", eval_fields(), &EvalSettings::scenes_controllers),
+                       "no controller named '" + name + "'");
+    }
+  }
   for (const std::string& name : p.controllers) {
+    if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
     const std::string trained = p.trained_as(name);
     for (int i = 0; i < p.s.train.seeds; ++i) {
       Job job;
@@ -184,6 +209,8 @@ const settings::Fields<EvalSettings>& eval_fields() {
             "held-out scenes (names in eval.scenes_dir): random-mode evaluation episodes there, as configuration "
             "NAME/held_out, in scenes no other stage reads (not in scenes.use)"),
       field("scenes_dir", &E::scenes_dir, "folder of eval.scenes, relative to the manifest (empty: scenes.dir)").path(),
+      field("scenes_controllers", &E::scenes_controllers,
+            "the controllers evaluated in eval.scenes (empty: every controller)"),
   };
   return f;
 }

@@ -328,10 +328,10 @@ void run_predictor_stage(StageContext& ctx) {
 
 // A predictor per field of view that an S-LSTM controller (LSTM-HP) uses, or
 // of sim.camera_hfov_deg when predictor.steps asks for one.
-void plan_predictor(Planner& p, double fov) {
+void plan_predictor(Planner& p, const DataSource& source) {
   const PredictorSettings& pred = p.s.predictor;
-  const auto predicts_here = [&](const std::string& c) { return p.predicts(c) && p.own_fov(c) == fov; };
-  const bool needed = (fov == p.sim_fov && pred.steps > 0) ||
+  const auto predicts_here = [&](const std::string& c) { return p.predicts(c) && p.own_source(c) == source; };
+  const bool needed = (source == p.sources.front() && pred.steps > 0) ||
                       std::any_of(p.controllers.begin(), p.controllers.end(), predicts_here);
   if (!needed) return;
   const std::string steps_key = settings::key_of("predictor", predictor_fields(), &PredictorSettings::steps);
@@ -341,7 +341,7 @@ void plan_predictor(Planner& p, double fov) {
     throw p.error_at(settings::key_of("controllers." + c, controller_fields(), &ControllerSettings::predictor),
                      "the controller needs a trained predictor (" + steps_key + " > 0)");
   }
-  if (!p.vae_jobs.count(fov)) {
+  if (!p.vae_jobs.count(source)) {
     throw ManifestError({p.m.file().string() + ": " + steps_key + ": the predictor stage needs the vae stage "
                          "(vae.steps > 0)"});
   }
@@ -351,13 +351,14 @@ void plan_predictor(Planner& p, double fov) {
   }
   Job job;
   job.stage = "predictor";
-  job.name = "predictor/" + job_names::fov_tag(fov);
+  job.name = "predictor/" + job_names::fov_tag(source.fov);
+  if (!source.scene_set.empty()) job.name += "/" + job_names::scene_set_tag(source.scene_set);
   settings::write_params(pred, predictor_fields(), job.params);
   job.params["seed"] = p.seed;
   job.params["latent"] = p.s.vae.config.latent;
-  job.inputs = p.sim_jobs[fov];
-  job.inputs.insert(job.inputs.begin(), p.vae_jobs.at(fov));
-  p.predictor_jobs[fov] = p.g.add(std::move(job)).name;
+  job.inputs = p.sim_jobs[source];
+  job.inputs.insert(job.inputs.begin(), p.vae_jobs.at(source));
+  p.predictor_jobs[source] = p.g.add(std::move(job)).name;
 }
 
 }  // namespace runner

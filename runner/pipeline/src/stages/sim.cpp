@@ -265,27 +265,30 @@ const settings::Fields<SimSettings>& sim_fields() {
 void sim_keys(Schema& schema) { settings::append_keys(schema, "sim", sim_fields()); }
 void read_sim_settings(const Manifest& m, SimSettings& s) { settings::read(m, "sim", sim_fields(), s); }
 
-// One job per scene and human mode, for every field of view.
-void plan_sim(Planner& p, double fov) {
+// One job per scene and human mode, for every data source.
+void plan_sim(Planner& p, const DataSource& source) {
   const SimSettings& sim = p.s.sim;
-  std::vector<std::string>& sim_jobs = p.sim_jobs[fov];
+  const double fov = source.fov;
+  std::vector<std::string>& sim_jobs = p.sim_jobs[source];
   if (sim.episodes == 0) return;
-  for (const std::string& scene : p.scenes) {
+  std::string folder = "sim/" + (fov == p.sim_fov ? "" : job_names::fov_tag(fov) + "/");
+  if (!source.scene_set.empty()) folder += job_names::scene_set_tag(source.scene_set) + "/";
+  for (const json& scene : p.scene_refs_of(source)) {
     for (int mode : sim.human_modes) {
       Job job;
       job.stage = "sim";
-      job.name = "sim/" + (fov == p.sim_fov ? "" : job_names::fov_tag(fov) + "/") + scene + "/mode" + std::to_string(mode);
+      job.name = folder + scene.at("name").get<std::string>() + "/mode" + std::to_string(mode);
       job.params = {{"seed", p.seed},
-                    {"scene", scene_ref(p.m, p.s.scenes, scene)},
+                    {"scene", scene},
                     {"human_mode", mode},
                     {"episodes", sim.episodes},
                     {"max_steps", sim.max_steps},
                     {"camera_hfov_deg", fov},
                     {"depth_every", sim.depth_every},
                     {"dataset_every", sim.dataset_every}};
-      if (p.datactl_jobs.count(fov)) {
+      if (p.datactl_jobs.count(source)) {
         job.params["controller"] = "td3";  // only then: scripted jobs keep their keys
-        job.inputs = {p.datactl_jobs.at(fov)};
+        job.inputs = {p.datactl_jobs.at(source)};
       }
       sim_jobs.push_back(p.g.add(std::move(job)).name);
     }

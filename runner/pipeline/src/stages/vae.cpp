@@ -176,10 +176,10 @@ void run_vae_stage(StageContext& ctx) {
 }
 
 // One VAE per field of view, on that camera's sim datasets.
-void plan_vae(Planner& p, double fov) {
+void plan_vae(Planner& p, const DataSource& source) {
   const VaeSettings& v = p.s.vae;
   if (v.steps == 0) return;
-  if (p.sim_jobs[fov].empty() || p.s.sim.dataset_every == 0) {
+  if (p.sim_jobs[source].empty() || p.s.sim.dataset_every == 0) {
     throw ManifestError({p.m.file().string() + ": " + settings::key_of("vae", vae_fields(), &VaeSettings::steps) +
                          ": the vae stage needs sim episodes with a dataset "
                          "(sim.episodes > 0 and sim.dataset_every > 0)"});
@@ -192,11 +192,12 @@ void plan_vae(Planner& p, double fov) {
   }
   Job job;
   job.stage = "vae";
-  job.name = "vae/" + job_names::fov_tag(fov);
+  job.name = "vae/" + job_names::fov_tag(source.fov);
+  if (!source.scene_set.empty()) job.name += "/" + job_names::scene_set_tag(source.scene_set);
   settings::write_params(v, vae_fields(), job.params);
   job.params["seed"] = p.seed;
-  job.inputs = p.sim_jobs[fov];
-  p.vae_jobs[fov] = p.g.add(std::move(job)).name;
+  job.inputs = p.sim_jobs[source];
+  p.vae_jobs[source] = p.g.add(std::move(job)).name;
 }
 
 }  // namespace runner
