@@ -90,7 +90,7 @@ TEST(Format, UnknownKey) {
 TEST(Format, BadValues) {
   expect_error(with("compare", "compare = \"smaller\""),
                "x.toml:7: claim[1].compare: \"smaller\" is not one of \"best_of_set\", \"less\", \"greater\", "
-               "\"not_worse\", \"at_least\", \"at_most\"");
+               "\"not_worse\", \"at_least\", \"at_most\", \"smaller_gap\"");
   expect_error(with("metric", "metric = \"speed\""),
                "x.toml:6: claim[1].metric: unknown metric \"speed\" (README: metrics)");
   expect_error(with("metric", "metric = 3"), "x.toml:6: claim[1].metric: expected a string");
