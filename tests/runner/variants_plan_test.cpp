@@ -257,7 +257,8 @@ TEST_F(GeneralizationPlan, TheGeneratedArmsUpstreamJobsReadTheGeneratedScenesAnd
   EXPECT_EQ(g.at("eval/VAE-HA-generated/seed0").params.at("scenes").size(), 4u);  // evaluated in its training scenes
 
   for (const std::string& target : {"train/VAE-HA/seed0", "eval/VAE-HA/seed0", "eval/VAE-HA/seed0/scenarios"}) {
-    for (const runner::Job& j : g.needed_by({target}).jobs()) {
+    const runner::Graph upstream = g.needed_by({target});
+    for (const runner::Job& j : upstream.jobs()) {
       for (const std::string& s : scene_names(j.params)) {
         EXPECT_EQ(std::find(generated.begin(), generated.end(), s), generated.end()) << j.name << " reads " << s;
       }
