@@ -37,6 +37,9 @@ struct CommittedSet {
   int count;
 };
 
+// Named by its folder, so that the discovered test names stay the same from build to build.
+void PrintTo(const CommittedSet& set, std::ostream* os) { *os << set.folder; }
+
 class GeneratedScenes : public ::testing::TestWithParam<CommittedSet> {};
 
 TEST_P(GeneratedScenes, RegeneratingGivesTheCommittedBytes) {
@@ -57,7 +60,8 @@ TEST_P(GeneratedScenes, RegeneratingGivesTheCommittedBytes) {
 
 INSTANTIATE_TEST_SUITE_P(Committed, GeneratedScenes,
                          ::testing::Values(CommittedSet{"generated-scenes/home_s1", 1, 24},
-                                           CommittedSet{"heldout-scenes/generated", 2, 8}));
+                                           CommittedSet{"heldout-scenes/generated", 2, 8}),
+                         [](const auto& info) { return "seed" + std::to_string(info.param.seed); });
 
 TEST(GeneratedScenesSets, NoHeldOutSceneIsATrainingScene) {
   const auto training = files(kExperiments / "generated-scenes/home_s1");
