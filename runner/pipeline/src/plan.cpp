@@ -289,7 +289,7 @@ namespace {
 // so one of scenes.use, or a missing file, is an error at the set's list.
 json scene_set_refs(const Planner& p, const std::string& set, const json& base) {
   const ScenesSettings& scenes = p.s.scene_sets.at(set);
-  const std::string key = settings::key_of("scene_sets." + set, scene_set_fields(), &ScenesSettings::use);
+  const std::string key = p.scene_list_key(set);
   json refs = base;
   for (const std::string& name : scenes.use) {
     if (std::find(p.scenes.begin(), p.scenes.end(), name) != p.scenes.end()) {
@@ -338,6 +338,11 @@ const ControllerSettings& Planner::controller(const std::string& name) const { r
 DataSource Planner::own_source(const std::string& name) const { return {own_fov(name), controller(name).extra_scenes}; }
 
 const json& Planner::scene_refs_of(const DataSource& source) const { return training_scene_refs.at(source.scene_set); }
+
+std::string Planner::scene_list_key(const std::string& set) const {
+  if (set.empty()) return settings::key_of("scenes", scenes_fields(), &ScenesSettings::use);
+  return settings::key_of("scene_sets." + set, scene_set_fields(), &ScenesSettings::use);
+}
 
 double Planner::own_fov(const std::string& name) const {
   const double f = controller(name).camera_hfov_deg;

@@ -71,6 +71,8 @@ struct Planner {
   DataSource own_source(const std::string& controller) const;
   // The scenes a source's jobs and the trainings on it read, as scene_ref gives them.
   const nlohmann::json& scene_refs_of(const DataSource& source) const;
+  // The manifest key that lists a scene set's scenes (set "": scenes.use), for errors.
+  std::string scene_list_key(const std::string& scene_set) const;
   bool predicts(const std::string& controller) const;  // S-LSTM (LSTM-HP)
   // The controller whose training it evaluates (train_as), else itself.
   std::string trained_as(const std::string& controller) const;

@@ -116,13 +116,17 @@ const settings::Fields<EvalSettings>& eval_fields();
 
 namespace {
 
-// Where a controller trains in the scene `ref` (by name, file or content), or "".
+bool same_scene(const json& a, const json& b) {
+  return a.at("name") == b.at("name") || a.at("file") == b.at("file") || a.at("sha256") == b.at("sha256");
+}
+
+// The key that lists a training scene equal to `ref` (by name, file or
+// content: a copy under another name is still seen in training), or "".
+// Every set's list starts with scenes.use's, and set "" comes first.
 std::string training_use_of(const Planner& p, const json& ref) {
   for (const auto& [set, refs] : p.training_scene_refs) {
     for (const json& t : refs) {
-      if (t.at("name") != ref.at("name") && t.at("file") != ref.at("file") && t.at("sha256") != ref.at("sha256")) continue;
-      if (std::find(p.scenes.begin(), p.scenes.end(), t.at("name").get<std::string>()) != p.scenes.end()) return "scenes.use";
-      return "scene_sets." + set + ".use";
+      if (same_scene(t, ref)) return p.scene_list_key(set);
     }
   }
   return "";
