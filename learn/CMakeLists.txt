@@ -10,6 +10,7 @@ add_library(pernav_learn STATIC
   src/td3.cpp
   src/vae.cpp
   src/predictor.cpp
+  src/profile.cpp
   src/kernels/kernels.cpp
   src/kernels/gemm_avx2.cpp
   src/kernels/gemm_avx512.cpp)

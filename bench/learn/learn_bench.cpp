@@ -4,6 +4,10 @@
 //   dense:  the dense products 256 x 256, batch 128: Eigen, fixed-order AVX2, AVX-512
 //   td3isa: the TD3+BC update on Eigen, fixed-order AVX2 and AVX-512, side by side
 //   vaeisa: the VAE training step (batch 32) the same way
+//   vaeprof [im2col]: where the VAE training step's CPU time goes, per layer
+//            and piece, on each variant (learn/profile.h); im2col: the
+//            fixed-order convolutions through an im2col matrix (as before)
+//   predisa: the predictor's training step (batch 64) side by side
 // The side-by-side figures interleave the variants in rounds and print the
 // median over rounds: on a loaded machine compare the ratios.
 #include <immintrin.h>
@@ -19,6 +23,7 @@
 
 #include "learn/kernels.h"
 #include "learn/predictor.h"
+#include "learn/profile.h"
 #include "learn/td3.h"
 #include "learn/vae.h"
 
@@ -352,6 +357,85 @@ void bench_vae_isa(const Peaks& peaks) {
                [&](size_t v) { vaes[v]->train_step(noisy, clean); });
 }
 
+// The split of one VAE training step (batch 32): each layer's pieces, then
+// the totals per kind of piece, in ms of thread CPU time per step.
+void bench_vae_profile(bool im2col) {
+  learn::set_fixed_order_im2col(im2col);
+  const int batch = 32, steps = 6;
+  learn::VaeConfig c;
+  common::Rng rng(1, "bench.vae");
+  for (const std::string& v : variants()) {
+    select(v);
+    c.dense_kernel = v == "eigen" ? learn::DenseKernel::Eigen : learn::DenseKernel::FixedOrder;
+    learn::BetaVae vae(c);
+    const learn::MatF clean = random_frames(batch, vae.frame_size(), rng);
+    const learn::MatF noisy = learn::add_dropout(clean, 0.05, rng);
+    vae.train_step(noisy, clean);
+    learn::profile::reset();
+    learn::profile::enable(true);
+    std::vector<double> totals;
+    for (int i = 0; i < steps; ++i) totals.push_back(timed([&] { vae.train_step(noisy, clean); }).second);
+    learn::profile::enable(false);
+    double total = 0;
+    for (double t : totals) total += t;
+    const double ms = 1e3 / steps;
+    std::printf("vae train step, %s: %.2f ms CPU per step (median %.2f), %d steps\n", v.c_str(), total * ms,
+                1e3 * median(totals), steps);
+    std::vector<std::pair<std::string, double>> kinds;
+    double charged = 0;
+    for (const learn::profile::Entry& e : learn::profile::entries()) {
+      std::printf("  %-28s %8.3f ms\n", e.name.c_str(), e.seconds * ms);
+      const std::string piece = e.name.substr(e.name.find('/') + 1);
+      const bool product = piece == "fwd" || piece == "dW" || piece == "dX";
+      const std::string kind = product ? "products (fwd, dW, dX)" : piece;
+      auto it = std::find_if(kinds.begin(), kinds.end(), [&](const auto& k) { return k.first == kind; });
+      if (it == kinds.end()) kinds.push_back({kind, 0.0}), it = kinds.end() - 1;
+      it->second += e.seconds;
+      charged += e.seconds;
+    }
+    kinds.push_back({"not charged", total - charged});
+    std::printf("  by kind:\n");
+    for (const auto& [kind, sec] : kinds)
+      std::printf("    %-26s %8.3f ms  %5.1f %%\n", kind.c_str(), sec * ms, 100.0 * sec / total);
+  }
+}
+
+// Multiply-adds of the products of one predictor training step
+// (learn/src/nn_lstm.cpp, predictor.cpp): per LSTM layer and step the gate
+// products forward, their weight gradients, W_h^T dz and (above the first
+// layer) W_x^T dz; the heads on the last step's h forward, dW and dX.
+double predictor_step_flops(const learn::PredictorConfig& c, int n) {
+  const double H = c.hidden, G = 4.0 * c.hidden, T = c.history;
+  double macs = 0;
+  for (int l = 0; l < c.layers; ++l) {
+    const double in = l == 0 ? c.lstm_input_size() : c.hidden;
+    macs += T * G * in * n + (T - 1) * G * H * n;         // forward
+    macs += T * G * in * n + (T - 1) * 2 * G * H * n;     // dW_x; dW_h and dh
+    if (l > 0) macs += T * G * in * n;                    // dx into the layer below
+  }
+  macs += 3.0 * H * 2 * c.latent * n;                        // latent head
+  macs += 3.0 * (H * c.pose_hidden + c.pose_hidden * 2.0) * n;  // pose MLP
+  return 2 * macs;
+}
+
+void bench_predictor_isa(const Peaks& peaks) {
+  const int n = 64;
+  learn::PredictorConfig c;
+  std::vector<std::unique_ptr<learn::Predictor>> ps;
+  for (const std::string& v : variants()) {
+    c.dense_kernel = v == "eigen" ? learn::DenseKernel::Eigen : learn::DenseKernel::FixedOrder;
+    ps.push_back(std::make_unique<learn::Predictor>(c));
+  }
+  common::Rng rng(1, "bench.predictor");
+  learn::PredictorBatch b;
+  b.inputs = random_frames(n, c.input_size(), rng);
+  b.next_latent = random_frames(n, c.latent, rng);
+  b.next_pose = random_frames(n, 2, rng);
+  const double flops = predictor_step_flops(c, n);
+  std::printf("predictor train step: %.2f MFLOP of products per step (batch 64, 5 steps, 2x64 LSTM)\n", flops * 1e-6);
+  side_by_side("predictor train sequences/s", 15, 40, n, flops / n, peaks, [&](size_t v) { ps[v]->train_step(b); });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -359,11 +443,14 @@ int main(int argc, char** argv) {
   if (what == "td3" || what == "all") bench_td3();
   if (what == "vae" || what == "all") bench_vae();
   if (what == "predictor" || what == "all") bench_predictor();
-  if (what == "peak" || what == "dense" || what == "td3isa" || what == "vaeisa" || what == "all") {
+  if (what == "vaeprof") bench_vae_profile(argc > 2 && std::string(argv[2]) == "im2col");
+  if (what == "peak" || what == "dense" || what == "td3isa" || what == "vaeisa" || what == "predisa" ||
+      what == "all") {
     const Peaks peaks = measure_peaks(true);
     if (what == "dense" || what == "all") bench_dense(peaks);
     if (what == "td3isa" || what == "all") bench_td3_isa(peaks);
     if (what == "vaeisa" || what == "all") bench_vae_isa(peaks);
+    if (what == "predisa" || what == "all") bench_predictor_isa(peaks);
   }
   return 0;
 }

@@ -2,10 +2,12 @@
 #include "learn/nn.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <type_traits>
 
 #include "learn/kernels.h"
+#include "learn/profile.h"
 
 #include "nn_internal.h"
 
@@ -70,9 +72,17 @@ void col2im(const ConvGeometry& g, const Mat<S>& cols, int batch, Mat<S>& x) {
     for (int oy = 0; oy < oh; ++oy)
       for (int ox = 0; ox < ow; ++ox) {
         const S* col = cols.data() + (n * positions + Eigen::Index(oy) * ow + ox) * cols.rows();
+        const int ix0 = ox * g.stride - g.padding;
+        const bool row_inside = ix0 >= 0 && ix0 + k <= g.in_width;
         for (int ky = 0; ky < k; ++ky) {
           const int iy = oy * g.stride - g.padding + ky;
           if (iy < 0 || iy >= g.in_height) continue;
+          if (row_inside) {  // k * c contiguous values on both sides; each still gets one add, in the same order
+            const S* src = col + ky * k * c;
+            S* dst = img + (Eigen::Index(iy) * g.in_width + ix0) * c;
+            for (int i = 0; i < k * c; ++i) dst[i] += src[i];
+            continue;
+          }
           for (int kx = 0; kx < k; ++kx) {
             const int ix = ox * g.stride - g.padding + kx;
             if (ix < 0 || ix >= g.in_width) continue;
@@ -86,6 +96,69 @@ void col2im(const ConvGeometry& g, const Mat<S>& cols, int batch, Mat<S>& x) {
 }
 
 namespace {
+// The zero-padded images and the offsets of their patches: what im2col
+// copies out (rows (ky*k + kx)*c + ch, columns n*P + oy*ow + ox), read in
+// place by the fixed-order kernels. The padded image holds exactly the rows
+// and columns the taps reach, so it is smaller than the input times k^2/s^2
+// that im2col writes.
+kernels::Patches padded_patches(const ConvGeometry& g, const float* x, int batch, std::vector<float>& pad,
+                                std::vector<int>& rows, std::vector<int>& cols) {
+  const int oh = g.out_height(), ow = g.out_width(), c = g.in_channels, k = g.kernel, s = g.stride, p = g.padding;
+  const int hp = (oh - 1) * s + k, wp = (ow - 1) * s + k;
+  const long plane = long(hp) * wp * c, in_plane = long(g.in_height) * g.in_width * c;
+  pad.resize(size_t(plane) * size_t(batch));
+  const int copy_w = std::max(0, std::min(g.in_width, wp - p));  // image columns the taps reach
+  for (int n = 0; n < batch; ++n) {
+    const float* img = x + n * in_plane;
+    float* dst = pad.data() + n * plane;
+    for (int y = 0; y < hp; ++y) {
+      float* row = dst + long(y) * wp * c;
+      const int iy = y - p;
+      if (iy < 0 || iy >= g.in_height) {
+        std::fill(row, row + long(wp) * c, 0.0f);
+        continue;
+      }
+      std::fill(row, row + long(p) * c, 0.0f);
+      std::memcpy(row + long(p) * c, img + long(iy) * g.in_width * c, sizeof(float) * size_t(copy_w) * size_t(c));
+      std::fill(row + long(p + copy_w) * c, row + long(wp) * c, 0.0f);
+    }
+  }
+  const int positions = oh * ow;
+  if (rows.size() != size_t(g.patch_size())) {
+    rows.resize(size_t(g.patch_size()));
+    for (int ky = 0; ky < k; ++ky)
+      for (int kx = 0; kx < k; ++kx)
+        for (int ch = 0; ch < c; ++ch) rows[size_t((ky * k + kx) * c + ch)] = (ky * wp + kx) * c + ch;
+  }
+  if (cols.size() != size_t(positions) * size_t(batch)) {
+    cols.resize(size_t(positions) * size_t(batch));
+    for (int n = 0; n < batch; ++n)
+      for (int oy = 0; oy < oh; ++oy)
+        for (int ox = 0; ox < ow; ++ox)
+          cols[size_t(n) * positions + size_t(oy) * ow + ox] = int(n * plane + (long(oy) * s * wp + long(ox) * s) * c);
+  }
+  kernels::Patches out;
+  out.image = pad.data();
+  out.rows = g.patch_size();
+  out.cols = positions * batch;
+  out.row_offset = rows.data();
+  out.col_offset = cols.data();
+  return out;
+}
+
+std::atomic<bool> g_im2col{false};
+}  // namespace
+
+void set_fixed_order_im2col(bool on) { g_im2col.store(on, std::memory_order_relaxed); }
+bool fixed_order_im2col() { return g_im2col.load(std::memory_order_relaxed); }
+
+namespace {
+// The offsets are ints: a batch whose padded images pass 2^31 floats takes the im2col path (the same bits).
+bool patches_fit(const ConvGeometry& g, int batch) {
+  const long hp = long(g.out_height() - 1) * g.stride + g.kernel, wp = long(g.out_width() - 1) * g.stride + g.kernel;
+  return !fixed_order_im2col() && hp * wp * g.in_channels * batch < 2147483647L;
+}
+
 void check_geometry(const ConvGeometry& g, const std::string& name) {
   if (g.kernel < 1 || g.stride < 1 || g.padding < 0 || g.in_channels < 1 || g.out_channels < 1 ||
       g.out_height() < 1 || g.out_width() < 1)
@@ -113,11 +186,26 @@ template <class S>
 const Mat<S>& Conv2d<S>::forward(const Mat<S>& x) {
   if (x.rows() != g_.in_size()) shape_error(weight.name, "input rows", x.rows(), g_.in_size());
   batch_ = int(x.cols());
-  im2col(g_, x, cols_);
   y_.resize(g_.out_size(), batch_);
+  if constexpr (std::is_same_v<S, float>) {
+    if (fixed_order() && patches_fit(g_, batch_)) {
+      profile::Scope s(weight.name, "pad");
+      const kernels::Patches p = padded_patches(g_, x.data(), batch_, pad_, patch_rows_, patch_cols_);
+      s.stop();
+      profile::Scope f(weight.name, "fwd");
+      kernels::patches_forward(g_.out_channels, p, weight.value.data(), bias.value.data(), y_.data());
+      return y_;
+    }
+  }
+  {
+    profile::Scope s(weight.name, "im2col");
+    im2col(g_, x, cols_);
+  }
+  profile::Scope s(weight.name, "fwd");
   Eigen::Map<Mat<S>> y(y_.data(), g_.out_channels, cols_.cols());
   if constexpr (std::is_same_v<S, float>) {
-    if (fixed_order()) {
+    if (fixed_order()) {  // too large a batch for the patches' offsets
+      pad_.clear();       // tells backward to use cols_
       kernels::dense_forward(g_.out_channels, g_.patch_size(), int(cols_.cols()), weight.value.data(),
                              bias.value.data(), cols_.data(), y.data());
       return y_;
@@ -132,14 +220,26 @@ template <class S>
 const Mat<S>& Conv2d<S>::backward(const Mat<S>& dy, bool need_dx) {
   if (dy.rows() != g_.out_size() || dy.cols() != batch_)
     shape_error(weight.name, "gradient columns", dy.cols(), batch_);
-  Eigen::Map<const Mat<S>> d(dy.data(), g_.out_channels, cols_.cols());
+  const Eigen::Index positions = Eigen::Index(g_.out_height()) * g_.out_width() * batch_;
+  Eigen::Map<const Mat<S>> d(dy.data(), g_.out_channels, positions);
   bool done = false;
   if constexpr (std::is_same_v<S, float>) {
     if (fixed_order()) {
-      const int o = g_.out_channels, p = g_.patch_size(), n = int(cols_.cols());
-      kernels::dense_backward_weight(o, p, n, d.data(), cols_.data(), weight.grad.data(), bias.grad.data());
+      const int o = g_.out_channels, p = g_.patch_size(), n = int(positions);
+      {
+        profile::Scope s(weight.name, "dW");
+        if (!pad_.empty()) {
+          kernels::Patches pp;  // the forward's padded input, still in pad_
+          pp.image = pad_.data(), pp.rows = p, pp.cols = n;
+          pp.row_offset = patch_rows_.data(), pp.col_offset = patch_cols_.data();
+          kernels::patches_backward_weight(o, pp, d.data(), weight.grad.data(), bias.grad.data());
+        } else {
+          kernels::dense_backward_weight(o, p, n, d.data(), cols_.data(), weight.grad.data(), bias.grad.data());
+        }
+      }
       if (need_dx) {
-        dcols_.resize(cols_.rows(), cols_.cols());
+        profile::Scope s(weight.name, "dX");
+        dcols_.resize(p, n);
         wt_.resize(p, o);
         kernels::dense_backward_input(o, p, n, weight.value.data(), d.data(), dcols_.data(), wt_.data());
       }
@@ -147,13 +247,18 @@ const Mat<S>& Conv2d<S>::backward(const Mat<S>& dy, bool need_dx) {
     }
   }
   if (!done) {
-    weight.grad.noalias() += d * cols_.transpose();
-    bias.grad += d.rowwise().sum();
+    {
+      profile::Scope s(weight.name, "dW");
+      weight.grad.noalias() += d * cols_.transpose();
+      bias.grad += d.rowwise().sum();
+    }
     if (need_dx) {
+      profile::Scope s(weight.name, "dX");
       dcols_.resize(cols_.rows(), cols_.cols());
       dcols_.noalias() = weight.value.transpose() * d;
     }
   }
+  profile::Scope s(weight.name, "col2im");
   if (need_dx)
     col2im(g_, dcols_, batch_, dx_);
   else
@@ -180,7 +285,11 @@ template <class S>
 const Mat<S>& ConvTranspose2d<S>::forward(const Mat<S>& x) {
   if (x.rows() != g_.out_size()) shape_error(weight.name, "input rows", x.rows(), g_.out_size());
   batch_ = int(x.cols());
-  x_ = x;
+  {
+    profile::Scope s(weight.name, "copy");
+    x_ = x;
+  }
+  profile::Scope s(weight.name, "fwd");
   Eigen::Map<const Mat<S>> xm(x_.data(), g_.out_channels,
                               Eigen::Index(g_.out_height()) * g_.out_width() * batch_);
   cols_.resize(g_.patch_size(), xm.cols());
@@ -193,7 +302,11 @@ const Mat<S>& ConvTranspose2d<S>::forward(const Mat<S>& x) {
   } else {
     cols_.noalias() = weight.value.transpose() * xm;
   }
+  s.stop();
+  profile::Scope s2(weight.name, "col2im");
   col2im(g_, cols_, batch_, y_);
+  s2.stop();
+  profile::Scope s3(weight.name, "bias");
   Eigen::Map<Mat<S>> y(y_.data(), g_.in_channels, Eigen::Index(g_.in_height) * g_.in_width * batch_);
   y.colwise() += bias.value.col(0);
   return y_;
@@ -204,13 +317,43 @@ const Mat<S>& ConvTranspose2d<S>::backward(const Mat<S>& dy, bool need_dx) {
   if (dy.rows() != g_.in_size() || dy.cols() != batch_)
     shape_error(weight.name, "gradient columns", dy.cols(), batch_);
   Eigen::Map<const Mat<S>> d(dy.data(), g_.in_channels, Eigen::Index(g_.in_height) * g_.in_width * batch_);
-  bias.grad += d.rowwise().sum();
-  im2col(g_, dy, cols_);  // reuse the buffer: the forward's cols are not needed any more
+  {
+    profile::Scope s(weight.name, "bias");
+    bias.grad += d.rowwise().sum();
+  }
+  if (fixed_order() && patches_fit(g_, batch_)) {
+    if constexpr (std::is_same_v<S, float>) {
+      profile::Scope ps(weight.name, "pad");
+      const kernels::Patches pp = padded_patches(g_, dy.data(), batch_, pad_, patch_rows_, patch_cols_);
+      ps.stop();
+      const int o = g_.out_channels;
+      {
+        profile::Scope s(weight.name, "dW");
+        kernels::patches_backward_weight(o, pp, x_.data(), weight.grad.data(), nullptr);
+      }
+      profile::Scope s(weight.name, "dX");
+      if (need_dx) {
+        dx_.resize(g_.out_size(), batch_);
+        kernels::patches_forward(o, pp, weight.value.data(), nullptr, dx_.data());
+      } else {
+        dx_.resize(0, 0);
+      }
+    }
+    return dx_;
+  }
+  {
+    profile::Scope s(weight.name, "im2col");
+    im2col(g_, dy, cols_);  // reuse the buffer: the forward's cols are not needed any more
+  }
   Eigen::Map<const Mat<S>> xm(x_.data(), g_.out_channels, cols_.cols());
   if (fixed_order()) {
     if constexpr (std::is_same_v<S, float>) {
       const int o = g_.out_channels, p = g_.patch_size(), n = int(cols_.cols());
-      kernels::dense_backward_weight(o, p, n, xm.data(), cols_.data(), weight.grad.data(), nullptr);
+      {
+        profile::Scope s(weight.name, "dW");
+        kernels::dense_backward_weight(o, p, n, xm.data(), cols_.data(), weight.grad.data(), nullptr);
+      }
+      profile::Scope s(weight.name, "dX");
       if (need_dx) {
         dx_.resize(g_.out_size(), batch_);
         kernels::dense_forward(o, p, n, weight.value.data(), nullptr, cols_.data(), dx_.data());
@@ -220,7 +363,11 @@ const Mat<S>& ConvTranspose2d<S>::backward(const Mat<S>& dy, bool need_dx) {
     }
     return dx_;
   }
-  weight.grad.noalias() += xm * cols_.transpose();
+  {
+    profile::Scope s(weight.name, "dW");
+    weight.grad.noalias() += xm * cols_.transpose();
+  }
+  profile::Scope s(weight.name, "dX");
   if (need_dx) {
     dx_.resize(g_.out_size(), batch_);
     Eigen::Map<Mat<S>> dxm(dx_.data(), g_.out_channels, cols_.cols());

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "learn/kernels.h"
+#include "learn/profile.h"
 
 #include "nn_internal.h"
 
@@ -47,6 +48,7 @@ void linear_product(bool fixed_order, const Mat<S>& w, const Mat<S>& b, const Ma
 template <class S>
 const Mat<S>& Linear<S>::forward(const Mat<S>& x) {
   if (x.rows() != in()) shape_error(weight.name, "input rows", x.rows(), in());
+  profile::Scope s(weight.name, "fwd");
   x_ = x;
   linear_product(fixed_order(), weight.value, bias.value, x, y_);
   return y_;
@@ -68,8 +70,11 @@ Mat<S> Linear<S>::backward(const Mat<S>& dy, bool need_dx, bool param_grads) {
   if constexpr (std::is_same_v<S, float>) {
     if (fixed_order()) {
       const int n = int(dy.cols());
-      if (param_grads)
+      if (param_grads) {
+        profile::Scope s(weight.name, "dW");
         kernels::dense_backward_weight(out(), in(), n, dy.data(), x_.data(), weight.grad.data(), bias.grad.data());
+      }
+      profile::Scope s(weight.name, "dX");
       if (need_dx) {
         dx.resize(in(), n);
         wt_.resize(in(), out());
@@ -79,9 +84,11 @@ Mat<S> Linear<S>::backward(const Mat<S>& dy, bool need_dx, bool param_grads) {
     }
   }
   if (param_grads) {
+    profile::Scope s(weight.name, "dW");
     weight.grad.noalias() += dy * x_.transpose();
     bias.grad += dy.rowwise().sum();
   }
+  profile::Scope s(weight.name, "dX");
   if (need_dx) {
     dx.resize(in(), dy.cols());
     dx.noalias() = weight.value.transpose() * dy;

@@ -2,6 +2,9 @@
 #include "learn/nn.h"
 
 #include <cmath>
+#include <type_traits>
+
+#include "learn/kernels.h"
 
 #include "nn_internal.h"
 
@@ -16,11 +19,30 @@ template <class S>
 void sigmoid_inplace(Eigen::Block<Mat<S>> x) {
   x = (S(1) / (S(1) + (-x.array()).exp())).matrix();
 }
+
+// z = b (+) W_x x (+) W_h h_prev on the fixed-order kernels: one chain per
+// element, bias first (Eigen's path adds the bias last).
+template <class S>
+bool gate_products_fixed(const Mat<S>& w_x, const Mat<S>& w_h, const Mat<S>& b, const Mat<S>& x,
+                         const Mat<S>* h_prev, Mat<S>& z) {
+  if constexpr (std::is_same_v<S, float>) {
+    const int rows = int(w_x.rows()), n = int(x.cols());
+    kernels::dense_forward(rows, int(w_x.cols()), n, w_x.data(), b.data(), x.data(), z.data());
+    if (h_prev) kernels::dense_forward_accumulate(rows, int(w_h.cols()), n, w_h.data(), h_prev->data(), z.data());
+    return true;
+  }
+  return false;
+}
 }  // namespace
 
 template <class S>
-Lstm<S>::Lstm(int input, int hidden, int layers, common::Rng& rng, const std::string& name)
-    : hidden_(hidden) {
+bool Lstm<S>::fixed_order() const {
+  return std::is_same_v<S, float> && kernel_ == DenseKernel::FixedOrder;
+}
+
+template <class S>
+Lstm<S>::Lstm(int input, int hidden, int layers, common::Rng& rng, const std::string& name, DenseKernel kernel)
+    : hidden_(hidden), kernel_(kernel) {
   fix_eigen_cache_sizes();
   if (layers < 1 || hidden < 1 || input < 1) throw std::invalid_argument(name + ": invalid sizes");
   for (int l = 0; l < layers; ++l) {
@@ -59,9 +81,12 @@ const std::vector<Mat<S>>& Lstm<S>::forward(const std::vector<Mat<S>>& xs) {
       const Eigen::Index N = x.cols();
       Mat<S>& z = L.gates[t];
       z.resize(4 * H, N);
-      z.noalias() = L.w_input.value * x;
-      if (t > 0) z.noalias() += L.w_hidden.value * L.h[t - 1];
-      z.colwise() += L.bias.value.col(0);
+      if (!fixed_order() || !gate_products_fixed(L.w_input.value, L.w_hidden.value, L.bias.value, x,
+                                                 t > 0 ? &L.h[t - 1] : nullptr, z)) {
+        z.noalias() = L.w_input.value * x;
+        if (t > 0) z.noalias() += L.w_hidden.value * L.h[t - 1];
+        z.colwise() += L.bias.value.col(0);
+      }
       sigmoid_inplace<S>(z.middleRows(0, 2 * H));
       z.middleRows(2 * H, H) = z.middleRows(2 * H, H).array().tanh().matrix();
       sigmoid_inplace<S>(z.middleRows(3 * H, H));
@@ -90,9 +115,12 @@ std::vector<Mat<S>> Lstm<S>::infer(const std::vector<Mat<S>>& xs) const {
       if (seq[t].rows() != L.w_input.value.cols())
         shape_error(L.w_input.name, "input rows", seq[t].rows(), L.w_input.value.cols());
       z.resize(4 * H, seq[t].cols());
-      z.noalias() = L.w_input.value * seq[t];
-      if (t > 0) z.noalias() += L.w_hidden.value * h;
-      z.colwise() += L.bias.value.col(0);
+      if (!fixed_order() ||
+          !gate_products_fixed(L.w_input.value, L.w_hidden.value, L.bias.value, seq[t], t > 0 ? &h : nullptr, z)) {
+        z.noalias() = L.w_input.value * seq[t];
+        if (t > 0) z.noalias() += L.w_hidden.value * h;
+        z.colwise() += L.bias.value.col(0);
+      }
       sigmoid_inplace<S>(z.middleRows(0, 2 * H));
       z.middleRows(2 * H, H) = z.middleRows(2 * H, H).array().tanh().matrix();
       sigmoid_inplace<S>(z.middleRows(3 * H, H));
@@ -122,6 +150,17 @@ std::vector<Mat<S>> Lstm<S>::backward(const std::vector<Mat<S>>& dhs, bool need_
     std::vector<Mat<S>> dx(T);
     Mat<S> dh_next = Mat<S>::Zero(H, N), dc_next = Mat<S>::Zero(H, N);
     Mat<S> dz(4 * H, N);
+    const int in = int(L.w_input.value.cols());
+    if constexpr (std::is_same_v<S, float>) {
+      if (fixed_order()) {
+        wt_h_.resize(H, 4 * H);
+        kernels::transpose(4 * H, H, L.w_hidden.value.data(), wt_h_.data());
+        if (want_dx) {
+          wt_x_.resize(in, 4 * H);
+          kernels::transpose(4 * H, in, L.w_input.value.data(), wt_x_.data());
+        }
+      }
+    }
     for (size_t t = T; t-- > 0;) {
       Mat<S> dh = dh_next;
       if (dh_out[t].size() != 0) dh += dh_out[t];
@@ -139,6 +178,24 @@ std::vector<Mat<S>> Lstm<S>::backward(const std::vector<Mat<S>>& dhs, bool need_
         dz.middleRows(H, H).setZero();
       dz.middleRows(2 * H, H) = (dc.array() * i * (S(1) - g.square())).matrix();
       dz.middleRows(3 * H, H) = (dh.array() * tc.array() * o * (S(1) - o)).matrix();
+      if constexpr (std::is_same_v<S, float>) {
+        if (fixed_order()) {
+          // W^T dz as the forward product of the transposed W: dense_backward_input's chain.
+          kernels::dense_backward_weight(4 * H, in, int(N), dz.data(), L.x[t].data(), L.w_input.grad.data(),
+                                         L.bias.grad.data());
+          if (t > 0) {
+            kernels::dense_backward_weight(4 * H, H, int(N), dz.data(), L.h[t - 1].data(), L.w_hidden.grad.data(),
+                                           nullptr);
+            kernels::dense_forward(H, 4 * H, int(N), wt_h_.data(), nullptr, dz.data(), dh_next.data());
+            dc_next = (dc.array() * f).matrix();
+          }
+          if (want_dx) {
+            dx[t].resize(in, N);
+            kernels::dense_forward(in, 4 * H, int(N), wt_x_.data(), nullptr, dz.data(), dx[t].data());
+          }
+          continue;
+        }
+      }
       L.w_input.grad.noalias() += dz * L.x[t].transpose();
       L.bias.grad += dz.rowwise().sum();
       if (t > 0) {

@@ -17,9 +17,11 @@ const PredictorConfig& checked(const PredictorConfig& c) {
 Predictor::Predictor(const PredictorConfig& config)
     : config_(checked(config)),
       init_rng_(config.seed, "learn.predictor.init"),
-      lstm_(config.lstm_input_size(), config.hidden, config.layers, init_rng_, "predictor.lstm"),
-      latent_head_(config.hidden, 2 * config.latent, Init::Xavier, init_rng_, "predictor.latent_head"),
-      pose_head_(config.hidden, {config.pose_hidden}, 2, Activation::Identity, init_rng_, "predictor.pose_head") {
+      lstm_(config.lstm_input_size(), config.hidden, config.layers, init_rng_, "predictor.lstm", config.dense_kernel),
+      latent_head_(config.hidden, 2 * config.latent, Init::Xavier, init_rng_, "predictor.latent_head",
+                   config.dense_kernel),
+      pose_head_(config.hidden, {config.pose_hidden}, 2, Activation::Identity, init_rng_, "predictor.pose_head",
+                 HiddenNorm::None, config.dense_kernel) {
   Adam<float>::Options o;
   o.lr = config_.lr;
   opt_.emplace_back(params(), o);

@@ -7,10 +7,13 @@
 
 #include "common/hash.h"
 #include "learn/checkpoint.h"
+#include "learn/profile.h"
 
 namespace learn {
 
 namespace {
+const std::string kProfileName = "vae";
+
 std::vector<ConvGeometry> encoder_geometry(const VaeConfig& c) {
   const int kernels[6] = {4, 3, 3, 3, 3, 3};
   const int strides[6] = {2, 2, 2, 2, 1, 2};
@@ -81,7 +84,11 @@ void BetaVae::encoder_forward(const MatF& x) {
                                 std::to_string(frame_size()));
   const MatF* in = &x;
   for (size_t k = 0; k < encoder_.size(); ++k) {
-    enc_out_[k] = encoder_[k].forward(*in);
+    const MatF& y = encoder_[k].forward(*in);
+    profile::Scope s(kProfileName, "copy");
+    enc_out_[k] = y;
+    s.stop();
+    profile::Scope a(kProfileName, "act");
     activate(Activation::Relu, enc_out_[k]);
     in = &enc_out_[k];
   }
@@ -92,10 +99,17 @@ void BetaVae::encoder_forward(const MatF& x) {
 
 const MatF& BetaVae::decoder_forward(const MatF& z) {
   dec_in_ = decoder_input_.forward(z);
-  activate(Activation::Relu, dec_in_);
+  {
+    profile::Scope a(kProfileName, "act");
+    activate(Activation::Relu, dec_in_);
+  }
   const MatF* in = &dec_in_;
   for (size_t k = 0; k < decoder_.size(); ++k) {
-    dec_out_[k] = decoder_[k].forward(*in);
+    const MatF& y = decoder_[k].forward(*in);
+    profile::Scope s(kProfileName, "copy");
+    dec_out_[k] = y;
+    s.stop();
+    profile::Scope a(kProfileName, "act");
     activate(k + 1 == decoder_.size() ? Activation::Sigmoid : Activation::Relu, dec_out_[k]);
     in = &dec_out_[k];
   }
@@ -106,42 +120,61 @@ VaeTrainStats BetaVae::train_step(const MatF& noisy, const MatF& clean) {
   if (clean.rows() != noisy.rows() || clean.cols() != noisy.cols())
     throw std::invalid_argument("BetaVae::train_step: noisy and clean batches differ in shape");
   const ParamList<float> ps = params();
+  profile::Scope zg(kProfileName, "zero_grad");
   zero_grad(ps);
+  zg.stop();
   encoder_forward(noisy);
+  profile::Scope rp(kProfileName, "loss");
   const MatF eps = normal_matrix<float>(config_.latent, int(noisy.cols()), noise_rng_);
   const MatF z = reparameterize<float>(mu_, logvar_, eps);
+  rp.stop();
   const MatF& out = decoder_forward(z);
 
+  profile::Scope ls(kProfileName, "loss");
   MatF& dout = out_grad_;
   MatF dmu_kl, dlv_kl;
   VaeTrainStats s;
   s.reconstruction = sse_loss<float>(out, clean, &dout);
   s.kl = gaussian_kl<float>(mu_, logvar_, &dmu_kl, &dlv_kl);
   s.loss = s.reconstruction + config_.beta * s.kl;
+  ls.stop();
 
   // Gradients flow through per-layer buffers that keep their size between
   // steps: the frames' gradients are megabytes, and reallocating them each
   // step costs more in page faults than the arithmetic saved.
+  profile::Scope ab(kProfileName, "act");
   activation_backward_inplace(Activation::Sigmoid, out, dout);
+  ab.stop();
   const MatF* g = &dout;
   for (size_t k = decoder_.size(); k-- > 0;) {
-    dec_grad_[k] = decoder_[k].backward(*g, true);
+    const MatF& dx = decoder_[k].backward(*g, true);
+    profile::Scope c(kProfileName, "copy");
+    dec_grad_[k] = dx;
+    c.stop();
+    profile::Scope a(kProfileName, "act");
     activation_backward_inplace(Activation::Relu, k > 0 ? dec_out_[k - 1] : dec_in_, dec_grad_[k]);
     g = &dec_grad_[k];
   }
   const MatF dz = decoder_input_.backward(*g, true);
+  profile::Scope rb(kProfileName, "loss");
   MatF dmu, dlv;
   reparameterize_backward<float>(logvar_, eps, dz, dmu, dlv);
   const float beta = float(config_.beta);
   MatF dstats(2 * config_.latent, noisy.cols());
   dstats.topRows(config_.latent) = dmu + beta * dmu_kl;
   dstats.bottomRows(config_.latent) = dlv + beta * dlv_kl;
+  rb.stop();
   enc_grad_.back() = head_.backward(dstats, true);
   for (size_t k = encoder_.size(); k-- > 0;) {
-    activation_backward_inplace(Activation::Relu, enc_out_[k], enc_grad_[k]);
+    {
+      profile::Scope a(kProfileName, "act");
+      activation_backward_inplace(Activation::Relu, enc_out_[k], enc_grad_[k]);
+    }
     const MatF& dx = encoder_[k].backward(enc_grad_[k], k > 0);
+    profile::Scope c(kProfileName, "copy");
     if (k > 0) enc_grad_[k - 1] = dx;
   }
+  profile::Scope ad(kProfileName, "adam");
   opt_->step();
   return s;
 }

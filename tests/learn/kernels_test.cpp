@@ -5,6 +5,7 @@
 // says so and is skipped; PERNAV_REQUIRE_AVX512=1 makes that a failure.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include "common/rng.h"
 #include "learn/kernels.h"
 #include "learn/nn.h"
+#include "learn/predictor.h"
 #include "learn/td3.h"
 #include "learn/vae.h"
 
@@ -58,6 +60,15 @@ void ref_forward(int out, int in, int n, const Vec& w, const Vec& b, const Vec& 
       y[i + size_t(j) * out] = acc;
     }
 }
+// y continued: y(i,j) (+) W2(i,0) x2(0,j) (+) ...
+void ref_forward_accumulate(int out, int in, int n, const Vec& w, const Vec& x, Vec& y) {
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < out; ++i) {
+      float acc = y[i + size_t(j) * out];
+      for (int kk = 0; kk < in; ++kk) acc = std::fma(w[i + size_t(kk) * out], x[kk + size_t(j) * in], acc);
+      y[i + size_t(j) * out] = acc;
+    }
+}
 void ref_backward_weight(int out, int in, int n, const Vec& dy, const Vec& x, Vec& dw, Vec& db) {
   for (int kk = 0; kk < in; ++kk)
     for (int i = 0; i < out; ++i) {
@@ -83,13 +94,15 @@ void ref_backward_input(int out, int in, int n, const Vec& w, const Vec& dy, Vec
 
 // Every output of one ISA on one shape.
 struct Outputs {
-  Vec y, dw, db, dx;
+  Vec y, dw, db, dx, ya;  // ya: y continued by dense_forward_accumulate with W2, x2
 };
 Outputs run(k::Isa isa, int out, int in, int n, const Vec& w, const Vec& b, const Vec& x, const Vec& dy,
-            const Vec& dw0, const Vec& db0) {
+            const Vec& dw0, const Vec& db0, int in2, const Vec& w2, const Vec& x2) {
   Outputs o;
   o.y.assign(size_t(out) * n, -1.0f);
   k::dense_forward(isa, out, in, n, w.data(), b.data(), x.data(), o.y.data());
+  o.ya = o.y;
+  k::dense_forward_accumulate(isa, out, in2, n, w2.data(), x2.data(), o.ya.data());
   o.dw = dw0;
   o.db = db0;
   k::dense_backward_weight(isa, out, in, n, dy.data(), x.data(), o.dw.data(), o.db.data());
@@ -141,22 +154,28 @@ void check_shape(const Shape& sh, bool with_avx512, common::Rng& rng) {
   const Vec w = random_vec(size_t(out) * in, rng), b = random_vec(size_t(out), rng);
   const Vec x = random_vec(size_t(in) * n, rng), dy = random_vec(size_t(out) * n, rng);
   const Vec dw0 = random_vec(size_t(out) * in, rng), db0 = random_vec(size_t(out), rng);
+  const int in2 = 1 + (in * 7) % 97;  // a second reduction of another length (an LSTM's W_h h after W_x x)
+  const Vec w2 = random_vec(size_t(out) * in2, rng), x2 = random_vec(size_t(in2) * n, rng);
 
   Outputs ref;
   ref_forward(out, in, n, w, b, x, ref.y);
+  ref.ya = ref.y;
+  ref_forward_accumulate(out, in2, n, w2, x2, ref.ya);
   ref.dw = dw0;
   ref.db = db0;
   ref_backward_weight(out, in, n, dy, x, ref.dw, ref.db);
   ref_backward_input(out, in, n, w, dy, ref.dx);
 
-  const Outputs a2 = run(k::Isa::Avx2, out, in, n, w, b, x, dy, dw0, db0);
+  const Outputs a2 = run(k::Isa::Avx2, out, in, n, w, b, x, dy, dw0, db0, in2, w2, x2);
   EXPECT_TRUE(same_bytes(a2.y, ref.y)) << "avx2 forward vs the fma chains: " << first_difference(a2.y, ref.y);
+  EXPECT_TRUE(same_bytes(a2.ya, ref.ya)) << "avx2 accumulate vs the fma chains: " << first_difference(a2.ya, ref.ya);
   EXPECT_TRUE(same_bytes(a2.dw, ref.dw)) << "avx2 dW vs the fma chains: " << first_difference(a2.dw, ref.dw);
   EXPECT_TRUE(same_bytes(a2.db, ref.db)) << "avx2 db vs the sums: " << first_difference(a2.db, ref.db);
   EXPECT_TRUE(same_bytes(a2.dx, ref.dx)) << "avx2 dX vs the fma chains: " << first_difference(a2.dx, ref.dx);
   if (!with_avx512) return;
-  const Outputs a5 = run(k::Isa::Avx512, out, in, n, w, b, x, dy, dw0, db0);
+  const Outputs a5 = run(k::Isa::Avx512, out, in, n, w, b, x, dy, dw0, db0, in2, w2, x2);
   EXPECT_TRUE(same_bytes(a5.y, a2.y)) << "forward avx512 vs avx2: " << first_difference(a5.y, a2.y);
+  EXPECT_TRUE(same_bytes(a5.ya, a2.ya)) << "accumulate avx512 vs avx2: " << first_difference(a5.ya, a2.ya);
   EXPECT_TRUE(same_bytes(a5.dw, a2.dw)) << "dW avx512 vs avx2: " << first_difference(a5.dw, a2.dw);
   EXPECT_TRUE(same_bytes(a5.db, a2.db)) << "db avx512 vs avx2: " << first_difference(a5.db, a2.db);
   EXPECT_TRUE(same_bytes(a5.dx, a2.dx)) << "dX avx512 vs avx2: " << first_difference(a5.dx, a2.dx);
@@ -301,6 +320,242 @@ TEST(FixedOrderKernels, VaeSameStateOnBothIsas) {
   const uint64_t h2 = vae_state_hash(k::Isa::Avx2);
   if (avx512_or_report()) {
     EXPECT_EQ(vae_state_hash(k::Isa::Avx512), h2);
+  }
+  k::set_active_isa(before);
+}
+
+// ------------------------------------------------------------ patches
+// A convolution's patches read in place (kernels::Patches) against the same
+// products on the explicit im2col matrix computed by the scalar chains: the
+// test builds its own zero-padded image and offsets (with a margin of its own
+// choosing, so the kernels may not rely on the layer's padding layout).
+struct ConvCase {
+  int c, h, w, k, s, p, out, batch;
+};
+
+std::vector<ConvCase> conv_cases() {
+  std::vector<ConvCase> v = {{1, 80, 128, 4, 2, 1, 16, 2}, {16, 40, 64, 3, 2, 1, 32, 1}, {3, 11, 13, 3, 2, 1, 10, 3},
+                             {5, 7, 9, 3, 1, 1, 3, 2},     {2, 5, 5, 5, 1, 2, 1, 1},     {17, 6, 4, 2, 2, 0, 33, 2},
+                             {1, 3, 3, 3, 1, 0, 4, 1},     {9, 9, 10, 3, 3, 1, 47, 3}};
+  common::Rng rng(35, "test.kernels.conv_cases");
+  for (int t = 0; t < 25; ++t) {
+    ConvCase c{1 + int(rng.below(20)), 0, 0, 1 + int(rng.below(4)), 1 + int(rng.below(3)), int(rng.below(2)),
+               1 + int(rng.below(70)), 1 + int(rng.below(3))};
+    c.h = c.k + int(rng.below(14));
+    c.w = c.k + int(rng.below(14));
+    v.push_back(c);
+  }
+  return v;
+}
+
+void check_patches(const ConvCase& cc, bool with_avx512, common::Rng& rng) {
+  SCOPED_TRACE("c " + std::to_string(cc.c) + " " + std::to_string(cc.h) + "x" + std::to_string(cc.w) + " k" +
+               std::to_string(cc.k) + " s" + std::to_string(cc.s) + " p" + std::to_string(cc.p) + " out " +
+               std::to_string(cc.out) + " batch " + std::to_string(cc.batch));
+  learn::ConvGeometry g;
+  g.in_channels = cc.c, g.in_height = cc.h, g.in_width = cc.w, g.out_channels = cc.out;
+  g.kernel = cc.k, g.stride = cc.s, g.padding = cc.p;
+  const int oh = g.out_height(), ow = g.out_width(), patch = g.patch_size(), n = oh * ow * cc.batch;
+  learn::MatF x(g.in_size(), cc.batch);
+  const Vec xv = random_vec(size_t(x.size()), rng);
+  std::memcpy(x.data(), xv.data(), sizeof(float) * xv.size());
+  learn::MatF cols;
+  learn::im2col(g, x, cols);
+  const Vec colv(cols.data(), cols.data() + cols.size());
+  // The padded image: a margin of 3 on every side beyond the padding, image at (p+3, p+3).
+  const int m = 3, hp = cc.h + 2 * (cc.p + m) + cc.k, wp = cc.w + 2 * (cc.p + m) + cc.k;
+  const long plane = long(hp) * wp * cc.c;
+  Vec pad(size_t(plane) * cc.batch, 0.0f);
+  for (int b = 0; b < cc.batch; ++b)
+    for (int y = 0; y < cc.h; ++y)
+      for (int xx = 0; xx < cc.w; ++xx)
+        for (int ch = 0; ch < cc.c; ++ch)
+          pad[size_t(b * plane + ((y + cc.p + m) * long(wp) + xx + cc.p + m) * cc.c + ch)] =
+              xv[size_t(b) * g.in_size() + size_t((y * cc.w + xx) * cc.c + ch)];
+  std::vector<int> rows(static_cast<size_t>(patch)), colo(static_cast<size_t>(n));
+  for (int ky = 0; ky < cc.k; ++ky)
+    for (int kx = 0; kx < cc.k; ++kx)
+      for (int ch = 0; ch < cc.c; ++ch) rows[size_t((ky * cc.k + kx) * cc.c + ch)] = (ky * wp + kx) * cc.c + ch;
+  for (int b = 0; b < cc.batch; ++b)
+    for (int oy = 0; oy < oh; ++oy)
+      for (int ox = 0; ox < ow; ++ox)
+        colo[size_t((b * oh + oy) * ow + ox)] = int(b * plane + ((oy * cc.s + m) * long(wp) + ox * cc.s + m) * cc.c);
+  k::Patches pp;
+  pp.image = pad.data(), pp.rows = patch, pp.cols = n, pp.row_offset = rows.data(), pp.col_offset = colo.data();
+
+  const Vec w = random_vec(size_t(cc.out) * patch, rng), b = random_vec(size_t(cc.out), rng);
+  const Vec dy = random_vec(size_t(cc.out) * n, rng), dw0 = random_vec(size_t(cc.out) * patch, rng);
+  const Vec db0 = random_vec(size_t(cc.out), rng);
+  Vec ref_y, ref_dw = dw0, ref_db = db0;
+  ref_forward(cc.out, patch, n, w, b, colv, ref_y);
+  ref_backward_weight(cc.out, patch, n, dy, colv, ref_dw, ref_db);
+  Vec ref_y0;  // no bias: the chains start from 0
+  ref_forward(cc.out, patch, n, w, Vec(size_t(cc.out), 0.0f), colv, ref_y0);
+  for (k::Isa isa : {k::Isa::Avx2, k::Isa::Avx512}) {
+    if (isa == k::Isa::Avx512 && !with_avx512) continue;
+    SCOPED_TRACE(k::isa_name(isa));
+    Vec y(size_t(cc.out) * n, -1.0f), y0(size_t(cc.out) * n, -1.0f), dw = dw0, db = db0;
+    k::patches_forward(isa, cc.out, pp, w.data(), b.data(), y.data());
+    k::patches_forward(isa, cc.out, pp, w.data(), nullptr, y0.data());
+    k::patches_backward_weight(isa, cc.out, pp, dy.data(), dw.data(), db.data());
+    EXPECT_TRUE(same_bytes(y, ref_y)) << "patches forward vs the fma chains on im2col: " << first_difference(y, ref_y);
+    EXPECT_TRUE(same_bytes(y0, ref_y0)) << "patches forward, no bias: " << first_difference(y0, ref_y0);
+    EXPECT_TRUE(same_bytes(dw, ref_dw)) << "patches dW vs the fma chains on im2col: " << first_difference(dw, ref_dw);
+    EXPECT_TRUE(same_bytes(db, ref_db)) << "patches db vs the sums: " << first_difference(db, ref_db);
+  }
+}
+
+TEST(FixedOrderKernels, PatchesAreTheChainsOnIm2col) {
+  const bool with_avx512 = avx512_or_report();
+  common::Rng rng(35, "test.kernels.patches");
+  for (const ConvCase& c : conv_cases()) check_patches(c, with_avx512, rng);
+}
+
+// The layers on the in-place patches give the bits they give through an
+// im2col matrix (learn::set_fixed_order_im2col), on either ISA: outputs,
+// input gradients, weight and bias gradients.
+TEST(FixedOrderKernels, ConvolutionLayersPatchesAsIm2col) {
+  const bool with_avx512 = avx512_or_report();
+  common::Rng data(35, "test.kernels.conv_layers");
+  auto bytes = [](const learn::MatF& m) { return Vec(m.data(), m.data() + m.size()); };
+  for (const ConvCase& cc : conv_cases()) {
+    learn::ConvGeometry g;
+    g.in_channels = cc.c, g.in_height = cc.h, g.in_width = cc.w, g.out_channels = cc.out;
+    g.kernel = cc.k, g.stride = cc.s, g.padding = cc.p;
+    SCOPED_TRACE("case c " + std::to_string(cc.c) + " out " + std::to_string(cc.out) + " k" + std::to_string(cc.k) +
+                 " s" + std::to_string(cc.s));
+    learn::MatF x(g.in_size(), cc.batch), dy(g.out_size(), cc.batch);
+    for (learn::MatF* mm : {&x, &dy})
+      for (Eigen::Index i = 0; i < mm->size(); ++i) mm->data()[i] = float(data.normal());
+    std::vector<std::vector<Vec>> results;  // per (isa, im2col): conv y, dx, dW, db; transposed y, dx, dW, db
+    for (k::Isa isa : {k::Isa::Avx2, k::Isa::Avx512}) {
+      if (isa == k::Isa::Avx512 && !with_avx512) continue;
+      k::set_active_isa(isa);
+      for (bool im2col : {true, false}) {
+        learn::set_fixed_order_im2col(im2col);
+        common::Rng r1(1, "c"), r2(1, "t");
+        learn::Conv2d<float> conv(g, learn::Init::He, r1, "c", learn::DenseKernel::FixedOrder);
+        learn::ConvTranspose2d<float> tconv(g, learn::Init::He, r2, "t", learn::DenseKernel::FixedOrder);
+        conv.bias.value.setConstant(0.3f), tconv.bias.value.setConstant(-0.2f);
+        std::vector<Vec> r;
+        r.push_back(bytes(conv.forward(x)));
+        r.push_back(bytes(conv.backward(dy)));
+        r.push_back(bytes(conv.weight.grad)), r.push_back(bytes(conv.bias.grad));
+        r.push_back(bytes(tconv.forward(dy)));
+        r.push_back(bytes(tconv.backward(x)));
+        r.push_back(bytes(tconv.weight.grad)), r.push_back(bytes(tconv.bias.grad));
+        results.push_back(r);
+      }
+    }
+    learn::set_fixed_order_im2col(false);
+    for (size_t v = 1; v < results.size(); ++v)
+      for (size_t q = 0; q < results[0].size(); ++q)
+        EXPECT_TRUE(same_bytes(results[v][q], results[0][q]))
+            << "variant " << v << " (isa, im2col), quantity " << q << ": " << first_difference(results[v][q], results[0][q]);
+  }
+  k::set_active_isa(k::default_isa());
+}
+
+// The VAE's whole step through the in-place patches gives today's bits (the
+// im2col path's) on either ISA.
+TEST(FixedOrderKernels, VaePatchesAsIm2col) {
+  const k::Isa before = k::active_isa();
+  learn::set_fixed_order_im2col(true);
+  const uint64_t via_im2col = vae_state_hash(k::Isa::Avx2);
+  learn::set_fixed_order_im2col(false);
+  EXPECT_EQ(vae_state_hash(k::Isa::Avx2), via_im2col);
+  if (avx512_or_report()) {
+    EXPECT_EQ(vae_state_hash(k::Isa::Avx512), via_im2col);
+  }
+  k::set_active_isa(before);
+}
+
+// ------------------------------------------------------------ LSTM
+// The LSTM on the fixed-order gate products: outputs, input gradients and
+// every parameter gradient byte-identical between the ISAs, close to Eigen's.
+struct LstmResult {
+  std::vector<Vec> outs;
+};
+
+LstmResult run_lstm(k::Isa isa, learn::DenseKernel kernel, int input, int hidden, int layers, int steps, int n) {
+  k::set_active_isa(isa);
+  common::Rng init(35, "test.kernels.lstm.init"), data(35, "test.kernels.lstm.data");
+  learn::Lstm<float> lstm(input, hidden, layers, init, "lstm", kernel);
+  std::vector<learn::MatF> xs(static_cast<size_t>(steps)), dhs(static_cast<size_t>(steps));
+  for (int t = 0; t < steps; ++t) {
+    xs[size_t(t)].resize(input, n);
+    for (Eigen::Index i = 0; i < xs[size_t(t)].size(); ++i) xs[size_t(t)].data()[i] = float(data.normal());
+    if (t % 2 == 1 || t == steps - 1) {  // some steps without a gradient from above (empty: zero)
+      dhs[size_t(t)].resize(hidden, n);
+      for (Eigen::Index i = 0; i < dhs[size_t(t)].size(); ++i) dhs[size_t(t)].data()[i] = float(data.normal());
+    }
+  }
+  LstmResult r;
+  for (const learn::MatF& h : lstm.forward(xs)) r.outs.emplace_back(h.data(), h.data() + h.size());
+  for (const learn::MatF& dx : lstm.backward(dhs, true)) r.outs.emplace_back(dx.data(), dx.data() + dx.size());
+  for (const learn::Param<float>* p : lstm.params())
+    r.outs.emplace_back(p->grad.data(), p->grad.data() + p->grad.size());
+  for (const learn::MatF& h : lstm.infer(xs)) r.outs.emplace_back(h.data(), h.data() + h.size());
+  return r;
+}
+
+TEST(FixedOrderKernels, LstmSameBitsOnBothIsasAndCloseToEigen) {
+  const bool with_avx512 = avx512_or_report();
+  const k::Isa before = k::active_isa();
+  struct Case {
+    int input, hidden, layers, steps, n;
+  };
+  for (const Case& c : {Case{38, 64, 2, 5, 64}, Case{7, 5, 1, 3, 3}, Case{19, 13, 3, 4, 17}, Case{1, 1, 1, 1, 1},
+                        Case{40, 33, 2, 6, 1}}) {
+    SCOPED_TRACE("input " + std::to_string(c.input) + " hidden " + std::to_string(c.hidden) + " layers " +
+                 std::to_string(c.layers) + " steps " + std::to_string(c.steps) + " n " + std::to_string(c.n));
+    const LstmResult a2 = run_lstm(k::Isa::Avx2, learn::DenseKernel::FixedOrder, c.input, c.hidden, c.layers, c.steps, c.n);
+    const LstmResult e = run_lstm(k::Isa::Avx2, learn::DenseKernel::Eigen, c.input, c.hidden, c.layers, c.steps, c.n);
+    ASSERT_EQ(a2.outs.size(), e.outs.size());
+    for (size_t q = 0; q < e.outs.size(); ++q) {
+      ASSERT_EQ(a2.outs[q].size(), e.outs[q].size());
+      float worst = 0, scale = 1;
+      for (size_t i = 0; i < e.outs[q].size(); ++i) {
+        worst = std::max(worst, std::fabs(a2.outs[q][i] - e.outs[q][i]));
+        scale = std::max(scale, std::fabs(e.outs[q][i]));
+      }
+      EXPECT_LT(worst, 1e-4f * scale) << "quantity " << q << " vs Eigen";
+    }
+    if (!with_avx512) continue;
+    const LstmResult a5 = run_lstm(k::Isa::Avx512, learn::DenseKernel::FixedOrder, c.input, c.hidden, c.layers, c.steps, c.n);
+    for (size_t q = 0; q < a2.outs.size(); ++q)
+      EXPECT_TRUE(same_bytes(a5.outs[q], a2.outs[q])) << "quantity " << q << " avx512 vs avx2: "
+                                                      << first_difference(a5.outs[q], a2.outs[q]);
+  }
+  k::set_active_isa(before);
+}
+
+// The predictor on the fixed-order kernels (its LSTM, latent head and pose
+// MLP): the same state after a few steps on either ISA.
+uint64_t predictor_state_hash(k::Isa isa) {
+  k::set_active_isa(isa);
+  learn::PredictorConfig c;
+  c.hidden = 21;  // off every multiple of 8 and 16
+  c.pose_hidden = 13;
+  c.latent = 7;
+  c.dense_kernel = learn::DenseKernel::FixedOrder;
+  learn::Predictor p(c);
+  common::Rng rng(35, "test.kernels.predictor");
+  learn::PredictorBatch b;
+  const int n = 19;
+  b.inputs.resize(c.input_size(), n), b.next_latent.resize(c.latent, n), b.next_pose.resize(2, n);
+  for (learn::MatF* m : {&b.inputs, &b.next_latent, &b.next_pose})
+    for (Eigen::Index i = 0; i < m->size(); ++i) m->data()[i] = float(rng.normal());
+  for (int t = 0; t < 3; ++t) p.train_step(b);
+  const learn::Prediction pr = p.predict(b.inputs);
+  return common::xxh64(pr.pose.data(), sizeof(float) * size_t(pr.pose.size()), p.state_hash());
+}
+
+TEST(FixedOrderKernels, PredictorSameStateOnBothIsas) {
+  const k::Isa before = k::active_isa();
+  const uint64_t h2 = predictor_state_hash(k::Isa::Avx2);
+  if (avx512_or_report()) {
+    EXPECT_EQ(predictor_state_hash(k::Isa::Avx512), h2);
   }
   k::set_active_isa(before);
 }

@@ -10,6 +10,10 @@
 //   dense_backward_weight: dW(i,k) = dW(i,k)   (+) dy(i,0) x(k,0) (+) ... (+) dy(i,N-1) x(k,N-1)
 //                          db(i)   = db(i) + dy(i,0) + ... + dy(i,N-1)   (plain adds)
 //   dense_backward_input:  dx(k,j) = 0         (+) W(0,k) dy(0,j) (+) ... (+) W(O-1,k) dy(O-1,j)
+//   dense_forward_accumulate: y(i,j) = y(i,j)  (+) W(i,0) x(0,j) (+) ... (+) W(i,K-1) x(K-1,j)
+//
+// The accumulating forward continues a chain another call started: an LSTM's
+// gates z = b + W_x x + W_h h are one chain, b, then W_x's K terms, then W_h's.
 //
 // where a (+) u v is fma(u, v, a), evaluated left to right. Matrices are
 // column-major (Eigen's default): W is out x in, x is in x n, y is out x n.
@@ -37,15 +41,47 @@ void dense_forward(Isa isa, int out, int in, int n, const float* w, const float*
 // db may be null: no bias gradient.
 void dense_backward_weight(Isa isa, int out, int in, int n, const float* dy, const float* x, float* dw,
                            float* db);
+// y continues its chains (see above); no bias.
+void dense_forward_accumulate(Isa isa, int out, int in, int n, const float* w, const float* x, float* y);
 // wt_scratch: out * in floats (W transposed is packed there).
 void dense_backward_input(Isa isa, int out, int in, int n, const float* w, const float* dy, float* dx,
                           float* wt_scratch);
+
+// wt (in x out) = w (out x in)^T, a copy. dense_forward(in, out, n, wt, nullptr,
+// dy, dx) is then dense_backward_input's chain: callers that reuse one W for
+// many products (an LSTM over its steps) transpose it once.
+void transpose(int out, int in, const float* w, float* wt);
+
+// A convolution's patch matrix P without forming it (no im2col copy): rows r
+// (patch entries), columns n (output positions), P(r, n) = image[row_offset[r]
+// + col_offset[n]], the image zero-padded so that every tap is inside it.
+// The products below are dense_forward and dense_backward_weight with x = P:
+// the same chains, so the same bits as on an im2col matrix of P.
+struct Patches {
+  const float* image = nullptr;
+  int rows = 0, cols = 0;
+  const int* row_offset = nullptr;  // rows entries
+  const int* col_offset = nullptr;  // cols entries
+};
+// y (out x cols) = b (+) W P; b may be null.
+void patches_forward(Isa isa, int out, const Patches& p, const float* w, const float* b, float* y);
+// dW (out x rows) (+)= dy P^T, db += rowsum dy (db may be null).
+void patches_backward_weight(Isa isa, int out, const Patches& p, const float* dy, float* dw, float* db);
 
 inline void dense_forward(int out, int in, int n, const float* w, const float* b, const float* x, float* y) {
   dense_forward(active_isa(), out, in, n, w, b, x, y);
 }
 inline void dense_backward_weight(int out, int in, int n, const float* dy, const float* x, float* dw, float* db) {
   dense_backward_weight(active_isa(), out, in, n, dy, x, dw, db);
+}
+inline void dense_forward_accumulate(int out, int in, int n, const float* w, const float* x, float* y) {
+  dense_forward_accumulate(active_isa(), out, in, n, w, x, y);
+}
+inline void patches_forward(int out, const Patches& p, const float* w, const float* b, float* y) {
+  patches_forward(active_isa(), out, p, w, b, y);
+}
+inline void patches_backward_weight(int out, const Patches& p, const float* dy, float* dw, float* db) {
+  patches_backward_weight(active_isa(), out, p, dy, dw, db);
 }
 inline void dense_backward_input(int out, int in, int n, const float* w, const float* dy, float* dx,
                                  float* wt_scratch) {

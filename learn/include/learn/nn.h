@@ -133,6 +133,13 @@ class Mlp {
   std::vector<Mat<S>> inv_std_;     // and its 1 / standard deviation per sample (1 x N)
 };
 
+// FixedOrder convolutions read their patches in place from a zero-padded
+// copy of the image (kernels::Patches); with this set they go through an
+// im2col matrix instead, as before. The same bits either way: tests and
+// profiles compare the two. Process-wide; not thread-safe against running layers.
+void set_fixed_order_im2col(bool on);
+bool fixed_order_im2col();
+
 // ---- Convolution geometry (of the forward, "big to small" direction) ----
 struct ConvGeometry {
   int in_channels = 1, in_height = 1, in_width = 1;
@@ -174,6 +181,9 @@ class Conv2d {
   DenseKernel kernel_;
   Mat<S> cols_, dcols_, y_, dx_;  // kept: large, and the same size every step
   Mat<S> wt_;                     // FixedOrder: W transposed
+  // FixedOrder: the input zero-padded and its patches' offsets (no im2col).
+  std::vector<float> pad_;
+  std::vector<int> patch_rows_, patch_cols_;
   int batch_ = 0;
 };
 
@@ -201,6 +211,9 @@ class ConvTranspose2d {
   DenseKernel kernel_;
   Mat<S> x_, y_, cols_, dx_;
   Mat<S> wt_;  // FixedOrder: W transposed
+  // FixedOrder backward: dy zero-padded and its patches' offsets (no im2col).
+  std::vector<float> pad_;
+  std::vector<int> patch_rows_, patch_cols_;
   int batch_ = 0;
 };
 
@@ -209,7 +222,11 @@ class ConvTranspose2d {
 template <class S>
 class Lstm {
  public:
-  Lstm(int input, int hidden, int layers, common::Rng& rng, const std::string& name);
+  // kernel: the gate products (z = b + W_x x + W_h h, one chain per gate
+  // value on FixedOrder) and their gradients; the gates' pointwise math is
+  // the same code either way.
+  Lstm(int input, int hidden, int layers, common::Rng& rng, const std::string& name,
+       DenseKernel kernel = DenseKernel::Eigen);
   // xs[t]: input x N. Returns the last layer's hidden state per step (hidden x N).
   const std::vector<Mat<S>>& forward(const std::vector<Mat<S>>& xs);
   std::vector<Mat<S>> infer(const std::vector<Mat<S>>& xs) const;
@@ -224,8 +241,11 @@ class Lstm {
     Param<S> w_input, w_hidden, bias;  // 4H x in, 4H x H, 4H x 1
     std::vector<Mat<S>> x, h, c, gates;  // per step: x[t], h[t], c[t], activated gates
   };
+  bool fixed_order() const;
   int hidden_;
+  DenseKernel kernel_;
   std::vector<Layer> layers_;
+  Mat<S> wt_x_, wt_h_;  // FixedOrder backward: W_x and W_h transposed, once per layer
 };
 
 // ---- Losses: return the loss, write dL/d(inputs) when the pointers are set ----

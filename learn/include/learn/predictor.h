@@ -39,6 +39,10 @@ struct PredictorConfig {
   // distances and learns them slowly. false: the paper's inputs only.
   bool pose_deltas = true;
   uint64_t seed = 1;
+  // The LSTM's gate products, the latent head's and the pose MLP's products
+  // (learn/nn.h, learn/kernels.h). Not a checkpoint record; FixedOrder
+  // changes the bits, and gives the same ones on the AVX2 and AVX-512 paths.
+  DenseKernel dense_kernel = DenseKernel::Eigen;
   int step_size() const { return 4 + latent; }
   int input_size() const { return history * step_size(); }
   int lstm_input_size() const { return step_size() + (pose_deltas ? 2 : 0); }

@@ -14,12 +14,16 @@ enum class Init { Zero, Bias, Accumulate };
 //   B(r, n) = b[r * b_rs + n * b_cs]    (any strides: broadcast one at a time)
 //   C(m, n) = c[m + n * ldc]            (contiguous in m)
 //   init: 0, bias[m], or C(m, n) itself.
+// or, with b_roff set, B gathered: B(r, n) = b[b_roff[r] + b_coff[n]] (a
+// convolution's patches read from its zero-padded image, no im2col matrix).
 struct Gemm {
   int M = 0, N = 0, R = 0;
   const float* a = nullptr;
   long lda = 0;
   const float* b = nullptr;
   long b_rs = 0, b_cs = 0;
+  const int* b_roff = nullptr;
+  const int* b_coff = nullptr;
   float* c = nullptr;
   long ldc = 0;
   Init init = Init::Zero;

@@ -16,7 +16,7 @@
 namespace learn::kernels::detail {
 namespace {
 
-template <class V, int MV, int NR, bool MaskLast>
+template <class V, int MV, int NR, bool MaskLast, bool Gather>
 void micro(const Gemm& g, int m0, int n0, typename V::Mask mask) {
   using T = typename V::T;
   constexpr int W = V::W;
@@ -37,21 +37,43 @@ void micro(const Gemm& g, int m0, int n0, typename V::Mask mask) {
     }
   }
   const float* a = g.a + m0;
-  const float* b = g.b + long(n0) * g.b_cs;
-  const long lda = g.lda, b_rs = g.b_rs, b_cs = g.b_cs;
-  for (int r = 0; r < g.R; ++r) {
-    T av[MV];
+  const long lda = g.lda;
+  if constexpr (Gather) {
+    const float* bcol[NR];
 #pragma GCC unroll 16
-    for (int v = 0; v < MV; ++v)
-      av[v] = (MaskLast && v == MV - 1) ? V::load_mask(a + v * W, mask) : V::load(a + v * W);
+    for (int j = 0; j < NR; ++j) bcol[j] = g.b + g.b_coff[n0 + j];
+    const int* roff = g.b_roff;
+    for (int r = 0; r < g.R; ++r) {
+      const long ro = roff[r];
+      T av[MV];
 #pragma GCC unroll 16
-    for (int j = 0; j < NR; ++j) {
-      const T bj = V::broadcast(b + j * b_cs);
+      for (int v = 0; v < MV; ++v)
+        av[v] = (MaskLast && v == MV - 1) ? V::load_mask(a + v * W, mask) : V::load(a + v * W);
 #pragma GCC unroll 16
-      for (int v = 0; v < MV; ++v) acc[v][j] = V::fma(av[v], bj, acc[v][j]);
+      for (int j = 0; j < NR; ++j) {
+        const T bj = V::broadcast(bcol[j] + ro);
+#pragma GCC unroll 16
+        for (int v = 0; v < MV; ++v) acc[v][j] = V::fma(av[v], bj, acc[v][j]);
+      }
+      a += lda;
     }
-    a += lda;
-    b += b_rs;
+  } else {
+    const float* b = g.b + long(n0) * g.b_cs;
+    const long b_rs = g.b_rs, b_cs = g.b_cs;
+    for (int r = 0; r < g.R; ++r) {
+      T av[MV];
+#pragma GCC unroll 16
+      for (int v = 0; v < MV; ++v)
+        av[v] = (MaskLast && v == MV - 1) ? V::load_mask(a + v * W, mask) : V::load(a + v * W);
+#pragma GCC unroll 16
+      for (int j = 0; j < NR; ++j) {
+        const T bj = V::broadcast(b + j * b_cs);
+#pragma GCC unroll 16
+        for (int v = 0; v < MV; ++v) acc[v][j] = V::fma(av[v], bj, acc[v][j]);
+      }
+      a += lda;
+      b += b_rs;
+    }
   }
 #pragma GCC unroll 16
   for (int v = 0; v < MV; ++v)
@@ -71,10 +93,11 @@ void pick_nr(const Gemm& g, int m0, int n0, int nr, bool masked, typename V::Mas
   if constexpr (NR > 1) {
     if (nr < NR) return pick_nr<V, MV, NR - 1>(g, m0, n0, nr, masked, mask);
   }
+  const bool gather = g.b_roff != nullptr;
   if (masked)
-    micro<V, MV, NR, true>(g, m0, n0, mask);
+    gather ? micro<V, MV, NR, true, true>(g, m0, n0, mask) : micro<V, MV, NR, true, false>(g, m0, n0, mask);
   else
-    micro<V, MV, NR, false>(g, m0, n0, mask);
+    gather ? micro<V, MV, NR, false, true>(g, m0, n0, mask) : micro<V, MV, NR, false, false>(g, m0, n0, mask);
 }
 
 template <class V, int MV, int NR>
@@ -116,6 +139,15 @@ void run(const Gemm& g) {
 // broadcast, and each element is the same chain as above.
 
 void pack_panel(const Gemm& g, float* panel, int pw, int n0, int ncols, int r0, int rc) {
+  if (g.b_roff) {
+    for (int r = 0; r < rc; ++r) {
+      const float* src = g.b + g.b_roff[r0 + r];
+      float* dst = panel + long(r) * pw;
+      for (int j = 0; j < ncols; ++j) dst[j] = src[g.b_coff[n0 + j]];
+      for (int j = ncols; j < pw; ++j) dst[j] = 0.0f;
+    }
+    return;
+  }
   const float* b = g.b + long(r0) * g.b_rs + long(n0) * g.b_cs;
   if (g.b_cs == 1) {  // rows of B contiguous
     for (int r = 0; r < rc; ++r) {

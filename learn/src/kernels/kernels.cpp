@@ -29,7 +29,9 @@ void gemm(Isa isa, detail::Gemm g) {
     detail::gemm_avx2(g);
 }
 
-// wt (in x out) = w (out x in)^T, both column-major; copies only.
+}  // namespace
+
+// Both column-major; copies only.
 void transpose(int out, int in, const float* w, float* wt) {
   const int out8 = out - out % 8, in8 = in - in % 8;
   constexpr int kTile = 32;  // 32 x 32 tiles: 5x faster than whole rows of blocks at 256 x 256 (cache sets)
@@ -42,7 +44,6 @@ void transpose(int out, int in, const float* w, float* wt) {
   for (int k = 0; k < in; ++k)  // the edges
     for (int i = k < in8 ? out8 : 0; i < out; ++i) wt[k + long(i) * in] = w[i + long(k) * out];
 }
-}  // namespace
 
 const char* isa_name(Isa isa) { return isa == Isa::Avx512 ? "avx512" : "avx2"; }
 
@@ -99,6 +100,42 @@ void dense_forward(Isa isa, int out, int in, int n, const float* w, const float*
   g.c = y, g.ldc = out;
   g.init = b ? detail::Init::Bias : detail::Init::Zero, g.bias = b;
   gemm(isa, g);
+}
+
+void dense_forward_accumulate(Isa isa, int out, int in, int n, const float* w, const float* x, float* y) {
+  check_isa(isa);
+  detail::Gemm g;
+  g.M = out, g.N = n, g.R = in;
+  g.a = w, g.lda = out;
+  g.b = x, g.b_rs = 1, g.b_cs = in;
+  g.c = y, g.ldc = out;
+  g.init = detail::Init::Accumulate;
+  gemm(isa, g);
+}
+
+void patches_forward(Isa isa, int out, const Patches& p, const float* w, const float* b, float* y) {
+  check_isa(isa);
+  detail::Gemm g;
+  g.M = out, g.N = p.cols, g.R = p.rows;
+  g.a = w, g.lda = out;
+  g.b = p.image, g.b_roff = p.row_offset, g.b_coff = p.col_offset;
+  g.c = y, g.ldc = out;
+  g.init = b ? detail::Init::Bias : detail::Init::Zero, g.bias = b;
+  gemm(isa, g);
+}
+
+void patches_backward_weight(Isa isa, int out, const Patches& p, const float* dy, float* dw, float* db) {
+  check_isa(isa);
+  detail::Gemm g;
+  g.M = out, g.N = p.rows, g.R = p.cols;  // the reduction runs over the positions
+  g.a = dy, g.lda = out;
+  g.b = p.image, g.b_roff = p.col_offset, g.b_coff = p.row_offset;
+  g.c = dw, g.ldc = out;
+  g.init = detail::Init::Accumulate;
+  gemm(isa, g);
+  if (db)
+    for (int j = 0; j < p.cols; ++j)
+      for (int i = 0; i < out; ++i) db[i] += dy[i + long(j) * out];
 }
 
 void dense_backward_weight(Isa isa, int out, int in, int n, const float* dy, const float* x, float* dw,
