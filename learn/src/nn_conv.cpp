@@ -62,37 +62,69 @@ void im2col(const ConvGeometry& g, const Mat<S>& x, Mat<S>& cols) {
   }
 }
 
+namespace {
+// col2im's adds for the columns first .. first + count - 1 (of the whole
+// batch's), read from cols (ld values a column): whole or in blocks, every
+// image value gets the same adds in the same order, columns ascending.
+template <class S>
+void col2im_columns(const ConvGeometry& g, const S* cols, long ld, long first, long count, S* x) {
+  const int oh = g.out_height(), ow = g.out_width(), c = g.in_channels, k = g.kernel;
+  const long positions = long(oh) * ow, in_size = g.in_size();
+  for (long q = first; q < first + count; ++q) {
+    const long n = q / positions, pos = q % positions;
+    const int oy = int(pos / ow), ox = int(pos % ow);
+    S* img = x + n * in_size;
+    const S* col = cols + (q - first) * ld;
+    const int ix0 = ox * g.stride - g.padding;
+    const bool row_inside = ix0 >= 0 && ix0 + k <= g.in_width;
+    for (int ky = 0; ky < k; ++ky) {
+      const int iy = oy * g.stride - g.padding + ky;
+      if (iy < 0 || iy >= g.in_height) continue;
+      if (row_inside) {  // k * c contiguous values on both sides; each still gets one add, in the same order
+        const S* src = col + ky * k * c;
+        S* dst = img + (long(iy) * g.in_width + ix0) * c;
+        for (int i = 0; i < k * c; ++i) dst[i] += src[i];
+        continue;
+      }
+      for (int kx = 0; kx < k; ++kx) {
+        const int ix = ix0 + kx;
+        if (ix < 0 || ix >= g.in_width) continue;
+        const S* src = col + (ky * k + kx) * c;
+        S* dst = img + (long(iy) * g.in_width + ix) * c;
+        for (int ch = 0; ch < c; ++ch) dst[ch] += src[ch];
+      }
+    }
+  }
+}
+
+struct Col2imBlocks {
+  const ConvGeometry* g;
+  float* x;
+};
+
+void col2im_block(void* ctx, const float* block, int n0, int ncols) {
+  const auto* c = static_cast<const Col2imBlocks*>(ctx);
+  col2im_columns<float>(*c->g, block, c->g->patch_size(), n0, ncols, c->x);
+}
+
+// x (g.in_size() x batch) = col2im(W^T dy) with the patch matrix never
+// formed: the fixed-order dX product in blocks, each scattered while in cache.
+void dx_col2im_fixed(const ConvGeometry& g, int out, const float* w, const float* dy, int batch, Mat<float>& wt,
+                     std::vector<float>& block, Mat<float>& x) {
+  const int p = g.patch_size(), n = g.out_height() * g.out_width() * batch;
+  wt.resize(p, out);
+  block.resize(size_t(p) * kernels::kBlockColumns);
+  x.setZero(g.in_size(), batch);
+  Col2imBlocks ctx{&g, x.data()};
+  kernels::dense_backward_input_blocks(kernels::active_isa(), out, p, n, w, dy, wt.data(), block.data(), col2im_block,
+                                       &ctx);
+}
+}  // namespace
+
 template <class S>
 void col2im(const ConvGeometry& g, const Mat<S>& cols, int batch, Mat<S>& x) {
-  const int oh = g.out_height(), ow = g.out_width(), c = g.in_channels, k = g.kernel;
-  const Eigen::Index positions = Eigen::Index(oh) * ow;
   x.setZero(g.in_size(), batch);
-  for (Eigen::Index n = 0; n < batch; ++n) {
-    S* img = x.data() + n * x.rows();
-    for (int oy = 0; oy < oh; ++oy)
-      for (int ox = 0; ox < ow; ++ox) {
-        const S* col = cols.data() + (n * positions + Eigen::Index(oy) * ow + ox) * cols.rows();
-        const int ix0 = ox * g.stride - g.padding;
-        const bool row_inside = ix0 >= 0 && ix0 + k <= g.in_width;
-        for (int ky = 0; ky < k; ++ky) {
-          const int iy = oy * g.stride - g.padding + ky;
-          if (iy < 0 || iy >= g.in_height) continue;
-          if (row_inside) {  // k * c contiguous values on both sides; each still gets one add, in the same order
-            const S* src = col + ky * k * c;
-            S* dst = img + (Eigen::Index(iy) * g.in_width + ix0) * c;
-            for (int i = 0; i < k * c; ++i) dst[i] += src[i];
-            continue;
-          }
-          for (int kx = 0; kx < k; ++kx) {
-            const int ix = ox * g.stride - g.padding + kx;
-            if (ix < 0 || ix >= g.in_width) continue;
-            const S* src = col + (ky * k + kx) * c;
-            S* dst = img + (Eigen::Index(iy) * g.in_width + ix) * c;
-            for (int ch = 0; ch < c; ++ch) dst[ch] += src[ch];
-          }
-        }
-      }
-  }
+  col2im_columns<S>(g, cols.data(), cols.rows(), 0, long(g.out_height()) * g.out_width() * batch, x.data());
 }
 
 namespace {
@@ -237,6 +269,11 @@ const Mat<S>& Conv2d<S>::backward(const Mat<S>& dy, bool need_dx) {
           kernels::dense_backward_weight(o, p, n, d.data(), cols_.data(), weight.grad.data(), bias.grad.data());
         }
       }
+      if (need_dx && !fixed_order_im2col()) {
+        profile::Scope s(weight.name, "dX+col2im");
+        dx_col2im_fixed(g_, o, weight.value.data(), d.data(), batch_, wt_, block_, dx_);
+        return dx_;
+      }
       if (need_dx) {
         profile::Scope s(weight.name, "dX");
         dcols_.resize(p, n);
@@ -292,8 +329,18 @@ const Mat<S>& ConvTranspose2d<S>::forward(const Mat<S>& x) {
   profile::Scope s(weight.name, "fwd");
   Eigen::Map<const Mat<S>> xm(x_.data(), g_.out_channels,
                               Eigen::Index(g_.out_height()) * g_.out_width() * batch_);
-  cols_.resize(g_.patch_size(), xm.cols());
-  if (fixed_order()) {
+  bool scattered = false;
+  if constexpr (std::is_same_v<S, float>) {
+    if (fixed_order() && !fixed_order_im2col()) {
+      s.stop();
+      profile::Scope f(weight.name, "fwd+col2im");
+      dx_col2im_fixed(g_, g_.out_channels, weight.value.data(), xm.data(), batch_, wt_, block_, y_);
+      scattered = true;
+    }
+  }
+  if (!scattered) cols_.resize(g_.patch_size(), xm.cols());
+  if (scattered) {
+  } else if (fixed_order()) {
     if constexpr (std::is_same_v<S, float>) {
       wt_.resize(g_.patch_size(), g_.out_channels);
       kernels::dense_backward_input(g_.out_channels, g_.patch_size(), int(xm.cols()), weight.value.data(), xm.data(),
@@ -304,7 +351,7 @@ const Mat<S>& ConvTranspose2d<S>::forward(const Mat<S>& x) {
   }
   s.stop();
   profile::Scope s2(weight.name, "col2im");
-  col2im(g_, cols_, batch_, y_);
+  if (!scattered) col2im(g_, cols_, batch_, y_);
   s2.stop();
   profile::Scope s3(weight.name, "bias");
   Eigen::Map<Mat<S>> y(y_.data(), g_.in_channels, Eigen::Index(g_.in_height) * g_.in_width * batch_);

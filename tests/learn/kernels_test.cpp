@@ -141,7 +141,9 @@ std::vector<Shape> shapes() {
                           {129, 3, 131},  {33, 257, 1},    {8, 8, 7},
                           // few rows, many columns (the packed-panel path), long reductions
                           {5, 600, 200},  {16, 300, 97},   {3, 2, 1000},  {1, 1000, 300}, {4, 100, 513}, {2, 70, 49}, {3, 9, 200},
-                          {9, 17, 33},    {12, 257, 95}};
+                          {9, 17, 33},    {12, 257, 95},
+                          // long reductions of the weight gradient, run in blocks of r (several blocks, a partial last one)
+                          {300, 40, 700}, {64, 20, 2500}, {17, 9, 8000}, {33, 50, 4100}};
   common::Rng rng(35, "test.kernels.shapes");
   for (int t = 0; t < 40; ++t)
     s.push_back({1 + int(rng.below(300)), 1 + int(rng.below(300)), 1 + int(rng.below(150))});
@@ -334,7 +336,8 @@ struct ConvCase {
 };
 
 std::vector<ConvCase> conv_cases() {
-  std::vector<ConvCase> v = {{1, 80, 128, 4, 2, 1, 16, 2}, {16, 40, 64, 3, 2, 1, 32, 1}, {3, 11, 13, 3, 2, 1, 10, 3},
+  // The VAE's first two geometries with batches whose weight gradients run in blocks of positions.
+  std::vector<ConvCase> v = {{1, 80, 128, 4, 2, 1, 16, 5}, {16, 40, 64, 3, 2, 1, 32, 7}, {3, 11, 13, 3, 2, 1, 10, 3},
                              {5, 7, 9, 3, 1, 1, 3, 2},     {2, 5, 5, 5, 1, 2, 1, 1},     {17, 6, 4, 2, 2, 0, 33, 2},
                              {1, 3, 3, 3, 1, 0, 4, 1},     {9, 9, 10, 3, 3, 1, 47, 3}};
   common::Rng rng(35, "test.kernels.conv_cases");

@@ -52,6 +52,16 @@ void dense_backward_input(Isa isa, int out, int in, int n, const float* w, const
 // many products (an LSTM over its steps) transpose it once.
 void transpose(int out, int in, const float* w, float* wt);
 
+// dense_backward_input's dx (in x n), not stored whole: blocks of up to
+// kBlockColumns columns (in x ncols, column-major) go to done(ctx, block, n0,
+// ncols) in increasing n0, each while it is in cache. A convolution's input
+// gradient scatters them onto the image there (col2im on a block) instead of
+// writing and reading back a patch matrix. block_scratch: in * kBlockColumns floats.
+constexpr int kBlockColumns = 48;
+using BlockDone = void (*)(void* ctx, const float* block, int n0, int ncols);
+void dense_backward_input_blocks(Isa isa, int out, int in, int n, const float* w, const float* dy, float* wt_scratch,
+                                 float* block_scratch, BlockDone done, void* ctx);
+
 // A convolution's patch matrix P without forming it (no im2col copy): rows r
 // (patch entries), columns n (output positions), P(r, n) = image[row_offset[r]
 // + col_offset[n]], the image zero-padded so that every tap is inside it.

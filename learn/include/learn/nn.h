@@ -181,8 +181,9 @@ class Conv2d {
   DenseKernel kernel_;
   Mat<S> cols_, dcols_, y_, dx_;  // kept: large, and the same size every step
   Mat<S> wt_;                     // FixedOrder: W transposed
-  // FixedOrder: the input zero-padded and its patches' offsets (no im2col).
-  std::vector<float> pad_;
+  // FixedOrder: the input zero-padded and its patches' offsets (no im2col);
+  // a block of the input gradient's patch columns (no dcols matrix).
+  std::vector<float> pad_, block_;
   std::vector<int> patch_rows_, patch_cols_;
   int batch_ = 0;
 };
@@ -211,8 +212,9 @@ class ConvTranspose2d {
   DenseKernel kernel_;
   Mat<S> x_, y_, cols_, dx_;
   Mat<S> wt_;  // FixedOrder: W transposed
-  // FixedOrder backward: dy zero-padded and its patches' offsets (no im2col).
-  std::vector<float> pad_;
+  // FixedOrder backward: dy zero-padded and its patches' offsets (no im2col);
+  // forward: a block of the patch columns (no cols matrix).
+  std::vector<float> pad_, block_;
   std::vector<int> patch_rows_, patch_cols_;
   int batch_ = 0;
 };

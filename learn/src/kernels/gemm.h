@@ -28,10 +28,18 @@ struct Gemm {
   long ldc = 0;
   Init init = Init::Zero;
   const float* bias = nullptr;
+  // Set: C is not stored whole. Blocks of up to kBlockColumns columns are
+  // computed into block (M x that, ldc M) and handed to done(ctx, block, n0,
+  // ncols) in increasing n0; c and ldc are unused.
+  void (*done)(void* ctx, const float* block, int n0, int ncols) = nullptr;
+  void* ctx = nullptr;
+  float* block = nullptr;
   // At least R * kRowPanel floats for the few-rows path (B's packed panel),
   // or null: then that path is not taken. Which path runs never changes a result.
   float* scratch = nullptr;
 };
+
+constexpr int kBlockColumns = 48;  // a multiple of both ISAs' column tiles
 
 // The widest panel of B's columns the few-rows path packs.
 constexpr int kRowPanel = 48;

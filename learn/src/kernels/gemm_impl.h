@@ -251,15 +251,58 @@ void run_rows(const Gemm& g) {
 // One column (a batch of one): more rows per tile, so that enough independent
 // chains are in flight to cover the FMA latency. Few rows and many columns:
 // the few-rows path.
+//
+// A long reduction (a convolution's weight gradient runs over every position
+// of the batch) with several column tiles would stream all of A from memory
+// once per tile: it runs in blocks of r instead, each tile's chains stored to
+// C and taken up again by the next block (Init::Accumulate). Storing a float
+// and loading it back is exact, so each element is still the one chain.
+template <class V>
+void gemm(const Gemm& g);
+
+// Blocks of columns into g.block, each handed on while it is in cache (the
+// caller scatters it, e.g. col2im); which kernel computes a block does not
+// change its bits, and blocks go out in increasing columns on every ISA.
+template <class V>
+void gemm_blocks(const Gemm& g) {
+  for (int n0 = 0; n0 < g.N; n0 += kBlockColumns) {
+    Gemm part = g;
+    part.done = nullptr;
+    part.N = g.N - n0 < kBlockColumns ? g.N - n0 : kBlockColumns;
+    if (g.b_roff)
+      part.b_coff = g.b_coff + n0;
+    else
+      part.b = g.b + long(n0) * g.b_cs;
+    part.c = g.block, part.ldc = g.M;
+    gemm<V>(part);
+    g.done(g.ctx, g.block, n0, part.N);
+  }
+}
+
 template <class V>
 void gemm(const Gemm& g) {
   if (g.M <= 0 || g.N <= 0) return;
-  if (g.N == 1)
+  if (g.done) {
+    gemm_blocks<V>(g);
+  } else if (g.N == 1) {
     run<V, V::kGemvVectors, 1>(g);
-  else if (g.scratch && g.M <= V::kRowsMaxM && g.N >= 2 * V::W)
+  } else if (g.scratch && g.M <= V::kRowsMaxM && g.N >= 2 * V::W) {
     run_rows<V, V::kRowTile, V::kRowVectors>(g);
-  else
-    run<V, V::kVectors, V::kColumns>(g);
+  } else {
+    const int block = g.M >= 256 ? 256 : 65536 / g.M;  // A's block about 256 KB: it stays in L2
+    if (g.R <= 2 * block || g.N <= V::kColumns) return run<V, V::kVectors, V::kColumns>(g);
+    for (int r0 = 0; r0 < g.R; r0 += block) {
+      Gemm part = g;
+      part.R = g.R - r0 < block ? g.R - r0 : block;
+      part.a = g.a + long(r0) * g.lda;
+      if (g.b_roff)
+        part.b_roff = g.b_roff + r0;
+      else
+        part.b = g.b + long(r0) * g.b_rs;
+      if (r0 > 0) part.init = Init::Accumulate;
+      run<V, V::kVectors, V::kColumns>(part);
+    }
+  }
 }
 
 }  // namespace

@@ -113,6 +113,21 @@ void dense_forward_accumulate(Isa isa, int out, int in, int n, const float* w, c
   gemm(isa, g);
 }
 
+static_assert(kBlockColumns == detail::kBlockColumns);
+
+void dense_backward_input_blocks(Isa isa, int out, int in, int n, const float* w, const float* dy, float* wt_scratch,
+                                 float* block_scratch, BlockDone done, void* ctx) {
+  check_isa(isa);
+  transpose(out, in, w, wt_scratch);
+  detail::Gemm g;
+  g.M = in, g.N = n, g.R = out;
+  g.a = wt_scratch, g.lda = in;
+  g.b = dy, g.b_rs = 1, g.b_cs = out;
+  g.init = detail::Init::Zero;
+  g.done = done, g.ctx = ctx, g.block = block_scratch;
+  gemm(isa, g);
+}
+
 void patches_forward(Isa isa, int out, const Patches& p, const float* w, const float* b, float* y) {
   check_isa(isa);
   detail::Gemm g;
