@@ -169,7 +169,9 @@ ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
-JobCompType=jobcomp/none
+# Job completion records, for sacct -c (node per task): accounting storage needs slurmdbd.
+JobCompType=jobcomp/filetxt
+JobCompLoc=$state/jobcomp.log
 MpiDefault=none
 $node_lines
 PartitionName=debug Nodes=$names Default=YES MaxTime=INFINITE State=UP

@@ -6,9 +6,11 @@
 // job: the runner submits that job again, it runs on n2, and the run ends
 // with the golden holding and `runner status` naming the lost task.
 // Where a task ran comes from two places: the task's own Slurm log
-// ($SLURMD_NODENAME) and slurmctld (`scontrol show job`, NodeList).
+// ($SLURMD_NODENAME) and slurmctld (`scontrol show job`, NodeList); the spread
+// test also checks them against `sacct -c`, the job completion log.
 #include <ctime>
 #include <iomanip>
+#include <map>
 
 #include "slurm_helpers.h"
 
@@ -35,6 +37,7 @@ struct TaskRun {
   std::string log_node;  // $SLURMD_NODENAME, as the task script logged it
   bool finished = false; // the task script logged its exit code
   std::string state, ctld_node;  // slurmctld's word, while it still knows the task
+  std::string slurm_job_id;       // the task's own job id (JobId), which sacct -c names it by
   std::time_t start = 0, end = 0;
 };
 
@@ -77,6 +80,7 @@ std::vector<TaskRun> task_runs(const fs::path& run_dir) {
     if (r.exit_code == 0) {
       t.state = scontrol_field(r.output, "JobState");
       t.ctld_node = scontrol_field(r.output, "NodeList");
+      t.slurm_job_id = scontrol_field(r.output, "JobId");
       t.start = parse_time(scontrol_field(r.output, "StartTime"));
       t.end = parse_time(scontrol_field(r.output, "EndTime"));
     }
@@ -96,6 +100,21 @@ void print_task_runs(const std::vector<TaskRun>& runs) {
                 t.ctld_node.empty() ? "-" : t.ctld_node.c_str(), t.state.empty() ? "forgotten" : t.state.c_str(),
                 t.job.c_str());
   }
+}
+
+// sacct -c (the job completion log, slurm-start.sh's JobCompType=jobcomp/filetxt;
+// accounting storage would need slurmdbd): job id -> "NODE STATE". Its
+// complaints about the array fields it cannot print go to stderr.
+std::map<std::string, std::string> sacct_completions() {
+  const Result r = shell("sacct -c -n -P --format=JobID,NodeList,State 2>/dev/null");
+  std::map<std::string, std::string> out;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    const auto a = line.find('|'), b = line.rfind('|');
+    if (a == std::string::npos || a == b) continue;
+    out[line.substr(0, a)] = line.substr(a + 1, b - a - 1) + " " + line.substr(b + 1);
+  }
+  return out;
 }
 
 std::string stage_of(const std::string& job) { return job.substr(0, job.find('/')); }
@@ -137,6 +156,16 @@ TEST_F(SlurmTwoNodes, JobsOfAStageRunOnBothNodesAtOnceAndTheGoldenHolds) {
   EXPECT_EQ(ran, jobs);
   EXPECT_EQ(nodes_used, (std::set<std::string>{"n1", "n2"}));
   EXPECT_GT(known, jobs.size() / 2) << "slurmctld forgot most tasks: the run took longer than MinJobAge";
+  // Slurm's own record of where each task ran, as a cluster's users read it.
+  const std::map<std::string, std::string> sacct = sacct_completions();
+  std::printf("sacct -c (job id, node, state):\n");
+  for (const TaskRun& t : runs) {
+    if (t.slurm_job_id.empty()) continue;
+    const auto it = sacct.find(t.slurm_job_id);
+    ASSERT_NE(it, sacct.end()) << "sacct -c has no record of task " << t.task << " (job id " << t.slurm_job_id << ")";
+    EXPECT_EQ(it->second, t.log_node + " COMPLETED") << t.task;
+    std::printf("  %-6s %-8s %s  %s\n", t.slurm_job_id.c_str(), t.task.c_str(), it->second.c_str(), t.job.c_str());
+  }
   // The done lines name the node as the logs do.
   for (const TaskRun& t : runs) {
     EXPECT_TRUE(std::regex_search(s.output, std::regex("done +" + std::regex_replace(t.job, std::regex("[.]"), "\\.") +

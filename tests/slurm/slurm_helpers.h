@@ -67,19 +67,19 @@ inline fs::path fresh_dir(const std::string& name) {
 
 // "job name:file" -> SHA-256 of every file of every complete artifact;
 // meta.json without its wall time, the one field that differs between runs.
+// The run's artifacts as its index lists them: a folder reused across builds
+// (a test's local reference) also holds artifacts of older keys.
 inline std::map<std::string, std::string> artifact_files(const fs::path& run_dir) {
   std::map<std::string, std::string> out;
-  for (const auto& stage : fs::directory_iterator(run_dir / "artifacts")) {
-    for (const auto& artifact : fs::directory_iterator(stage)) {
-      if (artifact.path().filename().string().rfind(".tmp-", 0) == 0) continue;
-      json meta = json::parse(runner::read_file(artifact.path() / "meta.json"));
-      const std::string name = meta.at("name").get<std::string>();
-      meta.erase("wall_s");
-      out[name + ":meta.json"] = common::Sha256().update(meta.dump()).hex_digest();
-      for (const auto& f : fs::recursive_directory_iterator(artifact)) {
-        const std::string rel = fs::relative(f.path(), artifact.path()).string();
-        if (f.is_regular_file() && rel != "meta.json") out[name + ":" + rel] = runner::sha256_file(f.path());
-      }
+  const json index = json::parse(runner::read_file(run_dir / "index.json"));
+  for (const auto& [name, job] : index.at("jobs").items()) {
+    const fs::path artifact = run_dir / job.at("artifact").get<std::string>();
+    json meta = json::parse(runner::read_file(artifact / "meta.json"));
+    meta.erase("wall_s");
+    out[name + ":meta.json"] = common::Sha256().update(meta.dump()).hex_digest();
+    for (const auto& f : fs::recursive_directory_iterator(artifact)) {
+      const std::string rel = fs::relative(f.path(), artifact).string();
+      if (f.is_regular_file() && rel != "meta.json") out[name + ":" + rel] = runner::sha256_file(f.path());
     }
   }
   return out;
