@@ -335,7 +335,8 @@ function checkTrajectories(doc) {
 }
 
 export const VERDICTS = ['supported', 'contradicted', 'inconclusive', 'not evaluated'];
-const COMPARES = ['best_of_set', 'less', 'greater', 'not_worse', 'at_least', 'at_most'];
+// experiments/claims/README.md's comparison kinds.
+const COMPARES = ['best_of_set', 'less', 'greater', 'not_worse', 'at_least', 'at_most', 'smaller_gap'];
 
 // {point, ci: [lo, hi]} as claims/src/output.cpp writes it; a non-finite figure is null.
 function checkInterval(c, v, p, { nullable = false, min = -Infinity, max = Infinity } = {}) {
