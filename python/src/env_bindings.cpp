@@ -5,8 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
-#include <chrono>
-#include <cstdlib>
+#include <barrier>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -217,75 +216,33 @@ class Env {
 };
 
 // n - 1 threads that wait for the next batch; the caller's thread takes index 0.
-//
-// A thread waiting for the other's half of a step stays runnable (spinning,
-// then yielding) for spin_ before it sleeps, as OpenMP's KMP_BLOCKTIME: a
-// blocking barrier costs two wake-ups a step, and a woken nice-10 thread on
-// a loaded machine may wait for a core (once measured at 0.44x one Env, 0.06
-// cores busy against 0.11; later runs under the same load could not tell the
-// two apart, both held to the process's share of the machine). After spin_
-// it sleeps, so an idle VecEnv costs nothing.
 class Workers {
  public:
-  explicit Workers(int n) : spin_(spin_budget()) {
-    for (int i = 1; i < n; ++i) threads_.emplace_back([this] { loop(); });
+  explicit Workers(int n) : start_(n), done_(n) {
+    for (int i = 1; i < n; ++i) threads_.emplace_back([this, i] { loop(i); });
   }
   ~Workers() {
     stop_ = true;
-    generation_.fetch_add(1, std::memory_order_release);
-    generation_.notify_all();
+    start_.arrive_and_wait();
     for (auto& t : threads_) t.join();
   }
   void run(const std::function<void(int)>& job) {
     job_ = &job;
-    next_.store(1, std::memory_order_relaxed);
-    pending_.store(int(threads_.size()), std::memory_order_relaxed);
-    generation_.fetch_add(1, std::memory_order_release);
-    generation_.notify_all();
+    start_.arrive_and_wait();
     job(0);
-    wait_until(pending_, [](int p) { return p == 0; });
+    done_.arrive_and_wait();
   }
 
  private:
-  // PERNAV_VECENV_SPIN_US, as OpenMP's KMP_BLOCKTIME: how long a thread
-  // waits runnable before it sleeps.
-  static std::chrono::microseconds spin_budget() {
-    const char* v = std::getenv("PERNAV_VECENV_SPIN_US");
-    return std::chrono::microseconds(v && *v ? std::max(0L, std::atol(v)) : kSpinUs);
-  }
-
-  // Waits until ready(value) holds: spins, then yields, then sleeps on the atomic.
-  template <class T, class Ready>
-  T wait_until(std::atomic<T>& a, Ready ready) const {
-    const auto deadline = std::chrono::steady_clock::now() + spin_;
-    for (int k = 0;; ++k) {
-      const T v = a.load(std::memory_order_acquire);
-      if (ready(v)) return v;
-      if (k < 64) continue;
-      if (std::chrono::steady_clock::now() < deadline) {
-        std::this_thread::yield();
-      } else {
-        a.wait(v, std::memory_order_acquire);
-      }
-    }
-  }
-
-  void loop() {
-    uint64_t seen = 0;
+  void loop(int i) {
     for (;;) {
-      seen = wait_until(generation_, [seen](uint64_t g) { return g != seen; });
+      start_.arrive_and_wait();
       if (stop_) return;
-      const int i = next_.fetch_add(1, std::memory_order_relaxed);
       (*job_)(i);
-      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_all();
+      done_.arrive_and_wait();
     }
   }
-
-  static constexpr long kSpinUs = 5000;
-  const std::chrono::microseconds spin_;
-  std::atomic<uint64_t> generation_{0};  // one more per batch (and at the end)
-  std::atomic<int> pending_{0};          // the threads still at this batch's job
-  std::atomic<int> next_{1};             // the index the next thread takes
+  std::barrier<> start_, done_;
   std::atomic<bool> stop_{false};
   const std::function<void(int)>* job_ = nullptr;
   std::vector<std::thread> threads_;
