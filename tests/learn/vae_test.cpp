@@ -121,7 +121,7 @@ TEST(BetaVae, GoldenWeightHash) {
   for (int k = 0; k < 2; ++k) vae.train_step(learn::add_dropout(frames, 0.05, rng), frames);
   const uint64_t h = vae.state_hash();
   if (std::getenv("PERNAV_PRINT_GOLDEN")) std::printf("GOLDEN vae state hash: %s\n", common::to_hex(h).c_str());
-  EXPECT_EQ(common::to_hex(h), "d4186ec1613b5438");
+  EXPECT_EQ(common::to_hex(h), "7e7fbb435f8f49f6");  // FixedOrder, either ISA
 }
 
 TEST(BetaVae, LinearDepthInput) {

@@ -41,8 +41,10 @@ struct VaeConfig {
   bool inverse_depth = false;
   double near_m = 0.1;
   // The convolutions' and the linear layers' products (learn/nn.h,
-  // learn/kernels.h). Not a checkpoint record; FixedOrder changes the bits.
-  DenseKernel dense_kernel = DenseKernel::Eigen;
+  // learn/kernels.h). Not a checkpoint record. FixedOrder: the same bits on
+  // the AVX2 and the AVX-512 path, not Eigen's (the vae stage's code version
+  // 2 and the goldens were rewritten when it became the default).
+  DenseKernel dense_kernel = DenseKernel::FixedOrder;
 };
 
 struct VaeTrainStats {

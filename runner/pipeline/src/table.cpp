@@ -36,7 +36,7 @@ const std::vector<PipelineStage>& pipeline_stages() {
       {{"sim", 1, "simulation episodes with the scripted (or datactl) controller: MCAP log, episode table, depth frames",
         &run_sim_stage},
        &sim_keys, &plan_sim, nullptr},
-      {{"vae", 1, "the beta-VAE trained on the depth frames of its input jobs", &run_vae_stage}, &vae_keys, &plan_vae, nullptr},
+      {{"vae", 2, "the beta-VAE trained on the depth frames of its input jobs", &run_vae_stage}, &vae_keys, &plan_vae, nullptr},
       {{"predictor", 1, "the LSTM predictor of the next human pose and latent, trained on the encoded sim datasets",
         &run_predictor_stage},
        &predictor_keys, &plan_predictor, nullptr},
