@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build, and run the quick manifest
-# (every stage and configuration of the paper at a reduced scale, about 15
-# minutes on 2 cores), which ends with runs/quick/report/index.html.
+# (every stage and configuration of the paper at a reduced scale, about 4
+# minutes on 2 cores after a 9-minute build), which ends with runs/quick/report/index.html.
 # Extra arguments replace the runner's arguments.
 set -euo pipefail
 cd "$(dirname "$0")/.."
