@@ -7,10 +7,15 @@
 #       jobs NODE_FAIL (SlurmdTimeout, about 25 s here).
 #   scripts/slurm-node.sh start STATE_DIR NODE  a new slurmd for the node; it
 #       rejoins as idle (ReturnToService=2).
+#   scripts/slurm-node.sh freeze|thaw STATE_DIR NODE  SIGSTOP (SIGCONT) to the
+#       same processes as kill: a test freezes the node, checks that the task it
+#       means to lose has not ended in the meantime, then kills it (or thaws it
+#       and picks another), so that a short task cannot finish between the
+#       choice and the kill.
 # Only processes this cluster started are touched: the slurmd by the PID the
 # start script recorded, the job steps by the job ids slurmctld places on NODE.
 set -euo pipefail
-usage="usage: slurm-node.sh kill|start STATE_DIR NODE"
+usage="usage: slurm-node.sh kill|freeze|thaw|start STATE_DIR NODE"
 action=${1:?$usage}
 state=${2:?$usage}
 node=${3:?$usage}
@@ -30,16 +35,11 @@ slurmd_pid() {
   pid=$(awk -v n="$node" '$1 == "slurmd" && $3 == n { p = $2 } END { print p }' "$pids")
   [ -n "$pid" ] && alive "$pid" && tr '\0' ' ' <"/proc/$pid/cmdline" | grep -q "slurmd .*-N $node " && echo "$pid"
 }
-# PID and every descendant of it, from /proc (ps would do, but is not everywhere).
+# PID and every descendant of it (one ps call: the freeze must be quick
+# enough to land before a short task ends).
 tree() {
   local all
-  all=$(for s in /proc/[0-9]*/stat; do
-    stat=$(cat "$s" 2>/dev/null) || continue
-    pid=${s#/proc/}
-    rest=${stat##*) }
-    set -- $rest
-    echo "${pid%/stat} $2"
-  done)
+  all=$(ps -e -o pid=,ppid=)
   local frontier=$1 found=$1 next
   while [ -n "$frontier" ]; do
     next=$(awk -v f=" $frontier " 'index(f, " " $2 " ") { print $1 }' <<<"$all" | paste -sd ' ')
@@ -49,21 +49,34 @@ tree() {
   echo "$found"
 }
 
-case "$action" in
-  kill)
-    pid=$(slurmd_pid) || { echo "slurm-node: node $node has no slurmd of this cluster running" >&2; exit 1; }
-    jobs=$(squeue -h -w "$node" -o %A | paste -sd ' ')
-    # The slurmd first: once it is gone no step can report its end through it.
-    kill -KILL "$pid"
-    killed="slurmd $pid"
-    for job in $jobs; do
-      for step in $(pgrep -f "^slurmstepd: \[$job\.") ; do
-        victims=$(tree "$step")
-        kill -KILL $victims 2>/dev/null || true
-        killed+="; job $job: $victims"
-      done
+# The node's slurmd, then every process of the jobs running on it, as
+# "NAME: PIDS" lines; the slurmd first, so that once it is signalled no step
+# can report its end through it.
+node_processes() {
+  local pid job step
+  pid=$(slurmd_pid) || { echo "slurm-node: node $node has no slurmd of this cluster running" >&2; return 1; }
+  echo "slurmd: $pid"
+  for job in $(squeue -h -w "$node" -o %A); do
+    for step in $(pgrep -f "^slurmstepd: \[$job\.") ; do
+      echo "job $job: $(tree "$step")"
     done
-    echo "slurm-node: killed node $node ($killed)"
+  done
+}
+signal_node() {
+  local listed line signalled=""
+  listed=$(node_processes) || return 1
+  while IFS= read -r line; do
+    kill "-$1" ${line#*: } 2>/dev/null || true
+    signalled+="${signalled:+; }$line"
+  done <<<"$listed"
+  echo "$signalled"
+}
+
+case "$action" in
+  kill | freeze | thaw)
+    declare -A signal=([kill]=KILL [freeze]=STOP [thaw]=CONT) verb=([kill]=killed [freeze]=froze [thaw]=thawed)
+    signalled=$(signal_node "${signal[$action]}") || exit 1
+    echo "slurm-node: ${verb[$action]} node $node ($signalled)"
     ;;
   start)
     if pid=$(slurmd_pid); then echo "slurm-node: node $node already runs slurmd $pid" >&2; exit 1; fi

@@ -192,6 +192,49 @@ TEST_F(SlurmTwoNodes, JobsOfAStageRunOnBothNodesAtOnceAndTheGoldenHolds) {
   fs::remove_all(dir);
 }
 
+// The first training task of this run that runs on n1, is not one of
+// `passed_over` and has made its temporary artifact folder, as (Slurm task,
+// job name); empty if there is none yet.
+std::pair<std::string, std::string> started_training_on_n1(const fs::path& dir, const runner::Graph& graph,
+                                                           const runner::ArtifactStore& store,
+                                                           const std::set<std::string>& passed_over) {
+  const std::vector<std::string> arrays = arrays_of(dir);
+  std::istringstream lines(shell("squeue -h -w n1 -t RUNNING -o '%F_%K %j'").output);
+  for (std::string task, name; lines >> task >> name;) {
+    if (name != "pernav-train" || passed_over.count(task) ||
+        std::find(arrays.begin(), arrays.end(), task.substr(0, task.find('_'))) == arrays.end()) {
+      continue;
+    }
+    const fs::path log = dir / "slurm/logs" / (task + ".out");
+    const std::regex head("on node n1 \\(host [^)]*\\): (\\S+)");
+    std::smatch m;
+    const std::string text = fs::exists(log) ? runner::read_file(log) : "";
+    if (!std::regex_search(text, m, head)) continue;
+    const std::string name_of_job = json::parse(runner::read_file(m[1].str())).at("name").get<std::string>();
+    for (const runner::Job& job : graph.jobs()) {
+      if (job.name != name_of_job) continue;
+      const std::string prefix = ".tmp-" + store.dir(job).filename().string() + "-";
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(store.dir(job).parent_path(), ec)) {
+        if (e.path().filename().string().rfind(prefix, 0) == 0) return {task, name_of_job};
+      }
+    }
+  }
+  return {};
+}
+
+// Whether the task has put its artifact in place or logged its exit: then
+// losing its node loses nothing, and the runner takes the artifact.
+bool task_ended(const fs::path& dir, const runner::Graph& graph, const runner::ArtifactStore& store,
+                const std::string& task, const std::string& job_name) {
+  const fs::path log = dir / "slurm/logs" / (task + ".out");
+  if (fs::exists(log) && runner::read_file(log).find("pernav task: exit code ") != std::string::npos) return true;
+  for (const runner::Job& job : graph.jobs()) {
+    if (job.name == job_name) return store.check(job, nullptr) == runner::ArtifactStore::State::kComplete;
+  }
+  return false;
+}
+
 // Brings the node back however the test ends, so the cluster is whole for the
 // next test and the stop script finds every slurmd it knows.
 struct NodeBack {
@@ -212,38 +255,38 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
                                   "--slurm-poll", "0.3"},
                                  output);
 
-  // A training task running on n1 that has started its work (its progress
-  // file has a line, so its temporary artifact folder exists).
+  // A training task running on n1 that has started its work (its temporary
+  // artifact folder exists) and, with the
+  // node frozen, has not ended it: a ci training takes a second or two, which
+  // a loaded machine can spend between the choice and the kill.
+  const runner::Graph graph = runner::plan(runner::load_manifest(kManifest, {}));
+  const runner::ArtifactStore store(dir);
+  // A task that ended stays in squeue until its script exits: passed over once, never chosen again.
   std::string victim_task, victim_job;
+  std::set<std::string> passed_over;
   while (victim_task.empty() && seconds_since(t0) < 600) {
-    const std::vector<std::string> arrays = arrays_of(dir);
-    std::istringstream lines(shell("squeue -h -w n1 -t RUNNING -o '%F_%K %j'").output);
-    for (std::string task, name; lines >> task >> name;) {
-      if (name != "pernav-train" || std::find(arrays.begin(), arrays.end(), task.substr(0, task.find('_'))) ==
-                                        arrays.end()) {
-        continue;
-      }
-      const fs::path log = dir / "slurm/logs" / (task + ".out");
-      const std::regex head("on node n1 \\(host [^)]*\\): (\\S+)");
-      std::smatch m;
-      const std::string text = fs::exists(log) ? runner::read_file(log) : "";
-      if (!std::regex_search(text, m, head)) continue;
-      const json spec = json::parse(runner::read_file(m[1].str()));
-      const fs::path progress = dir / "slurm/progress" / (spec.at("key").get<std::string>().substr(0, 16) + ".jsonl");
-      if (fs::exists(progress) && fs::file_size(progress) > 0) {
-        victim_task = task;
-        victim_job = spec.at("name").get<std::string>();
-        break;
-      }
+    const auto [task, job] = started_training_on_n1(dir, graph, store, passed_over);
+    if (task.empty()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      continue;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const Result frozen = shell("bash " + kNodeScript.string() + " freeze " + kState.string() + " n1");
+    ASSERT_EQ(frozen.exit_code, 0) << frozen.output;
+    if (!task_ended(dir, graph, store, task, job)) {
+      victim_task = task;
+      victim_job = job;
+      break;
+    }
+    passed_over.insert(task);
+    const Result thawed = shell("bash " + kNodeScript.string() + " thaw " + kState.string() + " n1");
+    ASSERT_EQ(thawed.exit_code, 0) << thawed.output;
   }
   ASSERT_FALSE(victim_task.empty()) << "no training task ran on n1\n" << runner::read_file(output);
   NodeBack back{"n1"};
   const Result killed = shell("bash " + kNodeScript.string() + " kill " + kState.string() + " n1");
   ASSERT_EQ(killed.exit_code, 0) << killed.output;
-  std::printf("killed n1 under %s (%s) after %.1f s: %s", victim_task.c_str(), victim_job.c_str(), seconds_since(t0),
-              killed.output.c_str());
+  std::printf("killed n1 under %s (%s) after %.1f s (%d trainings ended before n1 froze): %s", victim_task.c_str(),
+              victim_job.c_str(), seconds_since(t0), int(passed_over.size()), killed.output.c_str());
 
   // While the run goes on, status already tells of the lost task.
   bool asked_mid_run = false;
@@ -296,8 +339,6 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
 
   // Its half-written folder is still there, beside a complete artifact that
   // is not it.
-  const runner::Graph graph = runner::plan(runner::load_manifest(kManifest, {}));
-  const runner::ArtifactStore store(dir);
   for (const runner::Job& job : graph.jobs()) {
     if (job.name != victim_job) continue;
     std::string problem;
