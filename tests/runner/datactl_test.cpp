@@ -60,6 +60,27 @@ TEST(Datactl, PlansOneControllerJobThatEverySimJobDrivesWith) {
   EXPECT_NE(more.at("sim/office/mode3").key, g.at("sim/office/mode3").key);
 }
 
+// The data controller's terminal rewards are its own, so a search over the
+// navigation controller's reward (runner tune) reuses datactl and the sim
+// datasets; by default they are the paper's training values (Sec. III-D,
+// c = 10: collision -c/2, goal +c/2, timeout -c/4).
+TEST(Datactl, HasItsOwnRewardSoTheNavigationRewardLeavesItsKey) {
+  const runner::Graph g = runner::plan(runner::load_manifest(kManifest));
+  const json& reward = g.at("datactl").params.at("reward");
+  EXPECT_EQ(reward.at("collision"), -5.0);
+  EXPECT_EQ(reward.at("goal"), 5.0);
+  EXPECT_EQ(reward.at("timeout"), -2.5);
+  EXPECT_EQ(reward.at("demonstration_state_bonus"), 0.0);
+  for (const char* navigation : {"reward.collision=-9.0", "reward.timeout=-1.0", "reward.goal=7.0"}) {
+    const runner::Graph tuned = runner::plan(runner::load_manifest(kManifest, {navigation}));
+    EXPECT_EQ(tuned.at("datactl").key, g.at("datactl").key) << navigation;
+    EXPECT_EQ(tuned.at("sim/office/mode3").key, g.at("sim/office/mode3").key) << navigation;
+  }
+  const runner::Graph own = runner::plan(runner::load_manifest(kManifest, {"datactl.collision_reward=-9.0"}));
+  EXPECT_EQ(own.at("datactl").params.at("reward").at("collision"), -9.0);
+  EXPECT_NE(own.at("sim/office/mode3").key, g.at("sim/office/mode3").key);
+}
+
 TEST(Datactl, ResultsDoNotDependOnJobCount) {
   const fs::path dir = runner_test::fresh_dir("pernav_datactl", "j1");
   const runner_test::Result r = run("run " + kManifest.string() + " --out " + dir.string() + " --quiet -j 1");

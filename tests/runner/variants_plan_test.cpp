@@ -318,3 +318,29 @@ TEST_F(GeneralizationPlan, BadSceneSetsAreRefusedNamingTheKey) {
   e = plan_error(manifest(""), {"eval.scenes_controllers=[\"nobody\"]"});
   EXPECT_NE(e.find("eval.scenes_controllers: no controller named 'nobody'"), std::string::npos) << e;
 }
+
+// A search's own episodes (eval.seed, runner tune): every evaluation, held-out
+// ones included, meets episodes of that seed, and nothing upstream of the
+// evaluations changes, so a search shares the report's datasets, VAE and
+// trainings but never sees its episodes. Unset, the episodes are run.seed's
+// (generalization_ci.toml takes ci.toml's seed = 11).
+TEST(EvalSeed, ChangesTheEvaluationsOnly) {
+  const fs::path manifest = kExperiments / "generalization_ci.toml";
+  const runner::Graph report = runner::plan(runner::load_manifest(manifest));
+  const runner::Graph search = runner::plan(runner::load_manifest(manifest, {"eval.seed=7"}));
+  size_t evaluations = 0, upstream = 0;
+  for (const runner::Job& j : report.jobs()) {
+    const runner::Job& other = search.at(j.name);
+    if (j.stage == "eval") {
+      EXPECT_EQ(j.params.at("seed"), 11) << j.name;
+      EXPECT_EQ(other.params.at("seed"), 7) << j.name;
+      EXPECT_NE(other.key, j.key) << j.name;
+      ++evaluations;
+    } else if (j.stage != "analysis") {
+      EXPECT_EQ(other.key, j.key) << j.name;
+      ++upstream;
+    }
+  }
+  EXPECT_GT(evaluations, 3u);
+  EXPECT_GT(upstream, 10u);
+}

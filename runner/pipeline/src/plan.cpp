@@ -104,7 +104,8 @@ const settings::Fields<ControllerSettings>& controller_fields() {
 }
 
 // reward.collision and reward.timeout are the training's and the
-// demonstrations' (read_general_settings copies them over).
+// demonstrations' (read_general_settings copies them over); the data
+// controller has its own (datactl.*_reward).
 const settings::Fields<RewardSettings>& reward_fields() {
   using settings::field;
   using R = RewardSettings;

@@ -89,6 +89,10 @@ struct DatactlSettings {  // datactl.*
   int max_steps = world2d::kMaxEpisodeSteps;
   int bins = 16;
   double progress_reward = 5.0;
+  // Its own terminal rewards, not reward.*: the data controller only drives
+  // the sim datasets, so a search over the navigation controller's reward
+  // (runner tune) leaves datactl, sim and vae as they are.
+  world2d::RewardParams reward = world2d::RewardParams::training();
   learn::Td3Config td3;  // plain TD3: no BC loss, no demonstration batch
 };
 
@@ -129,6 +133,7 @@ struct EvalSettings {  // eval.*
   std::vector<std::string> scenes;  // held out: random-mode evaluation only (issue 37)
   std::string scenes_dir;           // their folder; empty: scenes.dir
   std::vector<std::string> scenes_controllers;  // who is evaluated there; empty: every controller
+  int64_t seed = -1;  // master seed of the episodes; -1: run.seed (a search's own episodes: runner tune)
 };
 
 struct AnalysisSettings {  // analysis.*

@@ -122,8 +122,15 @@ const settings::Fields<DatactlSettings>& datactl_fields() {
       field("max_steps", &D::max_steps, "N_ep of the data controller's training episodes", 1, 100000),
       field("bins", &D::bins, "column bins of the depth frame; each gives its nearest obstacle to the state", 1, 128),
       field("progress_reward", &D::progress_reward,
-            "reward per metre of progress towards the goal, added to reward.* in the data controller's training "
-            "(0: the terminal rewards only)", 0.0, 1000.0),
+            "reward per metre of progress towards the goal, added to the terminal rewards in the data controller's "
+            "training (0: the terminal rewards only)", 0.0, 1000.0),
+      field("collision_reward", &D::reward, &world2d::RewardParams::collision,
+            "reward on a collision in the data controller's training (reward.collision is the navigation "
+            "controller's)", -1000.0, 0.0),
+      field("goal_reward", &D::reward, &world2d::RewardParams::goal,
+            "reward on reaching the goal in the data controller's training", 0.0, 1000.0),
+      field("timeout_reward", &D::reward, &world2d::RewardParams::timeout,
+            "reward on a timeout in the data controller's training", -1000.0, 0.0),
       field("hidden", &D::td3, &T::hidden, "hidden layer sizes of actor and critics", 1, 4096),
       field("lr_actor", &D::td3, &T::lr_actor,
             "actor learning rate (Table I's 1e-4 and 8e-4 are the navigation controller's: at this budget they learn "
@@ -165,7 +172,7 @@ void plan_datactl(Planner& p, const DataSource& source) {
   job.params["scenes"] = p.scene_refs_of(source);
   job.params["human_modes"] = p.s.sim.human_modes;
   job.params["camera_hfov_deg"] = fov;
-  job.params["reward"] = p.training_reward();
+  job.params["reward"] = reward_params(d.reward);
   p.datactl_jobs[source] = p.g.add(std::move(job)).name;
 }
 

@@ -88,6 +88,11 @@ void run_eval_stage(StageContext& ctx) {
 
 namespace {
 
+// The master seed, not the training seed: every controller meets the same
+// episodes. eval.seed gives a search (runner tune) episodes of its own, so
+// that it never sees the report's.
+uint64_t episode_seed(const Planner& p) { return uint64_t(p.s.eval.seed < 0 ? p.seed : p.s.eval.seed); }
+
 // The scenario evaluations (paper Fig. 5, 8) of one controller and seed, and
 // their ablations (Fig. 8 D-H).
 void plan_scenario_evals(Planner& p, const std::string& name, int i, const std::vector<std::string>& variants,
@@ -97,7 +102,7 @@ void plan_scenario_evals(Planner& p, const std::string& name, int i, const std::
     Job job;
     job.stage = "eval";
     job.name = job_names::scenario_eval(name, i, ablation);
-    job.params = p.nav_params(name, trained, uint64_t(p.seed));
+    job.params = p.nav_params(name, trained, episode_seed(p));
     job.params["evaluated_as"] = ablation.empty() ? name : name + "/" + ablation;
     job.params["human_modes"] = json::array();
     job.params["episodes"] = 0;
@@ -179,7 +184,7 @@ void plan_heldout_evals(Planner& p) {
       Job job;
       job.stage = "eval";
       job.name = job_names::heldout_eval(name, i);
-      job.params = p.nav_params(name, trained, uint64_t(p.seed));
+      job.params = p.nav_params(name, trained, episode_seed(p));
       job.params["scenes"] = scenes;
       job.params["held_out"] = true;
       job.params["evaluated_as"] = name + "/held_out";
@@ -215,6 +220,9 @@ const settings::Fields<EvalSettings>& eval_fields() {
       field("scenes_dir", &E::scenes_dir, "folder of eval.scenes, relative to the manifest (empty: scenes.dir)").path(),
       field("scenes_controllers", &E::scenes_controllers,
             "the controllers evaluated in eval.scenes (empty: every controller)"),
+      field("seed", &E::seed,
+            "master seed of every evaluation's episodes (-1: run.seed); a search sets its own so that it never sees "
+            "the report's episodes", -1, 4294967295.0),
   };
   return f;
 }
@@ -236,8 +244,7 @@ void plan_eval(Planner& p) {
         Job job;
         job.stage = "eval";
         job.name = job_names::eval(name, i);
-        // The master seed, not the training seed: every controller meets the same episodes.
-        job.params = p.nav_params(name, trained, uint64_t(p.seed));
+        job.params = p.nav_params(name, trained, episode_seed(p));
         job.params["evaluated_as"] = name;
         job.params["human_modes"] = e.human_modes;
         job.params["episodes"] = e.episodes;
