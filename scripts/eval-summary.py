@@ -2,7 +2,8 @@
 """Issue 14's table of a run: per configuration, the final evaluation's
 success, collision and timeout rates, the share of episodes that ended on
 furniture, and mean speed on the random human modes (1-4) and on the
-demonstration scenarios (mode 5, no ablation), for every training seed, then
+demonstration scenarios (mode 5, no ablation), and on random episodes in the
+held-out scenes (eval.scenes), for every training seed, then
 the mean and the range over the seeds.
 
     scripts/eval-summary.py RUN_DIR [--markdown]
@@ -26,14 +27,16 @@ def path_length_m(points):
 
 
 def population(name, params):
-    """'random' for eval/CFG/seedI, 'scenario' for eval/CFG/seedI/scenarios, else None."""
+    """'random' for eval/CFG/seedI, 'scenario' for eval/CFG/seedI/scenarios,
+    'held_out' for eval/CFG/seedI/held_out (random episodes in eval.scenes),
+    else None."""
     parts = name.split("/")
     if params.get("ablation"):
         return None
     if len(parts) == 3:
         return "random"
-    if len(parts) == 4 and parts[3] == "scenarios":
-        return "scenario"
+    if len(parts) == 4 and parts[3] in ("scenarios", "held_out"):
+        return {"scenarios": "scenario", "held_out": "held_out"}[parts[3]]
     return None
 
 
@@ -57,7 +60,7 @@ def collect(run_dir):
             continue
         config, seed = meta["name"].split("/")[1:3]
         episodes = json.loads((meta_file.parent / "episodes.json").read_text())
-        if pop == "random":
+        if pop in ("random", "held_out"):
             episodes = [e for e in episodes if e["human_mode"] in (1, 2, 3, 4)]
         table[(config, pop)][seed] = rates(episodes)
     return table
