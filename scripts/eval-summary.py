@@ -35,8 +35,10 @@ def population(name, params):
         return None
     if len(parts) == 3:
         return "random"
-    if len(parts) == 4 and parts[3] in ("scenarios", "held_out"):
-        return {"scenarios": "scenario", "held_out": "held_out"}[parts[3]]
+    if len(parts) == 4 and parts[3] == "scenarios":
+        return "scenario"
+    if len(parts) == 4 and parts[3] == "held_out":
+        return "held_out"
     return None
 
 
