@@ -372,17 +372,31 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
 }
 
 // The run folder's tasks Slurm still holds, as ARRAY_INDEX -> "STATE ARRAYNAME"
-// (pernav-STAGE).
+// (pernav-STAGE): those whose working directory is the folder, so that an
+// array missing from slurm/arrays.txt counts too.
 std::map<std::string, std::string> queued_states(const fs::path& run_dir) {
-  const std::vector<std::string> arrays = arrays_of(run_dir);
+  const std::string folder = fs::absolute(run_dir).lexically_normal().string();
   std::map<std::string, std::string> out;
-  std::istringstream lines(shell("squeue -h --me -r -o '%F_%K %T %j'").output);
-  for (std::string task, state, name; lines >> task >> state >> name;) {
-    if (std::find(arrays.begin(), arrays.end(), task.substr(0, task.find('_'))) != arrays.end()) {
-      out[task] = state + " " + name;
-    }
+  std::istringstream lines(shell("squeue -h --me -r -o '%F_%K %T %j %Z'").output);
+  for (std::string task, state, name, workdir; lines >> task >> state >> name >> workdir;) {
+    if (fs::path(workdir).lexically_normal().string() == folder) out[task] = state + " " + name;
   }
   return out;
+}
+
+// Drops the last line of slurm/arrays.txt, as a runner killed between its
+// sbatch and the line's write leaves it; returns the array it named.
+std::string forget_last_array(const fs::path& run_dir) {
+  const fs::path file = run_dir / "slurm/arrays.txt";
+  std::vector<std::string> lines;
+  std::istringstream in(runner::read_file(file));
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  if (lines.empty()) return "";
+  const std::string dropped = lines.back().substr(0, lines.back().find(' '));
+  lines.pop_back();
+  std::ofstream out(file, std::ios::trunc);
+  for (const std::string& line : lines) out << line << "\n";
+  return dropped;
 }
 
 TEST_F(SlurmTwoNodes, KilledRunnerArraysAreAdoptedAndTheGoldenHolds) {
@@ -412,8 +426,15 @@ TEST_F(SlurmTwoNodes, KilledRunnerArraysAreAdoptedAndTheGoldenHolds) {
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   const double killed_after_s = seconds_since(t0);
+  // The runner may have submitted more between the look and the kill.
+  at_kill = queued_states(dir);
   std::printf("runner killed -9 after %.1f s with these tasks queued:\n", killed_after_s);
   for (const auto& [task, state] : at_kill) std::printf("  %s %s\n", task.c_str(), state.c_str());
+  // Killed between an sbatch and its line in arrays.txt: the array's comment
+  // still names its list file, so it is adopted, not cancelled.
+  const std::string unrecorded = forget_last_array(dir);
+  ASSERT_FALSE(unrecorded.empty());
+  std::printf("array %s dropped from slurm/arrays.txt\n", unrecorded.c_str());
 
   const auto t1 = std::chrono::steady_clock::now();
   const Result again = run([&] {

@@ -311,6 +311,7 @@ class Submitter {
   }
 
   fs::path arrays_file() const { return dir_ / "arrays.txt"; }
+  fs::path list_path(const std::string& name) const { return dir_ / "lists" / (name + ".list"); }
 
   // Every array this folder ever submitted -> its list file ("" when an
   // older runner's line names none): arrays.txt has a line "ID LIST" each.
@@ -342,7 +343,8 @@ class Submitter {
     }
     // Named by content: a list that a queued task has yet to read is never
     // rewritten with other jobs.
-    const fs::path list_file = dir_ / "lists" / (common::Sha256().update(list).hex_digest().substr(0, 16) + ".list");
+    const std::string list_name = common::Sha256().update(list).hex_digest().substr(0, 16);
+    const fs::path list_file = list_path(list_name);
     write_file_atomic(list_file, list);
 
     const SlurmOptions& o = options_.slurm;
@@ -353,6 +355,9 @@ class Submitter {
     // minutes); --slurm-arg=--requeue, coming after it, gives Slurm's way back.
     std::vector<std::string> argv = {"sbatch", "--parsable", array, "--job-name=pernav-" + stage,
                                      "--no-requeue",
+                                     // A runner killed between sbatch and arrays.txt leaves an
+                                     // array only the comment ties to its list (list_in_comment).
+                                     "--comment=" + list_name,
                                      "--output=" + (dir_ / "logs" / "%A_%a.out").string(),
                                      "--chdir=" + fs::absolute(store_.run_dir()).string(),
                                      "--cpus-per-task=" + std::to_string(o.cpus_per_task)};
@@ -429,6 +434,16 @@ struct Inherited {
   std::vector<std::string> notes;  // for the run index and the display
 };
 
+// The list file a task's sbatch --comment names, or "" when the comment is
+// not a list of this folder's (a --slurm-arg=--comment took its place).
+fs::path list_in_comment(const std::string& task_id, const Submitter& submitter) {
+  const CommandResult r = run_command({"scontrol", "-o", "show", "job", task_id});
+  const std::string name = r.exit_code == 0 ? field(r.output, "Comment") : "";
+  if (name.size() != 16 || name.find_first_not_of("0123456789abcdef") != std::string::npos) return {};
+  const fs::path list = submitter.list_path(name);
+  return fs::exists(list) ? list : fs::path();
+}
+
 // Fields 0-2 (job file, log, progress file) of line `index` + 1 of a list file.
 std::vector<std::string> list_line(const fs::path& list, long index) {
   std::ifstream in(list);
@@ -449,7 +464,7 @@ bool same_folder(const fs::path& a, const fs::path& b) {
 // run has still to do (`todo`) and not yet taken from another task.
 std::string refusal(const fs::path& list, const std::vector<std::string>& line,
                     const std::map<std::string, const Job*>& todo, const Inherited& so_far) {
-  if (list.empty()) return "its array's list file is not in slurm/arrays.txt";
+  if (list.empty()) return "its array's list file is neither in slurm/arrays.txt nor named by its comment";
   if (line.empty()) return "its line of " + list.string() + " cannot be read";
   const auto job = todo.find(line[0]);
   if (job == todo.end()) return "its job is complete or not in this run's graph";
@@ -498,7 +513,7 @@ Inherited inherit_queued(const std::vector<const Job*>& pending, const ArtifactS
   for (const auto& [id, q] : queued) {
     const auto array = arrays.find(array_of(id));
     if (array == arrays.end() && !same_folder(q.workdir, store.run_dir())) continue;  // another folder's
-    const fs::path list = array == arrays.end() ? fs::path() : array->second;
+    const fs::path list = array == arrays.end() ? list_in_comment(id, submitter) : array->second;
     const std::vector<std::string> line =
         list.empty() ? std::vector<std::string>{} : list_line(list, std::stol(id.substr(id.find('_') + 1)));
     const std::string why = refusal(list, line, todo, in);
