@@ -49,6 +49,7 @@ void register_tune(CLI::App& app) {
     } else {
       std::fprintf(stderr, "tune: best: evaluation %d, objective %.6g; manifest: %s\n", r.best,
                    r.trace[size_t(r.best)].objective, (options.run_dir / "tune" / "best.toml").c_str());
+      std::fprintf(stderr, "tune: %s\n", within_noise_text(r.within_noise, r.objective_noise).c_str());
     }
     std::fprintf(stderr, "tune: report: %s\n", (options.run_dir / "tune" / "index.html").c_str());
   });

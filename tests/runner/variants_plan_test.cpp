@@ -344,3 +344,82 @@ TEST(EvalSeed, ChangesTheEvaluationsOnly) {
   EXPECT_GT(evaluations, 3u);
   EXPECT_GT(upstream, 10u);
 }
+
+// controllers.NAME.set (issue 39): a controller with its own train.* and
+// reward.* values beside the one it varies, as a tuned point beside Table I.
+// The expected values are the literals set; the others' jobs keep their keys.
+namespace {
+
+class ControllerSetPlan : public PersonasPlan {
+ protected:
+  runner::Graph plan_set(const std::string& set) {
+    return plan_with(dir_, {"controllers.VAE-HA-tuned.set=" + set});
+  }
+  std::string set_error(const std::string& set) {
+    try {
+      plan_set(set);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "expected a planning error for " << set;
+    return "";
+  }
+};
+
+}  // namespace
+
+TEST_F(ControllerSetPlan, ItsTrainingAndDemonstrationBufferTakeItsValuesAndTheOthersKeepTheirKeys) {
+  const runner::Graph plain = plan_with(dir_, {});
+  const runner::Graph g =
+      plan_set("[\"train.lambda_bc=2.5\", \"reward.collision=-7\", \"reward.demonstration_state_bonus=0.25\"]");
+  const runner::Job& tuned = g.at("train/VAE-HA-tuned/seed0");
+  EXPECT_EQ(tuned.params.at("td3").at("lambda_bc"), 2.5);
+  EXPECT_EQ(tuned.params.at("td3").at("lambda_rl"), plain.at("train/VAE-HA/seed0").params.at("td3").at("lambda_rl"));
+  EXPECT_EQ(tuned.params.at("reward").at("collision"), -7.0);
+  EXPECT_EQ(tuned.params.at("reward").at("demonstration_state_bonus"), 0.0);  // training's own bonus term
+  EXPECT_EQ(g.at("eval/VAE-HA-tuned/seed0").params.at("reward").at("collision"), -7.0);
+
+  // Its own demonstration buffer, with the collision and the bonus set.
+  std::string demos;
+  for (const std::string& in : tuned.inputs) {
+    if (in.rfind("demos/", 0) == 0) demos = in;
+  }
+  ASSERT_EQ(demos.rfind("demos/with_goal_distance/reward_", 0), 0u) << demos;
+  EXPECT_EQ(g.at(demos).params.at("reward").at("collision"), -7.0);
+  EXPECT_EQ(g.at(demos).params.at("reward").at("demonstration_state_bonus"), 0.25);
+
+  size_t compared = 0;
+  for (const runner::Job& j : plain.jobs()) {
+    if (j.stage == "analysis" || j.stage == "personas") continue;  // they read the new controller's evaluations
+    EXPECT_EQ(g.at(j.name).key, j.key) << j.name;
+    ++compared;
+  }
+  EXPECT_GT(compared, 30u);
+}
+
+TEST_F(ControllerSetPlan, TheSameDemonstrationRewardSharesTheBuffer) {
+  const runner::Graph g = plan_set("[\"train.lambda_rl=12\"]");
+  const runner::Job& tuned = g.at("train/VAE-HA-tuned/seed0");
+  EXPECT_EQ(tuned.params.at("td3").at("lambda_rl"), 12.0);
+  EXPECT_NE(std::find(tuned.inputs.begin(), tuned.inputs.end(), "demos/with_goal_distance"), tuned.inputs.end());
+}
+
+TEST_F(ControllerSetPlan, BadEntriesAreRefusedNamingTheKey) {
+  EXPECT_NE(set_error("[\"train.seeds=3\"]").find("controllers.VAE-HA-tuned.set: train.seeds is every controller's"),
+            std::string::npos);
+  EXPECT_NE(set_error("[\"train.no_such_key=1\"]").find("'train.no_such_key' is not a key of train or reward"),
+            std::string::npos);
+  EXPECT_NE(set_error("[\"reward.collision=low\"]").find("reward.collision: 'low' is not a float"), std::string::npos);
+  EXPECT_NE(set_error("[\"reward.collision=5\"]").find("reward.collision: 5 is outside [-1000.0, 0.0]"),
+            std::string::npos);
+  EXPECT_NE(set_error("[\"lambda_bc\"]").find("'lambda_bc' is not KEY=VALUE"), std::string::npos);
+  const std::string e = [&] {
+    try {
+      plan_with(dir_, {"controllers.VAE-HU.set=[\"train.lambda_bc=2\"]"});
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }();
+  EXPECT_NE(e.find("controllers.VAE-HU.set: differs from controllers.VAE-HA's"), std::string::npos) << e;
+}

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -342,6 +343,30 @@ TEST(TuneSearch, BestManifestIsAcceptedAsARunManifest) {
   fs::remove_all(out);
 }
 
+// tune.objective_noise: the output and the page name every other feasible
+// evaluation within that much of the best, as the trace's objectives say.
+TEST(TuneSearch, EvaluationsWithinTheNoiseOfTheBestAreNamed) {
+  const fs::path out = fresh_dir("noise");
+  const Result r = run("tune " + kSynthetic.string() + " --out " + out.string() +
+                       " --set tune.max_evaluations=10 --set tune.objective_noise=0.5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json t = trace(out);
+  const double best = t.at("evaluations")[t.at("best").get<size_t>()].at("objective").get<double>();
+  std::string tied;
+  for (const json& e : t.at("evaluations")) {
+    if (e.at("evaluation") == t.at("best") || !e.at("feasible").get<bool>() || best - e.at("objective").get<double>() > 0.5) continue;
+    tied += (tied.empty() ? "" : ", ") + std::to_string(e.at("evaluation").get<int>());
+  }
+  ASSERT_FALSE(tied.empty()) << "no evaluation within 0.5 of the best: choose another noise\n" << r.output;
+  const std::string line = "within the objective's measured noise (tune.objective_noise = 0.5) of the best: evaluations " +
+                           tied + ", which the search cannot tell apart from it";
+  EXPECT_NE(r.output.find("tune: " + line + "\n"), std::string::npos) << r.output;
+  EXPECT_NE(runner::read_file(out / "tune" / "index.html").find("<p>" + line + ".</p>"), std::string::npos);
+  const Result unmeasured = run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_evaluations=10");
+  EXPECT_NE(unmeasured.output.find("tune: the objective's noise is not measured"), std::string::npos) << unmeasured.output;
+  fs::remove_all(out);
+}
+
 // A tiny search on the ci manifest: two evaluations of VAE-HA (train,
 // evaluate on random humans and on a validation scenario, analyse).
 TEST(TuneEndToEnd, CiManifest) {
@@ -382,5 +407,20 @@ TEST(TuneEndToEnd, CiManifest) {
   EXPECT_TRUE(fs::exists(out / "tune" / "index.html"));
   const runner::Manifest best = runner::load_manifest(out / "tune" / "best.toml");
   EXPECT_EQ(best.get<int>("train.steps"), 300);
+
+  // best.toml's "set = [...]" line puts the best point beside VAE-HA as a
+  // controller of its own, whose training takes the trace's best value.
+  std::smatch set;
+  const std::string best_text = runner::read_file(out / "tune" / "best.toml");
+  ASSERT_TRUE(std::regex_search(best_text, set, std::regex("\n#   (set = \\[[^\n]*\\])\n"))) << best_text;
+  // The folders that keys left at their default name beside the including manifest.
+  for (const char* d : {"scenes", "heldout-scenes", "demonstrations", "claims"}) {
+    fs::create_symlink(ci.parent_path() / d, out / d);
+  }
+  std::ofstream(out / "beside.toml") << "include = [\"" << ci.string() << "\"]\n[controllers.VAE-HA-tuned]\n"
+                                     << set[1].str() << "\n";
+  const runner::Graph beside = runner::plan(runner::load_manifest(out / "beside.toml"));
+  const double best_bc = t.at("evaluations")[t.at("best").get<size_t>()].at("parameters").at("lambda_bc").get<double>();
+  EXPECT_EQ(beside.at("train/VAE-HA-tuned/seed0").params.at("td3").at("lambda_bc").get<double>(), best_bc);
   fs::remove_all(out);
 }

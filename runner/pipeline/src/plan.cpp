@@ -1,11 +1,13 @@
 #include "plan.h"
 
 #include <algorithm>
+#include <functional>
 #include <map>
 #include <set>
 #include <stdexcept>
 
 #include "claims/claims.h"
+#include "common/hash.h"
 #include "common/rng.h"
 #include "demos/demos.h"
 #include "job_names.h"
@@ -99,6 +101,12 @@ const settings::Fields<ControllerSettings>& controller_fields() {
             "train in scenes.use plus the scene set of this name (scene_sets.NAME), with a data controller, sim "
             "datasets, VAE, predictor and demonstration buffer of its own; its random-mode evaluation is in all of "
             "them (empty: scenes.use alone)"),
+      field(kControllerSet, &C::set,
+            "this controller's own values of train.* and reward.* keys, each \"KEY=VALUE\" (e.g. a point of runner "
+            "tune beside Table I's: \"train.lambda_bc=4.4\"); its training, and a demonstration buffer of its own "
+            "when the demonstration reward differs, take them; not train.seeds, train.max_steps, train.human_modes, "
+            "which every controller shares (empty: the sections' values)")
+          .the_papers_default(),
   };
   return f;
 }
@@ -152,6 +160,62 @@ void read_general_settings(const Manifest& m, PipelineSettings& s) {
   s.reward.demonstration.timeout = s.reward.training.timeout;
 }
 
+namespace {
+
+// One "KEY=VALUE" of controllers.NAME.set applied to the field of `fields`
+// (under `prefix`) it names; false if no field of them has that key.
+template <class S>
+bool apply_setting(const std::string& prefix, const settings::Fields<S>& fields, const std::string& key,
+                   const std::string& value, S& s, const std::vector<std::string>& shared,
+                   const std::function<void(const std::string&)>& fail) {
+  for (const settings::Field<S>& f : fields) {
+    if (prefix + "." + f.name != key) continue;
+    if (std::find(shared.begin(), shared.end(), key) != shared.end()) fail(key + " is every controller's");
+    const json v = json::parse(value, nullptr, false);
+    const bool fits = (f.type == KeyType::kBool && v.is_boolean()) ||
+                      (f.type == KeyType::kInt && v.is_number_integer()) ||
+                      (f.type == KeyType::kFloat && v.is_number());
+    if (!fits) fail(key + ": '" + value + "' is not a " + key_type_name(f.type));
+    if (v.is_number() && ((f.min && v.get<double>() < *f.min) || (f.max && v.get<double>() > *f.max))) {
+      fail(key + ": " + value + " is outside [" + (f.min ? json(*f.min).dump() : "") + ", " +
+           (f.max ? json(*f.max).dump() : "") + "]");
+    }
+    f.set(s, v);
+    return true;
+  }
+  return false;
+}
+
+// controllers.NAME.set on copies of the train and reward sections.
+void read_controller_sets(const Manifest& m, PipelineSettings& s) {
+  const std::vector<std::string> shared = {
+      settings::key_of("train", train_fields(), &TrainSettings::seeds),
+      settings::key_of("train", train_fields(), &TrainSettings::max_steps),
+      settings::key_of("train", train_fields(), &TrainSettings::human_modes)};
+  for (const auto& [name, c] : s.controllers) {
+    TrainSettings& train = s.controller_train[name] = s.train;
+    RewardSettings& reward = s.controller_reward[name] = s.reward;
+    const std::string set_key = "controllers." + name + "." + kControllerSet;
+    const auto fail = [&](const std::string& problem) {
+      const ManifestValue& v = m.values().at(set_key);
+      throw ManifestError({v.file + ":" + std::to_string(v.line) + ": " + set_key + ": " + problem});
+    };
+    for (const std::string& entry : c.set) {
+      const auto eq = entry.find('=');
+      if (eq == std::string::npos) fail("'" + entry + "' is not KEY=VALUE");
+      const std::string key = entry.substr(0, eq), value = entry.substr(eq + 1);
+      if (!apply_setting("train", train_fields(), key, value, train, shared, fail) &&
+          !apply_setting("reward", reward_fields(), key, value, reward, shared, fail)) {
+        fail("'" + key + "' is not a key of train or reward");
+      }
+    }
+    reward.demonstration.collision = reward.training.collision;
+    reward.demonstration.timeout = reward.training.timeout;
+  }
+}
+
+}  // namespace
+
 PipelineSettings PipelineSettings::read(const Manifest& m) {
   PipelineSettings s;
   read_general_settings(m, s);
@@ -164,6 +228,7 @@ PipelineSettings PipelineSettings::read(const Manifest& m) {
   read_eval_settings(m, s.eval);
   read_analysis_settings(m, s.analysis);
   read_personas_settings(m, s.personas);
+  read_controller_sets(m, s);
   return s;
 }
 
@@ -381,7 +446,7 @@ json Planner::nav_params(const std::string& name, const std::string& trained, ui
             {"human_detection", controller(name).human_detection},
             {"camera_hfov_deg", own_fov(trained)},
             {"max_steps", s.train.max_steps},
-            {"reward", training_reward()}};
+            {"reward", reward_params(s.controller_reward.at(trained).training)}};
   p.update(state_params(trained));
   // Only for another persona than the paper's, so that the other keys stay as they were.
   if (persona_of(trained) != kPaperPersona) p["persona"] = persona_of(trained);
@@ -391,7 +456,6 @@ json Planner::nav_params(const std::string& name, const std::string& trained, ui
   return p;
 }
 
-json Planner::training_reward() const { return reward_params(s.reward.training); }
 
 std::string Planner::demos_job(const std::string& controller) const {
   const double fov = own_fov(controller);
@@ -404,6 +468,12 @@ std::string Planner::demos_job(const std::string& controller) const {
   if (c.obstacle_memory_steps > 0) name += "/obstacle_memory_" + std::to_string(c.obstacle_memory_steps);
   if (persona_of(controller) != kPaperPersona) name += "/persona_" + persona_of(controller);
   if (!c.extra_scenes.empty()) name += "/" + job_names::scene_set_tag(c.extra_scenes);
+  // A demonstration reward of its own (controllers.NAME.set): named by its
+  // terms' hash, so that controllers setting the same values share the buffer.
+  const json reward = reward_params(s.controller_reward.at(controller).demonstration);
+  if (reward != reward_params(s.reward.demonstration)) {
+    name += "/reward_" + common::Sha256().update(reward.dump()).hex_digest().substr(0, 8);
+  }
   return name;
 }
 

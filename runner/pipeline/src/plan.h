@@ -83,8 +83,6 @@ struct Planner {
   nlohmann::json state_params(const std::string& trained) const;
   // The parameters train and eval jobs share.
   nlohmann::json nav_params(const std::string& name, const std::string& trained, uint64_t job_seed) const;
-  // The reward terms (paper Sec. III-D) as training episodes see them.
-  nlohmann::json training_reward() const;
   // The demonstration buffer's name for a controller's state space and persona.
   std::string demos_job(const std::string& controller) const;
   // The persona a controller learns from ("paper" unless it names one), and its files.

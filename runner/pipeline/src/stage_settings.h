@@ -45,7 +45,9 @@ struct ControllerSettings {  // controllers.NAME.*
   std::string train_as;
   std::string persona;  // learns from personas.dir/PERSONA/index.toml; empty: demos.index (persona "paper")
   std::string extra_scenes;  // trains on scenes.use plus scene_sets.NAME (issue 37); empty: scenes.use alone
+  std::vector<std::string> set;  // "KEY=VALUE" of train.* and reward.* for this controller alone (issue 39)
 };
+inline constexpr const char* kControllerSet = "set";
 
 // The controller key naming a scene set, also the job parameter of its trainings and evaluations.
 inline constexpr const char* kExtraScenes = "extra_scenes";
@@ -167,6 +169,10 @@ struct PipelineSettings {
   EvalSettings eval;
   AnalysisSettings analysis;
   PersonasSettings personas;
+  // Per controller: train and reward with its controllers.NAME.set applied
+  // (the sections above where it sets nothing).
+  std::map<std::string, TrainSettings> controller_train;
+  std::map<std::string, RewardSettings> controller_reward;
   static PipelineSettings read(const Manifest& manifest);
 };
 

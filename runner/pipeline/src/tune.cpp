@@ -112,6 +112,10 @@ const settings::Fields<TuneSpec>& tune_fields() {
             "machine-dependent", 0.0, 1e9),
       field("xtol", &T::xtol, "stop once a step moves every parameter by less than this share of its (log) range",
             0.0, 1.0),
+      field("objective_noise", &T::objective_noise,
+            "the objective's noise as measured: how far it moves between two disjoint sets of train.seeds seeds "
+            "at one point; the output and the page name the evaluations within it of the best, which the search "
+            "cannot tell apart (0: not measured)", 0.0, 1e9),
       field("seed", &T::seed, "seed of the optimizer's own random numbers (CRS2, ISRES)", 0, 4294967295.0),
       field("controller", &T::controller, "the controller whose training and evaluation is the objective"),
       field("validation", &T::validation,
@@ -596,7 +600,7 @@ class Search {
       stop = optimize(spec_.local_algorithm, "local", spec_.max_evaluations - global_evals, x);
     }
     write_outputs(stop);
-    return {trace_, best(), reused_, stop};
+    return {trace_, best(), reused_, stop, within_noise(), spec_.objective_noise};
   }
 
   const TuneEvaluation& evaluate(const std::vector<double>& unit) {
@@ -697,6 +701,18 @@ class Search {
       if (e.feasible && (b < 0 || e.objective > trace_[size_t(b)].objective)) b = e.index;
     }
     return b;
+  }
+
+  std::vector<int> within_noise() const {
+    std::vector<int> tied;
+    const int b = best();
+    if (b < 0 || spec_.objective_noise <= 0) return tied;
+    for (const TuneEvaluation& e : trace_) {
+      if (e.feasible && e.index != b && trace_[size_t(b)].objective - e.objective <= spec_.objective_noise) {
+        tied.push_back(e.index);
+      }
+    }
+    return tied;
   }
 
   double objective_of(const std::map<std::string, double>& parts) const {
@@ -939,14 +955,18 @@ void Search::write_best_toml() const {
     }
     lines[key] = v.dump();
   }
+  std::string controller_set;
   for (const auto& [key, v] : candidate_keys(spec_, e.values)) {
     lines[key] = num(v);
     set_args += " --set " + key + "=" + num(v);
+    controller_set += std::string(controller_set.empty() ? "" : ", ") + "\"" + key + "=" + num(v) + "\"";
   }
   std::string toml = "# The best point of `runner tune` (evaluation " + std::to_string(b) + " of " +
                      std::to_string(trace_.size()) + ", objective " + num(e.objective) + "):\n# " +
                      file_.string() + " with the tuned values; `runner run` takes this file. To reuse the\n"
-                     "# search's artifacts, run the tuned manifest itself with" + set_args + "\n";
+                     "# search's artifacts, run the tuned manifest itself with" + set_args + "\n"
+                     "# To run it beside " + spec_.controller + " in one analysis (experiments/tuned.toml): a "
+                     "controller with " + spec_.controller + "'s keys and\n#   set = [" + controller_set + "]\n";
   // Relative while the run folder lies in the manifest's tree (a checkout moves as a whole).
   const fs::path manifest = fs::weakly_canonical(file_), folder = fs::weakly_canonical(out_dir_);
   const bool same_tree = *std::next(manifest.begin()) == *std::next(folder.begin());
@@ -975,7 +995,8 @@ void Search::write_index_html(const std::string& stop_reason) const {
                      ", " + std::to_string(trace_.size()) + " evaluations" +
                      (stop_reason.empty() ? " so far" : " (" + stop_reason + ")") + "; objective (maximized): " +
                      objective_text + ", the mean over train.seeds = " +
-                     std::to_string(PipelineSettings::read(base_).train.seeds) + " seeds.</p>";
+                     std::to_string(PipelineSettings::read(base_).train.seeds) + " seeds.</p>" +
+                     "<p>" + within_noise_text(within_noise(), spec_.objective_noise) + ".</p>";
   if (!trace_.empty()) {
     html += "<h2>Objective per evaluation</h2>" + svg_plot("evaluation", idx, obj, feas, b, false, true);
     html += "<h2>Objective per parameter</h2>";
@@ -1011,6 +1032,14 @@ void Search::write_outputs(const std::string& stop_reason) const {
 }
 
 }  // namespace
+
+std::string within_noise_text(const std::vector<int>& tied, double noise) {
+  if (noise <= 0) return "the objective's noise is not measured (tune.objective_noise)";
+  std::string list;
+  for (int i : tied) list += (list.empty() ? "" : ", ") + std::to_string(i);
+  return "within the objective's measured noise (tune.objective_noise = " + short_num(noise) + ") of the best: " +
+         (tied.empty() ? "no other evaluation" : "evaluations " + list + ", which the search cannot tell apart from it");
+}
 
 TuneResult run_tune(const fs::path& manifest_file, const TuneOptions& options) {
   const Manifest base = load_manifest(manifest_file, options.overrides);

@@ -43,6 +43,7 @@ struct TuneSpec {
   int max_evaluations = 20;
   double max_wall_s = 0;  // 0: none
   double xtol = 1e-3;
+  double objective_noise = 0;  // measured by the user; 0: not measured
   uint32_t seed = 1;
   std::string controller = "VAE-HA";
   std::vector<std::string> validation;
@@ -104,7 +105,15 @@ struct TuneResult {
   int best = -1;  // index into trace; -1 if no evaluation is feasible
   int reused = 0;  // evaluations taken from an earlier run's trace
   std::string stop_reason;
+  // The other feasible evaluations whose objective lies within
+  // tune.objective_noise of the best's: the search cannot tell them apart.
+  std::vector<int> within_noise;
+  double objective_noise = 0;
 };
+
+// "within the objective's measured noise (...) of the best: evaluations 1, 5, ...",
+// or that the noise is not measured (noise 0), for the output and the page.
+std::string within_noise_text(const std::vector<int>& tied, double noise);
 
 // Runs the search of the manifest's [tune] section. Writes RUN/tune/:
 // trace.json (what a rerun resumes from), trace.csv, evaluations.mcap,

@@ -165,7 +165,7 @@ void plan_demos(Planner& p) {
     job.params = {{"files", p.demo_files_of(controller)},
                   {"camera_hfov_deg", p.own_fov(controller)},
                   {"max_steps", p.s.train.max_steps},
-                  {"reward", reward_params(p.s.reward.demonstration)}};
+                  {"reward", reward_params(p.s.controller_reward.at(controller).demonstration)}};
     job.params.update(p.state_params(controller));
     job.inputs = p.state_inputs(controller);
     p.g.add(std::move(job));

@@ -490,7 +490,7 @@ void plan_train(Planner& p) {
       job.name = job_names::train(name, i);
       job.params = p.nav_params(name, name, common::stream_key(uint64_t(p.seed), "train-seed", uint64_t(i)));
       if (replays_demos) job.params["replay_demos"] = p.demo_files_of(name);
-      add_train_params(t, uint64_t(p.seed), learns_from_demos, job.params);
+      add_train_params(p.s.controller_train.at(name), uint64_t(p.seed), learns_from_demos, job.params);
       job.inputs = p.state_inputs(name);
       if (learns_from_demos && !p.demo_files_of(name).empty()) job.inputs.push_back(p.demos_job(name));
       p.g.add(std::move(job));
