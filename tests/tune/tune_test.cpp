@@ -361,7 +361,7 @@ TEST(TuneSearch, EvaluationsWithinTheNoiseOfTheBestAreNamed) {
   const std::string line = "within the objective's measured noise (tune.objective_noise = 0.5) of the best: evaluations " +
                            tied + ", which the search cannot tell apart from it";
   EXPECT_NE(r.output.find("tune: " + line + "\n"), std::string::npos) << r.output;
-  EXPECT_NE(runner::read_file(out / "tune" / "index.html").find("<p>" + line + ".</p>"), std::string::npos);
+  EXPECT_NE(runner::read_file(out / "tune" / "index.html").find("<p>W" + line.substr(1) + ".</p>"), std::string::npos);
   const Result unmeasured = run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_evaluations=10");
   EXPECT_NE(unmeasured.output.find("tune: the objective's noise is not measured"), std::string::npos) << unmeasured.output;
   fs::remove_all(out);

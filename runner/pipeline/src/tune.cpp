@@ -5,6 +5,7 @@
 #include "pipeline/tune.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -975,6 +976,12 @@ void Search::write_best_toml() const {
   write_file_atomic(out_dir_ / "best.toml", toml);
 }
 
+// "text" as a sentence of the page: "Text."
+std::string sentence(std::string text) {
+  if (!text.empty()) text[0] = char(std::toupper(static_cast<unsigned char>(text[0])));
+  return text + ".";
+}
+
 // index.html: the objective per evaluation and per parameter, and the table.
 void Search::write_index_html(const std::string& stop_reason) const {
   const int b = best();
@@ -996,7 +1003,7 @@ void Search::write_index_html(const std::string& stop_reason) const {
                      (stop_reason.empty() ? " so far" : " (" + stop_reason + ")") + "; objective (maximized): " +
                      objective_text + ", the mean over train.seeds = " +
                      std::to_string(PipelineSettings::read(base_).train.seeds) + " seeds.</p>" +
-                     "<p>" + within_noise_text(within_noise(), spec_.objective_noise) + ".</p>";
+                     "<p>" + sentence(within_noise_text(within_noise(), spec_.objective_noise)) + "</p>";
   if (!trace_.empty()) {
     html += "<h2>Objective per evaluation</h2>" + svg_plot("evaluation", idx, obj, feas, b, false, true);
     html += "<h2>Objective per parameter</h2>";
