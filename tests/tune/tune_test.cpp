@@ -343,6 +343,27 @@ TEST(TuneSearch, BestManifestIsAcceptedAsARunManifest) {
   fs::remove_all(out);
 }
 
+// synthetic.toml starts lambda_rl at 2 in [1, 50] (log): ln 2 / ln 50 =
+// 0.1772 of the range from the lower bound, inside BOBYQA's initial step
+// (0.25). The warning says so before the search, and BOBYQA indeed
+// evaluates another point first; at 7.5 (0.515) there is no warning.
+TEST(TuneSearch, AStartCloserToABoundThanTheInitialStepIsWarnedOf) {
+  const fs::path out = fresh_dir("near_bound");
+  const Result near = run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_evaluations=1");
+  ASSERT_EQ(near.exit_code, 0) << near.output;
+  EXPECT_NE(near.output.find("tune: warning: the start's lambda_rl lies 0.1772 of its range from a bound, closer than "
+                             "BOBYQA's initial step (0.25)"),
+            std::string::npos)
+      << near.output;
+  EXPECT_NE(trace(out).at("evaluations")[0].at("parameters").at("lambda_rl").get<double>(), 2.0);
+  fs::remove_all(out);
+  const Result inside = run("tune " + kSynthetic.string() + " --out " + out.string() +
+                            " --set tune.max_evaluations=1 --set train.lambda_rl=7.5");
+  ASSERT_EQ(inside.exit_code, 0) << inside.output;
+  EXPECT_EQ(inside.output.find("warning"), std::string::npos) << inside.output;
+  fs::remove_all(out);
+}
+
 // tune.objective_noise: the output and the page name every other feasible
 // evaluation within that much of the best, as the trace's objectives say.
 TEST(TuneSearch, EvaluationsWithinTheNoiseOfTheBestAreNamed) {

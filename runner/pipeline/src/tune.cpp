@@ -181,6 +181,10 @@ std::string num(double v) {
   return buf;
 }
 
+// NLopt's initial step on the unit cube: a quarter of every range to start
+// with; a local search after a global one refines what the global one found.
+constexpr double kInitialStep = 0.25, kInitialStepAfterGlobal = 0.1;
+
 std::string short_num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
@@ -587,6 +591,24 @@ class Search {
     return u;
   }
 
+  // BOBYQA moves a start that lies closer to a bound than its initial step
+  // to that distance (observed: experiments/tune.toml's first bounds), so
+  // its first evaluation is not the manifest's point: said before the search.
+  void warn_of_a_moved_start() const {
+    if (spec_.algorithm != "LN_BOBYQA" || !spec_.local_algorithm.empty()) return;
+    const std::vector<double> x = start_unit();
+    for (size_t i = 0; i < x.size(); ++i) {
+      const double margin = std::min(x[i], 1.0 - x[i]);
+      if (margin >= kInitialStep) continue;
+      std::fprintf(stderr,
+                   "tune: warning: the start's %s lies %s of its range from a bound, closer than BOBYQA's initial "
+                   "step (%s), so BOBYQA moves it and the first evaluation is not the manifest's point; widen "
+                   "tune.parameters.%s (runner/README.md, runner tune)\n",
+                   spec_.parameters[i].name.c_str(), short_num(margin).c_str(), short_num(kInitialStep).c_str(),
+                   spec_.parameters[i].name.c_str());
+    }
+  }
+
   TuneResult run() {
     load_earlier_trace();
     fs::create_directories(out_dir_);
@@ -807,9 +829,7 @@ std::string Search::optimize(const std::string& algorithm, const std::string& ph
   }
   opt.set_maxeval(max_evals);
   opt.set_xtol_abs(spec_.xtol);
-  // A quarter of every range to start with; a local search after a global
-  // one refines what the global one found.
-  opt.set_initial_step(spec_.local_algorithm.empty() ? 0.25 : 0.1);
+  opt.set_initial_step(spec_.local_algorithm.empty() ? kInitialStep : kInitialStepAfterGlobal);
   nlopt::srand(spec_.seed);
   double f = 0;
   nlopt::result r;
@@ -1054,6 +1074,7 @@ TuneResult run_tune(const fs::path& manifest_file, const TuneOptions& options) {
   // Every problem a candidate's manifest or plan can have shows at the start
   // point, before anything runs.
   search.prepare(search.start_unit());
+  search.warn_of_a_moved_start();
   if (options.on_checked) options.on_checked();
   return search.run();
 }
