@@ -87,3 +87,9 @@ set(gen_ci_run ${CMAKE_CURRENT_BINARY_DIR}/generalization-ci-run)
 add_test(NAME generalization_ci_manifest_golden
   COMMAND sh -c "rm -rf '${gen_ci_run}' && '$<TARGET_FILE:runner>' run '${gen_ci_manifest}' --out '${gen_ci_run}' --plain --quiet && '$<TARGET_FILE:runner>' golden '${gen_ci_manifest}' --out '${gen_ci_run}'")
 set_tests_properties(generalization_ci_manifest_golden PROPERTIES LABELS ci TIMEOUT 600)
+
+add_test(NAME ci_manifest_report_links_search_page
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report-links-search-page.sh $<TARGET_FILE:runner> ${ci_manifest} ${ci_run}
+          ${CMAKE_CURRENT_BINARY_DIR}/search-page)
+set_tests_properties(ci_manifest_report_links_search_page PROPERTIES
+  FIXTURES_REQUIRED ci_run LABELS ci TIMEOUT 300 RESOURCE_LOCK ci_run_folder)

@@ -100,6 +100,11 @@ try {
     expect(stage === s.stage && Number(jobs) === s.jobs && Math.abs(seconds(wall ?? '') - s.wall_s) <= 0.5,
       `stage row ${i} is ${JSON.stringify(stageRows[i])}, run.json has ${JSON.stringify(s)}`);
   });
+  // The search's page (report.search_page) is linked where run.json names one that exists, and nowhere else.
+  const searchLinks = await page.$$eval('#search-page a', (as) => as.map((a) => a.getAttribute('href')));
+  const wantedLinks = run.search_page?.exists ? [run.search_page.href] : [];
+  expect(JSON.stringify(searchLinks) === JSON.stringify(wantedLinks),
+    `the search page's links are ${JSON.stringify(searchLinks)}, run.json names ${JSON.stringify(wantedLinks)}`);
   // Every departure from the paper's training is named in the header, with its value and the paper's.
   const departureRows = await page.$$eval('#departures table.departures tr', (trs) =>
     trs.slice(1).map((tr) => [...tr.querySelectorAll('td')].map((td) => td.textContent)));

@@ -65,6 +65,10 @@ const cases = [
     mutate: (d) => { const r = load(d, 'run.json'); delete r.departures[0].paper; save(d, 'run.json', r); },
   },
   {
+    name: 'search page whose existence is a word', expect: ['run.json', 'search_page.exists', '"yes"'],
+    mutate: (d) => { const r = load(d, 'run.json'); r.search_page = { href: 'x.html', exists: 'yes' }; save(d, 'run.json', r); },
+  },
+  {
     name: 'f(t*) above the full distance', expect: ['frechet.json', '[7].f_t_star_m', 'exceeds'],
     mutate: (d) => { const r = load(d, 'frechet.json'); r[7].f_t_star_m = r[7].frechet_m + 0.5; save(d, 'frechet.json', r); },
   },

@@ -20,8 +20,10 @@ gtest_discover_tests(slurm_backend_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINAR
   ENVIRONMENT SLURM_CONF=${PERNAV_SLURM_STATE}/slurm.conf TIMEOUT 900)
 
 add_test(NAME slurm_cluster_start COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-start.sh ${PERNAV_SLURM_STATE})
+# The two clusters' starts take turns: each looks for free ports (6817 and
+# up) and binds them later, so two at once can pick the same ones.
 set_tests_properties(slurm_cluster_start PROPERTIES FIXTURES_SETUP pernav_slurm_cluster
-  LABELS slurm_backend_tests TIMEOUT 600)
+  RESOURCE_LOCK pernav_slurm_ports LABELS slurm_backend_tests TIMEOUT 600)
 add_test(NAME slurm_cluster_stop COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-stop.sh ${PERNAV_SLURM_STATE})
 set_tests_properties(slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP pernav_slurm_cluster
   LABELS slurm_backend_tests TIMEOUT 120)
@@ -48,7 +50,7 @@ gtest_discover_tests(slurm_cluster_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINAR
 add_test(NAME slurm_cluster2_start
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-start.sh --nodes 2 ${PERNAV_SLURM_STATE2})
 set_tests_properties(slurm_cluster2_start PROPERTIES FIXTURES_SETUP pernav_slurm_cluster2
-  LABELS slurm_backend_tests TIMEOUT 600)
+  RESOURCE_LOCK pernav_slurm_ports LABELS slurm_backend_tests TIMEOUT 600)
 # Stops the cluster and fails if any process it started is left.
 add_test(NAME slurm_cluster2_stop
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stop-leaves-nothing.sh ${PROJECT_SOURCE_DIR} ${PERNAV_SLURM_STATE2})

@@ -204,6 +204,13 @@ function checkRun(run) {
     const p = `${dp}[${k}]`;
     for (const key of ['key', 'value', 'paper', 'doc']) c.string(...c.field(d, key, p));
   });
+  // Optional: the runner tune page the report links (report.search_page).
+  if (Object.prototype.hasOwnProperty.call(run, 'search_page')) {
+    const [page, pp] = get('search_page');
+    c.string(...c.field(page, 'href', pp));
+    const [exists, ep] = c.field(page, 'exists', pp);
+    if (typeof exists !== 'boolean') c.err(ep, `expected true or false, got ${JSON.stringify(exists)}`);
+  }
   return run;
 }
 

@@ -116,7 +116,16 @@ function header(run) {
   return `<header id="run-facts"><h1>Personalized robot navigation: reproduction report</h1>
 <p class="sub">Reproduces de Heuvel et al., “Learning Depth Vision-Based Personalized Robot Navigation From Dynamic Demonstrations in Virtual Reality”, IROS 2023 (Sec. V, Fig. 5–8).</p>
 <div class="facts-row"><table class="facts">${facts.map(([k, v]) => `<tr><th scope="row">${esc(k)}</th><td>${esc(v)}</td></tr>`).join('')}</table>${stages}</div>
-${departures(run.departures)}</header>`;
+${departures(run.departures)}${searchPage(run.search_page)}</header>`;
+}
+
+// The hyperparameter search this run comes from (report.search_page), if any.
+function searchPage(page) {
+  if (!page) return '';
+  if (!page.exists) {
+    return `<p class="note" id="search-page">The hyperparameter search's page (${esc(page.href)}) is not there: run its <code>runner tune</code> first.</p>`;
+  }
+  return `<p class="files" id="search-page">hyperparameter search (runner tune): <a href="${esc(page.href)}">its page</a></p>`;
 }
 
 // The manifest's training and reward settings that differ from the paper's

@@ -228,6 +228,7 @@ PipelineSettings PipelineSettings::read(const Manifest& m) {
   read_eval_settings(m, s.eval);
   read_analysis_settings(m, s.analysis);
   read_personas_settings(m, s.personas);
+  read_report_settings(m, s.report);
   read_controller_sets(m, s);
   return s;
 }

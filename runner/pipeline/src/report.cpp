@@ -56,7 +56,28 @@ json departures_from_the_paper(const PipelineSettings& s) {
   return rows;
 }
 
+const settings::Fields<ReportSettings>& report_fields() {
+  static const settings::Fields<ReportSettings> f = {
+      settings::field("search_page", &ReportSettings::search_page,
+                      "a runner tune page (RUN/tune/index.html of a search) that the report links, relative to the "
+                      "manifest, e.g. the search whose best point the run evaluates (empty: the run folder's own "
+                      "tune/index.html, if a search ran there); a page not there yet is named as missing"),
+  };
+  return f;
+}
+
+// The search page the report links, as {href (from the report folder), exists}; null: none.
+json search_page(const Manifest& manifest, const ReportSettings& s, const fs::path& run_dir, const fs::path& out) {
+  const fs::path page = s.search_page.empty() ? run_dir / "tune" / "index.html" : manifest.dir() / s.search_page;
+  const bool exists = fs::is_regular_file(page);
+  if (!exists && s.search_page.empty()) return nullptr;
+  return {{"href", fs::relative(fs::absolute(page), fs::absolute(out)).lexically_normal().string()}, {"exists", exists}};
+}
+
 }  // namespace
+
+void report_keys(Schema& schema) { settings::append_keys(schema, "report", report_fields()); }
+void read_report_settings(const Manifest& m, ReportSettings& s) { settings::read(m, "report", report_fields(), s); }
 
 fs::path write_report(const Manifest& manifest, const Graph& graph, const ArtifactStore& store,
                       const RunSummary& summary) {
@@ -86,7 +107,7 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
   json stage_rows = json::array();
   for (const std::string& s : order) stage_rows.push_back({{"stage", s}, {"jobs", stages[s].first}, {"wall_s", stages[s].second}});
   const PipelineSettings pipeline = PipelineSettings::read(manifest);
-  const json run = {{"manifest", manifest.file().filename().string()},
+  json run = {{"manifest", manifest.file().filename().string()},
                     {"manifest_hash", common::sha256_hex(manifest.canonical())},
                     {"seed", pipeline.run.seed},
                     {"code_version", "pernav " PERNAV_VERSION},
@@ -96,10 +117,11 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
                     {"jobs_reused", summary.count(JobOutcome::Status::kReused)},
                     {"stages", stage_rows},
                     {"departures", departures_from_the_paper(pipeline)}};
+  const fs::path out = store.run_dir() / "report";
+  if (json page = search_page(manifest, pipeline.report, store.run_dir(), out); !page.is_null()) run["search_page"] = page;
   write_file_atomic(input / "run.json", run.dump(2) + "\n");
   write_file_atomic(input / "learning_curves.json", learning_curves(graph, store).dump(1) + "\n");
 
-  const fs::path out = store.run_dir() / "report";
   const fs::path renderer = fs::path(PERNAV_SOURCE_DIR) / "experiments" / "report" / "render.mjs";
   const fs::path log = store.run_dir() / "logs" / "report.log";
   fs::create_directories(log.parent_path());

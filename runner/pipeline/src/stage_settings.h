@@ -150,6 +150,11 @@ struct PersonasSettings {  // personas.*
   std::vector<std::string> controllers;  // its rows
   std::string claims;                    // decided on the matrix; empty: none
 };
+// What the report shows besides the run's own results.
+struct ReportSettings {  // report.*
+  std::string search_page;  // a runner tune page, relative to the manifest; empty: RUN/tune/index.html if there
+};
+
 // The persona every controller learns from when it names none: demos.index.
 inline constexpr const char* kPaperPersona = "paper";
 
@@ -169,6 +174,7 @@ struct PipelineSettings {
   EvalSettings eval;
   AnalysisSettings analysis;
   PersonasSettings personas;
+  ReportSettings report;
   // Per controller: train and reward with its controllers.NAME.set applied
   // (the sections above where it sets nothing).
   std::map<std::string, TrainSettings> controller_train;
@@ -198,6 +204,8 @@ void analysis_keys(Schema& schema);
 void read_personas_settings(const Manifest& m, PersonasSettings& s);
 void personas_keys(Schema& schema);
 void tune_keys(Schema& schema);  // tune.cpp
+void read_report_settings(const Manifest& m, ReportSettings& s);  // report.cpp
+void report_keys(Schema& schema);
 
 // The key tables other files name keys from (settings::key_of).
 const settings::Fields<ControllerSettings>& controller_fields();  // under "controllers.NAME"

@@ -75,6 +75,7 @@ const Schema& manifest_schema() {
       if (stage.keys) stage.keys(s);
     }
     tune_keys(s);
+    report_keys(s);
     return s;
   }();
   return schema;
