@@ -211,13 +211,12 @@ std::pair<std::string, std::string> started_training_on_n1(const fs::path& dir, 
     const std::string text = fs::exists(log) ? runner::read_file(log) : "";
     if (!std::regex_search(text, m, head)) continue;
     const std::string name_of_job = json::parse(runner::read_file(m[1].str())).at("name").get<std::string>();
-    for (const runner::Job& job : graph.jobs()) {
-      if (job.name != name_of_job) continue;
-      const std::string prefix = ".tmp-" + store.dir(job).filename().string() + "-";
-      std::error_code ec;
-      for (const auto& e : fs::directory_iterator(store.dir(job).parent_path(), ec)) {
-        if (e.path().filename().string().rfind(prefix, 0) == 0) return {task, name_of_job};
-      }
+    const runner::Job* job = graph.find(name_of_job);
+    if (!job) continue;
+    const std::string prefix = ".tmp-" + store.dir(*job).filename().string() + "-";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(store.dir(*job).parent_path(), ec)) {
+      if (e.path().filename().string().rfind(prefix, 0) == 0) return {task, name_of_job};
     }
   }
   return {};
@@ -229,10 +228,8 @@ bool task_ended(const fs::path& dir, const runner::Graph& graph, const runner::A
                 const std::string& task, const std::string& job_name) {
   const fs::path log = dir / "slurm/logs" / (task + ".out");
   if (fs::exists(log) && runner::read_file(log).find("pernav task: exit code ") != std::string::npos) return true;
-  for (const runner::Job& job : graph.jobs()) {
-    if (job.name == job_name) return store.check(job, nullptr) == runner::ArtifactStore::State::kComplete;
-  }
-  return false;
+  const runner::Job* job = graph.find(job_name);
+  return job && store.check(*job, nullptr) == runner::ArtifactStore::State::kComplete;
 }
 
 // Brings the node back however the test ends, so the cluster is whole for the
@@ -265,6 +262,10 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
   std::string victim_task, victim_job;
   std::set<std::string> passed_over;
   while (victim_task.empty() && seconds_since(t0) < 600) {
+    int ended = 0;
+    if (::waitpid(pid, &ended, WNOHANG) == pid) {
+      FAIL() << "the run ended before a training task could be caught on n1\n" << runner::read_file(output);
+    }
     const auto [task, job] = started_training_on_n1(dir, graph, store, passed_over);
     if (task.empty()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -339,16 +340,14 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
 
   // Its half-written folder is still there, beside a complete artifact that
   // is not it.
-  for (const runner::Job& job : graph.jobs()) {
-    if (job.name != victim_job) continue;
-    std::string problem;
-    EXPECT_EQ(store.check(job, &problem), runner::ArtifactStore::State::kComplete) << problem;
-    int temporaries = 0;
-    for (const auto& e : fs::directory_iterator(store.dir(job).parent_path())) {
-      temporaries += e.path().filename().string().rfind(".tmp-" + store.dir(job).filename().string() + "-", 0) == 0;
-    }
-    EXPECT_EQ(temporaries, 1) << "the killed attempt's temporary folder";
+  const runner::Job& victim = graph.at(victim_job);
+  std::string problem;
+  EXPECT_EQ(store.check(victim, &problem), runner::ArtifactStore::State::kComplete) << problem;
+  int temporaries = 0;
+  for (const auto& e : fs::directory_iterator(store.dir(victim).parent_path())) {
+    temporaries += e.path().filename().string().rfind(".tmp-" + store.dir(victim).filename().string() + "-", 0) == 0;
   }
+  EXPECT_EQ(temporaries, 1) << "the killed attempt's temporary folder";
 
   const Result st = run("status " + kManifest.string() + " --out " + dir.string() + " --jobs");
   EXPECT_EQ(st.exit_code, 0) << st.output;
@@ -416,6 +415,10 @@ TEST_F(SlurmTwoNodes, KilledRunnerArraysAreAdoptedAndTheGoldenHolds) {
     return std::count_if(at_kill.begin(), at_kill.end(), [&](const auto& t) { return t.second.rfind(prefix, 0) == 0; });
   };
   while (seconds_since(t0) < 600) {
+    int ended = 0;
+    if (::waitpid(pid, &ended, WNOHANG) == pid) {
+      FAIL() << "the run ended before a training ran with a task pending\n" << runner::read_file(output);
+    }
     at_kill = queued_states(dir);
     if (count("RUNNING pernav-train") >= 1 && count("PENDING") >= 1) break;
     at_kill.clear();
