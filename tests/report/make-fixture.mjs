@@ -8,7 +8,7 @@
 // with a hall behind a door, seeded pseudo-random trajectories whose
 // human_in_view is computed from the camera's field of view. Same seed, same bytes.
 import { mkdirSync, renameSync, writeFileSync } from 'node:fs';
-import { basename, join } from 'node:path';
+import { join } from 'node:path';
 import { aggregates, claimsResults, episodeTable } from './fixture-claims.mjs';
 import { personaFiles } from './fixture-personas.mjs';
 
@@ -370,8 +370,9 @@ writeJson('run.json', {
   departures: [{ key: 'train.hindsight_goals', value: '4', paper: '0',
     doc: 'relabelled copies of each training transition (hindsight experience replay; 0: none, as the paper)' }],
   // Three seeds: a run beside its search's page; one seed: a run without one.
-  // (the report's folder is a sibling of this one in the tests: the link leads here).
-  ...(TRAINING_SEEDS.length > 1 ? { search_page: { href: `../${basename(outDir)}/search/index.html`, exists: true } } : {}),
+  // (tests/report/CMakeLists.txt renders ANALYSIS to a sibling folder, so the link leads to the page written
+  // below; a constant, so that two fixtures are byte-identical: reproducible.mjs).
+  ...(TRAINING_SEEDS.length > 1 ? { search_page: { href: '../analysis/search/index.html', exists: true } } : {}),
 });
 if (TRAINING_SEEDS.length > 1) {
   mkdirSync(join(outDir, 'search'), { recursive: true });
