@@ -457,7 +457,6 @@ json Planner::nav_params(const std::string& name, const std::string& trained, ui
   return p;
 }
 
-
 std::string Planner::demos_job(const std::string& controller) const {
   const double fov = own_fov(controller);
   const ControllerSettings& c = this->controller(controller);

@@ -108,15 +108,15 @@ fs::path write_report(const Manifest& manifest, const Graph& graph, const Artifa
   for (const std::string& s : order) stage_rows.push_back({{"stage", s}, {"jobs", stages[s].first}, {"wall_s", stages[s].second}});
   const PipelineSettings pipeline = PipelineSettings::read(manifest);
   json run = {{"manifest", manifest.file().filename().string()},
-                    {"manifest_hash", common::sha256_hex(manifest.canonical())},
-                    {"seed", pipeline.run.seed},
-                    {"code_version", "pernav " PERNAV_VERSION},
-                    {"frechet", "continuous"},
-                    {"wall_time_s", summary.wall_s},
-                    {"jobs_ran", summary.count(JobOutcome::Status::kRan)},
-                    {"jobs_reused", summary.count(JobOutcome::Status::kReused)},
-                    {"stages", stage_rows},
-                    {"departures", departures_from_the_paper(pipeline)}};
+              {"manifest_hash", common::sha256_hex(manifest.canonical())},
+              {"seed", pipeline.run.seed},
+              {"code_version", "pernav " PERNAV_VERSION},
+              {"frechet", "continuous"},
+              {"wall_time_s", summary.wall_s},
+              {"jobs_ran", summary.count(JobOutcome::Status::kRan)},
+              {"jobs_reused", summary.count(JobOutcome::Status::kReused)},
+              {"stages", stage_rows},
+              {"departures", departures_from_the_paper(pipeline)}};
   const fs::path out = store.run_dir() / "report";
   if (json page = search_page(manifest, pipeline.report, store.run_dir(), out); !page.is_null()) run["search_page"] = page;
   write_file_atomic(input / "run.json", run.dump(2) + "\n");
