@@ -29,6 +29,7 @@ table.stages th { color: #9fb2c3; font-weight: normal; }
 table.stages td, table.stages th { padding: 1px 12px 1px 0; text-align: left; color: #dfe6ec; }
 table.stages td.n { text-align: right; }
 header#run-facts p.note { color: #f0d58c; max-width: none; margin: 10px 0 4px; }
+header#run-facts a { color: #9fd0ff; }
 table.departures { border-collapse: collapse; font-size: 13px; }
 table.departures th { color: #9fb2c3; font-weight: normal; text-align: left; padding: 1px 16px 1px 0; }
 table.departures td { color: #dfe6ec; padding: 1px 16px 1px 0; vertical-align: top; }
@@ -116,7 +117,7 @@ function header(run) {
   return `<header id="run-facts"><h1>Personalized robot navigation: reproduction report</h1>
 <p class="sub">Reproduces de Heuvel et al., “Learning Depth Vision-Based Personalized Robot Navigation From Dynamic Demonstrations in Virtual Reality”, IROS 2023 (Sec. V, Fig. 5–8).</p>
 <div class="facts-row"><table class="facts">${facts.map(([k, v]) => `<tr><th scope="row">${esc(k)}</th><td>${esc(v)}</td></tr>`).join('')}</table>${stages}</div>
-${departures(run.departures)}${searchPage(run.search_page)}</header>`;
+${searchPage(run.search_page)}${departures(run.departures)}</header>`;
 }
 
 // The hyperparameter search this run comes from (report.search_page), if any.
