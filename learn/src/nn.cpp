@@ -95,21 +95,27 @@ void init_orthogonal(Mat<S>& w, common::Rng& rng) {
 
 // ----------------------------------------------------------- activations
 template <class S>
-void activate(Activation a, Mat<S>& x) {
+void activate_into(Activation a, const Mat<S>& x, Mat<S>& y) {
   switch (a) {
     case Activation::Identity:
+      if (&y != &x) y = x;
       break;
     case Activation::Relu:
-      x = x.cwiseMax(S(0));
+      y = x.cwiseMax(S(0));
       break;
     case Activation::Tanh:
-      x = x.array().tanh().matrix();
+      y = x.array().tanh().matrix();
       break;
     case Activation::Sigmoid:
       // Written with one exp so that float and double agree in form.
-      x = (S(1) / (S(1) + (-x.array()).exp())).matrix();
+      y = (S(1) / (S(1) + (-x.array()).exp())).matrix();
       break;
   }
+}
+
+template <class S>
+void activate(Activation a, Mat<S>& x) {
+  activate_into(a, x, x);
 }
 
 template <class S>
@@ -128,20 +134,26 @@ Mat<S> activation_backward(Activation a, const Mat<S>& y, const Mat<S>& dy) {
 }
 
 template <class S>
-void activation_backward_inplace(Activation a, const Mat<S>& y, Mat<S>& dy) {
+void activation_backward_into(Activation a, const Mat<S>& y, const Mat<S>& dy, Mat<S>& dx) {
   switch (a) {
     case Activation::Identity:
+      if (&dx != &dy) dx = dy;
       return;
     case Activation::Relu:
-      dy = (y.array() > S(0)).select(dy, S(0));
+      dx = (y.array() > S(0)).select(dy, S(0));
       return;
     case Activation::Tanh:
-      dy.array() *= S(1) - y.array().square();
+      dx = (dy.array() * (S(1) - y.array().square())).matrix();
       return;
     case Activation::Sigmoid:
-      dy.array() *= y.array() * (S(1) - y.array());
+      dx = (dy.array() * (y.array() * (S(1) - y.array()))).matrix();
       return;
   }
+}
+
+template <class S>
+void activation_backward_inplace(Activation a, const Mat<S>& y, Mat<S>& dy) {
+  activation_backward_into(a, y, dy, dy);
 }
 
 #define LEARN_INSTANTIATE(S) \
@@ -152,6 +164,8 @@ void activation_backward_inplace(Activation a, const Mat<S>& y, Mat<S>& dy) {
   template void init_weights<S>(Mat<S>&, int, int, Init, common::Rng&); \
   template void init_orthogonal<S>(Mat<S>&, common::Rng&); \
   template void activate<S>(Activation, Mat<S>&); \
+  template void activate_into<S>(Activation, const Mat<S>&, Mat<S>&); \
+  template void activation_backward_into<S>(Activation, const Mat<S>&, const Mat<S>&, Mat<S>&); \
   template Mat<S> activation_backward<S>(Activation, const Mat<S>&, const Mat<S>&); \
   template void activation_backward_inplace<S>(Activation, const Mat<S>&, Mat<S>&);
 

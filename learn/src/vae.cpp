@@ -85,11 +85,8 @@ void BetaVae::encoder_forward(const MatF& x) {
   const MatF* in = &x;
   for (size_t k = 0; k < encoder_.size(); ++k) {
     const MatF& y = encoder_[k].forward(*in);
-    profile::Scope s(kProfileName, "copy");
-    enc_out_[k] = y;
-    s.stop();
     profile::Scope a(kProfileName, "act");
-    activate(Activation::Relu, enc_out_[k]);
+    activate_into(Activation::Relu, y, enc_out_[k]);
     in = &enc_out_[k];
   }
   const MatF& stats = head_.forward(enc_out_.back());
@@ -106,11 +103,8 @@ const MatF& BetaVae::decoder_forward(const MatF& z) {
   const MatF* in = &dec_in_;
   for (size_t k = 0; k < decoder_.size(); ++k) {
     const MatF& y = decoder_[k].forward(*in);
-    profile::Scope s(kProfileName, "copy");
-    dec_out_[k] = y;
-    s.stop();
     profile::Scope a(kProfileName, "act");
-    activate(k + 1 == decoder_.size() ? Activation::Sigmoid : Activation::Relu, dec_out_[k]);
+    activate_into(k + 1 == decoder_.size() ? Activation::Sigmoid : Activation::Relu, y, dec_out_[k]);
     in = &dec_out_[k];
   }
   return dec_out_.back();
@@ -148,11 +142,8 @@ VaeTrainStats BetaVae::train_step(const MatF& noisy, const MatF& clean) {
   const MatF* g = &dout;
   for (size_t k = decoder_.size(); k-- > 0;) {
     const MatF& dx = decoder_[k].backward(*g, true);
-    profile::Scope c(kProfileName, "copy");
-    dec_grad_[k] = dx;
-    c.stop();
     profile::Scope a(kProfileName, "act");
-    activation_backward_inplace(Activation::Relu, k > 0 ? dec_out_[k - 1] : dec_in_, dec_grad_[k]);
+    activation_backward_into(Activation::Relu, k > 0 ? dec_out_[k - 1] : dec_in_, dx, dec_grad_[k]);
     g = &dec_grad_[k];
   }
   const MatF dz = decoder_input_.backward(*g, true);
@@ -164,15 +155,17 @@ VaeTrainStats BetaVae::train_step(const MatF& noisy, const MatF& clean) {
   dstats.topRows(config_.latent) = dmu + beta * dmu_kl;
   dstats.bottomRows(config_.latent) = dlv + beta * dlv_kl;
   rb.stop();
-  enc_grad_.back() = head_.backward(dstats, true);
+  {
+    const MatF& dx = head_.backward(dstats, true);
+    profile::Scope a(kProfileName, "act");
+    activation_backward_into(Activation::Relu, enc_out_.back(), dx, enc_grad_.back());
+  }
+  // enc_grad_[k]: the gradient at layer k's output, through its ReLU.
   for (size_t k = encoder_.size(); k-- > 0;) {
-    {
-      profile::Scope a(kProfileName, "act");
-      activation_backward_inplace(Activation::Relu, enc_out_[k], enc_grad_[k]);
-    }
     const MatF& dx = encoder_[k].backward(enc_grad_[k], k > 0);
-    profile::Scope c(kProfileName, "copy");
-    if (k > 0) enc_grad_[k - 1] = dx;
+    if (k == 0) break;
+    profile::Scope a(kProfileName, "act");
+    activation_backward_into(Activation::Relu, enc_out_[k - 1], dx, enc_grad_[k - 1]);
   }
   profile::Scope ad(kProfileName, "adam");
   opt_->step();
@@ -240,10 +233,22 @@ void depth_input(const VaeConfig& config, std::span<const float> depth_m, std::s
   if (out.size() != depth_m.size()) throw std::invalid_argument("depth_input: sizes differ");
   const float range_m = float(config.range_m), inv_near = float(1.0 / config.near_m);
   const float inv_span = float(1.0 / (1.0 / config.near_m - 1.0 / config.range_m));
-  for (size_t i = 0; i < depth_m.size(); ++i) {
-    const float d = depth_m[i];
-    const float x = !config.inverse_depth ? d / range_m : d > 0.0f ? (inv_near - 1.0f / d) * inv_span : 0.0f;
-    out[i] = std::isfinite(d) ? std::clamp(x, 0.0f, 1.0f) : 1.0f;
+  // One loop per mode, free of branches, so that it vectorises (a frame
+  // per environment step); every operation is exactly rounded, so the
+  // vector width does not change a bit.
+  const size_t n = depth_m.size();
+  const float* d = depth_m.data();
+  float* x = out.data();
+  if (!config.inverse_depth) {
+    for (size_t i = 0; i < n; ++i) {
+      const float v = std::clamp(d[i] / range_m, 0.0f, 1.0f);
+      x[i] = std::isfinite(d[i]) ? v : 1.0f;
+    }
+  } else {
+    for (size_t i = 0; i < n; ++i) {
+      const float v = d[i] > 0.0f ? std::clamp((inv_near - 1.0f / d[i]) * inv_span, 0.0f, 1.0f) : 0.0f;
+      x[i] = std::isfinite(d[i]) ? v : 1.0f;
+    }
   }
 }
 

@@ -65,11 +65,18 @@ void init_orthogonal(Mat<S>& w, common::Rng& rng);
 enum class Activation { Identity, Relu, Tanh, Sigmoid };
 template <class S>
 void activate(Activation a, Mat<S>& x);  // in place
+// y = f(x) in one pass over memory (x and y may be the same matrix): a layer's
+// output buffer copied and activated at once. The same bits as activate.
+template <class S>
+void activate_into(Activation a, const Mat<S>& x, Mat<S>& y);
 template <class S>
 Mat<S> activation_backward(Activation a, const Mat<S>& y, const Mat<S>& dy);
 // The same, overwriting dy (no allocation: the VAE's large gradients).
 template <class S>
 void activation_backward_inplace(Activation a, const Mat<S>& y, Mat<S>& dy);
+// dx = the backward of dy, in one pass (dy and dx may be the same matrix).
+template <class S>
+void activation_backward_into(Activation a, const Mat<S>& y, const Mat<S>& dy, Mat<S>& dx);
 
 // ---- Linear: y = W x + b ----
 // The products' kernels: Eigen's GEMM, or the fixed-order kernels of
