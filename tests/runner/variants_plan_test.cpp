@@ -404,6 +404,19 @@ TEST_F(ControllerSetPlan, TheSameDemonstrationRewardSharesTheBuffer) {
   EXPECT_NE(std::find(tuned.inputs.begin(), tuned.inputs.end(), "demos/with_goal_distance"), tuned.inputs.end());
 }
 
+// Values in TOML syntax, as a manifest or --set writes them: digit
+// separators, a plus sign, an exponent.
+TEST_F(ControllerSetPlan, ValuesAreReadAsTheManifestReadsThem) {
+  const runner::Graph g = plan_set(
+      "[\"train.lambda_rl=+1_2.5\", \"train.lambda_bc=25e-1\", \"train.warmup_steps=1_000\"]");
+  const runner::Job& tuned = g.at("train/VAE-HA-tuned/seed0");
+  EXPECT_EQ(tuned.params.at("td3").at("lambda_rl"), 12.5);
+  EXPECT_EQ(tuned.params.at("td3").at("lambda_bc"), 2.5);
+  EXPECT_EQ(tuned.params.at("warmup_steps"), 1000);
+  EXPECT_NE(set_error("[\"train.warmup_steps=1_000.5\"]").find("train.warmup_steps: '1_000.5' is not an integer"),
+            std::string::npos);
+}
+
 TEST_F(ControllerSetPlan, BadEntriesAreRefusedNamingTheKey) {
   EXPECT_NE(set_error("[\"train.seeds=3\"]").find("controllers.VAE-HA-tuned.set: train.seeds is every controller's"),
             std::string::npos);

@@ -225,9 +225,28 @@ std::string key_type_name(KeyType type) {
   return "?";
 }
 
+json manifest_value(const std::string& text) {
+  try {
+    toml::table t = toml::parse("v = " + text);
+    const toml::node* n = t.get("v");
+    json value;
+    if (const toml::array* arr = n->as_array()) {
+      value = json::array();
+      for (const toml::node& item : *arr) {
+        json x;
+        if (Reader::scalar(item, x)) value.push_back(x);
+      }
+      return value;
+    }
+    if (Reader::scalar(*n, value)) return value;
+  } catch (const toml::parse_error&) {
+  }
+  return text;  // a bare word (or a table): a string
+}
+
 namespace {
 
-// --set key=value: the value in TOML syntax, a bare word taken as a string.
+// --set key=value: the value as manifest_value reads it.
 void apply_overrides(Reader& reader, const std::vector<std::string>& overrides) {
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
@@ -235,24 +254,8 @@ void apply_overrides(Reader& reader, const std::vector<std::string>& overrides) 
       reader.problems.push_back("command line: --set " + o + ": expected key=value");
       continue;
     }
-    const std::string key = o.substr(0, eq), text = o.substr(eq + 1);
-    json value;
-    try {
-      toml::table t = toml::parse("v = " + text);
-      const toml::node* n = t.get("v");
-      if (const toml::array* arr = n->as_array()) {
-        value = json::array();
-        for (const toml::node& item : *arr) {
-          json x;
-          if (Reader::scalar(item, x)) value.push_back(x);
-        }
-      } else if (!Reader::scalar(*n, value)) {
-        value = text;
-      }
-    } catch (const toml::parse_error&) {
-      value = text;  // a bare word: a string
-    }
-    reader.values[key] = ManifestValue{value, "command line (--set)", 0};
+    const std::string key = o.substr(0, eq);
+    reader.values[key] = ManifestValue{manifest_value(o.substr(eq + 1)), "command line (--set)", 0};
     reader.path_base[key] = fs::current_path();
   }
 }

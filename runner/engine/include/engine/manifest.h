@@ -96,4 +96,8 @@ class Manifest {
   std::map<std::string, ManifestValue> values_;
 };
 
+// A value written in TOML syntax, as --set and controllers.NAME.set take it
+// ("1_000", "+1.5", "true", "[1, 2]", "\"text\""); a bare word is a string.
+nlohmann::json manifest_value(const std::string& text);
+
 }  // namespace runner
