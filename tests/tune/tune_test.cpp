@@ -388,6 +388,37 @@ TEST(TuneSearch, EvaluationsWithinTheNoiseOfTheBestAreNamed) {
   fs::remove_all(out);
 }
 
+// Each training seed's objective, recomputed here from its tune_synthetic
+// artifact with the default weights (success 1, f(t*) -0.25 per metre).
+TEST(TuneSearch, EachSeedsObjectiveIsRecorded) {
+  const fs::path out = fresh_dir("seeds");
+  const Result r = run("tune " + kSynthetic.string() + " --out " + out.string() + " --set tune.max_evaluations=3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::map<std::string, std::pair<int, double>> by_key;  // key -> (seed, objective)
+  for (const auto& d : fs::directory_iterator(out / "artifacts" / "tune_synthetic")) {
+    const json meta = json::parse(runner::read_file(d.path() / "meta.json"));
+    const int seed = std::stoi(meta.at("name").get<std::string>().substr(std::string("tune_synthetic/seed").size()));
+    const json rates = json::parse(runner::read_file(d.path() / "rates.json"));
+    const json frechet = json::parse(runner::read_file(d.path() / "frechet.json"));
+    const double success = rates[0].at("scenario").is_null() ? rates[0].at("success").get<double>()
+                                                              : rates[1].at("success").get<double>();
+    by_key[meta.at("key").get<std::string>()] = {seed, success - 0.25 * frechet[0].at("f_t_star_m").get<double>()};
+  }
+  const json t = trace(out);
+  ASSERT_EQ(t.at("evaluations").size(), 3u);
+  for (const json& e : t.at("evaluations")) {
+    std::vector<double> expected(2, 0.0);
+    for (const json& k : e.at("job_keys")) {
+      if (by_key.count(k.get<std::string>())) expected.at(size_t(by_key.at(k).first)) = by_key.at(k).second;
+    }
+    const std::vector<double> got = e.at("seed_objectives").get<std::vector<double>>();
+    ASSERT_EQ(got.size(), 2u);
+    for (size_t i = 0; i < 2; ++i) EXPECT_NEAR(got[i], expected[i], 1e-12) << "evaluation " << e.at("evaluation");
+    EXPECT_NEAR((got[0] + got[1]) / 2, e.at("objective").get<double>(), 1e-12);
+  }
+  fs::remove_all(out);
+}
+
 // A tiny search on the ci manifest: two evaluations of VAE-HA (train,
 // evaluate on random humans and on a validation scenario, analyse).
 TEST(TuneEndToEnd, CiManifest) {

@@ -434,8 +434,9 @@ struct Inherited {
   std::vector<std::string> notes;  // for the run index and the display
 };
 
-// The list file a task's sbatch --comment names, or "" when the comment is
-// not a list of this folder's (a --slurm-arg=--comment took its place).
+// The list file a task's sbatch --comment names (every task of an array
+// has its array's), or "" when the comment is not a list of this folder's
+// (a --slurm-arg=--comment took its place).
 fs::path list_in_comment(const std::string& task_id, const Submitter& submitter) {
   const CommandResult r = run_command({"scontrol", "-o", "show", "job", task_id});
   const std::string name = r.exit_code == 0 ? field(r.output, "Comment") : "";
@@ -510,10 +511,13 @@ Inherited inherit_queued(const std::vector<const Job*>& pending, const ArtifactS
   const fs::path logs = fs::absolute(store.run_dir()) / "slurm" / "logs";
   Inherited in;
   std::map<std::string, std::vector<std::string>> refused;  // why -> task ids
+  std::map<std::string, fs::path> by_comment;  // array -> its list, one scontrol per array
   for (const auto& [id, q] : queued) {
     const auto array = arrays.find(array_of(id));
     if (array == arrays.end() && !same_folder(q.workdir, store.run_dir())) continue;  // another folder's
-    const fs::path list = array == arrays.end() ? list_in_comment(id, submitter) : array->second;
+    if (array == arrays.end() && !by_comment.count(array_of(id)))
+      by_comment[array_of(id)] = list_in_comment(id, submitter);
+    const fs::path list = array == arrays.end() ? by_comment.at(array_of(id)) : array->second;
     const std::vector<std::string> line =
         list.empty() ? std::vector<std::string>{} : list_line(list, std::stol(id.substr(id.find('_') + 1)));
     const std::string why = refusal(list, line, todo, in);

@@ -544,7 +544,7 @@ json evaluation_json(const TuneSpec& spec, const TuneEvaluation& e, bool with_in
   for (size_t i = 0; i < spec.parameters.size(); ++i) params[spec.parameters[i].name] = e.values[i];
   json out = {{"evaluation", e.index}, {"phase", e.phase},         {"parameters", params},
               {"objective", e.objective}, {"parts", e.parts},      {"feasible", e.feasible},
-              {"jobs_wall_s", e.jobs_wall_s}};
+              {"jobs_wall_s", e.jobs_wall_s}, {"seed_objectives", e.seed_objectives}};
   if (with_internals) {
     out["unit"] = e.unit;
     out["job_keys"] = e.job_keys;
@@ -646,6 +646,9 @@ class Search {
         earlier_[index].job_keys == keys) {
       e.parts = earlier_[index].parts;
       e.jobs_wall_s = earlier_[index].jobs_wall_s;
+      e.seed_objectives = earlier_[index].seed_objectives;
+      // A trace written before seed objectives were recorded: from the seeds' artifacts, while they are there.
+      if (e.seed_objectives.empty() && objective_artifacts_exist(c)) e.seed_objectives = seed_objectives(c);
       ++reused_;
     } else {
       if (index < earlier_.size()) earlier_.resize(index);  // the search changed here; later entries cannot match
@@ -676,6 +679,7 @@ class Search {
         }
       }
       for (const auto& [k, s] : sums) e.parts[k] = s / counts[k];
+      e.seed_objectives = seed_objectives(c);
       for (const Job& j : c.graph.jobs()) {
         if (seen_keys_.count(j.key)) continue;
         e.jobs_wall_s += json::parse(read_file(store_.dir(j) / "meta.json")).value("wall_s", 0.0);
@@ -708,6 +712,7 @@ class Search {
         for (const TuneParameter& p : spec_.parameters) ev.values.push_back(e.at("parameters").at(p.name).get<double>());
         ev.parts = e.at("parts").get<std::map<std::string, double>>();
         ev.jobs_wall_s = e.at("jobs_wall_s").get<double>();
+        ev.seed_objectives = e.value("seed_objectives", std::vector<double>{});
         ev.job_keys = e.at("job_keys").get<std::vector<std::string>>();
         earlier_.push_back(std::move(ev));
       }
@@ -736,6 +741,21 @@ class Search {
       }
     }
     return tied;
+  }
+
+  std::vector<double> seed_objectives(const Candidate& c) const {
+    std::vector<double> out;
+    for (const std::string& name : c.objective_jobs)
+      out.push_back(objective_of(seed_parts(store_.dir(c.graph.at(name)), spec_.controller)));
+    return out;
+  }
+
+  bool objective_artifacts_exist(const Candidate& c) const {
+    for (const std::string& name : c.objective_jobs) {
+      const fs::path dir = store_.dir(c.graph.at(name));
+      if (!fs::exists(dir / "rates.json") || !fs::exists(dir / "frechet.json")) return false;
+    }
+    return true;
   }
 
   double objective_of(const std::map<std::string, double>& parts) const {
@@ -950,7 +970,8 @@ void Search::write_evaluations_mcap() const {
                                        R"({"type":"object","properties":{"evaluation":{"type":"integer"},)"
                                        R"("phase":{"type":"string"},"parameters":{"type":"object"},)"
                                        R"("objective":{"type":"number"},"parts":{"type":"object"},)"
-                                       R"("feasible":{"type":"boolean"},"jobs_wall_s":{"type":"number"}}})");
+                                       R"("feasible":{"type":"boolean"},"jobs_wall_s":{"type":"number"},)"
+                                       R"("seed_objectives":{"type":"array","items":{"type":"number"}}}})");
   const uint16_t channel = w.add_channel(schema, "/tune/evaluations", "json");
   for (const TuneEvaluation& e : trace_) {
     w.write_message(channel, uint64_t(e.index) * 1000000000ull, evaluation_json(spec_, e, false).dump(),

@@ -77,6 +77,10 @@ struct TuneEvaluation {
   std::vector<double> values;           // the parameters, in spec order
   double objective = 0;                 // maximized
   std::map<std::string, double> parts;  // each metric with data: its mean over the seeds
+  // The objective of each training seed's metrics alone, in seed order (the
+  // spread the objective's noise comes from); empty in a trace written
+  // before it was recorded.
+  std::vector<double> seed_objectives;
   // Wall time of the jobs this evaluation added to the search (as their
   // artifacts recorded it, so a resumed search shows the same figure).
   double jobs_wall_s = 0;
