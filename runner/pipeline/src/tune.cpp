@@ -648,7 +648,9 @@ class Search {
       e.jobs_wall_s = earlier_[index].jobs_wall_s;
       e.seed_objectives = earlier_[index].seed_objectives;
       // A trace written before seed objectives were recorded: from the seeds' artifacts, while they are there.
-      if (e.seed_objectives.empty() && objective_artifacts_exist(c)) e.seed_objectives = seed_objectives(c);
+      if (e.seed_objectives.empty() && objective_artifacts_exist(c)) {
+        for (const auto& seed : seeds_parts(c)) e.seed_objectives.push_back(objective_of(seed));
+      }
       ++reused_;
     } else {
       if (index < earlier_.size()) earlier_.resize(index);  // the search changed here; later entries cannot match
@@ -672,14 +674,14 @@ class Search {
       }
       std::map<std::string, double> sums;
       std::map<std::string, int> counts;
-      for (const std::string& name : c.objective_jobs) {
-        for (const auto& [k, v] : seed_parts(store_.dir(c.graph.at(name)), spec_.controller)) {
+      for (const std::map<std::string, double>& seed : seeds_parts(c)) {
+        for (const auto& [k, v] : seed) {
           sums[k] += v;
           counts[k] += 1;
         }
+        e.seed_objectives.push_back(objective_of(seed));
       }
       for (const auto& [k, s] : sums) e.parts[k] = s / counts[k];
-      e.seed_objectives = seed_objectives(c);
       for (const Job& j : c.graph.jobs()) {
         if (seen_keys_.count(j.key)) continue;
         e.jobs_wall_s += json::parse(read_file(store_.dir(j) / "meta.json")).value("wall_s", 0.0);
@@ -743,10 +745,11 @@ class Search {
     return tied;
   }
 
-  std::vector<double> seed_objectives(const Candidate& c) const {
-    std::vector<double> out;
+  // Each training seed's metrics, in seed order.
+  std::vector<std::map<std::string, double>> seeds_parts(const Candidate& c) const {
+    std::vector<std::map<std::string, double>> out;
     for (const std::string& name : c.objective_jobs)
-      out.push_back(objective_of(seed_parts(store_.dir(c.graph.at(name)), spec_.controller)));
+      out.push_back(seed_parts(store_.dir(c.graph.at(name)), spec_.controller));
     return out;
   }
 
