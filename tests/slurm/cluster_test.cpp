@@ -267,8 +267,8 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
       FAIL() << "the run ended before a training task could be caught on n1\n" << runner::read_file(output);
     }
     const auto [task, job] = started_training_on_n1(dir, graph, store, passed_over);
-    if (task.empty()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (task.empty()) {  // a ci training runs for a second or two: look often
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
       continue;
     }
     const Result frozen = shell("bash " + kNodeScript.string() + " freeze " + kState.string() + " n1");
@@ -469,7 +469,14 @@ TEST_F(SlurmTwoNodes, KilledRunnerArraysAreAdoptedAndTheGoldenHolds) {
     EXPECT_TRUE(adopted_jobs.insert((*it)[1]).second) << (*it)[1] << " adopted twice";
   }
   EXPECT_FALSE(adopted_jobs.empty()) << again.output;
-  EXPECT_EQ(again.output.find("cancelled slurm tasks"), std::string::npos) << again.output;
+  // Tasks keep running while no runner watches: one that finished its job
+  // after the kill may still be leaving the queue at the restart, and is
+  // cancelled as complete. Any other reason is a task the restart lost.
+  const std::regex cancelled("cancelled slurm tasks ([^\n]*) left by runner process [0-9]+: ([^\n]*)\n");
+  for (auto it = std::sregex_iterator(again.output.begin(), again.output.end(), cancelled);
+       it != std::sregex_iterator(); ++it) {
+    EXPECT_EQ((*it)[2].str(), "its job is complete or not in this run's graph") << (*it)[1] << "\n" << again.output;
+  }
 
   // Every job ran once: no adopted job was submitted again.
   const std::set<std::string> jobs = job_names(kManifest);
