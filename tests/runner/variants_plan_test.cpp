@@ -413,7 +413,7 @@ TEST_F(ControllerSetPlan, ValuesAreReadAsTheManifestReadsThem) {
   EXPECT_EQ(tuned.params.at("td3").at("lambda_rl"), 12.5);
   EXPECT_EQ(tuned.params.at("td3").at("lambda_bc"), 2.5);
   EXPECT_EQ(tuned.params.at("warmup_steps"), 1000);
-  EXPECT_NE(set_error("[\"train.warmup_steps=1_000.5\"]").find("train.warmup_steps: '1_000.5' is not an integer"),
+  EXPECT_NE(set_error("[\"train.warmup_steps=1_000.5\"]").find("train.warmup_steps: '1_000.5': expected an integer"),
             std::string::npos);
 }
 
@@ -422,8 +422,8 @@ TEST_F(ControllerSetPlan, BadEntriesAreRefusedNamingTheKey) {
             std::string::npos);
   EXPECT_NE(set_error("[\"train.no_such_key=1\"]").find("'train.no_such_key' is not a key of train or reward"),
             std::string::npos);
-  EXPECT_NE(set_error("[\"reward.collision=low\"]").find("reward.collision: 'low' is not a float"), std::string::npos);
-  EXPECT_NE(set_error("[\"reward.collision=5\"]").find("reward.collision: 5 is outside [-1000.0, 0.0]"),
+  EXPECT_NE(set_error("[\"reward.collision=low\"]").find("reward.collision: 'low': expected a number"), std::string::npos);
+  EXPECT_NE(set_error("[\"reward.collision=5\"]").find("reward.collision: '5': out of range: 5.0 > 0.0"),
             std::string::npos);
   EXPECT_NE(set_error("[\"lambda_bc\"]").find("'lambda_bc' is not KEY=VALUE"), std::string::npos);
   const std::string e = [&] {

@@ -163,8 +163,9 @@ std::string suggestion(const Schema& schema, const std::string& key) {
   return best.empty() ? "" : " (did you mean '" + best + "'?)";
 }
 
-// Checks one value against its spec; converts ints to floats where a float is wanted.
-std::string check(const KeySpec& spec, json& v) {
+}  // namespace
+
+std::string check_value(const KeySpec& spec, json& v) {
   auto check_number = [&](json& x, bool want_int) -> std::string {
     if (want_int && !x.is_number_integer()) return "expected an integer";
     if (!want_int && !x.is_number()) return "expected a number";
@@ -206,8 +207,6 @@ std::string check(const KeySpec& spec, json& v) {
   }
   return "";
 }
-
-}  // namespace
 
 ManifestError::ManifestError(std::vector<std::string> problems)
     : std::runtime_error(join_problems(problems)), problems_(std::move(problems)) {}
@@ -278,7 +277,7 @@ void check_values(Reader& reader, const Schema& schema, std::map<std::string, Ma
       reader.problems.push_back(where(mv, key) + ": unknown key" + suggestion(schema, key));
       continue;
     }
-    std::string p = check(*spec, mv.value);
+    std::string p = check_value(*spec, mv.value);
     if (!p.empty()) {
       reader.problems.push_back(where(mv, key) + ": " + p);
       continue;

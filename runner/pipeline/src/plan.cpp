@@ -103,9 +103,9 @@ const settings::Fields<ControllerSettings>& controller_fields() {
             "them (empty: scenes.use alone)"),
       field(kControllerSet, &C::set,
             "this controller's own values of train.* and reward.* keys, each \"KEY=VALUE\", VALUE in TOML syntax as "
-            "for --set (e.g. a point of runner tune beside Table I's: \"train.lambda_bc=4.4\"); its training, and a demonstration buffer of its own "
-            "when the demonstration reward differs, take them; not train.seeds, train.max_steps, train.human_modes, "
-            "which every controller shares (empty: the sections' values)")
+            "for --set (e.g. a point of runner tune beside Table I's: \"train.lambda_bc=4.4\"); its training, and a "
+            "demonstration buffer of its own when the demonstration reward differs, take them; not train.seeds, "
+            "train.max_steps, train.human_modes, which every controller shares (empty: the sections' values)")
           .the_papers_default(),
   };
   return f;
@@ -171,16 +171,11 @@ bool apply_setting(const std::string& prefix, const settings::Fields<S>& fields,
   for (const settings::Field<S>& f : fields) {
     if (prefix + "." + f.name != key) continue;
     if (std::find(shared.begin(), shared.end(), key) != shared.end()) fail(key + " is every controller's");
-    const json v = manifest_value(value);
-    const bool fits = (f.type == KeyType::kBool && v.is_boolean()) ||
-                      (f.type == KeyType::kInt && v.is_number_integer()) ||
-                      (f.type == KeyType::kFloat && v.is_number());
-    const std::string type = key_type_name(f.type);
-    if (!fits) fail(key + ": '" + value + "' is not " + (type[0] == 'i' ? "an " : "a ") + type);
-    if (v.is_number() && ((f.min && v.get<double>() < *f.min) || (f.max && v.get<double>() > *f.max))) {
-      fail(key + ": " + value + " is outside [" + (f.min ? json(*f.min).dump() : "") + ", " +
-           (f.max ? json(*f.max).dump() : "") + "]");
-    }
+    json v = manifest_value(value);
+    const Schema& schema = manifest_schema();
+    const auto spec = std::find_if(schema.begin(), schema.end(), [&](const KeySpec& k) { return k.path == key; });
+    const std::string problem = check_value(*spec, v);
+    if (!problem.empty()) fail(key + ": '" + value + "': " + problem);
     f.set(s, v);
     return true;
   }

@@ -99,5 +99,8 @@ class Manifest {
 // A value written in TOML syntax, as --set and controllers.NAME.set take it
 // ("1_000", "+1.5", "true", "[1, 2]", "\"text\""); a bare word is a string.
 nlohmann::json manifest_value(const std::string& text);
+// What is wrong with v as a value of spec ("expected a number", "out of
+// range: ..."), or "" when nothing is; an integer given for a float becomes one.
+std::string check_value(const KeySpec& spec, nlohmann::json& v);
 
 }  // namespace runner
