@@ -246,41 +246,51 @@ TEST_F(SlurmTwoNodes, LostNodeJobsAreSubmittedAgainAndTheGoldenHolds) {
   const fs::path local = local_reference();
   const fs::path dir = fresh_dir("lost");
   const fs::path output = dir.string() + ".out";
-  fs::create_directories(dir);
-  const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = start_runner({"run", kManifest.string(), "--out", dir.string(), "--plain", "--backend", "slurm",
-                                  "--slurm-poll", "0.3"},
-                                 output);
 
   // A training task running on n1 that has started its work (its temporary
-  // artifact folder exists) and, with the
-  // node frozen, has not ended it: a ci training takes a second or two, which
-  // a loaded machine can spend between the choice and the kill.
+  // artifact folder exists) and, with the node frozen, has not ended it. A ci
+  // training takes a second or two, which a loaded machine can spend between
+  // the choice and the freeze: a run that ends with none caught (seen in CI,
+  // with four trainings on n1) has lost no node and tested nothing, so the run
+  // is made again from nothing, three times at most.
   const runner::Graph graph = runner::plan(runner::load_manifest(kManifest, {}));
   const runner::ArtifactStore store(dir);
   // A task that ended stays in squeue until its script exits: passed over once, never chosen again.
   std::string victim_task, victim_job;
   std::set<std::string> passed_over;
-  while (victim_task.empty() && seconds_since(t0) < 600) {
-    int ended = 0;
-    if (::waitpid(pid, &ended, WNOHANG) == pid) {
-      FAIL() << "the run ended before a training task could be caught on n1\n" << runner::read_file(output);
+  auto t0 = std::chrono::steady_clock::now();
+  pid_t pid = -1;
+  for (int attempt = 1; attempt <= 3 && victim_task.empty(); ++attempt) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    passed_over.clear();
+    t0 = std::chrono::steady_clock::now();
+    pid = start_runner({"run", kManifest.string(), "--out", dir.string(), "--plain", "--backend", "slurm",
+                        "--slurm-poll", "0.3"},
+                       output);
+    while (victim_task.empty() && seconds_since(t0) < 600) {
+      int ended = 0;
+      if (::waitpid(pid, &ended, WNOHANG) == pid) {
+        std::printf("attempt %d: the run ended before a training task could be caught on n1 (%d passed over)\n",
+                    attempt, int(passed_over.size()));
+        break;
+      }
+      const auto [task, job] = started_training_on_n1(dir, graph, store, passed_over);
+      if (task.empty()) {  // a ci training runs for a second or two: look often
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        continue;
+      }
+      const Result frozen = shell("bash " + kNodeScript.string() + " freeze " + kState.string() + " n1");
+      ASSERT_EQ(frozen.exit_code, 0) << frozen.output;
+      if (!task_ended(dir, graph, store, task, job)) {
+        victim_task = task;
+        victim_job = job;
+        break;
+      }
+      passed_over.insert(task);
+      const Result thawed = shell("bash " + kNodeScript.string() + " thaw " + kState.string() + " n1");
+      ASSERT_EQ(thawed.exit_code, 0) << thawed.output;
     }
-    const auto [task, job] = started_training_on_n1(dir, graph, store, passed_over);
-    if (task.empty()) {  // a ci training runs for a second or two: look often
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      continue;
-    }
-    const Result frozen = shell("bash " + kNodeScript.string() + " freeze " + kState.string() + " n1");
-    ASSERT_EQ(frozen.exit_code, 0) << frozen.output;
-    if (!task_ended(dir, graph, store, task, job)) {
-      victim_task = task;
-      victim_job = job;
-      break;
-    }
-    passed_over.insert(task);
-    const Result thawed = shell("bash " + kNodeScript.string() + " thaw " + kState.string() + " n1");
-    ASSERT_EQ(thawed.exit_code, 0) << thawed.output;
   }
   ASSERT_FALSE(victim_task.empty()) << "no training task ran on n1\n" << runner::read_file(output);
   NodeBack back{"n1"};
